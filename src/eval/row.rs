@@ -1,0 +1,135 @@
+//! One row of the results table: everything measured about one object. The field names are the
+//! output contract (DESIGN.md "Outputs"): CSV columns, JSON keys and `check` metric names alike.
+//! A stage that did not run (an error earlier, or no robot) leaves its fields `None`, which CSV
+//! writes as an empty cell and JSON as `null`.
+
+use serde::{Deserialize, Serialize};
+
+/// Whether the object went through the whole pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Ok,
+    Error,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// File stem of the object (`bunny` for `objects/bunny.obj`).
+    pub object: String,
+    /// The path as given on the command line.
+    pub file: String,
+    pub status: Status,
+    /// Why the object failed; empty when `status` is `ok`.
+    pub error: String,
+    /// Repairs and suspicions, `; `-separated in CSV.
+    pub warnings: Vec<String>,
+
+    // Mesh (after welding and repair).
+    pub triangles: Option<u64>,
+    pub vertices: Option<u64>,
+    pub shells: Option<u64>,
+    /// Closed as loaded, before any hole filling.
+    pub closed: Option<bool>,
+    /// Holes were filled or shells re-oriented.
+    pub repaired: Option<bool>,
+    /// Enclosed volume in file units³.
+    pub volume: Option<f64>,
+
+    // Halving plane, file coordinates: n·x = d.
+    pub plane_method: Option<String>,
+    pub plane_nx: Option<f64>,
+    pub plane_ny: Option<f64>,
+    pub plane_nz: Option<f64>,
+    pub plane_d: Option<f64>,
+    pub plane_evaluations: Option<u64>,
+    pub plane_ms: Option<f64>,
+    /// |V1 − V2| / V in %, thesis eq. 4.
+    pub re_v_pct: Option<f64>,
+
+    // Cut.
+    /// (V_above + V_below − V) / V.
+    pub volume_balance: Option<f64>,
+    pub loops: Option<u64>,
+    pub holes: Option<u64>,
+    pub cap_triangles: Option<u64>,
+    pub cap_area: Option<f64>,
+    pub cut_ms: Option<f64>,
+
+    // Robot.
+    pub targets: Option<u64>,
+    pub mean_tool_distance_mm: Option<f64>,
+    pub max_tool_distance_mm: Option<f64>,
+    pub p95_tool_distance_mm: Option<f64>,
+    pub reached_pct: Option<f64>,
+    pub mean_orientation_error_deg: Option<f64>,
+    pub limit_violations: Option<u64>,
+    pub collisions: Option<u64>,
+    pub cycle_time_s: Option<f64>,
+    pub ik_ms: Option<f64>,
+
+    pub load_ms: Option<f64>,
+    pub total_ms: Option<f64>,
+}
+
+impl Row {
+    /// A row with only its name filled in and `status = ok`; stages fill in the rest.
+    pub fn new(object: impl Into<String>, file: impl Into<String>) -> Self {
+        Self {
+            object: object.into(),
+            file: file.into(),
+            status: Status::Ok,
+            error: String::new(),
+            warnings: Vec::new(),
+            triangles: None,
+            vertices: None,
+            shells: None,
+            closed: None,
+            repaired: None,
+            volume: None,
+            plane_method: None,
+            plane_nx: None,
+            plane_ny: None,
+            plane_nz: None,
+            plane_d: None,
+            plane_evaluations: None,
+            plane_ms: None,
+            re_v_pct: None,
+            volume_balance: None,
+            loops: None,
+            holes: None,
+            cap_triangles: None,
+            cap_area: None,
+            cut_ms: None,
+            targets: None,
+            mean_tool_distance_mm: None,
+            max_tool_distance_mm: None,
+            p95_tool_distance_mm: None,
+            reached_pct: None,
+            mean_orientation_error_deg: None,
+            limit_violations: None,
+            collisions: None,
+            cycle_time_s: None,
+            ik_ms: None,
+            load_ms: None,
+            total_ms: None,
+        }
+    }
+
+    /// Marks the row failed with `message`.
+    pub fn fail(&mut self, message: impl Into<String>) {
+        self.status = Status::Error;
+        self.error = message.into();
+    }
+}
+
+/// Everything one `eval` run writes to `metrics.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Always `"cutsim"`.
+    pub tool: String,
+    pub version: String,
+    /// The evaluation settings, as the `EvalConfig` serialises them.
+    pub config: serde_json::Value,
+    pub objects: Vec<Row>,
+}

@@ -1,0 +1,14 @@
+//! cutsim: cut a 3D object exactly in half with a simulated ABB IRB 120 and measure how well it went.
+//!
+//! Conventions used everywhere: geometry in `f64`, lengths in metres (the input file's own units
+//! until the object is placed in the robot scene), right-handed frames with z up and x forward.
+//! A plane is `n·x = d` with unit `n`; "above" means `n·x > d`.
+//!
+//! The modules follow the data: [`mesh`] loads and repairs, [`plane`] finds the halving plane,
+//! [`cut`] splits the mesh into two closed halves and their loops, [`path`] turns the loops into
+//! needle targets, [`robot`] tracks them with CCD, [`eval`] runs the pipeline per object and per
+//! batch, [`report`] writes the tables, [`check`] gates CI on them and [`generate`] makes test objects.
+
+pub mod mesh;
+pub mod plane;
+pub mod rng;

@@ -1,0 +1,39 @@
+//! The triangle mesh and everything about it that does not depend on a plane: loading and saving
+//! OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
+
+use nalgebra::Point3;
+
+mod error;
+pub mod load;
+pub mod obj;
+pub mod prepare;
+pub mod repair;
+pub mod topology;
+pub mod volume;
+pub mod weld;
+
+#[cfg(test)]
+pub(crate) mod test_shapes;
+
+pub use error::MeshError;
+pub use prepare::{load, prepare, PreparedMesh};
+
+/// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh
+/// is oriented (the signed volume is then positive).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<Point3<f64>>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    pub fn new(positions: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Self {
+        Self { positions, triangles }
+    }
+
+    /// The three corner positions of triangle `t`.
+    pub fn corners(&self, t: usize) -> [Point3<f64>; 3] {
+        let [a, b, c] = self.triangles[t];
+        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+    }
+}

@@ -1,0 +1,174 @@
+//! From a raw file mesh to a solid the pipeline can trust: weld, clean, check the topology, make
+//! each shell's orientation consistent, close holes, orient shells by nesting, and measure the
+//! volume. Every change is counted and put into a warning; what cannot be made a solid is an error.
+
+use std::path::Path;
+
+use super::repair::{fill_holes, orient_by_nesting};
+use super::topology::{analyse, orient_consistently};
+use super::volume::{mass_properties, MassProperties};
+use super::weld::{weld, NEAR_DUPLICATE_TOLERANCE};
+use super::{load::read_obj, Mesh, MeshError};
+
+/// A closed, consistently oriented mesh and what it took to get there.
+#[derive(Debug, Clone)]
+pub struct PreparedMesh {
+    pub mesh: Mesh,
+    pub shells: usize,
+    /// Closed as loaded (after welding), before any hole was filled.
+    pub closed: bool,
+    /// Holes were filled or triangles/shells turned.
+    pub repaired: bool,
+    pub mass: MassProperties,
+    pub warnings: Vec<String>,
+    /// Pairs of shells that overlap without nesting (their overlap counts twice).
+    pub crossing_shells: Vec<(usize, usize)>,
+}
+
+/// Reads and prepares the OBJ file at `path`.
+pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
+    prepare(&read_obj(path)?)
+}
+
+/// Prepares a raw mesh (see the module docs).
+pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
+    let mut warnings = Vec::new();
+    let (mut mesh, welded) = weld(raw);
+    if mesh.triangles.is_empty() {
+        return Err(MeshError::AllDegenerate { dropped: welded.degenerate + welded.duplicate });
+    }
+    if welded.welded > 0 {
+        warnings.push(format!("welded {} coincident positions (seams or a triangle soup)", welded.welded));
+    }
+    if welded.near_duplicates > 0 {
+        warnings.push(format!(
+            "{} positions lie within {NEAR_DUPLICATE_TOLERANCE:e} of the size from another one and were kept apart",
+            welded.near_duplicates
+        ));
+    }
+    if welded.degenerate > 0 {
+        warnings.push(format!("dropped {} degenerate triangles (zero area)", welded.degenerate));
+    }
+    if welded.duplicate > 0 {
+        warnings.push(format!("dropped {} duplicate triangles", welded.duplicate));
+    }
+
+    let topology = analyse(&mesh);
+    let orientation = orient_consistently(&mut mesh, &topology);
+    if orientation.non_orientable > 0 {
+        return Err(MeshError::NonOrientable { shells: orientation.non_orientable });
+    }
+    let mut repaired = orientation.flipped > 0;
+    if orientation.flipped > 0 {
+        warnings.push(format!("turned {} triangles to agree with their neighbours", orientation.flipped));
+    }
+    if topology.non_manifold_edges > 0 {
+        warnings.push(format!(
+            "{} non-manifold edges (used by more than two triangles)",
+            topology.non_manifold_edges
+        ));
+    }
+
+    let closed = analyse(&mesh).is_closed();
+    let topology = if closed {
+        topology
+    } else {
+        let lengths = fill_holes(&mut mesh).map_err(|reason| MeshError::HoleNotClosable { reason })?;
+        let after = analyse(&mesh);
+        if !after.is_closed() {
+            return Err(MeshError::HoleNotClosable {
+                reason: format!("{} edges are still open after filling", after.boundary_edges),
+            });
+        }
+        repaired = true;
+        warnings.push(format!(
+            "open mesh: filled {} holes (boundary loops of {} edges)",
+            lengths.len(),
+            list(&lengths)
+        ));
+        after
+    };
+
+    let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
+    if !nesting.flipped.is_empty() {
+        repaired = true;
+        warnings.push(format!(
+            "turned shell(s) {} to face {}",
+            list(&nesting.flipped.iter().map(|s| s + 1).collect::<Vec<_>>()),
+            "the way their nesting requires (outer shells out, cavities in)"
+        ));
+    }
+    if !nesting.crossing.is_empty() {
+        let pairs: Vec<String> =
+            nesting.crossing.iter().map(|(a, b)| format!("{}&{}", a + 1, b + 1)).collect();
+        warnings.push(format!(
+            "shells {} cross each other: their overlap is counted twice in the volume",
+            pairs.join(", ")
+        ));
+    }
+
+    let mass = mass_properties(&mesh);
+    let (lo, hi) = super::volume::bounding_box(&mesh.positions);
+    let scale = (hi - lo).norm();
+    if !(mass.volume.abs() > 1e-12 * scale * scale * scale) {
+        return Err(MeshError::ZeroVolume { volume: mass.volume });
+    }
+    Ok(PreparedMesh {
+        mesh,
+        shells: topology.shells,
+        closed,
+        repaired,
+        mass,
+        warnings,
+        crossing_shells: nesting.crossing,
+    })
+}
+
+/// "3, 4 and 12".
+fn list(values: &[usize]) -> String {
+    let text: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+    match text.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => text.join(""),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::{cube, with_open_top};
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn inward_cube_is_turned_out() {
+        let mut mesh = cube();
+        for t in &mut mesh.triangles {
+            t.swap(1, 2);
+        }
+        let p = prepare(&mesh).unwrap();
+        assert!(p.closed && p.repaired);
+        assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn open_cube_is_filled_with_a_warning() {
+        let p = prepare(&with_open_top(cube())).unwrap();
+        assert!(!p.closed && p.repaired);
+        assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
+        assert!(
+            p.warnings.iter().any(|w| w == "open mesh: filled 1 holes (boundary loops of 4 edges)"),
+            "{:?}",
+            p.warnings
+        );
+    }
+
+    #[test]
+    fn flat_mesh_has_zero_volume() {
+        let mut mesh = cube();
+        for p in &mut mesh.positions {
+            p.z = 0.0;
+        }
+        // Flattened, the side faces become degenerate and top and bottom cancel.
+        assert!(prepare(&mesh).is_err());
+    }
+}

@@ -1,0 +1,95 @@
+//! Small exact meshes shared by the unit tests of the geometry modules.
+
+use nalgebra::Point3;
+
+use super::Mesh;
+
+/// The unit cube [0,1]³, outward, 12 triangles.
+pub fn cube() -> Mesh {
+    box_mesh(Point3::origin(), Point3::new(1.0, 1.0, 1.0))
+}
+
+/// An axis-aligned box between `lo` and `hi`, outward, 12 triangles.
+pub fn box_mesh(lo: Point3<f64>, hi: Point3<f64>) -> Mesh {
+    let p = |x: bool, y: bool, z: bool| {
+        Point3::new(if x { hi.x } else { lo.x }, if y { hi.y } else { lo.y }, if z { hi.z } else { lo.z })
+    };
+    let positions = vec![
+        p(false, false, false),
+        p(true, false, false),
+        p(true, true, false),
+        p(false, true, false),
+        p(false, false, true),
+        p(true, false, true),
+        p(true, true, true),
+        p(false, true, true),
+    ];
+    let triangles = vec![
+        [0, 2, 1],
+        [0, 3, 2],
+        [4, 5, 6],
+        [4, 6, 7],
+        [0, 1, 5],
+        [0, 5, 4],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 0, 4],
+        [3, 4, 7],
+    ];
+    Mesh::new(positions, triangles)
+}
+
+/// The mesh without its two top (+z) triangles of a [`box_mesh`].
+pub fn with_open_top(mut mesh: Mesh) -> Mesh {
+    mesh.triangles.drain(2..4);
+    mesh
+}
+
+/// All meshes in one, indices offset.
+pub fn merge(meshes: &[Mesh]) -> Mesh {
+    let mut out = Mesh::default();
+    for m in meshes {
+        let base = out.positions.len() as u32;
+        out.positions.extend_from_slice(&m.positions);
+        out.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    out
+}
+
+/// A UV sphere with `segments` around and `segments / 2` rings, outward.
+pub fn uv_sphere(center: Point3<f64>, radius: f64, segments: u32) -> Mesh {
+    let rings = (segments / 2).max(2);
+    let mut positions = vec![center + nalgebra::Vector3::new(0.0, 0.0, radius)];
+    for r in 1..rings {
+        let theta = std::f64::consts::PI * f64::from(r) / f64::from(rings);
+        for s in 0..segments {
+            let phi = 2.0 * std::f64::consts::PI * f64::from(s) / f64::from(segments);
+            positions.push(
+                center
+                    + radius
+                        * nalgebra::Vector3::new(
+                            theta.sin() * phi.cos(),
+                            theta.sin() * phi.sin(),
+                            theta.cos(),
+                        ),
+            );
+        }
+    }
+    positions.push(center - nalgebra::Vector3::new(0.0, 0.0, radius));
+    let south = positions.len() as u32 - 1;
+    let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+    let mut triangles = Vec::new();
+    for s in 0..segments {
+        triangles.push([0, ring(1, s), ring(1, s + 1)]);
+        triangles.push([south, ring(rings - 1, s + 1), ring(rings - 1, s)]);
+    }
+    for r in 1..rings - 1 {
+        for s in 0..segments {
+            triangles.push([ring(r, s), ring(r + 1, s), ring(r + 1, s + 1)]);
+            triangles.push([ring(r, s), ring(r + 1, s + 1), ring(r, s + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}

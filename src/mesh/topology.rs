@@ -1,0 +1,270 @@
+//! Edge topology of a triangle mesh: which triangles share an edge, the shells (connected
+//! components through shared edges), boundary and non-manifold edges, and a consistent orientation
+//! within each shell. A mesh is *closed* when every edge is traversed as often in one direction as
+//! in the other (for a manifold edge: exactly two triangles, opposite directions); then the signed
+//! volume is well defined even where more than two triangles meet at an edge.
+
+use super::Mesh;
+
+/// Half-edge `h` is the edge of triangle `h / 3` from corner `h % 3` to the next corner.
+type HalfEdge = u32;
+
+/// The edge-sharing structure of a mesh, computed by sorting half-edges by their endpoints.
+#[derive(Debug, Clone)]
+pub struct Topology {
+    /// Shell index of every triangle, numbered in order of each shell's first triangle.
+    pub shell_of: Vec<u32>,
+    pub shells: usize,
+    /// Undirected edges whose two directions are not used equally often.
+    pub boundary_edges: usize,
+    /// Undirected edges used by more than two triangles.
+    pub non_manifold_edges: usize,
+    /// For each half-edge, its partner across a manifold edge (exactly two users), or `u32::MAX`.
+    partner: Vec<HalfEdge>,
+}
+
+impl Topology {
+    pub fn is_closed(&self) -> bool {
+        self.boundary_edges == 0
+    }
+}
+
+fn half_edge_ends(mesh: &Mesh, h: HalfEdge) -> (u32, u32) {
+    let t = mesh.triangles[(h / 3) as usize];
+    let k = (h % 3) as usize;
+    (t[k], t[(k + 1) % 3])
+}
+
+/// Half-edges sorted so that those of one undirected edge are adjacent.
+fn sorted_half_edges(mesh: &Mesh) -> Vec<(u64, HalfEdge)> {
+    let mut edges: Vec<(u64, HalfEdge)> = (0..mesh.triangles.len() as u32 * 3)
+        .map(|h| {
+            let (a, b) = half_edge_ends(mesh, h);
+            let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+            ((u64::from(lo) << 32) | u64::from(hi), h)
+        })
+        .collect();
+    edges.sort_unstable();
+    edges
+}
+
+/// Runs of equal keys in the sorted half-edge list.
+fn edge_groups(edges: &[(u64, HalfEdge)]) -> impl Iterator<Item = &[(u64, HalfEdge)]> {
+    edges.chunk_by(|a, b| a.0 == b.0)
+}
+
+/// Finds shells, boundary and non-manifold edges.
+pub fn analyse(mesh: &Mesh) -> Topology {
+    let n = mesh.triangles.len();
+    let edges = sorted_half_edges(mesh);
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut partner = vec![u32::MAX; n * 3];
+    let (mut boundary_edges, mut non_manifold_edges) = (0, 0);
+    for group in edge_groups(&edges) {
+        let forward = group
+            .iter()
+            .filter(|(_, h)| {
+                let (a, b) = half_edge_ends(mesh, *h);
+                a < b
+            })
+            .count();
+        if 2 * forward != group.len() {
+            boundary_edges += 1;
+        }
+        if group.len() > 2 {
+            non_manifold_edges += 1;
+        }
+        if group.len() == 2 {
+            partner[group[0].1 as usize] = group[1].1;
+            partner[group[1].1 as usize] = group[0].1;
+        }
+        let first = group[0].1 / 3;
+        for (_, h) in &group[1..] {
+            union(&mut parent, first, h / 3);
+        }
+    }
+    // Number shells by their first triangle so the numbering follows the file.
+    let mut shell_id = vec![u32::MAX; n];
+    let mut shell_of = vec![0; n];
+    let mut shells = 0;
+    for t in 0..n {
+        let root = find(&mut parent, t as u32) as usize;
+        if shell_id[root] == u32::MAX {
+            shell_id[root] = shells;
+            shells += 1;
+        }
+        shell_of[t] = shell_id[root];
+    }
+    Topology { shell_of, shells: shells as usize, boundary_edges, non_manifold_edges, partner }
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        // The smaller root wins, so the result does not depend on visiting order.
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        parent[hi as usize] = lo;
+    }
+}
+
+/// What [`orient_consistently`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Orientation {
+    /// Triangles turned to agree with their shell's first triangle.
+    pub flipped: usize,
+    /// Shells with no consistent orientation (a Möbius strip or worse).
+    pub non_orientable: usize,
+}
+
+/// Turns triangles so that across every manifold edge the two triangles traverse it in opposite
+/// directions, spreading from each shell's first triangle. Non-manifold edges do not propagate.
+pub fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orientation {
+    let n = mesh.triangles.len();
+    let mut flip = vec![None::<bool>; n];
+    let mut report = Orientation::default();
+    let mut conflicted = vec![false; topology.shells];
+    let mut stack = Vec::new();
+    for seed in 0..n {
+        if flip[seed].is_some() {
+            continue;
+        }
+        flip[seed] = Some(false);
+        stack.push(seed as u32);
+        while let Some(t) = stack.pop() {
+            let flip_t = flip[t as usize].unwrap_or(false);
+            for k in 0..3 {
+                let h = t * 3 + k;
+                let p = topology.partner[h as usize];
+                if p == u32::MAX {
+                    continue;
+                }
+                let same_direction = half_edge_ends(mesh, h) == half_edge_ends(mesh, p);
+                let want = flip_t ^ same_direction;
+                let u = (p / 3) as usize;
+                match flip[u] {
+                    None => {
+                        flip[u] = Some(want);
+                        stack.push(u as u32);
+                    }
+                    Some(f) if f != want => conflicted[topology.shell_of[u] as usize] = true,
+                    Some(_) => {}
+                }
+            }
+        }
+    }
+    for (t, f) in flip.iter().enumerate() {
+        if *f == Some(true) {
+            mesh.triangles[t].swap(1, 2);
+            report.flipped += 1;
+        }
+    }
+    report.non_orientable = conflicted.iter().filter(|&&c| c).count();
+    report
+}
+
+/// The boundary of an open mesh as closed vertex loops, each following its unmatched half-edges
+/// (so a cap that closes it must run the other way). Fails if the unmatched half-edges do not
+/// chain into loops.
+pub fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
+    let edges = sorted_half_edges(mesh);
+    let mut unmatched: Vec<(u32, u32)> = Vec::new();
+    for group in edge_groups(&edges) {
+        let (mut forward, mut backward) = (Vec::new(), Vec::new());
+        for (_, h) in group {
+            let (a, b) = half_edge_ends(mesh, *h);
+            if a < b {
+                forward.push((a, b));
+            } else {
+                backward.push((a, b));
+            }
+        }
+        let excess = if forward.len() > backward.len() { forward } else { backward };
+        let matched = group.len() - excess.len();
+        unmatched.extend(excess.into_iter().skip(matched));
+    }
+    unmatched.sort_unstable();
+    let mut used = vec![false; unmatched.len()];
+    let mut loops = Vec::new();
+    for start in 0..unmatched.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let (first, mut at) = unmatched[start];
+        let mut lp = vec![first];
+        while at != first {
+            lp.push(at);
+            // The unused half-edge leaving `at` with the smallest end vertex (deterministic).
+            let from = unmatched.partition_point(|&(a, _)| a < at);
+            let next = (from..unmatched.len())
+                .take_while(|&i| unmatched[i].0 == at)
+                .find(|&i| !used[i])
+                .ok_or_else(|| format!("boundary edges around vertex {} do not form a loop", at + 1))?;
+            used[next] = true;
+            at = unmatched[next].1;
+            if lp.len() > unmatched.len() {
+                return Err("boundary edges do not form loops".into());
+            }
+        }
+        loops.push(lp);
+    }
+    Ok(loops)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_shapes::{cube, with_open_top};
+
+    #[test]
+    fn cube_is_one_closed_shell() {
+        let t = analyse(&cube());
+        assert_eq!((t.shells, t.boundary_edges, t.non_manifold_edges), (1, 0, 0));
+        assert!(t.is_closed());
+    }
+
+    #[test]
+    fn a_flipped_face_is_turned_back() {
+        let mut mesh = cube();
+        mesh.triangles[5].swap(0, 1);
+        let t = analyse(&mesh);
+        assert!(!t.is_closed());
+        let o = orient_consistently(&mut mesh, &t);
+        assert_eq!(o, Orientation { flipped: 1, non_orientable: 0 });
+        assert!(analyse(&mesh).is_closed());
+    }
+
+    #[test]
+    fn open_box_has_one_square_boundary_loop() {
+        let mesh = with_open_top(cube());
+        let loops = boundary_loops(&mesh).unwrap();
+        assert_eq!(loops.len(), 1);
+        assert_eq!(loops[0].len(), 4);
+        assert_eq!(analyse(&mesh).boundary_edges, 4);
+    }
+
+    #[test]
+    fn two_cubes_sharing_an_edge_are_closed_but_non_manifold() {
+        let a = cube();
+        let mut b = cube();
+        // Second cube at (1,1,0)-(2,2,1): shares the edge x=1,y=1 with the first.
+        for p in &mut b.positions {
+            p.x += 1.0;
+            p.y += 1.0;
+        }
+        let mesh = crate::mesh::test_shapes::merge(&[a, b]);
+        let (mesh, _) = crate::mesh::weld::weld(&mesh);
+        let t = analyse(&mesh);
+        assert_eq!(t.non_manifold_edges, 1);
+        assert!(t.is_closed());
+        assert_eq!(t.shells, 1, "an edge shared by four triangles joins the cubes into one shell");
+    }
+}

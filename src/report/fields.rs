@@ -1,0 +1,80 @@
+//! The Row's fields by name, in declaration order, taken from its serde form so that the CSV
+//! columns, the JSON keys and the `check` metric names can never drift apart from `Row` itself.
+//! Order comes from the serialised text (serde writes struct fields in declaration order), values
+//! from `serde_json::to_value`, which keeps every `f64` bit-exact.
+
+use std::sync::OnceLock;
+
+use serde::de::{Deserialize, Deserializer, IgnoredAny, MapAccess, Visitor};
+use serde_json::Value;
+
+use crate::eval::Row;
+
+/// The keys of a JSON object in the order they appear in the text.
+struct KeyOrder(Vec<String>);
+
+impl<'de> Deserialize<'de> for KeyOrder {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct KeysVisitor;
+        impl<'de> Visitor<'de> for KeysVisitor {
+            type Value = KeyOrder;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<KeyOrder, A::Error> {
+                let mut keys = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    map.next_value::<IgnoredAny>()?;
+                    keys.push(key);
+                }
+                Ok(KeyOrder(keys))
+            }
+        }
+        deserializer.deserialize_map(KeysVisitor)
+    }
+}
+
+/// Every field name of [`Row`], in declaration order (`object`, `file`, `status`, …).
+pub fn row_field_names() -> &'static [String] {
+    static NAMES: OnceLock<Vec<String>> = OnceLock::new();
+    NAMES.get_or_init(|| {
+        // A Row always serialises (plain data, string keys), so a failure here is a bug in Row.
+        let text = serde_json::to_string(&Row::new("x", "x")).expect("Row serialises to JSON");
+        let keys: KeyOrder = serde_json::from_str(&text).expect("a Row serialises to a JSON object");
+        keys.0
+    })
+}
+
+/// The fields of `row` as `(name, value)` pairs in declaration order; `None` is `Value::Null`.
+pub fn row_fields(row: &Row) -> Vec<(&'static str, Value)> {
+    let mut map = match serde_json::to_value(row) {
+        Ok(Value::Object(map)) => map,
+        _ => unreachable!("a Row serialises to a JSON object"),
+    };
+    row_field_names()
+        .iter()
+        .map(|name| (name.as_str(), map.remove(name).unwrap_or(Value::Null)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_follow_the_declaration_order() {
+        let names = row_field_names();
+        assert_eq!(&names[..5], ["object", "file", "status", "error", "warnings"]);
+        assert_eq!(names.last().map(String::as_str), Some("total_ms"));
+        assert!(names.iter().any(|n| n == "re_v_pct"));
+    }
+
+    #[test]
+    fn values_keep_floats_exact() {
+        let mut row = Row::new("a", "a.obj");
+        row.re_v_pct = Some(1.234_567_890_123_456_7e-13);
+        let fields = row_fields(&row);
+        let (_, v) = fields.iter().find(|(n, _)| *n == "re_v_pct").unwrap();
+        assert_eq!(v.as_f64(), Some(1.234_567_890_123_456_7e-13));
+    }
+}

@@ -1,0 +1,285 @@
+//! `report.md`: the run for people. The first columns follow the thesis' Table 4.1 (object,
+//! triangles, plane time, RE_V, mean tool distance), the rest add what cutsim measures beyond it;
+//! objects the thesis measured get a side-by-side table against its published figures.
+//! Numbers keep four significant digits and switch to scientific notation rather than round a
+//! nonzero value to zero (`1.23e-13`, never `0.0000`); a value that was not measured prints `–`.
+
+use std::fmt::Write as _;
+
+use serde_json::Value;
+
+use super::thesis::thesis_row_for;
+use super::Exporter;
+use crate::eval::{Row, RunRecord, Status};
+
+/// What a cell shows for a value that was not measured.
+pub const MISSING: &str = "–";
+
+pub struct MarkdownExporter;
+
+impl Exporter for MarkdownExporter {
+    fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {
+        Ok(render(run).into_bytes())
+    }
+}
+
+/// The whole report as text.
+pub fn render(run: &RunRecord) -> String {
+    let mut out = String::new();
+    let ok = run.objects.iter().filter(|r| r.status == Status::Ok).count();
+    let failed = run.objects.len() - ok;
+    // Writing to a String cannot fail, hence the ignored results below.
+    let _ = writeln!(out, "# cutsim report\n");
+    let _ = writeln!(
+        out,
+        "{} {}: {} objects, {ok} ok, {failed} failed.\n",
+        run.tool,
+        run.version,
+        run.objects.len()
+    );
+
+    out.push_str("## Configuration\n\n");
+    let mut settings = Vec::new();
+    flatten_config("", &run.config, &mut settings);
+    if settings.is_empty() {
+        out.push_str("No settings recorded.\n\n");
+    } else {
+        out.push_str("| setting | value |\n|---|---|\n");
+        for (key, value) in settings {
+            let _ = writeln!(out, "| `{}` | {} |", key, escape(&value));
+        }
+        out.push('\n');
+    }
+
+    out.push_str("## Results\n\n");
+    if run.objects.is_empty() {
+        out.push_str("No objects.\n\n");
+    } else {
+        results_table(&mut out, &run.objects);
+    }
+    thesis_table(&mut out, &run.objects);
+    problem_lists(&mut out, &run.objects);
+    out
+}
+
+fn results_table(out: &mut String, rows: &[Row]) {
+    out.push_str(
+        "| object | triangles | plane time [ms] | RE_V [%] | mean tool distance [mm] \
+         | status | plane method | loops | holes | cap area | max distance [mm] \
+         | p95 distance [mm] | reached [%] | orientation error [°] | limit violations \
+         | collisions | cycle time [s] |\n",
+    );
+    out.push_str("|---|--:|--:|--:|--:|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+    for row in rows {
+        let cells = [
+            escape(&row.object),
+            count(row.triangles),
+            number(row.plane_ms),
+            number(row.re_v_pct),
+            number(row.mean_tool_distance_mm),
+            status(row.status).to_string(),
+            row.plane_method
+                .as_deref()
+                .map_or_else(|| MISSING.to_string(), escape),
+            count(row.loops),
+            count(row.holes),
+            number(row.cap_area),
+            number(row.max_tool_distance_mm),
+            number(row.p95_tool_distance_mm),
+            number(row.reached_pct),
+            number(row.mean_orientation_error_deg),
+            count(row.limit_violations),
+            count(row.collisions),
+            number(row.cycle_time_s),
+        ];
+        let _ = writeln!(out, "| {} |", cells.join(" | "));
+    }
+    out.push('\n');
+}
+
+/// Our figures beside the thesis' for every object it also measured.
+fn thesis_table(out: &mut String, rows: &[Row]) {
+    let matched: Vec<_> = rows
+        .iter()
+        .filter_map(|row| thesis_row_for(&row.object).map(|thesis| (row, thesis)))
+        .collect();
+    if matched.is_empty() {
+        return;
+    }
+    out.push_str("## cutsim vs the 2020 thesis\n\n");
+    out.push_str(
+        "Thesis figures: Table 4.1, measured in Unity (C#) on 2020 hardware; \
+         each cutsim column is followed by the thesis' value.\n\n",
+    );
+    out.push_str(
+        "| object | triangles | thesis | plane time [ms] | thesis | RE_V [%] | thesis \
+         | mean tool distance [mm] | thesis |\n",
+    );
+    out.push_str("|---|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+    for (row, thesis) in matched {
+        let thesis_re_v = if thesis.re_v_pct == 0.0 {
+            "0".to_string()
+        } else {
+            format!("{:.4}", thesis.re_v_pct)
+        };
+        let cells = [
+            escape(&row.object),
+            count(row.triangles),
+            thesis.triangles.to_string(),
+            number(row.plane_ms),
+            format!("{:.0}", thesis.plane_ms),
+            number(row.re_v_pct),
+            thesis_re_v,
+            number(row.mean_tool_distance_mm),
+            format!("{:.2}", thesis.mean_tool_distance_mm),
+        ];
+        let _ = writeln!(out, "| {} |", cells.join(" | "));
+    }
+    out.push('\n');
+}
+
+/// Failed objects with their error, then repairs and suspicions of the others.
+fn problem_lists(out: &mut String, rows: &[Row]) {
+    let failed: Vec<_> = rows.iter().filter(|r| r.status == Status::Error).collect();
+    if !failed.is_empty() {
+        out.push_str("## Errors\n\n");
+        for row in failed {
+            let _ = writeln!(
+                out,
+                "- `{}` ({}): {}",
+                row.object,
+                row.file,
+                one_line(&row.error)
+            );
+        }
+        out.push('\n');
+    }
+    let warned: Vec<_> = rows.iter().filter(|r| !r.warnings.is_empty()).collect();
+    if !warned.is_empty() {
+        out.push_str("## Warnings\n\n");
+        for row in warned {
+            let _ = writeln!(
+                out,
+                "- `{}`: {}",
+                row.object,
+                one_line(&row.warnings.join("; "))
+            );
+        }
+        out.push('\n');
+    }
+}
+
+fn status(status: Status) -> &'static str {
+    match status {
+        Status::Ok => "ok",
+        Status::Error => "error",
+    }
+}
+
+fn count(value: Option<u64>) -> String {
+    value.map_or_else(|| MISSING.to_string(), |n| n.to_string())
+}
+
+fn number(value: Option<f64>) -> String {
+    value.map_or_else(|| MISSING.to_string(), format_significant)
+}
+
+/// Up to four significant digits in fixed notation between 0.001 and 100 000, scientific
+/// outside, so no nonzero value ever prints as zero: `0.7107`, `65.27`, `17582`, `1.23e-13`.
+/// Trailing zeros are dropped (`4.4`, not `4.400`): they would claim digits nobody measured.
+pub fn format_significant(x: f64) -> String {
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let magnitude = x.abs();
+    if (1e-3..1e5).contains(&magnitude) {
+        let decimals = (3 - magnitude.log10().floor() as i32).max(0) as usize;
+        trim_zeros(&format!("{x:.decimals$}")).to_string()
+    } else {
+        let text = format!("{x:.3e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        format!("{}e{exponent}", trim_zeros(mantissa))
+    }
+}
+
+/// `4.400` → `4.4`, `100.0` → `100`; text without a decimal point is left alone.
+fn trim_zeros(text: &str) -> &str {
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        text
+    }
+}
+
+/// `a.b.c = value` lines for a nested JSON config, keys sorted (serde_json's map order).
+fn flatten_config(prefix: &str, value: &Value, out: &mut Vec<(String, String)>) {
+    match value {
+        Value::Object(map) => {
+            for (key, inner) in map {
+                let path = if prefix.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{prefix}.{key}")
+                };
+                flatten_config(&path, inner, out);
+            }
+        }
+        Value::Null if prefix.is_empty() => {}
+        Value::String(s) => out.push((prefix.to_string(), s.clone())),
+        other => out.push((prefix.to_string(), other.to_string())),
+    }
+}
+
+/// Table cells cannot hold `|` or line breaks.
+fn escape(text: &str) -> String {
+    one_line(text).replace('|', "\\|")
+}
+
+fn one_line(text: &str) -> String {
+    text.split(['\n', '\r'])
+        .filter(|part| !part.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::tests::sample_run;
+
+    #[test]
+    fn report_snapshot() {
+        insta::assert_snapshot!(render(&sample_run()));
+    }
+
+    #[test]
+    fn empty_run_snapshot() {
+        let run = RunRecord {
+            tool: "cutsim".into(),
+            version: "0.1.0".into(),
+            config: Value::Null,
+            objects: Vec::new(),
+        };
+        insta::assert_snapshot!(render(&run));
+    }
+
+    #[test]
+    fn significant_digits_never_hide_a_nonzero_value() {
+        assert_eq!(format_significant(0.0), "0");
+        assert_eq!(format_significant(1.2e-13), "1.2e-13");
+        assert_eq!(format_significant(1.234_567e-13), "1.235e-13");
+        assert_eq!(format_significant(0.0008), "8e-4");
+        assert_eq!(format_significant(0.001_234_5), "0.001234");
+        assert_eq!(format_significant(0.7107), "0.7107");
+        assert_eq!(format_significant(4.4), "4.4");
+        assert_eq!(format_significant(65.27), "65.27");
+        assert_eq!(format_significant(100.0), "100");
+        assert_eq!(format_significant(17582.0), "17582");
+        assert_eq!(format_significant(2.5e7), "2.5e7");
+        assert_eq!(format_significant(-0.5), "-0.5");
+        assert_eq!(format_significant(f64::NAN), "NaN");
+    }
+}

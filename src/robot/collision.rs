@@ -1,0 +1,290 @@
+//! The object as a solid for collision checks: a closed `TriMesh` plus an inside test.
+//!
+//! Distance queries treat a triangle mesh as a hollow surface, so a capsule swallowed whole by the
+//! object would look clear. A capsule overlaps the solid when its segment comes within its radius
+//! of the surface, or when it does not reach the surface at all but one endpoint lies inside; the
+//! inside test uses parry's pseudo-normals, which need outward-facing triangles (fixed up here).
+
+use super::dh::{Frames, Joints};
+use super::Robot;
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::query;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{Segment, TriMesh, TriMeshFlags};
+use thiserror::Error;
+
+/// Why a mesh cannot serve as a collision solid.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CollisionError {
+    #[error("the collision mesh has no triangles")]
+    Empty,
+    #[error("triangle {triangle} uses vertex {index}, but the mesh has only {vertices} vertices")]
+    IndexOutOfRange { triangle: usize, index: u32, vertices: usize },
+    #[error("vertex {vertex} has a non-finite coordinate")]
+    NonFinite { vertex: usize },
+    #[error("the collision mesh encloses no volume (signed volume {volume:e} m³); it must be closed")]
+    NoVolume { volume: f64 },
+    #[error("parry rejected the collision mesh: {reason}")]
+    Rejected { reason: String },
+}
+
+/// A capsule in the base frame: segment `a → b` swept by a ball of `radius`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capsule {
+    pub a: Point3<f64>,
+    pub b: Point3<f64>,
+    pub radius: f64,
+}
+
+impl Capsule {
+    /// Point of the segment nearest to `p`.
+    pub fn nearest_segment_point(&self, p: &Point3<f64>) -> Point3<f64> {
+        let ab = self.b - self.a;
+        let len2 = ab.norm_squared();
+        if len2 <= f64::MIN_POSITIVE {
+            return self.a;
+        }
+        let t = ((p - self.a).dot(&ab) / len2).clamp(0.0, 1.0);
+        self.a + ab * t
+    }
+}
+
+/// One capsule of the robot posed for a joint vector: which link, and which DH frame carries it
+/// (joints `1..=frame` move it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PosedCapsule {
+    /// Index into [`Robot::capsules`], or `robot.capsules.len()` for the needle shaft.
+    pub link: usize,
+    pub frame: usize,
+    pub capsule: Capsule,
+}
+
+/// A closed object mesh in the robot base frame.
+#[derive(Debug, Clone)]
+pub struct Collider {
+    mesh: TriMesh,
+    centre: Point3<f64>,
+    /// Radius of a ball about `centre` that holds every vertex: a cheap first rejection.
+    bound: f64,
+}
+
+impl Collider {
+    /// Builds the solid from vertices and triangles (robot frame, metres). The mesh must be closed;
+    /// its winding may be inward or outward (inward meshes are flipped).
+    pub fn new(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Result<Self, CollisionError> {
+        if triangles.is_empty() {
+            return Err(CollisionError::Empty);
+        }
+        if let Some(vertex) = vertices.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
+            return Err(CollisionError::NonFinite { vertex });
+        }
+        for (triangle, t) in triangles.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&i| i as usize >= vertices.len()) {
+                return Err(CollisionError::IndexOutOfRange { triangle, index, vertices: vertices.len() });
+            }
+        }
+        // Signed volume and volume centroid by tetrahedra against the first vertex (thesis eq. 1).
+        let o = vertices[triangles[0][0] as usize].coords;
+        let (mut volume, mut moment) = (0.0, Vector3::zeros());
+        for t in triangles {
+            let [a, b, c] = t.map(|i| vertices[i as usize].coords - o);
+            let v = a.dot(&b.cross(&c)) / 6.0;
+            volume += v;
+            moment += (a + b + c) * (v / 4.0);
+        }
+        let scale = vertices.iter().map(|p| (p.coords - o).norm()).fold(0.0, f64::max);
+        if !(volume.abs() > 1e-12 * scale.powi(3)) {
+            return Err(CollisionError::NoVolume { volume });
+        }
+        let centre = Point3::from(o + moment / volume);
+        let indices: Vec<[u32; 3]> = if volume > 0.0 {
+            triangles.to_vec()
+        } else {
+            triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
+        };
+        let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
+        let mesh = TriMesh::with_flags(vertices.to_vec(), indices, TriMeshFlags::ORIENTED)
+            .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
+        Ok(Self { mesh, centre, bound })
+    }
+
+    /// Volume centroid: the push-out moves link points away from it.
+    pub fn centre(&self) -> Point3<f64> {
+        self.centre
+    }
+
+    /// True when `p` lies inside the solid.
+    pub fn contains_point(&self, p: &Point3<f64>) -> bool {
+        if (p - self.centre).norm() > self.bound {
+            return false;
+        }
+        self.mesh.project_local_point(p, true).is_inside
+    }
+
+    /// Distance from the segment `a → b` to the mesh surface (zero when it crosses it).
+    fn segment_surface_distance(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        let segment = Segment::new(*a, *b);
+        let id = Isometry3::identity();
+        // Segment against a composite shape is always supported; fall back to a point query on
+        // the nearer endpoint if a future parry says otherwise.
+        query::distance(&id, &segment, &id, &self.mesh)
+            .unwrap_or_else(|_| self.mesh.distance_to_local_point(a, false).min(self.mesh.distance_to_local_point(b, false)))
+    }
+
+    /// How deep a capsule reaches into the solid: `None` when it is clear, else the depth in metres
+    /// (radius minus clearance; for a capsule inside, radius plus the distance to the surface).
+    pub fn capsule_penetration(&self, capsule: &Capsule) -> Option<f64> {
+        let nearest = capsule.nearest_segment_point(&self.centre);
+        if (nearest - self.centre).norm() > self.bound + capsule.radius {
+            return None;
+        }
+        let d = self.segment_surface_distance(&capsule.a, &capsule.b);
+        if d < capsule.radius {
+            Some(capsule.radius - d)
+        } else if self.mesh.project_local_point(&capsule.a, true).is_inside {
+            Some(capsule.radius + d)
+        } else {
+            None
+        }
+    }
+
+    /// True when the capsule touches or enters the solid.
+    pub fn capsule_intersects(&self, capsule: &Capsule) -> bool {
+        self.capsule_penetration(capsule).is_some()
+    }
+
+    /// Capsules (links and needle shaft) of the robot at `q` that overlap the solid.
+    pub fn colliding_capsules(&self, robot: &Robot, q: &Joints) -> Vec<PosedCapsule> {
+        let frames = robot.chain.forward(q);
+        robot.posed_capsules(&frames, true).filter(|c| self.capsule_intersects(&c.capsule)).collect()
+    }
+
+    /// Number of colliding capsules at `q` (0 means the pose is clear).
+    pub fn collision_count(&self, robot: &Robot, q: &Joints) -> usize {
+        let frames = robot.chain.forward(q);
+        robot.posed_capsules(&frames, true).filter(|c| self.capsule_intersects(&c.capsule)).count()
+    }
+}
+
+/// Link capsules (and optionally the needle shaft) of `robot` posed by `frames`.
+pub(crate) fn posed_capsules<'a>(robot: &'a Robot, frames: &'a Frames, with_needle: bool) -> impl Iterator<Item = PosedCapsule> + 'a {
+    let links = robot.capsules.iter().enumerate().map(move |(link, c)| PosedCapsule {
+        link,
+        frame: c.frame,
+        capsule: Capsule { a: frames.frames[c.frame] * c.a, b: frames.frames[c.frame] * c.b, radius: c.radius },
+    });
+    // The needle shaft stops short of the tip: the tip touches the object by design.
+    let shaft_end = robot.tool_length - robot.needle_clearance;
+    let needle = (with_needle && shaft_end > 0.0).then(|| {
+        let flange = frames.flange();
+        PosedCapsule {
+            link: robot.capsules.len(),
+            frame: frames.frames.len() - 1,
+            capsule: Capsule { a: flange * Point3::origin(), b: flange * Point3::new(0.0, 0.0, shaft_end), radius: robot.needle_radius },
+        }
+    });
+    links.chain(needle)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// Axis-aligned box `centre ± half`, outward winding.
+    pub(crate) fn box_mesh(centre: Point3<f64>, half: Vector3<f64>) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+        let v: Vec<Point3<f64>> = (0..8)
+            .map(|i| {
+                let s = |bit: u32| if i & (1 << bit) != 0 { 1.0 } else { -1.0 };
+                centre + Vector3::new(s(0) * half.x, s(1) * half.y, s(2) * half.z)
+            })
+            .collect();
+        let t = vec![
+            [0, 2, 1], [1, 2, 3], // z-
+            [4, 5, 6], [5, 7, 6], // z+
+            [0, 1, 4], [1, 5, 4], // y-
+            [2, 6, 3], [3, 6, 7], // y+
+            [0, 4, 2], [2, 4, 6], // x-
+            [1, 3, 5], [3, 7, 5], // x+
+        ];
+        (v, t)
+    }
+
+    /// UV sphere of `radius` about `centre`, outward winding.
+    pub(crate) fn sphere_mesh(centre: Point3<f64>, radius: f64, rings: u32, sectors: u32) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+        use std::f64::consts::{PI, TAU};
+        let mut v = vec![centre + Vector3::z() * radius];
+        for r in 1..rings {
+            let phi = PI * r as f64 / rings as f64;
+            for s in 0..sectors {
+                let th = TAU * s as f64 / sectors as f64;
+                v.push(centre + radius * Vector3::new(phi.sin() * th.cos(), phi.sin() * th.sin(), phi.cos()));
+            }
+        }
+        v.push(centre - Vector3::z() * radius);
+        let south = v.len() as u32 - 1;
+        let idx = |r: u32, s: u32| 1 + (r - 1) * sectors + s % sectors;
+        let mut t = Vec::new();
+        for s in 0..sectors {
+            t.push([0, idx(1, s), idx(1, s + 1)]);
+            t.push([south, idx(rings - 1, s + 1), idx(rings - 1, s)]);
+        }
+        for r in 1..rings - 1 {
+            for s in 0..sectors {
+                t.push([idx(r, s), idx(r + 1, s), idx(r + 1, s + 1)]);
+                t.push([idx(r, s), idx(r + 1, s + 1), idx(r, s + 1)]);
+            }
+        }
+        (v, t)
+    }
+
+    #[test]
+    fn containment_and_capsules_against_a_box() {
+        let (v, t) = box_mesh(Point3::new(0.4, 0.0, 0.2), Vector3::new(0.05, 0.05, 0.05));
+        let c = Collider::new(&v, &t).expect("closed box");
+        assert!((c.centre() - Point3::new(0.4, 0.0, 0.2)).norm() < 1e-12);
+        assert!(c.contains_point(&Point3::new(0.41, 0.01, 0.22)));
+        assert!(!c.contains_point(&Point3::new(0.46, 0.0, 0.2)));
+        // Wholly inside: hollow distance would say clear.
+        let inside = Capsule { a: Point3::new(0.39, 0.0, 0.2), b: Point3::new(0.41, 0.0, 0.2), radius: 0.001 };
+        assert!(c.capsule_intersects(&inside));
+        let p = c.capsule_penetration(&inside).expect("inside");
+        assert!((p - (0.001 + 0.04)).abs() < 1e-9, "depth {p}");
+        // Crossing the surface.
+        let crossing = Capsule { a: Point3::new(0.3, 0.0, 0.2), b: Point3::new(0.5, 0.0, 0.2), radius: 0.001 };
+        assert!(c.capsule_intersects(&crossing));
+        // Grazing: 1 cm above the top face with a 2 cm radius penetrates 1 cm.
+        let above = Capsule { a: Point3::new(0.38, 0.0, 0.26), b: Point3::new(0.42, 0.0, 0.26), radius: 0.02 };
+        assert!((c.capsule_penetration(&above).expect("grazes") - 0.01).abs() < 1e-9);
+        let clear = Capsule { radius: 0.005, ..above };
+        assert!(!c.capsule_intersects(&clear));
+    }
+
+    #[test]
+    fn inward_winding_is_flipped() {
+        let (v, t) = box_mesh(Point3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 1.0));
+        let flipped: Vec<[u32; 3]> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
+        let c = Collider::new(&v, &flipped).expect("closed box");
+        assert!(c.contains_point(&Point3::new(0.5, 0.5, 0.5)));
+        assert!(!c.contains_point(&Point3::new(1.5, 0.5, 0.5)));
+    }
+
+    #[test]
+    fn bad_meshes_are_errors() {
+        let (v, t) = box_mesh(Point3::origin(), Vector3::new(1.0, 1.0, 1.0));
+        assert_eq!(Collider::new(&v, &[]).err(), Some(CollisionError::Empty));
+        assert_eq!(Collider::new(&v[..4], &t).err().map(|e| matches!(e, CollisionError::IndexOutOfRange { .. })), Some(true));
+        assert!(matches!(Collider::new(&v, &t[..1]), Err(CollisionError::NoVolume { .. })));
+        let mut nan = v.clone();
+        nan[3].x = f64::NAN;
+        assert_eq!(Collider::new(&nan, &t).err(), Some(CollisionError::NonFinite { vertex: 3 }));
+    }
+
+    #[test]
+    fn sphere_contains_its_centre() {
+        let (v, t) = sphere_mesh(Point3::new(0.35, 0.0, 0.25), 0.075, 16, 32);
+        let c = Collider::new(&v, &t).expect("closed sphere");
+        assert!(c.contains_point(&Point3::new(0.35, 0.0, 0.25)));
+        assert!(c.contains_point(&Point3::new(0.35, 0.07, 0.25)));
+        assert!(!c.contains_point(&Point3::new(0.35, 0.08, 0.25)));
+    }
+}
