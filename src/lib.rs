@@ -9,6 +9,9 @@
 //! needle targets, [`robot`] tracks them with CCD, [`eval`] runs the pipeline per object and per
 //! batch, [`report`] writes the tables, [`check`] gates CI on them and [`generate`] makes test objects.
 
+pub mod cli;
+pub mod eval;
 pub mod mesh;
 pub mod plane;
+pub mod report;
 pub mod rng;

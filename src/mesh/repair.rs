@@ -123,14 +123,19 @@ fn box_inside(inner: &Shell, outer: &Shell) -> bool {
     (0..3).all(|i| outer.lo[i] <= inner.lo[i] && inner.hi[i] <= outer.hi[i])
 }
 
-/// A few points on the shell's surface: triangle centroids spread over its triangle list.
+/// Points on the shell's surface to test against other shells: up to 64 vertices spread over its
+/// triangle list, enough to see a spout that pokes into a body.
 fn sample_points(mesh: &Mesh, shell: &Shell) -> Vec<Point3<f64>> {
-    const SAMPLES: usize = 7;
+    const SAMPLES: usize = 64;
     let n = shell.triangles.len();
-    (0..SAMPLES.min(n))
-        .map(|k| {
-            let [a, b, c] = mesh.corners(shell.triangles[k * n / SAMPLES.min(n)] as usize);
-            Point3::from((a.coords + b.coords + c.coords) / 3.0)
+    let k = SAMPLES.min(n);
+    (0..k)
+        .map(|i| {
+            let t = shell.triangles[i * n / k] as usize;
+            // Nudge off the vertex toward the triangle centroid so the ray starts inside a face.
+            let [a, b, c] = mesh.corners(t);
+            let centroid = (a.coords + b.coords + c.coords) / 3.0;
+            Point3::from(a.coords * 0.9 + centroid * 0.1)
         })
         .collect()
 }

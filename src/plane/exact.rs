@@ -64,6 +64,16 @@ pub fn principal_axes(mass: &MassProperties) -> (Vector3<f64>, Vector3<f64>) {
     (n0, u)
 }
 
+/// `v` or `−v`, whichever points up: `z > 0`, else `y > 0`, else `x > 0` (the thesis' `C > 0`).
+pub fn upward(v: Vector3<f64>) -> Vector3<f64> {
+    let key = if v.z != 0.0 { v.z } else if v.y != 0.0 { v.y } else { v.x };
+    if key < 0.0 {
+        -v
+    } else {
+        v
+    }
+}
+
 /// `v` or `−v`, whichever has its largest-magnitude component positive (ties: the first).
 pub fn canonical_sign(v: Vector3<f64>) -> Vector3<f64> {
     let i = v.iamax();

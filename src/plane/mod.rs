@@ -107,11 +107,11 @@ pub fn find_halving_plane(mesh: &Mesh, mass: &MassProperties, method: PlaneMetho
     let (normal, d_rel, evaluations) = match method {
         PlaneMethod::Exact => {
             let (n, k) = exact::exact_normal(&tree, mass);
-            (n, 0.0, k)
+            (exact::upward(n), 0.0, k)
         }
         PlaneMethod::Box => {
             let (n, k) = box_complex::box_normal(&tree, seed);
-            (n, 0.0, k)
+            (exact::upward(n), 0.0, k)
         }
         PlaneMethod::Normal(n) => {
             let n = Vector3::from(n).normalize();

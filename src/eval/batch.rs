@@ -1,0 +1,107 @@
+//! A batch of objects: evaluated in parallel on a rayon pool of `--jobs` threads, with a progress
+//! bar, and the outputs rewritten after every finished object (rows in input order, whatever the
+//! thread count) so that a crash late in a long batch loses nothing.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use super::{evaluate_object, EvalConfig, Row, RunRecord};
+
+/// One input file and the object name it gets in the table.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Input {
+    pub path: PathBuf,
+    pub object: String,
+}
+
+/// Expands files and directories (their `*.obj`, sorted) into inputs with unique object names.
+/// A path that does not exist is kept, so that its row reports it.
+pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
+    let mut files = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+                .with_context(|| format!("cannot list the directory {}", path.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")))
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    let mut inputs: Vec<Input> = Vec::with_capacity(files.len());
+    for path in files {
+        let stem = path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned());
+        let mut object = stem.clone();
+        let mut k = 2;
+        while inputs.iter().any(|i| i.object == object) {
+            object = format!("{stem}-{k}");
+            k += 1;
+        }
+        inputs.push(Input { path, object });
+    }
+    Ok(inputs)
+}
+
+/// How the batch reports progress and where it saves what it has so far.
+pub struct BatchOptions<'a> {
+    pub jobs: usize,
+    pub quiet: bool,
+    /// Called with the record so far after every finished object (in input order).
+    pub save: &'a (dyn Fn(&RunRecord) -> Result<()> + Sync),
+}
+
+/// Evaluates every input and returns the complete record.
+pub fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) -> Result<RunRecord> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs)
+        .build()
+        .context("cannot start the worker threads")?;
+    let progress = progress_bar(inputs.len() as u64, options.quiet);
+    let done: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; inputs.len()]);
+    let config_json = serde_json::to_value(config).context("cannot record the configuration")?;
+    let record_of = |rows: &[Option<Row>]| RunRecord {
+        tool: "cutsim".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        config: config_json.clone(),
+        objects: rows.iter().flatten().cloned().collect(),
+    };
+    pool.install(|| {
+        inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
+            let row = evaluate_object(&input.path, &input.object, config);
+            progress.set_message(input.object.clone());
+            progress.inc(1);
+            let mut rows = done.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+            rows[i] = Some(row);
+            (options.save)(&record_of(&rows))
+        })
+    })?;
+    progress.finish_and_clear();
+    let rows = done.into_inner().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+    Ok(record_of(&rows))
+}
+
+fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
+    let target = if quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} objects  {elapsed}  {msg}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// The directory an object's exported files go to, created if needed.
+pub fn ensure_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the directory {}", dir.display()))
+}

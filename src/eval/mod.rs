@@ -1,0 +1,12 @@
+//! Running the pipeline: [`evaluate_object`] turns one file into one [`Row`]; [`run_batch`] does
+//! that for many files in parallel and keeps the outputs up to date as objects finish.
+
+mod batch;
+mod config;
+mod object;
+pub mod row;
+
+pub use batch::{collect_inputs, ensure_dir, run_batch, BatchOptions, Input};
+pub use config::EvalConfig;
+pub use object::evaluate_object;
+pub use row::{Row, RunRecord, Status};
