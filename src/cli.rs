@@ -79,7 +79,12 @@ fn parse_plane(s: &str) -> Result<PlaneMethod, String> {
 impl EvalArgs {
     /// The evaluation settings these arguments ask for.
     pub fn config(&self) -> EvalConfig {
-        EvalConfig { plane: self.plane.plane, seed: self.plane.seed, export_dir: self.export.clone() }
+        EvalConfig {
+            plane: self.plane.plane,
+            seed: self.plane.seed,
+            export_dir: self.export.clone(),
+            ..EvalConfig::default()
+        }
     }
 
     /// The inputs, `objects/` when none are given.

@@ -9,7 +9,9 @@
 //! needle targets, [`robot`] tracks them with CCD, [`eval`] runs the pipeline per object and per
 //! batch, [`report`] writes the tables, [`check`] gates CI on them and [`generate`] makes test objects.
 
+pub mod check;
 pub mod cli;
+pub mod cut;
 pub mod eval;
 pub mod mesh;
 pub mod plane;

@@ -38,7 +38,8 @@ pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
     }
     let mut inputs: Vec<Input> = Vec::with_capacity(files.len());
     for path in files {
-        let stem = path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned());
+        let stem =
+            path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned());
         let mut object = stem.clone();
         let mut k = 2;
         while inputs.iter().any(|i| i.object == object) {

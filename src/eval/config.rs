@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use crate::cut::DEFAULT_ON_PLANE_EPSILON;
 use crate::plane::PlaneMethod;
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.
@@ -14,6 +15,8 @@ pub struct EvalConfig {
     pub plane: PlaneMethod,
     /// Seed for the seeded searches (`box`).
     pub seed: u64,
+    /// Vertices nearer the plane than this fraction of the object's size count as on it.
+    pub on_plane_epsilon: f64,
     /// Where to write the per-object halves, loops, path and joints (`--export`).
     #[serde(skip)]
     pub export_dir: Option<PathBuf>,
@@ -21,6 +24,11 @@ pub struct EvalConfig {
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        Self { plane: PlaneMethod::Exact, seed: 1, export_dir: None }
+        Self {
+            plane: PlaneMethod::Exact,
+            seed: 1,
+            on_plane_epsilon: DEFAULT_ON_PLANE_EPSILON,
+            export_dir: None,
+        }
     }
 }

@@ -3,10 +3,12 @@
 
 mod batch;
 mod config;
+mod export;
 mod object;
 pub mod row;
 
 pub use batch::{collect_inputs, ensure_dir, run_batch, BatchOptions, Input};
 pub use config::EvalConfig;
+pub use export::export_cut;
 pub use object::evaluate_object;
 pub use row::{Row, RunRecord, Status};

@@ -4,7 +4,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::{EvalConfig, Row};
+use super::{export_cut, EvalConfig, Row};
+use crate::cut::{cut_mesh, LoopKind};
 use crate::mesh;
 use crate::plane::find_halving_plane;
 
@@ -41,5 +42,25 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     row.plane_evaluations = Some(search.evaluations as u64);
     row.plane_ms = Some(search.elapsed_ms);
     row.re_v_pct = Some(search.relative_error * 100.0);
+
+    let started = Instant::now();
+    let cut = cut_mesh(&prepared, &search.plane, config.on_plane_epsilon).map_err(|e| e.to_string())?;
+    row.cut_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+    let volume = prepared.mass.volume;
+    // RE_V (eq. 4) from the two closed halves, not from the search.
+    row.re_v_pct = Some((cut.volume_above - cut.volume_below).abs() / volume * 100.0);
+    row.volume_balance = Some((cut.volume_above + cut.volume_below - volume) / volume);
+    row.loops = Some(cut.loops.len() as u64);
+    row.holes = Some(cut.loops.iter().filter(|l| l.kind == LoopKind::Hole).count() as u64);
+    row.cap_triangles = Some(cut.cap_triangles as u64);
+    row.cap_area = Some(cut.cap_area);
+    let inside = cut.loops.iter().filter(|l| l.kind == LoopKind::Inside).count();
+    if inside > 0 {
+        row.warnings
+            .push(format!("{inside} cut loops lie inside other shells' material and cannot be reached"));
+    }
+    if let Some(dir) = &config.export_dir {
+        export_cut(dir, &row.object, &search.plane, &cut).map_err(|e| format!("{e:#}"))?;
+    }
     Ok(())
 }

@@ -23,6 +23,11 @@ pub struct PreparedMesh {
     pub warnings: Vec<String>,
     /// Pairs of shells that overlap without nesting (their overlap counts twice).
     pub crossing_shells: Vec<(usize, usize)>,
+    /// Shell of every triangle.
+    pub shell_of: Vec<u32>,
+    /// The solid each shell bounds: an outer shell (even nesting depth) is its own solid, a cavity
+    /// belongs to the shell that contains it. Sections are capped per solid.
+    pub solid_of_shell: Vec<u32>,
 }
 
 /// Reads and prepares the OBJ file at `path`.
@@ -113,6 +118,12 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     if !(mass.volume.abs() > 1e-12 * scale * scale * scale) {
         return Err(MeshError::ZeroVolume { volume: mass.volume });
     }
+    let solid_of_shell = (0..topology.shells)
+        .map(|s| match (nesting.depth[s] % 2, nesting.parent[s]) {
+            (1, Some(outer)) => outer as u32,
+            _ => s as u32,
+        })
+        .collect();
     Ok(PreparedMesh {
         mesh,
         shells: topology.shells,
@@ -121,6 +132,8 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
         mass,
         warnings,
         crossing_shells: nesting.crossing,
+        shell_of: topology.shell_of,
+        solid_of_shell,
     })
 }
 

@@ -49,6 +49,8 @@ struct Shell {
 pub struct Nesting {
     /// Nesting depth of each shell (0 = outermost).
     pub depth: Vec<usize>,
+    /// The innermost shell containing each shell, if any.
+    pub parent: Vec<Option<usize>>,
     /// Shells whose triangles were all turned.
     pub flipped: Vec<usize>,
     /// Pairs of shells that cross each other.
@@ -77,7 +79,8 @@ pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Ne
             })
             .sum();
     }
-    let mut nesting = Nesting { depth: vec![0; shells], ..Default::default() };
+    let mut nesting = Nesting { depth: vec![0; shells], parent: vec![None; shells], ..Default::default() };
+    let mut containers: Vec<Vec<usize>> = vec![Vec::new(); shells];
     if shells > 1 {
         for a in 0..shells {
             for b in 0..shells {
@@ -88,6 +91,7 @@ pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Ne
                 let inside = samples.iter().filter(|p| contains(mesh, &list[b], p)).count();
                 if inside == samples.len() && box_inside(&list[a], &list[b]) {
                     nesting.depth[a] += 1;
+                    containers[a].push(b);
                 } else if inside > 0 && a < b {
                     nesting.crossing.push((a, b));
                 } else if inside == 0 && a < b {
@@ -100,6 +104,10 @@ pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Ne
                 }
             }
         }
+    }
+    // The innermost container is the one nested deepest itself.
+    for (a, found) in containers.iter().enumerate() {
+        nesting.parent[a] = found.iter().copied().max_by_key(|&b| (nesting.depth[b], std::cmp::Reverse(b)));
     }
     for (s, shell) in list.iter().enumerate() {
         let want_positive = nesting.depth[s] % 2 == 0;
@@ -209,6 +217,7 @@ mod tests {
         let topology = analyse(&mesh);
         let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
         assert_eq!(nesting.depth, vec![0, 1, 2]);
+        assert_eq!(nesting.parent, vec![None, Some(0), Some(1)]);
         assert_eq!(nesting.flipped, vec![1]);
         assert!(nesting.crossing.is_empty());
         let expected = signed_volume(&outer) - signed_volume(&cavity) + 1.0;

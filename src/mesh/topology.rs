@@ -190,29 +190,32 @@ pub fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
         let matched = group.len() - excess.len();
         unmatched.extend(excess.into_iter().skip(matched));
     }
-    unmatched.sort_unstable();
-    let mut used = vec![false; unmatched.len()];
+    chain_loops(unmatched)
+}
+
+/// Chains directed edges `(a, b)` into closed vertex loops that follow them. Where several edges
+/// leave a vertex, the one with the smallest end vertex is taken first (deterministic). Fails if
+/// the edges do not close up.
+pub fn chain_loops(mut edges: Vec<(u32, u32)>) -> Result<Vec<Vec<u32>>, String> {
+    edges.sort_unstable();
+    let mut used = vec![false; edges.len()];
     let mut loops = Vec::new();
-    for start in 0..unmatched.len() {
+    for start in 0..edges.len() {
         if used[start] {
             continue;
         }
         used[start] = true;
-        let (first, mut at) = unmatched[start];
+        let (first, mut at) = edges[start];
         let mut lp = vec![first];
         while at != first {
             lp.push(at);
-            // The unused half-edge leaving `at` with the smallest end vertex (deterministic).
-            let from = unmatched.partition_point(|&(a, _)| a < at);
-            let next = (from..unmatched.len())
-                .take_while(|&i| unmatched[i].0 == at)
+            let from = edges.partition_point(|&(a, _)| a < at);
+            let next = (from..edges.len())
+                .take_while(|&i| edges[i].0 == at)
                 .find(|&i| !used[i])
-                .ok_or_else(|| format!("boundary edges around vertex {} do not form a loop", at + 1))?;
+                .ok_or_else(|| format!("the edges around vertex {} do not form a loop", at + 1))?;
             used[next] = true;
-            at = unmatched[next].1;
-            if lp.len() > unmatched.len() {
-                return Err("boundary edges do not form loops".into());
-            }
+            at = edges[next].1;
         }
         loops.push(lp);
     }

@@ -51,10 +51,7 @@ pub fn row_fields(row: &Row) -> Vec<(&'static str, Value)> {
         Ok(Value::Object(map)) => map,
         _ => unreachable!("a Row serialises to a JSON object"),
     };
-    row_field_names()
-        .iter()
-        .map(|name| (name.as_str(), map.remove(name).unwrap_or(Value::Null)))
-        .collect()
+    row_field_names().iter().map(|name| (name.as_str(), map.remove(name).unwrap_or(Value::Null))).collect()
 }
 
 #[cfg(test)]

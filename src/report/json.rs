@@ -25,7 +25,8 @@ mod tests {
         let run = sample_run();
         let bytes = JsonExporter.serialize(&run).unwrap();
         let back: RunRecord = serde_json::from_slice(&bytes).unwrap();
-        assert_eq!(back, run);
+        // Needs serde_json's `float_roundtrip` feature: its default parser may miss by one ULP.
+        assert_eq!(back, run, "enable serde_json's float_roundtrip feature");
     }
 
     #[test]

@@ -59,6 +59,9 @@ pub fn render(run: &RunRecord) -> String {
     }
     thesis_table(&mut out, &run.objects);
     problem_lists(&mut out, &run.objects);
+    // Sections end in a blank line; the file ends in exactly one newline.
+    out.truncate(out.trim_end().len());
+    out.push('\n');
     out
 }
 
@@ -78,9 +81,7 @@ fn results_table(out: &mut String, rows: &[Row]) {
             number(row.re_v_pct),
             number(row.mean_tool_distance_mm),
             status(row.status).to_string(),
-            row.plane_method
-                .as_deref()
-                .map_or_else(|| MISSING.to_string(), escape),
+            row.plane_method.as_deref().map_or_else(|| MISSING.to_string(), escape),
             count(row.loops),
             count(row.holes),
             number(row.cap_area),
@@ -99,10 +100,8 @@ fn results_table(out: &mut String, rows: &[Row]) {
 
 /// Our figures beside the thesis' for every object it also measured.
 fn thesis_table(out: &mut String, rows: &[Row]) {
-    let matched: Vec<_> = rows
-        .iter()
-        .filter_map(|row| thesis_row_for(&row.object).map(|thesis| (row, thesis)))
-        .collect();
+    let matched: Vec<_> =
+        rows.iter().filter_map(|row| thesis_row_for(&row.object).map(|thesis| (row, thesis))).collect();
     if matched.is_empty() {
         return;
     }
@@ -117,11 +116,8 @@ fn thesis_table(out: &mut String, rows: &[Row]) {
     );
     out.push_str("|---|--:|--:|--:|--:|--:|--:|--:|--:|\n");
     for (row, thesis) in matched {
-        let thesis_re_v = if thesis.re_v_pct == 0.0 {
-            "0".to_string()
-        } else {
-            format!("{:.4}", thesis.re_v_pct)
-        };
+        let thesis_re_v =
+            if thesis.re_v_pct == 0.0 { "0".to_string() } else { format!("{:.4}", thesis.re_v_pct) };
         let cells = [
             escape(&row.object),
             count(row.triangles),
@@ -144,13 +140,7 @@ fn problem_lists(out: &mut String, rows: &[Row]) {
     if !failed.is_empty() {
         out.push_str("## Errors\n\n");
         for row in failed {
-            let _ = writeln!(
-                out,
-                "- `{}` ({}): {}",
-                row.object,
-                row.file,
-                one_line(&row.error)
-            );
+            let _ = writeln!(out, "- `{}` ({}): {}", row.object, row.file, one_line(&row.error));
         }
         out.push('\n');
     }
@@ -158,12 +148,7 @@ fn problem_lists(out: &mut String, rows: &[Row]) {
     if !warned.is_empty() {
         out.push_str("## Warnings\n\n");
         for row in warned {
-            let _ = writeln!(
-                out,
-                "- `{}`: {}",
-                row.object,
-                one_line(&row.warnings.join("; "))
-            );
+            let _ = writeln!(out, "- `{}`: {}", row.object, one_line(&row.warnings.join("; ")));
         }
         out.push('\n');
     }
@@ -219,11 +204,7 @@ fn flatten_config(prefix: &str, value: &Value, out: &mut Vec<(String, String)>) 
     match value {
         Value::Object(map) => {
             for (key, inner) in map {
-                let path = if prefix.is_empty() {
-                    key.clone()
-                } else {
-                    format!("{prefix}.{key}")
-                };
+                let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
                 flatten_config(&path, inner, out);
             }
         }
@@ -239,10 +220,7 @@ fn escape(text: &str) -> String {
 }
 
 fn one_line(text: &str) -> String {
-    text.split(['\n', '\r'])
-        .filter(|part| !part.is_empty())
-        .collect::<Vec<_>>()
-        .join(" ")
+    text.split(['\n', '\r']).filter(|part| !part.is_empty()).collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]

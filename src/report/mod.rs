@@ -76,10 +76,8 @@ pub fn write_all(run: &RunRecord, out_dir: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create the results directory {}", out_dir.display()))?;
     for format in Format::ALL {
         let path = out_dir.join(format.file_name());
-        let bytes = format
-            .exporter()
-            .serialize(run)
-            .with_context(|| format!("cannot format {}", path.display()))?;
+        let bytes =
+            format.exporter().serialize(run).with_context(|| format!("cannot format {}", path.display()))?;
         write_replacing(&path, &bytes)?;
     }
     Ok(())
@@ -100,17 +98,13 @@ pub fn write_replacing(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// `dir/.name.tmp-PID`: hidden, unique per process, and on the same file system as `path`.
 fn temporary_sibling(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
 /// Reads a `metrics.json` written by [`write_all`].
 pub fn read_run(path: &Path) -> anyhow::Result<RunRecord> {
-    let text =
-        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| {
         format!(
             "{} is not a cutsim metrics.json (expected {{\"tool\", \"version\", \"config\", \"objects\"}})",

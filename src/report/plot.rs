@@ -41,14 +41,9 @@ impl Exporter for PlaneTimePlot {
 pub fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
     let mut series: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     for row in &run.objects {
-        if let (Some(method), Some(triangles), Some(ms)) =
-            (&row.plane_method, row.triangles, row.plane_ms)
-        {
+        if let (Some(method), Some(triangles), Some(ms)) = (&row.plane_method, row.triangles, row.plane_ms) {
             if triangles > 0 && ms > 0.0 && ms.is_finite() {
-                series
-                    .entry(method.clone())
-                    .or_default()
-                    .push((triangles as f64, ms));
+                series.entry(method.clone()).or_default().push((triangles as f64, ms));
             }
         }
     }
@@ -61,10 +56,8 @@ pub fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
 /// The SVG document.
 pub fn render(run: &RunRecord) -> anyhow::Result<String> {
     let ours = series_by_method(run);
-    let thesis: Vec<(f64, f64)> = THESIS_TABLE_4_1
-        .iter()
-        .map(|row| (row.triangles as f64, row.plane_ms))
-        .collect();
+    let thesis: Vec<(f64, f64)> =
+        THESIS_TABLE_4_1.iter().map(|row| (row.triangles as f64, row.plane_ms)).collect();
     let all = ours.values().flatten().chain(&thesis);
     let (x_range, y_range) = decade_ranges(all);
 
@@ -75,12 +68,11 @@ pub fn render(run: &RunRecord) -> anyhow::Result<String> {
         let mut chart = ChartBuilder::on(&root)
             .caption("Halving-plane search time", ("sans-serif", 22))
             .margin(16)
+            // Room for the last tick label, which is centred on the right edge.
+            .margin_right(40)
             .x_label_area_size(48)
             .y_label_area_size(64)
-            .build_cartesian_2d(
-                (x_range.0..x_range.1).log_scale(),
-                (y_range.0..y_range.1).log_scale(),
-            )?;
+            .build_cartesian_2d((x_range.0..x_range.1).log_scale(), (y_range.0..y_range.1).log_scale())?;
         chart
             .configure_mesh()
             .x_desc("triangles")

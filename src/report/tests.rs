@@ -46,10 +46,7 @@ pub(crate) fn sample_run() -> RunRecord {
     cube.re_v_pct = Some(1.234_567_890_123_4e-13);
 
     let mut bunny = ok_row("bunny", 69_451, "exact");
-    bunny.warnings = vec![
-        "welded 24 duplicate vertices".to_string(),
-        "filled 1 hole".to_string(),
-    ];
+    bunny.warnings = vec!["welded 24 duplicate vertices".to_string(), "filled 1 hole".to_string()];
     bunny.closed = Some(false);
     bunny.repaired = Some(true);
     bunny.volume = Some(0.001_157_3);
@@ -122,10 +119,8 @@ mod write_and_read {
         write_all(&run, &out).unwrap();
         // Rewriting after another object replaces the files and leaves no temporaries behind.
         write_all(&run, &out).unwrap();
-        let mut names: Vec<_> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .collect();
+        let mut names: Vec<_> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
         names.sort();
         let mut expected: Vec<_> = Format::ALL.iter().map(|f| f.file_name()).collect();
         expected.sort();

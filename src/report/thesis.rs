@@ -20,13 +20,7 @@ const fn row(
     re_v_pct: f64,
     mean_tool_distance_mm: f64,
 ) -> ThesisRow {
-    ThesisRow {
-        object,
-        triangles,
-        plane_ms,
-        re_v_pct,
-        mean_tool_distance_mm,
-    }
+    ThesisRow { object, triangles, plane_ms, re_v_pct, mean_tool_distance_mm }
 }
 
 /// Table 4.1 of the thesis, in its own order (by triangle count).
@@ -50,8 +44,7 @@ pub const THESIS_TABLE_4_1: [ThesisRow; 13] = [
 pub fn thesis_row_for(object: &str) -> Option<&'static ThesisRow> {
     let name = object.to_ascii_lowercase();
     THESIS_TABLE_4_1.iter().find(|row| {
-        name.strip_prefix(row.object)
-            .is_some_and(|rest| !rest.starts_with(|c: char| c.is_ascii_alphabetic()))
+        name.strip_prefix(row.object).is_some_and(|rest| !rest.starts_with(|c: char| c.is_ascii_alphabetic()))
     })
 }
 

@@ -1,0 +1,326 @@
+//! The cut: split a closed mesh by the halving plane into two *closed* halves. The crossed
+//! triangles are split ([`split`]), the cut edges of each solid are chained into loops and the
+//! region inside them is triangulated into a cap ([`cap`]) that closes both halves, facing out of
+//! each. Because the caps use exactly the cut vertices, `V_above + V_below = V` to rounding, and
+//! RE_V is measured on the halves themselves.
+
+pub mod cap;
+pub mod split;
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use nalgebra::{Point3, Vector2};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::mesh::volume::{bounding_box, tet6};
+use crate::mesh::weld::compact;
+use crate::mesh::{Mesh, PreparedMesh};
+use crate::plane::Plane;
+use cap::{triangle_area, triangulate_section, CapError, PlaneFrame};
+use split::split_mesh;
+
+/// Vertices closer to the plane than this fraction of the bounding-box diagonal count as on it.
+/// A cut point nearer than that to a vertex would only make a sliver triangle; a larger value
+/// would let visible geometry sit on the plane. Choose it above the rounding of the file's
+/// coordinates (1e-12 suits f64 meshes up to ~10⁴ units across).
+pub const DEFAULT_ON_PLANE_EPSILON: f64 = 1e-12;
+
+/// What a cut loop is to the needle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoopKind {
+    /// The outer boundary of a region of the section.
+    Outer,
+    /// The boundary of a hole in a region.
+    Hole,
+    /// A loop that lies inside another solid's material (overlapping shells): unreachable.
+    Inside,
+}
+
+impl fmt::Display for LoopKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Outer => "outer",
+            Self::Hole => "hole",
+            Self::Inside => "inside",
+        })
+    }
+}
+
+/// A closed loop of the cut, first point not repeated, counter-clockwise seen from the `+n` side
+/// (clockwise seen along the normal, the thesis' order). For `Outer` loops the material is on the
+/// left of travel, for `Hole` loops on the right. Starts at its point of least plane coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CutLoop {
+    pub kind: LoopKind,
+    /// The solid (outer shell with its cavities) this loop bounds.
+    pub solid: u32,
+    pub points: Vec<Point3<f64>>,
+}
+
+/// Two closed halves and their section.
+#[derive(Debug, Clone)]
+pub struct CutResult {
+    /// The part with `n·x ≥ d`, closed by its cap.
+    pub above: Mesh,
+    pub below: Mesh,
+    pub loops: Vec<CutLoop>,
+    pub volume_above: f64,
+    pub volume_below: f64,
+    pub cap_triangles: usize,
+    pub cap_area: f64,
+    /// Area enclosed by the loops (shoelace), computed without the caps.
+    pub section_area: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CutError {
+    #[error("the plane {plane} leaves the {side} side empty; give a plane that crosses the object")]
+    OneSideEmpty { side: &'static str, plane: String },
+    #[error(
+        "the section of solid {solid} in the plane {plane} has loops that cross each other ({conflicts} \
+         conflicting edges): the shell intersects itself; repair the mesh"
+    )]
+    SelfIntersecting { solid: u32, plane: String, conflicts: usize },
+    #[error("the section of solid {solid} in the plane {plane} has {vertices} cut vertices on only {distinct} distinct points")]
+    CoincidentVertices { solid: u32, plane: String, vertices: usize, distinct: usize },
+    #[error("the cap of solid {solid} does not close the cut ({open} open edges); the section is not a set of simple loops")]
+    CapNotClosed { solid: u32, open: usize },
+    #[error("the section cannot be triangulated: {0}")]
+    Triangulation(String),
+}
+
+fn plane_text(plane: &Plane) -> String {
+    let n = plane.normal;
+    format!("{:.6}x + {:.6}y + {:.6}z = {:.6}", n.x, n.y, n.z, plane.offset)
+}
+
+/// Cuts a prepared (closed, oriented) mesh by `plane`.
+pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Result<CutResult, CutError> {
+    let mesh = &prepared.mesh;
+    let (lo, hi) = bounding_box(&mesh.positions);
+    let split = split_mesh(mesh, plane, epsilon_rel * (hi - lo).norm());
+    for (side, triangles) in [("above", &split.above), ("below", &split.below)] {
+        if triangles.is_empty() {
+            return Err(CutError::OneSideEmpty { side, plane: plane_text(plane) });
+        }
+    }
+    let solid_of = |src: u32| prepared.solid_of_shell[prepared.shell_of[src as usize] as usize];
+
+    // The above half's open edges: its edges in the plane that no other above triangle cancels.
+    let mut in_plane: BTreeMap<(u32, u32, u32), i32> = BTreeMap::new();
+    for (t, src) in &split.above {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if split.on_plane[a as usize] && split.on_plane[b as usize] {
+                let key = (solid_of(*src), a.min(b), a.max(b));
+                *in_plane.entry(key).or_default() += if a < b { 1 } else { -1 };
+            }
+        }
+    }
+    let mut boundary: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
+    for ((solid, a, b), net) in in_plane {
+        let edge = if net > 0 { (a, b) } else { (b, a) };
+        for _ in 0..net.abs() {
+            boundary.entry(solid).or_default().push(edge);
+        }
+    }
+
+    let origin =
+        Point3::from(prepared.mass.centroid - plane.normal * plane.distance(&prepared.mass.centroid));
+    let frame = PlaneFrame::new(origin, &plane.normal);
+    let mut cap: Vec<[u32; 3]> = Vec::new();
+    let mut cap_area = 0.0;
+    let mut loops_2d: Vec<(u32, Vec<u32>, f64)> = Vec::new();
+    for (&solid, edges) in &boundary {
+        let mut ids: Vec<u32> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let local = |v: u32| ids.binary_search(&v).unwrap_or(0);
+        let points: Vec<Vector2<f64>> =
+            ids.iter().map(|&v| frame.project(&split.positions[v as usize])).collect();
+        let local_edges: Vec<[usize; 2]> = edges.iter().map(|&(a, b)| [local(a), local(b)]).collect();
+        let triangles = triangulate_section(&points, &local_edges).map_err(|e| match e {
+            CapError::Crossing { conflicts } => {
+                CutError::SelfIntersecting { solid, plane: plane_text(plane), conflicts }
+            }
+            CapError::CoincidentVertices { vertices, distinct } => {
+                CutError::CoincidentVertices { solid, plane: plane_text(plane), vertices, distinct }
+            }
+            CapError::Coordinates(message) => CutError::Triangulation(message),
+        })?;
+        let open = open_edges(&triangles, &local_edges);
+        if open > 0 {
+            return Err(CutError::CapNotClosed { solid, open });
+        }
+        for [a, b, c] in &triangles {
+            cap_area += triangle_area(&points[*a], &points[*b], &points[*c]);
+            cap.push([ids[*a], ids[*b], ids[*c]]);
+        }
+        for lp in chain_loops_leftmost(edges, &|v| points[local(v)]).map_err(CutError::Triangulation)? {
+            let area = signed_area(&lp.iter().map(|&v| points[local(v)]).collect::<Vec<_>>());
+            loops_2d.push((solid, lp, area));
+        }
+    }
+
+    let section_area = loops_2d.iter().map(|(_, _, a)| a).sum::<f64>();
+    let loops = classify_loops(&loops_2d, &boundary, &split.positions, &frame);
+
+    let mut above: Vec<[u32; 3]> = split.above.iter().map(|(t, _)| *t).collect();
+    let mut below: Vec<[u32; 3]> = split.below.iter().map(|(t, _)| *t).collect();
+    // CDT triangles are counter-clockwise seen from +n: they face up, out of the lower half.
+    above.extend(cap.iter().map(|&[a, b, c]| [a, c, b]));
+    below.extend(cap.iter().copied());
+    let reference = prepared.mass.centroid;
+    let volume = |tris: &[[u32; 3]]| {
+        tris.iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| split.positions[i as usize]);
+                tet6(&reference, &a, &b, &c)
+            })
+            .sum::<f64>()
+            / 6.0
+    };
+    let (volume_above, volume_below) = (volume(&above), volume(&below));
+    Ok(CutResult {
+        above: compact(split.positions.clone(), above),
+        below: compact(split.positions, below),
+        loops,
+        volume_above,
+        volume_below,
+        cap_triangles: cap.len(),
+        cap_area,
+        section_area,
+    })
+}
+
+/// Chains directed loop edges into closed loops. Where loops touch at a vertex, the edge that
+/// turns most to the left is taken, so each loop traces one region's boundary and stays simple.
+fn chain_loops_leftmost(
+    edges: &[(u32, u32)],
+    p2: &impl Fn(u32) -> Vector2<f64>,
+) -> Result<Vec<Vec<u32>>, String> {
+    let mut edges = edges.to_vec();
+    edges.sort_unstable();
+    let mut used = vec![false; edges.len()];
+    let mut loops = Vec::new();
+    for start in 0..edges.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let (first, mut at) = edges[start];
+        let mut prev = first;
+        let mut lp = vec![first];
+        while at != first {
+            lp.push(at);
+            let from = edges.partition_point(|&(a, _)| a < at);
+            let incoming = p2(at) - p2(prev);
+            let next = (from..edges.len())
+                .take_while(|&i| edges[i].0 == at)
+                .filter(|&i| !used[i])
+                .max_by(|&i, &j| {
+                    let turn = |k: usize| {
+                        let out = p2(edges[k].1) - p2(at);
+                        incoming.perp(&out).atan2(incoming.dot(&out))
+                    };
+                    turn(i).total_cmp(&turn(j)).then(j.cmp(&i))
+                })
+                .ok_or_else(|| format!("the cut edges around cut vertex {at} do not form a loop"))?;
+            used[next] = true;
+            prev = at;
+            at = edges[next].1;
+        }
+        loops.push(lp);
+    }
+    Ok(loops)
+}
+
+/// Directed edges of the counter-clockwise cap triangles that are not cancelled inside the cap
+/// must be exactly the loop edges; returns how many edges break that.
+fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
+    let mut net: BTreeMap<(usize, usize), i32> = BTreeMap::new();
+    let mut add = |a: usize, b: usize, w: i32| {
+        let (key, sign) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
+        *net.entry(key).or_default() += sign * w;
+    };
+    for t in triangles {
+        for k in 0..3 {
+            add(t[k], t[(k + 1) % 3], 1);
+        }
+    }
+    for &[a, b] in loop_edges {
+        add(a, b, -1);
+    }
+    net.values().filter(|&&v| v != 0).count()
+}
+
+/// The signed area (shoelace) of a closed 2D polygon.
+fn signed_area(points: &[Vector2<f64>]) -> f64 {
+    let n = points.len();
+    (0..n).map(|i| points[i].perp(&points[(i + 1) % n])).sum::<f64>() / 2.0
+}
+
+/// Marks loops outer or hole by their orientation, inside if most of their points lie within the
+/// section of another solid, turns holes to run counter-clockwise too, and starts each loop at its
+/// point of least (u, v).
+fn classify_loops(
+    loops: &[(u32, Vec<u32>, f64)],
+    boundary: &BTreeMap<u32, Vec<(u32, u32)>>,
+    positions: &[Point3<f64>],
+    frame: &PlaneFrame,
+) -> Vec<CutLoop> {
+    let p2 = |v: u32| frame.project(&positions[v as usize]);
+    let mut out = Vec::with_capacity(loops.len());
+    for (solid, lp, area) in loops {
+        let others = boundary.iter().filter(|(s, _)| *s != solid);
+        let inside_other = others.into_iter().any(|(_, edges)| {
+            let inside = lp.iter().filter(|&&v| point_in_edges(&p2(v), edges, &p2)).count();
+            2 * inside > lp.len()
+        });
+        let kind = if inside_other {
+            LoopKind::Inside
+        } else if *area > 0.0 {
+            LoopKind::Outer
+        } else {
+            LoopKind::Hole
+        };
+        let mut ordered: Vec<u32> = lp.clone();
+        if *area < 0.0 {
+            ordered.reverse();
+        }
+        let start = (0..ordered.len())
+            .min_by(|&i, &j| {
+                let (a, b) = (p2(ordered[i]), p2(ordered[j]));
+                a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y))
+            })
+            .unwrap_or(0);
+        ordered.rotate_left(start);
+        out.push(CutLoop {
+            kind,
+            solid: *solid,
+            points: ordered.iter().map(|&v| positions[v as usize]).collect(),
+        });
+    }
+    out
+}
+
+/// Even–odd test of `p` against a set of closed loops given as edges (ray toward +u).
+fn point_in_edges(p: &Vector2<f64>, edges: &[(u32, u32)], p2: &impl Fn(u32) -> Vector2<f64>) -> bool {
+    let mut inside = false;
+    for &(a, b) in edges {
+        let (a, b) = (p2(a), p2(b));
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if x > p.x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,37 @@
+//! Per-object files written with `--export DIR`: the two closed halves as OBJ (file coordinates;
+//! "above" is n·x > d) and the cut loops as CSV, so a half can be opened in any viewer and a loop
+//! plotted without cutsim.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::cut::CutResult;
+use crate::mesh::obj::write_obj;
+use crate::plane::Plane;
+use crate::report::write_replacing;
+
+/// Writes `<object>.above.obj`, `<object>.below.obj` and `<object>.loops.csv` into `dir`.
+pub fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the export directory {}", dir.display()))?;
+    let n = plane.normal;
+    for (side, mesh, relation) in [("above", &cut.above, ">"), ("below", &cut.below, "<")] {
+        let comment = format!(
+            "{object}: the half with n·x {relation}= d, n = ({:?}, {:?}, {:?}), d = {:?}; closed, written by cutsim",
+            n.x, n.y, n.z, plane.offset
+        );
+        let mut bytes = Vec::new();
+        write_obj(mesh, &comment, &mut bytes)?;
+        write_replacing(&dir.join(format!("{object}.{side}.obj")), &bytes)?;
+    }
+    let mut csv = Vec::new();
+    writeln!(csv, "loop,kind,solid,point,x,y,z")?;
+    for (id, lp) in cut.loops.iter().enumerate() {
+        for (i, p) in lp.points.iter().enumerate() {
+            writeln!(csv, "{id},{},{},{i},{:?},{:?},{:?}", lp.kind, lp.solid, p.x, p.y, p.z)?;
+        }
+    }
+    write_replacing(&dir.join(format!("{object}.loops.csv")), &csv)
+}
