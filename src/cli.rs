@@ -25,8 +25,110 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Evaluate every object: load, repair, halving plane; write results/metrics.{csv,json}.
+    /// Evaluate every object: load, repair, halving plane, cut; write results/metrics.{csv,json},
+    /// report.md and plane_time.svg.
     Eval(EvalArgs),
+    /// Cut one object and write its two closed halves and loops (the `eval --export` files).
+    Cut(CutArgs),
+    /// Write procedural test objects (closed, outward OBJ) of shape families that vary dimension,
+    /// curvature and convexity.
+    Generate(GenerateArgs),
+    /// Rewrite report.md and plane_time.svg from a metrics.json.
+    Report(ReportArgs),
+    /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
+    Check(CheckArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CutArgs {
+    /// The OBJ mesh to cut.
+    pub mesh: PathBuf,
+
+    #[command(flatten)]
+    pub plane: PlaneArgs,
+
+    /// Directory for <object>.above.obj, <object>.below.obj and <object>.loops.csv.
+    #[arg(long, default_value = "results/cut")]
+    pub out: PathBuf,
+}
+
+impl CutArgs {
+    pub fn config(&self) -> EvalConfig {
+        EvalConfig {
+            plane: self.plane.plane,
+            seed: self.plane.seed,
+            export_dir: Some(self.out.clone()),
+            ..EvalConfig::default()
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Directory to write the OBJ files into (created if missing).
+    #[arg(default_value = "objects")]
+    pub dir: PathBuf,
+
+    /// Seed for the seeded shapes (the bumpy blobs); the same seed gives the same bytes.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+
+    /// Only these families (repeatable). Default: all of them.
+    #[arg(long = "family", value_name = "NAME")]
+    pub families: Vec<String>,
+
+    /// Segments around a full circle (4 to 2048). Default: 80.
+    #[arg(long)]
+    pub resolution: Option<u32>,
+
+    /// List the families and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The metrics.json of an `eval` run.
+    pub metrics: PathBuf,
+
+    /// Directory for report.md and plane_time.svg. Default: beside the metrics file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The metrics.json of an `eval` run.
+    pub metrics: PathBuf,
+
+    /// Thresholds in TOML: a [default] table and [objects.NAME] overrides, e.g. `re_v_pct.max = 1e-10`.
+    #[arg(long)]
+    pub thresholds: PathBuf,
+
+    /// A previous metrics.json; non-timing metrics that got worse by more than --tolerance fail.
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+
+    /// Allowed worsening against the baseline, in percent.
+    #[arg(long, default_value_t = 1.0)]
+    pub tolerance: f64,
+
+    /// Also compare timings (*_ms) with the baseline: fail when new > --timing-ratio × old.
+    #[arg(long)]
+    pub timings: bool,
+
+    /// Allowed slowdown factor for --timings.
+    #[arg(long, default_value_t = 2.0)]
+    pub timing_ratio: f64,
+}
+
+impl CheckArgs {
+    pub fn options(&self) -> crate::check::CheckOptions {
+        crate::check::CheckOptions {
+            tolerance_pct: self.tolerance,
+            timing_ratio: self.timings.then_some(self.timing_ratio),
+        }
+    }
 }
 
 #[derive(Debug, Args)]

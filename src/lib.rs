@@ -13,6 +13,7 @@ pub mod check;
 pub mod cli;
 pub mod cut;
 pub mod eval;
+pub mod generate;
 pub mod mesh;
 pub mod plane;
 pub mod report;

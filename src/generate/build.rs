@@ -80,15 +80,8 @@ fn lathe_ring(rho: f64, z: f64, n: usize) -> Vec<Point3<f64>> {
 pub(crate) fn lathe(profile: &[[f64; 2]], n: usize) -> Mesh {
     let (first, last) = (profile[0], profile[profile.len() - 1]);
     debug_assert!(first[0] == 0.0 && last[0] == 0.0);
-    let rings: Vec<_> = profile[1..profile.len() - 1]
-        .iter()
-        .map(|&[rho, z]| lathe_ring(rho, z, n))
-        .collect();
-    capped_grid(
-        Point3::new(0.0, 0.0, first[1]),
-        &rings,
-        Point3::new(0.0, 0.0, last[1]),
-    )
+    let rings: Vec<_> = profile[1..profile.len() - 1].iter().map(|&[rho, z]| lathe_ring(rho, z, n)).collect();
+    capped_grid(Point3::new(0.0, 0.0, first[1]), &rings, Point3::new(0.0, 0.0, last[1]))
 }
 
 /// Turns a closed profile loop (no point on the axis, counter-clockwise in the (ρ, z) plane)
@@ -192,11 +185,7 @@ pub(crate) fn ear_clip(outline: &[Point2<f64>]) -> Vec<[u32; 3]> {
                 })
         });
         let i = ear.expect("a simple polygon always has an ear");
-        triangles.push([
-            left[(i + m - 1) % m] as u32,
-            left[i] as u32,
-            left[(i + 1) % m] as u32,
-        ]);
+        triangles.push([left[(i + m - 1) % m] as u32, left[i] as u32, left[(i + 1) % m] as u32]);
         left.remove(i);
     }
     triangles.push([left[0] as u32, left[1] as u32, left[2] as u32]);
@@ -219,8 +208,7 @@ pub(crate) fn polygon_area(outline: &[Point2<f64>]) -> f64 {
 pub(crate) fn append(mesh: &mut Mesh, other: &Mesh) {
     let offset = mesh.positions.len() as u32;
     mesh.positions.extend_from_slice(&other.positions);
-    mesh.triangles
-        .extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
+    mesh.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
 }
 
 /// Turns every triangle around, so the shell faces inward (a cavity).

@@ -10,8 +10,8 @@ use nalgebra::{Point3, Vector3};
 
 use super::build::capped_grid;
 use super::quadrature;
-use super::rng::SplitMix64;
 use crate::mesh::Mesh;
+use crate::rng::SplitMix64;
 
 /// An icosphere of `radius` about the origin: 20·4^subdivisions triangles, all vertices on the
 /// sphere. The children of every face are consecutive in the triangle list.
@@ -43,10 +43,7 @@ fn icosahedron() -> Mesh {
         [-t, 0.0, -1.0],
         [-t, 0.0, 1.0],
     ];
-    let positions = raw
-        .iter()
-        .map(|&[x, y, z]| Point3::from(Vector3::new(x, y, z).normalize()))
-        .collect();
+    let positions = raw.iter().map(|&[x, y, z]| Point3::from(Vector3::new(x, y, z).normalize())).collect();
     let triangles = vec![
         [0, 11, 5],
         [0, 5, 1],
@@ -144,11 +141,7 @@ impl Bumps {
 
     /// Distance of the surface from the centre in the unit direction `d`.
     pub(crate) fn radius_at(&self, d: &Vector3<f64>) -> f64 {
-        let relief: f64 = self
-            .bumps
-            .iter()
-            .map(|(c, a, w)| a * ((d.dot(c) - 1.0) / (w * w)).exp())
-            .sum();
+        let relief: f64 = self.bumps.iter().map(|(c, a, w)| a * ((d.dot(c) - 1.0) / (w * w)).exp()).sum();
         self.radius * (1.0 + relief)
     }
 
@@ -252,7 +245,11 @@ mod tests {
 
     #[test]
     fn superellipsoid_volume_special_cases() {
-        assert_relative_eq!(superellipsoid_volume([1.0; 3], 1.0), 4.0 / 3.0 * std::f64::consts::PI, max_relative = 1e-13);
+        assert_relative_eq!(
+            superellipsoid_volume([1.0; 3], 1.0),
+            4.0 / 3.0 * std::f64::consts::PI,
+            max_relative = 1e-13
+        );
         assert_relative_eq!(superellipsoid_volume([1.0; 3], 2.0), 4.0 / 3.0, max_relative = 1e-13);
         assert_relative_eq!(superellipsoid_volume([1.0; 3], 1e-6), 8.0, max_relative = 1e-4);
     }

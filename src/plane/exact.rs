@@ -66,7 +66,13 @@ pub fn principal_axes(mass: &MassProperties) -> (Vector3<f64>, Vector3<f64>) {
 
 /// `v` or `−v`, whichever points up: `z > 0`, else `y > 0`, else `x > 0` (the thesis' `C > 0`).
 pub fn upward(v: Vector3<f64>) -> Vector3<f64> {
-    let key = if v.z != 0.0 { v.z } else if v.y != 0.0 { v.y } else { v.x };
+    let key = if v.z != 0.0 {
+        v.z
+    } else if v.y != 0.0 {
+        v.y
+    } else {
+        v.x
+    };
     if key < 0.0 {
         -v
     } else {
