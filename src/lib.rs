@@ -15,6 +15,8 @@ pub mod cut;
 pub mod eval;
 pub mod generate;
 pub mod mesh;
+pub mod path;
 pub mod plane;
 pub mod report;
 pub mod rng;
+pub mod robot;

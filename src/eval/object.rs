@@ -4,10 +4,16 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::{export_cut, EvalConfig, Row};
-use crate::cut::{cut_mesh, LoopKind};
+use nalgebra::Point3;
+
+use super::{export_cut, export_robot, EvalConfig, Placement, RobotSettings, Row};
+use crate::cut::{cut_mesh, CutLoop, CutResult, LoopKind};
 use crate::mesh;
+use crate::mesh::PreparedMesh;
+use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
+use crate::plane::Plane;
+use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
 
 /// Evaluates the object in `path` under the name `object`.
 pub fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
@@ -61,6 +67,64 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     }
     if let Some(dir) = &config.export_dir {
         export_cut(dir, &row.object, &search.plane, &cut).map_err(|e| format!("{e:#}"))?;
+    }
+    if let Some(settings) = &config.robot {
+        run_robot(&prepared, &search.plane, &cut, settings, config.export_dir.as_deref(), row)?;
+    }
+    Ok(())
+}
+
+/// Places the object, builds the needle path from the loops and tracks it with CCD.
+fn run_robot(
+    prepared: &PreparedMesh,
+    plane: &Plane,
+    cut: &CutResult,
+    settings: &RobotSettings,
+    export_dir: Option<&Path>,
+    row: &mut Row,
+) -> Result<(), String> {
+    let started = Instant::now();
+    let placement = Placement::new(prepared, settings.size, Point3::from(settings.at));
+    row.transform_scale = Some(placement.scale);
+    row.transform_tx = Some(placement.translation.x);
+    row.transform_ty = Some(placement.translation.y);
+    row.transform_tz = Some(placement.translation.z);
+    let loops: Vec<CutLoop> = cut
+        .loops
+        .iter()
+        .map(|l| CutLoop { points: l.points.iter().map(|p| placement.apply(p)).collect(), ..l.clone() })
+        .collect();
+    let robot_config = RobotConfig {
+        robot: Robot::irb120(settings.tool_length),
+        ik: IkOptions { tol: settings.ik_tol, iters: settings.ik_iters, ..IkOptions::default() },
+        ..RobotConfig::default()
+    };
+    let (home, home_direction) = robot_config.robot.home_tip();
+    let options = PathOptions {
+        spacing: settings.spacing,
+        home,
+        home_direction: Some(home_direction),
+        ..PathOptions::default()
+    };
+    let path = build_path(&loops, &plane.normal, &options);
+    let placed: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.apply(p)).collect();
+    let collider =
+        Collider::new(&placed, &prepared.mesh.triangles).map_err(|e| format!("collision model: {e}"))?;
+    let tracking = track_path(&path, &robot_config, Some(&collider));
+    row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+    let finite = |x: f64| x.is_finite().then_some(x);
+    row.dropped_loops = Some(path.dropped_loops as u64);
+    row.targets = Some(tracking.targets as u64);
+    row.mean_tool_distance_mm = finite(tracking.mean_tool_distance_mm);
+    row.max_tool_distance_mm = finite(tracking.max_tool_distance_mm);
+    row.p95_tool_distance_mm = finite(tracking.p95_tool_distance_mm);
+    row.reached_pct = finite(tracking.reached_pct);
+    row.mean_orientation_error_deg = finite(tracking.mean_orientation_error_deg);
+    row.limit_violations = Some(tracking.limit_violations as u64);
+    row.collisions = Some(tracking.collisions as u64);
+    row.cycle_time_s = finite(tracking.cycle_time_s);
+    if let Some(dir) = export_dir {
+        export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
     }
     Ok(())
 }

@@ -56,7 +56,13 @@ pub struct Row {
     pub cap_area: Option<f64>,
     pub cut_ms: Option<f64>,
 
-    // Robot.
+    // Robot. The object is placed by x_robot = transform_scale·x_file + transform_t.
+    pub transform_scale: Option<f64>,
+    pub transform_tx: Option<f64>,
+    pub transform_ty: Option<f64>,
+    pub transform_tz: Option<f64>,
+    /// Loops left out of the path (inside other material, or degenerate).
+    pub dropped_loops: Option<u64>,
     pub targets: Option<u64>,
     pub mean_tool_distance_mm: Option<f64>,
     pub max_tool_distance_mm: Option<f64>,
@@ -101,6 +107,11 @@ impl Row {
             cap_triangles: None,
             cap_area: None,
             cut_ms: None,
+            transform_scale: None,
+            transform_tx: None,
+            transform_ty: None,
+            transform_tz: None,
+            dropped_loops: None,
             targets: None,
             mean_tool_distance_mm: None,
             max_tool_distance_mm: None,

@@ -1,1 +1,351 @@
-//! stub
+//! Needle targets from cut loops: resample, orient the needle, join loops by transits.
+//!
+//! Each loop is resampled so that no step exceeds the spacing (original vertices kept) and closed
+//! by returning to its start. The needle lies in the cutting plane, perpendicular to the loop:
+//! `±n × tangent`, the sign chosen so it points into the material (left of travel for an outer
+//! loop wound counter-clockwise about `n`, right of travel for a hole). Loops are visited in the
+//! given order, entered and left along the needle axis, and joined by transits lifted along `+n`.
+
+use nalgebra::{Point3, Vector3};
+use std::io::{self, Write};
+
+pub use crate::cut::{CutLoop, LoopKind};
+
+/// What the robot does at a target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TargetKind {
+    /// Just outside a loop start, needle aimed at it.
+    Approach,
+    /// On a loop: the points whose tool distance is measured.
+    Cut,
+    /// Retract and move between loops, outside the object.
+    Transit,
+    /// The home pose at the start and the end.
+    Home,
+}
+
+impl TargetKind {
+    /// Lower-case name used in the CSV files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TargetKind::Approach => "approach",
+            TargetKind::Cut => "cut",
+            TargetKind::Transit => "transit",
+            TargetKind::Home => "home",
+        }
+    }
+}
+
+/// One tool target: where the tip should be and, if given, where the needle should point (unit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    pub position: Point3<f64>,
+    pub direction: Option<Vector3<f64>>,
+    pub kind: TargetKind,
+}
+
+/// The ordered targets of one object, and how many loops could not be cut.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Path {
+    pub targets: Vec<Target>,
+    /// Loops left out: `Inside` loops and degenerate ones (fewer than three distinct points, zero
+    /// area or non-finite coordinates).
+    pub dropped_loops: usize,
+}
+
+impl Path {
+    /// Number of cut targets.
+    pub fn cut_targets(&self) -> usize {
+        self.targets.iter().filter(|t| t.kind == TargetKind::Cut).count()
+    }
+}
+
+/// Default largest step between cut targets, metres.
+pub const DEFAULT_SPACING: f64 = 0.005;
+/// Default distance outside the loop at which the needle approaches and retracts, metres.
+pub const DEFAULT_CLEARANCE: f64 = 0.03;
+/// Default lift along `+n` for moves between loops, metres. It must exceed the object's extent above
+/// the plane so the transit passes over it: 0.10 m clears an object scaled to 0.15 m.
+pub const DEFAULT_LIFT: f64 = 0.10;
+
+/// How targets are made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathOptions {
+    pub spacing: f64,
+    pub clearance: f64,
+    pub lift: f64,
+    /// Tip position of the robot's home pose: the first and last target.
+    pub home: Point3<f64>,
+    /// Needle axis at home.
+    pub home_direction: Option<Vector3<f64>>,
+}
+
+impl Default for PathOptions {
+    /// Spacing, clearance and lift defaults; home is the tip of [`crate::robot::HOME`] with the
+    /// default tool.
+    fn default() -> Self {
+        let (home, axis) = crate::robot::Robot::default().home_tip();
+        Self {
+            spacing: DEFAULT_SPACING,
+            clearance: DEFAULT_CLEARANCE,
+            lift: DEFAULT_LIFT,
+            home,
+            home_direction: Some(axis),
+        }
+    }
+}
+
+/// Points of the closed loop with no step longer than `spacing`, original vertices kept, ending
+/// back at the first point. Zero-length edges are skipped.
+pub fn resample_loop(points: &[Point3<f64>], spacing: f64) -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    let Some(&first) = points.first() else { return out };
+    let n = points.len();
+    for i in 0..n {
+        let (a, b) = (points[i], points[(i + 1) % n]);
+        let len = (b - a).norm();
+        if len == 0.0 && i + 1 < n {
+            continue;
+        }
+        out.push(a);
+        // A relative slack keeps an edge of exactly k·spacing at k steps despite rounding.
+        let steps =
+            if spacing > 0.0 { ((len / spacing) * (1.0 - 1e-12)).ceil().max(1.0) as usize } else { 1 };
+        for k in 1..steps {
+            out.push(a + (b - a) * (k as f64 / steps as f64));
+        }
+    }
+    out.push(first);
+    out
+}
+
+/// Signed area of a closed polygon about unit `n` (positive: counter-clockwise seen from `+n`).
+fn signed_area(points: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
+    let Some(o) = points.first() else { return 0.0 };
+    let mut sum = 0.0;
+    for i in 1..points.len().saturating_sub(1) {
+        sum += n.dot(&(points[i] - o).cross(&(points[i + 1] - o)));
+    }
+    sum / 2.0
+}
+
+/// Needle directions into the material at each point of a resampled closed loop (last = first).
+/// `side` is +1 when the material lies left of travel about `n`, −1 when right.
+fn needle_directions(closed: &[Point3<f64>], n: &Vector3<f64>, side: f64) -> Vec<Vector3<f64>> {
+    let m = closed.len() - 1; // distinct points
+    let mut dirs: Vec<Vector3<f64>> = (0..m)
+        .map(|i| {
+            let next = (closed[(i + 1) % m] - closed[i]).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+            let prev =
+                (closed[i] - closed[(i + m - 1) % m]).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+            // At a corner the bisector of the two edges; on a straight run the edge itself.
+            let tangent = (next + prev).try_normalize(1e-9).unwrap_or(next);
+            let inward = n.cross(&tangent) * side;
+            inward.try_normalize(1e-12).unwrap_or_else(Vector3::zeros)
+        })
+        .collect();
+    dirs.push(dirs[0]);
+    dirs
+}
+
+/// Builds the path: home, then each cuttable loop in the given order (approach, cut around and back
+/// to the start, retract), loops joined by transits lifted by `opts.lift` along `+n`, then home.
+/// A loop wound against its promise (negative area) is still cut with the needle into the material.
+pub fn build_path(loops: &[CutLoop], normal: &Vector3<f64>, opts: &PathOptions) -> Path {
+    let mut path = Path::default();
+    path.targets.push(Target { position: opts.home, direction: opts.home_direction, kind: TargetKind::Home });
+    let n = normal.try_normalize(1e-12).filter(|n| n.iter().all(|c| c.is_finite()));
+    let mut last_exit: Option<(Point3<f64>, Vector3<f64>)> = None;
+    for l in loops {
+        let side = match l.kind {
+            LoopKind::Outer => 1.0,
+            LoopKind::Hole => -1.0,
+            LoopKind::Inside => {
+                path.dropped_loops += 1;
+                continue;
+            }
+        };
+        let finite = l.points.iter().all(|p| p.coords.iter().all(|c| c.is_finite()));
+        let Some(n) = n.filter(|_| finite) else {
+            path.dropped_loops += 1;
+            continue;
+        };
+        let closed = resample_loop(&l.points, opts.spacing);
+        let area = signed_area(&closed, &n);
+        if closed.len() < 4
+            || area.abs()
+                <= f64::EPSILON * closed.iter().map(|p| (p - closed[0]).norm_squared()).fold(0.0, f64::max)
+        {
+            path.dropped_loops += 1;
+            continue;
+        }
+        let dirs = needle_directions(&closed, &n, side * area.signum());
+        let (start, into) = (closed[0], dirs[0]);
+        let outside = start - into * opts.clearance;
+        if let Some((exit, exit_dir)) = last_exit {
+            let lift = n * opts.lift;
+            path.targets.push(Target {
+                position: exit + lift,
+                direction: Some(exit_dir),
+                kind: TargetKind::Transit,
+            });
+            path.targets.push(Target {
+                position: outside + lift,
+                direction: Some(into),
+                kind: TargetKind::Transit,
+            });
+        }
+        path.targets.push(Target { position: outside, direction: Some(into), kind: TargetKind::Approach });
+        for (p, d) in closed.iter().zip(&dirs) {
+            path.targets.push(Target { position: *p, direction: Some(*d), kind: TargetKind::Cut });
+        }
+        path.targets.push(Target { position: outside, direction: Some(into), kind: TargetKind::Transit });
+        last_exit = Some((outside, into));
+    }
+    path.targets.push(Target { position: opts.home, direction: opts.home_direction, kind: TargetKind::Home });
+    path
+}
+
+/// Writes the targets as CSV: `index,kind,x,y,z,dx,dy,dz` (metres, robot frame; the direction is
+/// empty when the target has none). Floats are printed so they read back bit for bit.
+pub fn write_path_csv(path: &Path, mut w: impl Write) -> io::Result<()> {
+    writeln!(w, "index,kind,x,y,z,dx,dy,dz")?;
+    for (i, t) in path.targets.iter().enumerate() {
+        let p = t.position;
+        write!(w, "{i},{},{:?},{:?},{:?}", t.kind.as_str(), p.x, p.y, p.z)?;
+        match t.direction {
+            Some(d) => writeln!(w, ",{:?},{:?},{:?}", d.x, d.y, d.z)?,
+            None => writeln!(w, ",,,")?,
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn square(centre: Point3<f64>, half: f64, ccw: bool) -> Vec<Point3<f64>> {
+        let mut p = vec![
+            centre + Vector3::new(-half, -half, 0.0),
+            centre + Vector3::new(half, -half, 0.0),
+            centre + Vector3::new(half, half, 0.0),
+            centre + Vector3::new(-half, half, 0.0),
+        ];
+        if !ccw {
+            p.reverse();
+        }
+        p
+    }
+
+    fn options() -> PathOptions {
+        PathOptions { home: Point3::new(0.3, 0.0, 0.5), home_direction: None, ..PathOptions::default() }
+    }
+
+    #[test]
+    fn square_resamples_to_five_millimetre_steps_and_closes() {
+        let sq = square(Point3::new(0.4, 0.0, 0.2), 0.05, true);
+        let r = resample_loop(&sq, 0.005);
+        // 4 sides of 0.1 m at 5 mm: 80 distinct points, plus the return to the start.
+        assert_eq!(r.len(), 81);
+        assert_eq!(r[0], r[80]);
+        for w in r.windows(2) {
+            assert!((w[1] - w[0]).norm() <= 0.005 + 1e-15);
+        }
+        for v in &sq {
+            assert!(r.contains(v), "vertex {v} kept");
+        }
+    }
+
+    #[test]
+    fn outer_directions_point_inward_and_hole_directions_away_from_the_hole() {
+        let c = Point3::new(0.4, 0.0, 0.2);
+        let n = Vector3::z();
+        for kind in [LoopKind::Outer, LoopKind::Hole] {
+            let path =
+                build_path(&[CutLoop { kind, solid: 0, points: square(c, 0.05, true) }], &n, &options());
+            let cuts: Vec<_> = path.targets.iter().filter(|t| t.kind == TargetKind::Cut).collect();
+            assert_eq!(cuts.len(), 81);
+            for t in cuts {
+                let d = t.direction.expect("cut targets carry a direction");
+                assert_relative_eq!(d.norm(), 1.0, epsilon = 1e-12);
+                assert!(d.dot(&n).abs() < 1e-12, "in the plane");
+                let towards_centre = (c - t.position).dot(&d);
+                match kind {
+                    LoopKind::Outer => assert!(towards_centre > 0.0),
+                    _ => assert!(towards_centre < 0.0),
+                }
+                // Perpendicular to the side except at corners (bisector there).
+                let r = t.position - c;
+                let on_corner = r.x.abs() > 0.0499 && r.y.abs() > 0.0499;
+                if !on_corner {
+                    assert!(d.x.abs() < 1e-12 || d.y.abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_clockwise_outer_loop_still_points_inward() {
+        let c = Point3::new(0.4, 0.0, 0.2);
+        let path = build_path(
+            &[CutLoop { kind: LoopKind::Outer, solid: 0, points: square(c, 0.05, false) }],
+            &Vector3::z(),
+            &options(),
+        );
+        for t in path.targets.iter().filter(|t| t.kind == TargetKind::Cut) {
+            assert!((c - t.position).dot(&t.direction.expect("direction")) > 0.0);
+        }
+    }
+
+    #[test]
+    fn loops_are_joined_outside_and_inside_loops_dropped() {
+        let n = Vector3::z();
+        let loops = [
+            CutLoop {
+                kind: LoopKind::Outer,
+                solid: 0,
+                points: square(Point3::new(0.4, 0.0, 0.2), 0.05, true),
+            },
+            CutLoop {
+                kind: LoopKind::Inside,
+                solid: 0,
+                points: square(Point3::new(0.4, 0.0, 0.2), 0.01, true),
+            },
+            CutLoop {
+                kind: LoopKind::Hole,
+                solid: 0,
+                points: square(Point3::new(0.4, 0.0, 0.2), 0.02, true),
+            },
+            CutLoop { kind: LoopKind::Outer, solid: 0, points: vec![Point3::origin(); 2] },
+        ];
+        let opts = options();
+        let path = build_path(&loops, &n, &opts);
+        assert_eq!(path.dropped_loops, 2);
+        let kinds: Vec<_> = path.targets.iter().map(|t| t.kind).collect();
+        assert_eq!(kinds.first(), Some(&TargetKind::Home));
+        assert_eq!(kinds.last(), Some(&TargetKind::Home));
+        assert_eq!(path.cut_targets(), 81 + 33);
+        // Between the loops: retract, two lifted transits, approach.
+        let first_end = kinds.iter().position(|&k| k == TargetKind::Transit).expect("retract");
+        assert_eq!(
+            &kinds[first_end..first_end + 4],
+            &[TargetKind::Transit, TargetKind::Transit, TargetKind::Transit, TargetKind::Approach]
+        );
+        let lifted = &path.targets[first_end + 1];
+        assert_relative_eq!(lifted.position.z, 0.2 + opts.lift, epsilon = 1e-12);
+        // The approach stands off by the clearance, outside the material.
+        let approach = &path.targets[1];
+        assert_relative_eq!(
+            (approach.position - path.targets[2].position).norm(),
+            opts.clearance,
+            epsilon = 1e-12
+        );
+        let mut csv = Vec::new();
+        write_path_csv(&path, &mut csv).expect("write to memory");
+        let text = String::from_utf8(csv).expect("utf-8");
+        assert_eq!(text.lines().count(), path.targets.len() + 1);
+        assert!(text.starts_with("index,kind,x,y,z,dx,dy,dz\n0,home,0.3,0.0,0.5,,,\n"));
+    }
+}

@@ -1,16 +1,18 @@
-//! The object as a solid for collision checks: a closed `TriMesh` plus an inside test.
+//! The object as a solid for collision checks. parry's `TriMesh` (with pseudo-normals, so it knows
+//! inside from outside) is sampled once into a signed distance field on a regular grid; CCD then
+//! asks the field, which costs a few trilinear look-ups where a mesh query costs a BVH descent and
+//! GJK per link and sweep (the mesh queries took nearly all of the tracking time).
 //!
-//! Distance queries treat a triangle mesh as a hollow surface, so a capsule swallowed whole by the
-//! object would look clear. A capsule overlaps the solid when its segment comes within its radius
-//! of the surface, or when it does not reach the surface at all but one endpoint lies inside; the
-//! inside test uses parry's pseudo-normals, which need outward-facing triangles (fixed up here).
+//! A capsule overlaps the solid when the signed distance along its axis drops below its radius.
+//! The field is 1-Lipschitz, so the axis is walked by sphere tracing: far from the object in a few
+//! long steps, near it in steps of half a cell. Accuracy is about a tenth of a cell (the field is
+//! exact at grid points, linear between them).
 
 use super::dh::{Frames, Joints};
 use super::Robot;
-use nalgebra::{Isometry3, Point3, Vector3};
-use parry3d_f64::query;
+use nalgebra::{Point3, Vector3};
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{Segment, TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use thiserror::Error;
 
 /// Why a mesh cannot serve as a collision solid.
@@ -59,10 +61,95 @@ pub struct PosedCapsule {
     pub capsule: Capsule,
 }
 
+/// Cells along the longest side of the object's bounding box.
+const FIELD_CELLS: f64 = 40.0;
+/// Cells of margin around the bounding box; beyond it the distance is extrapolated.
+const FIELD_MARGIN: usize = 3;
+
+/// Signed distance (negative inside) sampled on a regular grid.
+#[derive(Debug, Clone)]
+struct DistanceField {
+    origin: Point3<f64>,
+    cell: f64,
+    dims: [usize; 3],
+    values: Vec<f64>,
+}
+
+impl DistanceField {
+    fn new(mesh: &TriMesh, lo: &Point3<f64>, hi: &Point3<f64>) -> Self {
+        let cell = ((hi - lo).max() / FIELD_CELLS).max(1e-9);
+        let margin = FIELD_MARGIN as f64 * cell;
+        let origin = lo - Vector3::repeat(margin);
+        let dims = [0, 1, 2].map(|i| ((hi[i] - lo[i] + 2.0 * margin) / cell).ceil() as usize + 1);
+        let mut values = Vec::with_capacity(dims[0] * dims[1] * dims[2]);
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let p = origin + Vector3::new(i as f64, j as f64, k as f64) * cell;
+                    let projection = mesh.project_local_point(&p, false);
+                    let d = (projection.point - p).norm();
+                    values.push(if projection.is_inside { -d } else { d });
+                }
+            }
+        }
+        Self { origin, cell, dims, values }
+    }
+
+    fn at(&self, i: usize, j: usize, k: usize) -> f64 {
+        self.values[(k * self.dims[1] + j) * self.dims[0] + i]
+    }
+
+    /// Signed distance at `p`: trilinear inside the grid, plus the distance to the grid outside.
+    fn distance(&self, p: &Point3<f64>) -> f64 {
+        let local = (p - self.origin) / self.cell;
+        let mut outside = 0.0;
+        let mut index = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for a in 0..3 {
+            let top = (self.dims[a] - 1) as f64;
+            let x = local[a].clamp(0.0, top);
+            outside += ((local[a] - x) * self.cell).powi(2);
+            let i = (x.floor() as usize).min(self.dims[a].saturating_sub(2));
+            index[a] = i;
+            frac[a] = x - i as f64;
+        }
+        let [i, j, k] = index;
+        let [u, v, w] = frac;
+        let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+        let plane = |k: usize| {
+            lerp(
+                lerp(self.at(i, j, k), self.at(i + 1, j, k), u),
+                lerp(self.at(i, j + 1, k), self.at(i + 1, j + 1, k), u),
+                v,
+            )
+        };
+        lerp(plane(k), plane(k + 1), w) + outside.sqrt()
+    }
+
+    /// Least signed distance along the segment `a → b`. Where the value is above `stop`, the next
+    /// `value − stop` of the segment cannot go below `stop` (1-Lipschitz), so the walk jumps ahead.
+    fn min_along(&self, a: &Point3<f64>, b: &Point3<f64>, stop: f64) -> f64 {
+        let ab = b - a;
+        let length = ab.norm();
+        let step_min = 0.5 * self.cell;
+        let mut t = 0.0;
+        let mut least = f64::INFINITY;
+        loop {
+            let p = if length > 0.0 { a + ab * (t / length) } else { *a };
+            let d = self.distance(&p);
+            least = least.min(d);
+            if t >= length {
+                return least;
+            }
+            t = (t + (d - stop).max(step_min)).min(length);
+        }
+    }
+}
+
 /// A closed object mesh in the robot base frame.
 #[derive(Debug, Clone)]
 pub struct Collider {
-    mesh: TriMesh,
+    field: DistanceField,
     centre: Point3<f64>,
     /// Radius of a ball about `centre` that holds every vertex: a cheap first rejection.
     bound: f64,
@@ -93,7 +180,8 @@ impl Collider {
             moment += (a + b + c) * (v / 4.0);
         }
         let scale = vertices.iter().map(|p| (p.coords - o).norm()).fold(0.0, f64::max);
-        if !(volume.abs() > 1e-12 * scale.powi(3)) {
+        // Finite vertices give a finite volume, so a plain comparison is enough.
+        if volume.abs() <= 1e-12 * scale.powi(3) {
             return Err(CollisionError::NoVolume { volume });
         }
         let centre = Point3::from(o + moment / volume);
@@ -105,7 +193,8 @@ impl Collider {
         let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
         let mesh = TriMesh::with_flags(vertices.to_vec(), indices, TriMeshFlags::ORIENTED)
             .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
-        Ok(Self { mesh, centre, bound })
+        let (lo, hi) = crate::mesh::volume::bounding_box(vertices);
+        Ok(Self { field: DistanceField::new(&mesh, &lo, &hi), centre, bound })
     }
 
     /// Volume centroid: the push-out moves link points away from it.
@@ -118,34 +207,18 @@ impl Collider {
         if (p - self.centre).norm() > self.bound {
             return false;
         }
-        self.mesh.project_local_point(p, true).is_inside
-    }
-
-    /// Distance from the segment `a → b` to the mesh surface (zero when it crosses it).
-    fn segment_surface_distance(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
-        let segment = Segment::new(*a, *b);
-        let id = Isometry3::identity();
-        // Segment against a composite shape is always supported; fall back to a point query on
-        // the nearer endpoint if a future parry says otherwise.
-        query::distance(&id, &segment, &id, &self.mesh)
-            .unwrap_or_else(|_| self.mesh.distance_to_local_point(a, false).min(self.mesh.distance_to_local_point(b, false)))
+        self.field.distance(p) < 0.0
     }
 
     /// How deep a capsule reaches into the solid: `None` when it is clear, else the depth in metres
-    /// (radius minus clearance; for a capsule inside, radius plus the distance to the surface).
+    /// (radius minus the least signed distance of its axis, so a capsule inside counts deeper).
     pub fn capsule_penetration(&self, capsule: &Capsule) -> Option<f64> {
         let nearest = capsule.nearest_segment_point(&self.centre);
         if (nearest - self.centre).norm() > self.bound + capsule.radius {
             return None;
         }
-        let d = self.segment_surface_distance(&capsule.a, &capsule.b);
-        if d < capsule.radius {
-            Some(capsule.radius - d)
-        } else if self.mesh.project_local_point(&capsule.a, true).is_inside {
-            Some(capsule.radius + d)
-        } else {
-            None
-        }
+        let least = self.field.min_along(&capsule.a, &capsule.b, capsule.radius);
+        (least < capsule.radius).then(|| capsule.radius - least)
     }
 
     /// True when the capsule touches or enters the solid.
@@ -167,11 +240,19 @@ impl Collider {
 }
 
 /// Link capsules (and optionally the needle shaft) of `robot` posed by `frames`.
-pub(crate) fn posed_capsules<'a>(robot: &'a Robot, frames: &'a Frames, with_needle: bool) -> impl Iterator<Item = PosedCapsule> + 'a {
+pub(crate) fn posed_capsules<'a>(
+    robot: &'a Robot,
+    frames: &'a Frames,
+    with_needle: bool,
+) -> impl Iterator<Item = PosedCapsule> + 'a {
     let links = robot.capsules.iter().enumerate().map(move |(link, c)| PosedCapsule {
         link,
         frame: c.frame,
-        capsule: Capsule { a: frames.frames[c.frame] * c.a, b: frames.frames[c.frame] * c.b, radius: c.radius },
+        capsule: Capsule {
+            a: frames.frames[c.frame] * c.a,
+            b: frames.frames[c.frame] * c.b,
+            radius: c.radius,
+        },
     });
     // The needle shaft stops short of the tip: the tip touches the object by design.
     let shaft_end = robot.tool_length - robot.needle_clearance;
@@ -180,7 +261,11 @@ pub(crate) fn posed_capsules<'a>(robot: &'a Robot, frames: &'a Frames, with_need
         PosedCapsule {
             link: robot.capsules.len(),
             frame: frames.frames.len() - 1,
-            capsule: Capsule { a: flange * Point3::origin(), b: flange * Point3::new(0.0, 0.0, shaft_end), radius: robot.needle_radius },
+            capsule: Capsule {
+                a: flange * Point3::origin(),
+                b: flange * Point3::new(0.0, 0.0, shaft_end),
+                radius: robot.needle_radius,
+            },
         }
     });
     links.chain(needle)
@@ -199,18 +284,29 @@ pub(crate) mod tests {
             })
             .collect();
         let t = vec![
-            [0, 2, 1], [1, 2, 3], // z-
-            [4, 5, 6], [5, 7, 6], // z+
-            [0, 1, 4], [1, 5, 4], // y-
-            [2, 6, 3], [3, 6, 7], // y+
-            [0, 4, 2], [2, 4, 6], // x-
-            [1, 3, 5], [3, 7, 5], // x+
+            [0, 2, 1],
+            [1, 2, 3], // z-
+            [4, 5, 6],
+            [5, 7, 6], // z+
+            [0, 1, 4],
+            [1, 5, 4], // y-
+            [2, 6, 3],
+            [3, 6, 7], // y+
+            [0, 4, 2],
+            [2, 4, 6], // x-
+            [1, 3, 5],
+            [3, 7, 5], // x+
         ];
         (v, t)
     }
 
     /// UV sphere of `radius` about `centre`, outward winding.
-    pub(crate) fn sphere_mesh(centre: Point3<f64>, radius: f64, rings: u32, sectors: u32) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+    pub(crate) fn sphere_mesh(
+        centre: Point3<f64>,
+        radius: f64,
+        rings: u32,
+        sectors: u32,
+    ) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
         use std::f64::consts::{PI, TAU};
         let mut v = vec![centre + Vector3::z() * radius];
         for r in 1..rings {
@@ -245,15 +341,18 @@ pub(crate) mod tests {
         assert!(c.contains_point(&Point3::new(0.41, 0.01, 0.22)));
         assert!(!c.contains_point(&Point3::new(0.46, 0.0, 0.2)));
         // Wholly inside: hollow distance would say clear.
-        let inside = Capsule { a: Point3::new(0.39, 0.0, 0.2), b: Point3::new(0.41, 0.0, 0.2), radius: 0.001 };
+        let inside =
+            Capsule { a: Point3::new(0.39, 0.0, 0.2), b: Point3::new(0.41, 0.0, 0.2), radius: 0.001 };
         assert!(c.capsule_intersects(&inside));
         let p = c.capsule_penetration(&inside).expect("inside");
         assert!((p - (0.001 + 0.04)).abs() < 1e-9, "depth {p}");
         // Crossing the surface.
-        let crossing = Capsule { a: Point3::new(0.3, 0.0, 0.2), b: Point3::new(0.5, 0.0, 0.2), radius: 0.001 };
+        let crossing =
+            Capsule { a: Point3::new(0.3, 0.0, 0.2), b: Point3::new(0.5, 0.0, 0.2), radius: 0.001 };
         assert!(c.capsule_intersects(&crossing));
         // Grazing: 1 cm above the top face with a 2 cm radius penetrates 1 cm.
-        let above = Capsule { a: Point3::new(0.38, 0.0, 0.26), b: Point3::new(0.42, 0.0, 0.26), radius: 0.02 };
+        let above =
+            Capsule { a: Point3::new(0.38, 0.0, 0.26), b: Point3::new(0.42, 0.0, 0.26), radius: 0.02 };
         assert!((c.capsule_penetration(&above).expect("grazes") - 0.01).abs() < 1e-9);
         let clear = Capsule { radius: 0.005, ..above };
         assert!(!c.capsule_intersects(&clear));
@@ -272,7 +371,10 @@ pub(crate) mod tests {
     fn bad_meshes_are_errors() {
         let (v, t) = box_mesh(Point3::origin(), Vector3::new(1.0, 1.0, 1.0));
         assert_eq!(Collider::new(&v, &[]).err(), Some(CollisionError::Empty));
-        assert_eq!(Collider::new(&v[..4], &t).err().map(|e| matches!(e, CollisionError::IndexOutOfRange { .. })), Some(true));
+        assert_eq!(
+            Collider::new(&v[..4], &t).err().map(|e| matches!(e, CollisionError::IndexOutOfRange { .. })),
+            Some(true)
+        );
         assert!(matches!(Collider::new(&v, &t[..1]), Err(CollisionError::NoVolume { .. })));
         let mut nan = v.clone();
         nan[3].x = f64::NAN;

@@ -35,7 +35,7 @@ impl JointRange {
         q >= self.min && q <= self.max
     }
 
-    /// Nearest allowed angle (NaN stays NaN so that a broken input is not hidden).
+    /// Nearest allowed angle; NaN becomes `min`, so a solution never leaves the range.
     pub fn clamp(&self, q: f64) -> f64 {
         q.max(self.min).min(self.max)
     }
@@ -185,7 +185,11 @@ mod tests {
     fn best_equivalent_wraps_and_picks_circular_nearest_bound() {
         let r = JointRange::symmetric(165f64.to_radians());
         // 200° is -160°, which is allowed.
-        assert_relative_eq!(r.best_equivalent(200f64.to_radians(), 0.0), -160f64.to_radians(), epsilon = 1e-12);
+        assert_relative_eq!(
+            r.best_equivalent(200f64.to_radians(), 0.0),
+            -160f64.to_radians(),
+            epsilon = 1e-12
+        );
         let r = JointRange::new(-PI / 2.0, PI / 2.0);
         // 170° is nearer to +90° than to -90° around the circle.
         assert_eq!(r.best_equivalent(170f64.to_radians(), 0.0), PI / 2.0);
@@ -194,7 +198,14 @@ mod tests {
 
     #[test]
     fn link_transform_matches_matrix_product() {
-        let j = DhJoint { offset: 0.3, d: 0.2, a: 0.1, alpha: -0.7, range: JointRange::symmetric(PI), speed: 1.0 };
+        let j = DhJoint {
+            offset: 0.3,
+            d: 0.2,
+            a: 0.1,
+            alpha: -0.7,
+            range: JointRange::symmetric(PI),
+            speed: 1.0,
+        };
         let q = 0.4;
         let expected = Isometry3::rotation(Vector3::z() * (q + j.offset))
             * Isometry3::translation(0.0, 0.0, j.d)

@@ -7,7 +7,6 @@
 
 use super::dh::{DhChain, DhJoint, JointRange, Joints};
 use nalgebra::Point3;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 const fn deg(d: f64) -> f64 {
@@ -18,17 +17,59 @@ const fn deg(d: f64) -> f64 {
 pub const IRB120: DhChain = DhChain {
     joints: [
         // 1 waist
-        DhJoint { offset: 0.0, d: 0.290, a: 0.0, alpha: -FRAC_PI_2, range: JointRange::symmetric(deg(165.0)), speed: deg(250.0) },
+        DhJoint {
+            offset: 0.0,
+            d: 0.290,
+            a: 0.0,
+            alpha: -FRAC_PI_2,
+            range: JointRange::symmetric(deg(165.0)),
+            speed: deg(250.0),
+        },
         // 2 shoulder
-        DhJoint { offset: -FRAC_PI_2, d: 0.0, a: 0.270, alpha: 0.0, range: JointRange::symmetric(deg(110.0)), speed: deg(250.0) },
+        DhJoint {
+            offset: -FRAC_PI_2,
+            d: 0.0,
+            a: 0.270,
+            alpha: 0.0,
+            range: JointRange::symmetric(deg(110.0)),
+            speed: deg(250.0),
+        },
         // 3 elbow
-        DhJoint { offset: 0.0, d: 0.0, a: 0.070, alpha: -FRAC_PI_2, range: JointRange::new(deg(-110.0), deg(70.0)), speed: deg(250.0) },
+        DhJoint {
+            offset: 0.0,
+            d: 0.0,
+            a: 0.070,
+            alpha: -FRAC_PI_2,
+            range: JointRange::new(deg(-110.0), deg(70.0)),
+            speed: deg(250.0),
+        },
         // 4 wrist roll
-        DhJoint { offset: 0.0, d: 0.302, a: 0.0, alpha: FRAC_PI_2, range: JointRange::symmetric(deg(160.0)), speed: deg(320.0) },
+        DhJoint {
+            offset: 0.0,
+            d: 0.302,
+            a: 0.0,
+            alpha: FRAC_PI_2,
+            range: JointRange::symmetric(deg(160.0)),
+            speed: deg(320.0),
+        },
         // 5 wrist bend
-        DhJoint { offset: 0.0, d: 0.0, a: 0.0, alpha: -FRAC_PI_2, range: JointRange::symmetric(deg(120.0)), speed: deg(320.0) },
+        DhJoint {
+            offset: 0.0,
+            d: 0.0,
+            a: 0.0,
+            alpha: -FRAC_PI_2,
+            range: JointRange::symmetric(deg(120.0)),
+            speed: deg(320.0),
+        },
         // 6 flange turn
-        DhJoint { offset: 0.0, d: 0.072, a: 0.0, alpha: 0.0, range: JointRange::symmetric(deg(400.0)), speed: deg(420.0) },
+        DhJoint {
+            offset: 0.0,
+            d: 0.072,
+            a: 0.0,
+            alpha: 0.0,
+            range: JointRange::symmetric(deg(400.0)),
+            speed: deg(420.0),
+        },
     ],
 };
 
@@ -43,7 +84,7 @@ pub const HOME: Joints = [0.0, 0.0, 0.0, 0.0, FRAC_PI_2, 0.0];
 
 /// A link enclosed by a capsule: the segment `a → b`, both given in DH frame `frame`, swept by a
 /// ball of `radius`. Joints `1..=frame` move it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkCapsule {
     pub name: &'static str,
     pub frame: usize,
@@ -57,13 +98,37 @@ pub struct LinkCapsule {
 /// at the flange (z along the needle).
 pub const IRB120_CAPSULES: [LinkCapsule; 4] = [
     // Upper arm: shoulder axis to elbow axis. In frame 2 the shoulder lies 0.270 m back along x.
-    LinkCapsule { name: "upper_arm", frame: 2, a: Point3::new(-0.270, 0.0, 0.0), b: Point3::new(0.0, 0.0, 0.0), radius: 0.14 },
+    LinkCapsule {
+        name: "upper_arm",
+        frame: 2,
+        a: Point3::new(-0.270, 0.0, 0.0),
+        b: Point3::new(0.0, 0.0, 0.0),
+        radius: 0.14,
+    },
     // Forearm: from the top of the elbow housing along z3 to the wrist centre.
-    LinkCapsule { name: "forearm", frame: 3, a: Point3::new(0.0, 0.0, 0.0), b: Point3::new(0.0, 0.0, 0.302), radius: 0.08 },
+    LinkCapsule {
+        name: "forearm",
+        frame: 3,
+        a: Point3::new(0.0, 0.0, 0.0),
+        b: Point3::new(0.0, 0.0, 0.302),
+        radius: 0.08,
+    },
     // Wrist: wrist centre towards the flange, ending so its cap is flush with the flange plane.
-    LinkCapsule { name: "wrist", frame: 6, a: Point3::new(0.0, 0.0, -WRIST_TO_FLANGE), b: Point3::new(0.0, 0.0, -0.055), radius: 0.055 },
+    LinkCapsule {
+        name: "wrist",
+        frame: 6,
+        a: Point3::new(0.0, 0.0, -WRIST_TO_FLANGE),
+        b: Point3::new(0.0, 0.0, -0.055),
+        radius: 0.055,
+    },
     // Flange and needle holder.
-    LinkCapsule { name: "flange", frame: 6, a: Point3::new(0.0, 0.0, -0.02), b: Point3::new(0.0, 0.0, 0.0), radius: 0.02 },
+    LinkCapsule {
+        name: "flange",
+        frame: 6,
+        a: Point3::new(0.0, 0.0, -0.02),
+        b: Point3::new(0.0, 0.0, 0.0),
+        radius: 0.02,
+    },
 ];
 
 #[cfg(test)]
@@ -103,7 +168,11 @@ mod tests {
     fn home_points_the_needle_down() {
         let frames = IRB120.forward(&HOME);
         assert_relative_eq!(frames.tool_axis(), -Vector3::z(), epsilon = 1e-12);
-        assert_relative_eq!(frames.flange().translation.vector, Vector3::new(0.302, 0.0, 0.630 - 0.072), epsilon = 1e-12);
+        assert_relative_eq!(
+            frames.flange().translation.vector,
+            Vector3::new(0.302, 0.0, 0.630 - 0.072),
+            epsilon = 1e-12
+        );
     }
 
     #[test]
@@ -125,7 +194,10 @@ mod tests {
     #[test]
     fn capsules_follow_the_links_at_zero() {
         let frames = IRB120.forward(&[0.0; 6]);
-        let ends: Vec<_> = IRB120_CAPSULES.iter().map(|c| (frames.frames[c.frame] * c.a, frames.frames[c.frame] * c.b)).collect();
+        let ends: Vec<_> = IRB120_CAPSULES
+            .iter()
+            .map(|c| (frames.frames[c.frame] * c.a, frames.frames[c.frame] * c.b))
+            .collect();
         assert_relative_eq!(ends[0].0, Point3::new(0.0, 0.0, 0.290), epsilon = 1e-12);
         assert_relative_eq!(ends[0].1, Point3::new(0.0, 0.0, 0.560), epsilon = 1e-12);
         assert_relative_eq!(ends[1].0, Point3::new(0.0, 0.0, 0.630), epsilon = 1e-12);

@@ -20,12 +20,16 @@ pub use track::{track_path, write_joints_csv, TargetRecord, Tracking};
 
 use nalgebra::{Point3, Vector3};
 
-/// Needle length used when none is configured, metres. With the object centre at
-/// [`DEFAULT_OBJECT_CENTRE`] it keeps the wrist and forearm clear of a 0.15 m object.
-pub const DEFAULT_TOOL_LENGTH: f64 = 0.10;
+/// Needle length used when none is configured, metres. Longer than the 0.10 m first tried: with a
+/// 0.15 m object at [`DEFAULT_OBJECT_CENTRE`] it tracks cut loops in every plane tried (mean tool
+/// distance ≤ 0.006 mm) with the links pushed clear of the object at every target.
+pub const DEFAULT_TOOL_LENGTH: f64 = 0.15;
 
-/// Recommended point in the robot frame for the centroid of an object scaled to 0.15 m, metres.
-pub const DEFAULT_OBJECT_CENTRE: [f64; 3] = [0.35, 0.0, 0.25];
+/// Recommended point in the robot frame for the centroid of an object scaled to 0.15 m, metres:
+/// in front of the robot at mid height, where the needle reaches every side of the object.
+/// The needle cannot point into the material everywhere (wrist ranges and reach): on 0.075 m
+/// circles here the mean needle-axis error is 15–43° per plane, the position error ≤ 0.01 mm.
+pub const DEFAULT_OBJECT_CENTRE: [f64; 3] = [0.30, 0.0, 0.30];
 
 /// An arm with its needle: kinematics, collision capsules and home pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,7 +72,11 @@ impl Robot {
     }
 
     /// Link capsules (and optionally the needle shaft) posed by `frames`.
-    pub fn posed_capsules<'a>(&'a self, frames: &'a Frames, with_needle: bool) -> impl Iterator<Item = collision::PosedCapsule> + 'a {
+    pub fn posed_capsules<'a>(
+        &'a self,
+        frames: &'a Frames,
+        with_needle: bool,
+    ) -> impl Iterator<Item = collision::PosedCapsule> + 'a {
         collision::posed_capsules(self, frames, with_needle)
     }
 }
