@@ -205,6 +205,20 @@ pub fn solve(
             best = s;
         }
     }
+    // Position wins: where pushing the links out keeps the tip off a target that the arm can only
+    // reach by touching the object, finish without the push (the contact is counted as a collision
+    // by the tracker, not hidden as a tool-distance error).
+    if best.distance > opts.tol && collider.is_some() && opts.push_out {
+        // Position only, with the seed restarts: the needle direction may be what pinned a joint.
+        let mut s = solve(robot, &best.q, target, None, opts, None);
+        if s.distance < best.distance {
+            s.orientation_error_deg = direction
+                .and_then(|d| d.try_normalize(1e-12))
+                .map(|d| axis_error(&robot.chain.forward(&s.q).tool_axis(), &d).to_degrees());
+            sweeps += s.iterations;
+            best = s;
+        }
+    }
     best.iterations = sweeps;
     best
 }
