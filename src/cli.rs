@@ -5,8 +5,10 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::eval::EvalConfig;
+use crate::eval::{EvalConfig, RobotSettings, DEFAULT_SIZE};
+use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
+use crate::robot::DEFAULT_TOOL_LENGTH;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -57,6 +59,7 @@ impl CutArgs {
         EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
+            robot: None,
             export_dir: Some(self.out.clone()),
             ..EvalConfig::default()
         }
@@ -154,6 +157,94 @@ pub struct EvalArgs {
     /// No progress bar (it is hidden anyway when stderr is not a terminal).
     #[arg(long, short = 'q')]
     pub quiet: bool,
+
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Skip the robot stage (placement, needle path, CCD); only load, plane and cut.
+    #[arg(long)]
+    pub no_robot: bool,
+
+    /// Size of the placed object: its largest bounding-box edge, in metres.
+    #[arg(long, default_value_t = DEFAULT_SIZE, value_parser = positive)]
+    pub size: f64,
+
+    /// Where the object's volume centroid goes in the robot base frame, metres (x forward, z up).
+    /// The default puts a 0.15 m object in front of the IRB 120 at mid height, where the needle
+    /// reaches every side of it.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0.3,0,0.3", value_parser = point)]
+    pub at: [f64; 3],
+
+    /// Needle length along the flange z axis, metres.
+    #[arg(long, default_value_t = DEFAULT_TOOL_LENGTH, value_parser = positive)]
+    pub tool_length: f64,
+
+    /// Largest step between cut targets along a loop, metres.
+    #[arg(long, default_value_t = DEFAULT_SPACING, value_parser = positive)]
+    pub spacing: f64,
+
+    /// Inverse kinematics: ccd (Cyclic Coordinate Descent, as in the thesis) is the only one.
+    #[arg(long, default_value = "ccd", value_parser = ["ccd"])]
+    pub ik: String,
+
+    /// CCD stops when the tip is this close to its target, metres (default 1e-5 = 0.01 mm).
+    #[arg(long, default_value_t = 1e-5, value_parser = positive)]
+    pub ik_tol: f64,
+
+    /// CCD sweeps per target at most.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub ik_iters: u64,
+}
+
+/// The IRB 120's reach from the shoulder to the wrist centre, metres.
+const WRIST_REACH: f64 = 0.58;
+/// Height of the shoulder above the base, metres.
+const SHOULDER_HEIGHT: f64 = 0.29;
+
+impl RobotArgs {
+    /// The robot settings, or why the placement cannot work.
+    pub fn settings(&self) -> Result<Option<RobotSettings>, String> {
+        if self.no_robot {
+            return Ok(None);
+        }
+        let shoulder = nalgebra::Point3::new(0.0, 0.0, SHOULDER_HEIGHT);
+        let far = (nalgebra::Point3::from(self.at) - shoulder).norm() + self.size / 2.0;
+        let reach = WRIST_REACH + self.tool_length + 0.072;
+        if far > reach {
+            return Err(format!(
+                "--at {},{},{} with --size {} puts the object up to {far:.3} m from the shoulder, beyond the \
+                 IRB 120's reach of {reach:.3} m with this tool; move it closer (default --at 0.3,0,0.3)",
+                self.at[0], self.at[1], self.at[2], self.size
+            ));
+        }
+        Ok(Some(RobotSettings {
+            size: self.size,
+            at: self.at,
+            tool_length: self.tool_length,
+            spacing: self.spacing,
+            ik_tol: self.ik_tol,
+            ik_iters: self.ik_iters as usize,
+        }))
+    }
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} is not a positive finite number")),
+        Err(e) => Err(format!("'{s}' is not a number: {e}")),
+    }
+}
+
+fn point(s: &str) -> Result<[f64; 3], String> {
+    let values: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
+    match values.as_deref() {
+        Ok([x, y, z]) if [x, y, z].iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("'{s}' is not x,y,z with three finite numbers in metres")),
+    }
 }
 
 #[derive(Debug, Args)]
@@ -179,14 +270,15 @@ fn parse_plane(s: &str) -> Result<PlaneMethod, String> {
 }
 
 impl EvalArgs {
-    /// The evaluation settings these arguments ask for.
-    pub fn config(&self) -> EvalConfig {
-        EvalConfig {
+    /// The evaluation settings these arguments ask for, or a usage error naming the flag.
+    pub fn config(&self) -> Result<EvalConfig, String> {
+        Ok(EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
+            robot: self.robot.settings()?,
             export_dir: self.export.clone(),
             ..EvalConfig::default()
-        }
+        })
     }
 
     /// The inputs, `objects/` when none are given.

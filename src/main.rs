@@ -90,7 +90,13 @@ fn check(args: &CheckArgs) -> Result<ExitCode> {
 }
 
 fn eval(args: &EvalArgs) -> Result<ExitCode> {
-    let config = args.config();
+    let config = match args.config() {
+        Ok(config) => config,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return Ok(ExitCode::from(2));
+        }
+    };
     let inputs = collect_inputs(&args.inputs())?;
     if inputs.is_empty() {
         anyhow::bail!(

@@ -218,7 +218,7 @@ impl Collider {
             return None;
         }
         let least = self.field.min_along(&capsule.a, &capsule.b, capsule.radius);
-        (least < capsule.radius).then(|| capsule.radius - least)
+        (least < capsule.radius).then_some(capsule.radius - least)
     }
 
     /// True when the capsule touches or enters the solid.

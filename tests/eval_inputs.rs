@@ -1,0 +1,183 @@
+//! `cutsim eval` on good and hostile inputs: every row says what happened, with numbers.
+
+mod common;
+
+use common::{cutsim, f, fixture, object, row, rows};
+
+fn eval(
+    paths: &[std::path::PathBuf],
+    extra: &[&str],
+) -> (std::process::Output, Vec<serde_json::Value>, tempfile::TempDir) {
+    let out = tempfile::tempdir().expect("a temp dir");
+    let output = cutsim()
+        .arg("eval")
+        .args(paths)
+        .arg("--out")
+        .arg(out.path())
+        .args(extra)
+        .output()
+        .expect("cutsim runs");
+    let rows = rows(out.path());
+    (output, rows, out)
+}
+
+#[test]
+fn cube_is_halved_exactly_and_tracked() {
+    let (output, rows, _dir) = eval(&[object("cube.obj")], &[]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let cube = row(&rows, "cube");
+    assert_eq!(cube["status"], "ok");
+    assert_eq!(cube["triangles"], 12);
+    assert_eq!(f(cube, "volume"), 1.0);
+    assert_eq!(f(cube, "re_v_pct"), 0.0);
+    assert_eq!(cube["loops"], 1);
+    assert!((f(cube, "cap_area") - 1.0).abs() < 1e-12);
+    assert!(f(cube, "mean_tool_distance_mm") <= 0.1);
+    assert_eq!(cube["limit_violations"], 0);
+}
+
+#[test]
+fn bunny_is_closed_and_halved_to_rounding() {
+    let (output, rows, _dir) = eval(&[object("bunny.obj")], &["--no-robot"]);
+    assert!(output.status.success());
+    let bunny = row(&rows, "bunny");
+    assert_eq!(bunny["closed"], true);
+    assert_eq!(bunny["repaired"], false);
+    assert_eq!(bunny["shells"], 1);
+    assert!(f(bunny, "re_v_pct") <= 1e-10, "{bunny}");
+    assert!(f(bunny, "volume_balance").abs() <= 1e-12);
+    assert!(bunny["mean_tool_distance_mm"].is_null(), "no robot stage with --no-robot");
+}
+
+#[test]
+fn teapot_is_repaired_with_a_warning() {
+    let (output, rows, _dir) = eval(&[object("teapot.obj")], &["--no-robot"]);
+    assert!(output.status.success());
+    let teapot = row(&rows, "teapot");
+    assert_eq!(teapot["closed"], false);
+    assert_eq!(teapot["repaired"], true);
+    assert_eq!(teapot["shells"], 4);
+    let warnings = teapot["warnings"].to_string();
+    assert!(warnings.contains("open mesh: filled 6 holes"), "{warnings}");
+    assert!(warnings.contains("cross each other"), "{warnings}");
+    assert!(f(teapot, "re_v_pct") <= 1e-10);
+}
+
+#[test]
+fn triangle_soup_is_welded() {
+    let (output, rows, _dir) = eval(&[fixture("soup_box_2x1x1.obj")], &["--no-robot"]);
+    assert!(output.status.success());
+    let soup = row(&rows, "soup_box_2x1x1");
+    assert_eq!(soup["vertices"], 8);
+    assert_eq!(soup["closed"], true);
+    assert!((f(soup, "volume") - 2.0).abs() < 1e-12);
+    assert!(soup["warnings"].to_string().contains("welded 28 coincident positions"));
+    // The cut goes across the long (x) side.
+    assert!(
+        (f(soup, "plane_nx").abs() - 1.0).abs() < 1e-12 && (f(soup, "plane_d").abs() - 1.0).abs() < 1e-12
+    );
+}
+
+#[test]
+fn inward_mesh_is_turned_out() {
+    let (output, rows, _dir) = eval(&[fixture("inward_cube.obj")], &["--no-robot"]);
+    assert!(output.status.success());
+    let cube = row(&rows, "inward_cube");
+    assert_eq!(f(cube, "volume"), 1.0);
+    assert_eq!(cube["repaired"], true);
+}
+
+#[test]
+fn hole_is_filled() {
+    let (output, rows, _dir) = eval(&[fixture("open_top_cube.obj")], &["--no-robot"]);
+    assert!(output.status.success());
+    let cube = row(&rows, "open_top_cube");
+    assert_eq!(cube["closed"], false);
+    assert_eq!(cube["repaired"], true);
+    assert!((f(cube, "volume") - 1.0).abs() < 1e-15);
+    assert!(cube["warnings"].to_string().contains("filled 1 holes (boundary loops of 4 edges)"));
+}
+
+#[test]
+fn non_manifold_edge_is_reported_and_cut() {
+    let (output, rows, _dir) = eval(&[fixture("two_cubes_sharing_an_edge.obj")], &["--no-robot"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let pair = row(&rows, "two_cubes_sharing_an_edge");
+    assert_eq!(pair["status"], "ok");
+    assert!((f(pair, "volume") - 2.0).abs() < 1e-12);
+    assert!(pair["warnings"].to_string().contains("1 non-manifold edges"));
+    assert!(f(pair, "re_v_pct") <= 1e-10);
+}
+
+#[test]
+fn bad_files_are_per_object_errors_and_the_batch_goes_on() {
+    let inputs = [
+        object("cube.obj"),
+        fixture("not_obj.bin"),
+        fixture("empty.obj"),
+        fixture("nan_vertex.obj"),
+        fixture("no_such_file.obj"),
+        fixture("inward_cube.obj"),
+    ];
+    let (output, rows, _dir) = eval(&inputs, &["--no-robot"]);
+    assert_eq!(output.status.code(), Some(2), "an object failed");
+    let names: Vec<&str> = rows.iter().filter_map(|r| r["object"].as_str()).collect();
+    assert_eq!(
+        names,
+        ["cube", "not_obj", "empty", "nan_vertex", "no_such_file", "inward_cube"],
+        "input order"
+    );
+    assert_eq!(row(&rows, "cube")["status"], "ok");
+    assert_eq!(row(&rows, "inward_cube")["status"], "ok");
+    let error = |name: &str| {
+        let r = row(&rows, name);
+        assert_eq!(r["status"], "error");
+        r["error"].as_str().unwrap_or_default().to_string()
+    };
+    assert!(error("not_obj").contains("not_obj.bin: not an OBJ file (it contains binary data)"));
+    assert!(error("empty").contains("empty.obj: not an OBJ file (the file is empty)"));
+    assert!(error("nan_vertex").contains("vertex 4 has a non-finite coordinate"));
+    assert!(error("no_such_file").contains("no_such_file.obj: file not found"));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("evaluated 6 objects (4 failed)"), "{stderr}");
+}
+
+#[test]
+fn usage_errors_name_the_flag() {
+    let out = tempfile::tempdir().expect("a temp dir");
+    for (flag, value, says) in [
+        ("--at", "2,0,0", "beyond the IRB 120's reach"),
+        ("--tool-length", "0", "--tool-length"),
+        ("--spacing", "nan", "--spacing"),
+        ("--plane", "normal:0,0,0", "--plane"),
+    ] {
+        let output = cutsim()
+            .args(["eval", "objects/cube.obj", "--out"])
+            .arg(out.path())
+            .arg(format!("{flag}={value}"))
+            .output()
+            .expect("cutsim runs");
+        assert_eq!(output.status.code(), Some(2), "{flag}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains(says), "{flag}: {stderr}");
+    }
+}
+
+#[test]
+fn export_writes_closed_halves_and_tracks_with_fk_consistent_joints() {
+    let out = tempfile::tempdir().expect("a temp dir");
+    let export = out.path().join("export");
+    cutsim()
+        .args(["eval", "objects/cube.obj", "--out"])
+        .arg(out.path())
+        .arg("--export")
+        .arg(&export)
+        .assert()
+        .success();
+    for file in ["cube.above.obj", "cube.below.obj", "cube.loops.csv", "cube.path.csv", "cube.joints.csv"] {
+        assert!(export.join(file).is_file(), "{file}");
+    }
+    let above = cutsim::mesh::load(&export.join("cube.above.obj")).expect("the half loads");
+    assert!(above.closed, "the exported half is closed as written");
+    assert!((above.mass.volume - 0.5).abs() < 1e-15);
+}
