@@ -212,7 +212,7 @@ fn output_is_byte_identical_for_a_seed() {
         assert_eq!(x, y, "{} differs between runs", p.display());
         let head = String::from_utf8_lossy(&x[..400]).to_string();
         assert!(head.contains("family") && head.contains("seed 99") && head.contains("resolution 24"));
-        assert!(head.contains("cutsim generate --family"));
+        assert!(head.contains("cutsim generate DIR --family"), "{head}");
     }
     // A different seed changes the blobs, and only them.
     let other = generate_all(&families, 100, 24).unwrap();

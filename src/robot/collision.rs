@@ -86,9 +86,10 @@ impl DistanceField {
             for j in 0..dims[1] {
                 for i in 0..dims[0] {
                     let p = origin + Vector3::new(i as f64, j as f64, k as f64) * cell;
-                    let projection = mesh.project_local_point(&p, false);
-                    let d = (projection.point - p).norm();
-                    values.push(if projection.is_inside { -d } else { d });
+                    // The hollow query gives the distance, the pseudo-normal inside test the side.
+                    let d = mesh.distance_to_local_point(&p, false);
+                    let inside = mesh.contains_local_point(&p);
+                    values.push(if inside { -d } else { d });
                 }
             }
         }
@@ -345,7 +346,8 @@ pub(crate) mod tests {
             Capsule { a: Point3::new(0.39, 0.0, 0.2), b: Point3::new(0.41, 0.0, 0.2), radius: 0.001 };
         assert!(c.capsule_intersects(&inside));
         let p = c.capsule_penetration(&inside).expect("inside");
-        assert!((p - (0.001 + 0.04)).abs() < 1e-9, "depth {p}");
+        // The deepest axis point is the box centre, 0.05 m inside (field accuracy: a tenth of a cell).
+        assert!((p - (0.001 + 0.05)).abs() < 2.5e-4, "depth {p}");
         // Crossing the surface.
         let crossing =
             Capsule { a: Point3::new(0.3, 0.0, 0.2), b: Point3::new(0.5, 0.0, 0.2), radius: 0.001 };
