@@ -26,13 +26,8 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
     if std::str::from_utf8(bytes).is_err() {
         return Err(MeshError::NotObj { reason: "it is not UTF-8 text".into() });
     }
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
+    let options =
+        tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
     let mut reader = BufReader::new(Cursor::new(bytes));
     // Materials are irrelevant to geometry: refuse to open .mtl files.
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {

@@ -115,7 +115,9 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     let mass = mass_properties(&mesh);
     let (lo, hi) = super::volume::bounding_box(&mesh.positions);
     let scale = (hi - lo).norm();
-    if !(mass.volume.abs() > 1e-12 * scale * scale * scale) {
+    // Written so that a NaN volume is refused too.
+    let has_volume = mass.volume.abs() > 1e-12 * scale * scale * scale;
+    if !has_volume {
         return Err(MeshError::ZeroVolume { volume: mass.volume });
     }
     let solid_of_shell = (0..topology.shells)

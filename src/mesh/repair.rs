@@ -110,7 +110,7 @@ pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Ne
         nesting.parent[a] = found.iter().copied().max_by_key(|&b| (nesting.depth[b], std::cmp::Reverse(b)));
     }
     for (s, shell) in list.iter().enumerate() {
-        let want_positive = nesting.depth[s] % 2 == 0;
+        let want_positive = nesting.depth[s].is_multiple_of(2);
         if shell.volume6 != 0.0 && (shell.volume6 > 0.0) != want_positive {
             for &t in &shell.triangles {
                 mesh.triangles[t as usize].swap(1, 2);
@@ -151,7 +151,7 @@ fn sample_points(mesh: &Mesh, shell: &Shell) -> Vec<Point3<f64>> {
 /// Whether `p` is inside the closed shell, by the parity of a ray's crossings. The ray direction
 /// is fixed and deliberately skew to the axes so it rarely grazes an edge of a modelled mesh.
 fn contains(mesh: &Mesh, shell: &Shell, p: &Point3<f64>) -> bool {
-    let dir = Vector3::new(0.5773502691896258, 0.5773502691896257, 0.5773502691896259)
+    let dir = Vector3::new(0.5773502691896258, 0.5773502691896257, 0.577350269189626)
         + Vector3::new(0.0123456789, -0.0234567891, 0.0034567891);
     let mut crossings = 0;
     for &t in &shell.triangles {

@@ -87,13 +87,13 @@ pub fn analyse(mesh: &Mesh) -> Topology {
     let mut shell_id = vec![u32::MAX; n];
     let mut shell_of = vec![0; n];
     let mut shells = 0;
-    for t in 0..n {
+    for (t, shell) in shell_of.iter_mut().enumerate() {
         let root = find(&mut parent, t as u32) as usize;
         if shell_id[root] == u32::MAX {
             shell_id[root] = shells;
             shells += 1;
         }
-        shell_of[t] = shell_id[root];
+        *shell = shell_id[root];
     }
     Topology { shell_of, shells: shells as usize, boundary_edges, non_manifold_edges, partner }
 }
