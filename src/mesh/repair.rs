@@ -98,7 +98,14 @@ pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Ne
                     // `b` may still poke into `a`; the pair is tested the other way round too.
                     let back = sample_points(mesh, &list[b]);
                     let back_inside = back.iter().filter(|p| contains(mesh, &list[a], p)).count();
-                    if back_inside > 0 && back_inside < back.len() {
+                    // Vertex samples miss a rod through a box with all its vertices outside:
+                    // then only the surfaces themselves can tell.
+                    let crossing = if back_inside == 0 {
+                        surfaces_cross(mesh, &list[a], &list[b]) || surfaces_cross(mesh, &list[b], &list[a])
+                    } else {
+                        back_inside < back.len()
+                    };
+                    if crossing {
                         nesting.crossing.push((a, b));
                     }
                 }
@@ -129,6 +136,51 @@ fn boxes_overlap(a: &Shell, b: &Shell) -> bool {
 
 fn box_inside(inner: &Shell, outer: &Shell) -> bool {
     (0..3).all(|i| outer.lo[i] <= inner.lo[i] && inner.hi[i] <= outer.hi[i])
+}
+
+/// Whether an edge of shell `a` passes through the interior of a triangle of shell `b`. Only the
+/// parts inside both boxes are compared; touching (an end or an edge on the other surface) is
+/// not crossing.
+fn surfaces_cross(mesh: &Mesh, a: &Shell, b: &Shell) -> bool {
+    let lo = Point3::from(a.lo.coords.sup(&b.lo.coords));
+    let hi = Point3::from(a.hi.coords.inf(&b.hi.coords));
+    let near = |points: &[Point3<f64>]| {
+        (0..3).all(|i| points.iter().any(|p| p[i] >= lo[i]) && points.iter().any(|p| p[i] <= hi[i]))
+    };
+    let targets: Vec<[Point3<f64>; 3]> =
+        b.triangles.iter().map(|&t| mesh.corners(t as usize)).filter(|c| near(c)).collect();
+    if targets.is_empty() {
+        return false;
+    }
+    a.triangles.iter().any(|&t| {
+        let corners = mesh.corners(t as usize);
+        (0..3).any(|k| {
+            let (p, q) = (corners[k], corners[(k + 1) % 3]);
+            near(&[p, q]) && targets.iter().any(|[u, v, w]| segment_crosses_triangle(&p, &q, u, v, w))
+        })
+    })
+}
+
+/// Does the open segment `p`–`q` pass through the open triangle `a b c`?
+fn segment_crosses_triangle(
+    p: &Point3<f64>,
+    q: &Point3<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    c: &Point3<f64>,
+) -> bool {
+    let (dir, e1, e2) = (q - p, b - a, c - a);
+    let h = dir.cross(&e2);
+    let det = e1.dot(&h);
+    if det == 0.0 {
+        return false;
+    }
+    let s = p - a;
+    let u = s.dot(&h) / det;
+    let r = s.cross(&e1);
+    let v = dir.dot(&r) / det;
+    let along = e2.dot(&r) / det;
+    u > 0.0 && v > 0.0 && u + v < 1.0 && along > 0.0 && along < 1.0
 }
 
 /// Points on the shell's surface to test against other shells: up to 64 vertices spread over its
@@ -233,5 +285,27 @@ mod tests {
         let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
         assert_eq!(nesting.crossing, vec![(0, 1)]);
         assert_eq!(nesting.depth, vec![0, 0]);
+    }
+
+    #[test]
+    fn rod_through_a_box_with_no_vertex_inside_is_crossing() {
+        // Neither shell has a vertex inside the other; only their surfaces cross.
+        let big = box_mesh(Point3::new(0.0, 0.0, 0.0), Point3::new(2.0, 2.0, 2.0));
+        let rod = box_mesh(Point3::new(0.8, 0.7, -1.0), Point3::new(1.2, 1.3, 3.0));
+        let mut mesh = merge(&[big, rod]);
+        let topology = analyse(&mesh);
+        let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
+        assert_eq!(nesting.crossing, vec![(0, 1)]);
+        assert_eq!(nesting.depth, vec![0, 0]);
+    }
+
+    #[test]
+    fn boxes_that_only_touch_do_not_cross() {
+        let a = cube();
+        let b = box_mesh(Point3::new(1.0, 0.25, 0.25), Point3::new(2.0, 0.75, 0.75));
+        let mut mesh = merge(&[a, b]);
+        let topology = analyse(&mesh);
+        let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
+        assert!(nesting.crossing.is_empty(), "{:?}", nesting.crossing);
     }
 }
