@@ -163,8 +163,10 @@ pub struct PlaneArgs {
     /// exact (default): the plane through the volume centroid whose normal is a root of
     /// V_above(n) − V/2, found by bracketing root finding on the great circle from the axis of
     /// least inertia (the object's longest direction, so the cut goes across it) toward the axis of
-    /// greatest inertia; the root nearest that start (steps of π/64 … π/2, then Brent) is taken.
-    /// box: the 2020 thesis' Box complex search, seeded by --seed (the baseline).
+    /// greatest inertia; the root nearest that start (steps of π/64 … π/2, then safeguarded
+    /// Newton) is taken.
+    /// box: the 2020 thesis' Box complex search, seeded by --seed (the baseline; like the thesis,
+    /// it clips every triangle for each evaluation).
     /// normal:x,y,z: cut with this direction; the offset that halves the volume is solved.
     #[arg(long, default_value = "exact", value_parser = parse_plane, verbatim_doc_comment)]
     pub plane: PlaneMethod,

@@ -5,12 +5,16 @@
 //! others by α = 1.3 and pulled halfway back while it stays the worst; the search stops after 100
 //! iterations without improvement, when the complex has shrunk to nothing, or on an exact answer,
 //! and returns the best point. `f` is memoised per point and only one half's volume is computed.
+//!
+//! The cost model is the thesis' too: each evaluation clips every triangle of the mesh (its time
+//! grows linearly with the triangle count, thesis §4), with no acceleration structure.
 
 use std::collections::HashMap;
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
-use super::volume_tree::VolumeTree;
+use super::clip::volume_above_full_pass;
+use crate::mesh::Mesh;
 use crate::rng::SplitMix64;
 
 const POINTS: usize = 6;
@@ -26,15 +30,15 @@ const MAX_HALVINGS: usize = 30;
 /// Coefficients all below this in magnitude violate the implicit constraint.
 const NOT_ALL_ZERO: f64 = 1e-9;
 
-/// Normal of the best plane found (unit) and the number of volume evaluations (memo misses).
-pub fn box_normal(tree: &VolumeTree, seed: u64) -> (Vector3<f64>, usize) {
+/// Normal of the best plane through `origin` (the centroid) found for a mesh of volume `total`
+/// (unit), and the number of volume evaluations (memo misses).
+pub fn box_normal(mesh: &Mesh, origin: Point3<f64>, total: f64, seed: u64) -> (Vector3<f64>, usize) {
     let mut rng = SplitMix64::new(seed);
-    let total = tree.volume();
     let mut memo: HashMap<[u64; 3], f64> = HashMap::new();
     let mut f = |x: &Vector3<f64>| -> f64 {
         *memo.entry([x.x.to_bits(), x.y.to_bits(), x.z.to_bits()]).or_insert_with(|| {
             let n = x.normalize();
-            let v1 = tree.volume_above(&n, 0.0);
+            let v1 = volume_above_full_pass(mesh, origin, &n, 0.0);
             let v2 = total - v1;
             (v1 - v2).abs()
         })

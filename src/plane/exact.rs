@@ -6,16 +6,21 @@
 //! The rule that picks one plane among the many: `n0` is the axis of least inertia (the object's
 //! longest direction, so the cut goes across it, as a person halves a banana) and `u` the axis of
 //! greatest inertia. Steps of π/64, π/32, … π/2 go out from `θ = 0` on the side where `g` changes
-//! sign; the first bracket found is refined by Brent's method, so the root is the one nearest to
-//! `n0` on that side at the resolution of the steps.
+//! sign; the first bracket found is refined by safeguarded Newton steps, so the root is the one
+//! nearest to `n0` on that side at the resolution of the steps. The derivative comes with each
+//! evaluation: turning the plane at rate `n′(θ)` changes `V_above` by `n′(θ)·∫ x dA` over the
+//! cross-section.
 
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{SymmetricEigen, Vector3};
 
-use super::root::brent;
+use super::root::{newton_bracketed, Sample};
 use super::volume_tree::VolumeTree;
 use crate::mesh::volume::MassProperties;
+
+/// Newton steps in θ below this (radians) are the last: the error after one is about its square.
+const FINAL_STEP: f64 = 1e-9;
 
 /// Normal of the halving plane through the tree's origin (the centroid) and the evaluations made.
 pub fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, usize) {
@@ -25,29 +30,40 @@ pub fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, 
     let mut evaluations = 0;
     let mut g = |theta: f64| {
         evaluations += 1;
-        tree.volume_above(&normal(theta), 0.0) - half
+        let slice = tree.slice(&normal(theta), 0.0);
+        let turning = u * theta.cos() - n0 * theta.sin();
+        Sample { x: theta, f: slice.volume_above - half, df: turning.dot(&slice.section_moment) }
     };
-    let g0 = g(0.0);
-    if g0 == 0.0 {
+    let start = g(0.0);
+    if start.f == 0.0 {
         return (n0, evaluations);
     }
-    let g_end = g(FRAC_PI_2);
-    // g(−π/2) = −g(π/2): the sign change is on the side where g ends opposite to g0.
-    let side = if g_end.signum() != g0.signum() { 1.0 } else { -1.0 };
-    let (mut lo, mut g_lo) = (0.0, g0);
+    let end = g(FRAC_PI_2);
+    // g(−π/2) = −g(π/2), and so is its derivative: the sign change is on the side where g ends
+    // opposite to g(0).
+    let side = if end.f.signum() != start.f.signum() { 1.0 } else { -1.0 };
+    let far = Sample { x: side * FRAC_PI_2, f: side * end.f, df: side * end.df };
+    let mut near = start;
     let mut step = FRAC_PI_2 / 32.0;
-    let (hi, g_hi) = loop {
-        let theta = (lo + step).min(FRAC_PI_2);
-        let value = if theta >= FRAC_PI_2 { side * g_end } else { g(side * theta) };
-        if value == 0.0 || value.signum() != g_lo.signum() || theta >= FRAC_PI_2 {
-            break (theta, value);
+    let beyond = loop {
+        let theta = near.x.abs() + step;
+        let next = if theta >= FRAC_PI_2 { far } else { g(side * theta) };
+        if next.f == 0.0 || next.f.signum() != near.f.signum() || theta >= FRAC_PI_2 {
+            break next;
         }
-        (lo, g_lo) = (theta, value);
+        near = next;
         step *= 2.0;
     };
-    // Refine in the signed angle; brent's counter adds to ours through the closure.
-    let (root, _) = brent(&mut g, side * lo, g_lo, side * hi, g_hi);
-    (normal(root), evaluations)
+    let (root, _) = newton_bracketed(
+        |theta| {
+            let s = g(theta);
+            (s.f, s.df)
+        },
+        near,
+        beyond,
+        FINAL_STEP,
+    );
+    (normal(root.x), evaluations)
 }
 
 /// The axes of least and greatest inertia (unit, each with its largest component positive so the

@@ -1,9 +1,12 @@
 //! The halving plane: the plane `n·x = d` that splits the object's volume into two equal parts.
 //! Three methods: `exact` (default) roots `V_above − V/2` on a great circle of normals through
-//! the centroid; `box` is the thesis' Box complex search, the baseline; `normal:x,y,z` keeps a
-//! given direction and solves the offset, `V_above(d)` being monotone in `d`.
+//! the centroid; `box` is the thesis' Box complex search, the baseline, run as the thesis ran it
+//! (a clipping pass over all triangles per evaluation); `normal:x,y,z` keeps a given direction
+//! and solves the offset, `V_above(d)` being monotone in `d` with `dV_above/dd = −section area`.
+//! `exact` and `normal` query a [`VolumeTree`], which also gives the derivatives for Newton steps.
 
 pub mod box_complex;
+pub mod clip;
 pub mod exact;
 pub mod root;
 pub mod volume_tree;
@@ -17,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::mesh::volume::MassProperties;
 use crate::mesh::Mesh;
+use root::Sample;
 use volume_tree::VolumeTree;
 
 /// How to choose the halving plane.
@@ -103,91 +107,60 @@ pub struct PlaneSearch {
 /// Finds the halving plane of a closed, oriented mesh with the given method.
 pub fn find_halving_plane(mesh: &Mesh, mass: &MassProperties, method: PlaneMethod, seed: u64) -> PlaneSearch {
     let start = Instant::now();
-    let tree = VolumeTree::new(mesh, mass.centroid);
-    let (normal, d_rel, evaluations) = match method {
+    let origin = mass.centroid;
+    let (normal, d_rel, evaluations, tree) = match method {
         PlaneMethod::Exact => {
+            let tree = VolumeTree::new(mesh, origin);
             let (n, k) = exact::exact_normal(&tree, mass);
-            (exact::upward(n), 0.0, k)
+            (exact::upward(n), 0.0, k, Some(tree))
         }
         PlaneMethod::Box => {
-            let (n, k) = box_complex::box_normal(&tree, seed);
-            (exact::upward(n), 0.0, k)
+            let (n, k) = box_complex::box_normal(mesh, origin, mass.volume, seed);
+            (exact::upward(n), 0.0, k, None)
         }
         PlaneMethod::Normal(n) => {
+            let tree = VolumeTree::new(mesh, origin);
             let n = Vector3::from(n).normalize();
             let (d, k) = halving_offset(&tree, &n);
-            (n, d, k)
+            (n, d, k, Some(tree))
         }
     };
     let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
-    let above = tree.volume_above(&normal, d_rel);
-    let total = tree.volume();
+    // Measured after the clock stopped, with the same kind of volume pass the search used.
+    let (above, total) = match &tree {
+        Some(tree) => (tree.volume_above(&normal, d_rel), tree.volume()),
+        None => (clip::volume_above_full_pass(mesh, origin, &normal, d_rel), mass.volume),
+    };
     let relative_error = ((2.0 * above - total) / total).abs();
-    let plane = Plane { normal, offset: d_rel + normal.dot(&mass.centroid.coords) };
+    let plane = Plane { normal, offset: d_rel + normal.dot(&origin.coords) };
     PlaneSearch { plane, evaluations, elapsed_ms, relative_error }
 }
 
+/// Newton steps in `d` below this share of the mesh's extent are the last.
+const FINAL_OFFSET_STEP: f64 = 1e-9;
+
 /// The offset `d` (relative to the tree's origin) at which the plane with unit normal `n` halves
-/// the volume, found by Brent's method on `V_above(d) − V/2`, which falls monotonically from
-/// `V/2` to `−V/2` across the mesh's extent.
+/// the volume, and the evaluations made. `V_above(d) − V/2` falls monotonically from `V/2` to
+/// `−V/2` across the mesh's extent with slope `−(section area)`: safeguarded Newton from `d = 0`
+/// (the origin is the centroid, usually near the answer), bisecting where the section vanishes.
 pub fn halving_offset(tree: &VolumeTree, n: &Vector3<f64>) -> (f64, usize) {
     let (lo, hi) = tree.extent_along(n);
     let half = tree.volume() / 2.0;
     let mut evaluations = 0;
-    let (d, _) = root::brent(
-        |d| {
-            evaluations += 1;
-            tree.volume_above(n, d) - half
-        },
-        lo,
-        half,
-        hi,
-        -half,
-    );
-    (d, evaluations)
+    let mut g = |d: f64| {
+        evaluations += 1;
+        let slice = tree.slice(n, d);
+        (slice.volume_above - half, -slice.section_area)
+    };
+    let x = if lo < 0.0 && 0.0 < hi { 0.0 } else { lo + 0.5 * (hi - lo) };
+    let (f, df) = g(x);
+    let guess = Sample { x, f, df };
+    // Nothing of the mesh lies beyond the ends: no section there.
+    let (below, above) = (Sample { x: lo, f: half, df: 0.0 }, Sample { x: hi, f: -half, df: 0.0 });
+    let (a, b) = if f > 0.0 { (guess, above) } else { (below, guess) };
+    let (root, _) = root::newton_bracketed(g, a, b, FINAL_OFFSET_STEP * (hi - lo));
+    (root.x, evaluations)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::mesh::test_shapes::{box_mesh, uv_sphere};
-    use crate::mesh::volume::mass_properties;
-
-    #[test]
-    fn parses_methods() {
-        assert_eq!("exact".parse::<PlaneMethod>(), Ok(PlaneMethod::Exact));
-        assert_eq!("normal:0,0,2".parse::<PlaneMethod>(), Ok(PlaneMethod::Normal([0.0, 0.0, 2.0])));
-        assert!("normal:0,0,0".parse::<PlaneMethod>().is_err());
-        assert!("normal:1,nan,0".parse::<PlaneMethod>().is_err());
-        assert!("fast".parse::<PlaneMethod>().unwrap_err().contains("exact, box or normal"));
-    }
-
-    #[test]
-    fn every_method_halves_an_off_centre_box() {
-        let mesh = box_mesh(Point3::new(10.0, -4.0, 2.0), Point3::new(13.0, -2.0, 3.0));
-        let mass = mass_properties(&mesh);
-        for method in [PlaneMethod::Exact, PlaneMethod::Normal([0.3, -1.0, 0.2])] {
-            let s = find_halving_plane(&mesh, &mass, method, 1);
-            assert!(s.relative_error <= 1e-12, "{method}: {}", s.relative_error);
-        }
-        // The exact search cuts across the longest (x) direction.
-        let s = find_halving_plane(&mesh, &mass, PlaneMethod::Exact, 1);
-        assert!((s.plane.normal - Vector3::x()).norm() < 1e-9, "{:?}", s.plane);
-        assert!((s.plane.offset - 11.5).abs() < 1e-9);
-        let boxed = find_halving_plane(&mesh, &mass, PlaneMethod::Box, 1);
-        assert!(boxed.relative_error < 0.05, "{}", boxed.relative_error);
-    }
-
-    #[test]
-    fn exact_on_an_asymmetric_shape() {
-        // Two spheres of different size: no symmetry plane, the root must really be found.
-        let mesh = crate::mesh::test_shapes::merge(&[
-            uv_sphere(Point3::origin(), 1.0, 48),
-            uv_sphere(Point3::new(2.5, 0.4, 0.1), 0.6, 48),
-        ]);
-        let mass = mass_properties(&mesh);
-        let s = find_halving_plane(&mesh, &mass, PlaneMethod::Exact, 1);
-        assert!(s.relative_error <= 1e-12, "{}", s.relative_error);
-        assert!(s.evaluations < 40, "{}", s.evaluations);
-    }
-}
+mod tests;

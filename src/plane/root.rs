@@ -1,6 +1,7 @@
-//! Bracketing root finding (Brent's method: inverse quadratic interpolation and secant steps,
-//! falling back to bisection), run until the bracket is as small as f64 allows. Written here
-//! because it is twenty lines and the halving searches need its exact stopping rule.
+//! Bracketing root finding, run until the answer is as good as f64 allows: Brent's method
+//! (inverse quadratic interpolation and secant steps, falling back to bisection) when only values
+//! are known, and safeguarded Newton when each evaluation also gives the derivative. Written here
+//! because each is a few dozen lines and the halving searches need their exact stopping rules.
 
 /// A root of `f` in `[a, b]` where `f(a)` and `f(b)` differ in sign (values given), with the
 /// number of evaluations of `f` made. Returns the end of the final bracket with the smaller |f|.
@@ -75,6 +76,68 @@ pub fn brent(
     (best, evaluations)
 }
 
+/// A point of a function with its value and derivative.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub x: f64,
+    pub f: f64,
+    /// `f′(x)`; NaN or 0 where unknown, which makes the first step a bisection.
+    pub df: f64,
+}
+
+/// Evaluations after which [`newton_bracketed`] stops whatever happens.
+const MAX_NEWTON: usize = 100;
+
+/// A root of `f` (returning value and derivative) between samples `a` and `b` whose values differ
+/// in sign, with the number of evaluations made. Newton steps go from the newest point (first:
+/// the end with the smaller |f|); a step that would leave the current bracket, or that is not half
+/// the one before (rtsafe's rule against slow progress), is replaced by bisection, and every value
+/// shrinks the bracket by its sign. Stops on a zero, when the bracket cannot be split, or after
+/// evaluating a Newton step no longer than `final_step`: convergence is then quadratic, so that
+/// last point is exact to rounding. Returns the evaluated sample with the smallest |f|.
+pub fn newton_bracketed(
+    mut f: impl FnMut(f64) -> (f64, f64),
+    a: Sample,
+    b: Sample,
+    final_step: f64,
+) -> (Sample, usize) {
+    let mut best = if a.f.abs() <= b.f.abs() { a } else { b };
+    if best.f == 0.0 {
+        return (best, 0);
+    }
+    debug_assert!(a.f.signum() != b.f.signum(), "newton_bracketed needs a bracket");
+    let (mut neg, mut pos) = if a.f < 0.0 { (a, b) } else { (b, a) };
+    let mut current = best;
+    let mut previous_step = (b.x - a.x).abs();
+    let mut evaluations = 0;
+    while evaluations < MAX_NEWTON {
+        let (lo, hi) = (neg.x.min(pos.x), neg.x.max(pos.x));
+        let step = -current.f / current.df;
+        let newton = current.x + step;
+        let use_newton = newton > lo && newton < hi && step.abs() <= 0.5 * previous_step;
+        let x = if use_newton { newton } else { lo + 0.5 * (hi - lo) };
+        if x <= lo || x >= hi {
+            break;
+        }
+        previous_step = (x - current.x).abs();
+        let (fx, dfx) = f(x);
+        evaluations += 1;
+        current = Sample { x, f: fx, df: dfx };
+        if fx.abs() < best.f.abs() {
+            best = current;
+        }
+        if fx == 0.0 || (use_newton && step.abs() <= final_step) {
+            break;
+        }
+        if fx < 0.0 {
+            neg = current;
+        } else {
+            pos = current;
+        }
+    }
+    (best, evaluations)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,5 +149,25 @@ mod tests {
         assert!(n < 20, "{n} evaluations");
         let (x, _) = brent(|x| x.cos() - x, 0.0, 1.0, 1.0, 1f64.cos() - 1.0);
         assert!((x.cos() - x).abs() < 1e-15);
+    }
+
+    #[test]
+    fn newton_converges_fast_and_keeps_its_bracket() {
+        let f = |x: f64| (x * x - 2.0, 2.0 * x);
+        let a = Sample { x: 0.0, f: -2.0, df: 0.0 };
+        let b = Sample { x: 2.0, f: 2.0, df: 4.0 };
+        let (root, n) = newton_bracketed(f, a, b, 1e-9);
+        assert!((root.x - std::f64::consts::SQRT_2).abs() <= 4.0 * f64::EPSILON, "{root:?}");
+        assert!(n <= 7, "{n} evaluations");
+        // A derivative of the wrong sign sends Newton out of the bracket: bisection still finds it.
+        let lying = |x: f64| (x.powi(3) - 0.5, -1.0);
+        let (root, n) = newton_bracketed(
+            lying,
+            Sample { x: 0.0, f: -0.5, df: -1.0 },
+            Sample { x: 1.0, f: 0.5, df: -1.0 },
+            1e-12,
+        );
+        assert!((root.x - 0.5f64.cbrt()).abs() < 1e-15, "{root:?}");
+        assert!(n < MAX_NEWTON, "{n}");
     }
 }

@@ -7,18 +7,24 @@
 //! which is linear in `p`; so a group of triangles contributes `(S − p·A)/6` from two stored sums.
 //! The tree groups consecutive triangles of the file (meshes are mostly stored in spatially
 //! coherent order) into leaves and leaves into a balanced binary tree with bounding boxes; an
-//! evaluation descends only into nodes the plane crosses and clips only their triangles. Building
-//! it is one linear pass, so it pays off from the first few evaluations.
+//! evaluation descends only into nodes the plane crosses and clips only their triangles; their cut
+//! segments give the cross-section's area and first moment, the volume's derivatives. The tree
+//! borrows the mesh (no copy of the triangles) and building it is one parallel pass over the
+//! leaves, so it pays off from the first few evaluations.
 
 use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
 
+use super::clip::{clip_triangle, Clipped};
 use crate::mesh::Mesh;
 
 /// Triangles per leaf: small enough that crossed leaves clip few extra triangles, large enough
 /// that the tree stays shallow.
 const LEAF: usize = 16;
+/// Leaves per parallel task of the build: smaller meshes are summed on one thread.
+const LEAVES_PER_TASK: usize = 256;
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Node {
     center: Vector3<f64>,
     half: Vector3<f64>,
@@ -28,14 +34,27 @@ struct Node {
     area2: Vector3<f64>,
 }
 
-/// The mesh's triangles relative to a reference point, grouped for fast plane queries.
+/// A closed mesh's triangles relative to a reference point, grouped for fast plane queries. It
+/// borrows the mesh and reads the corners through its indices.
 #[derive(Debug, Clone)]
-pub struct VolumeTree {
+pub struct VolumeTree<'a> {
+    mesh: &'a Mesh,
     origin: Point3<f64>,
-    triangles: Vec<[Vector3<f64>; 3]>,
     /// `levels[0]` are the leaves; node `i` of level `k+1` covers nodes `2i`, `2i+1` of level `k`.
     levels: Vec<Vec<Node>>,
     volume: f64,
+}
+
+/// What one query measures about a plane `n·(x − origin) = d`: the volume above it and the
+/// cross-section's area and first moment, which are the volume's derivatives when the plane moves
+/// (`dV_above/dd = −area`) or turns (`dV_above/dt = ṅ·moment` for `ṅ ⊥ n`, `d` fixed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slice {
+    pub volume_above: f64,
+    /// Area of the material's cross-section (holes subtracted).
+    pub section_area: f64,
+    /// `∫ (x − origin) dA` over the cross-section.
+    pub section_moment: Vector3<f64>,
 }
 
 /// Counts of the work one evaluation did, for the docs' claim that it touches few triangles.
@@ -45,13 +64,17 @@ pub struct Touched {
     pub clipped_triangles: usize,
 }
 
-impl VolumeTree {
+impl<'a> VolumeTree<'a> {
     /// Builds the tree with coordinates taken relative to `origin` (choose the centroid, so the
-    /// planes through it have `d = 0` and no digits are lost).
-    pub fn new(mesh: &Mesh, origin: Point3<f64>) -> Self {
-        let triangles: Vec<[Vector3<f64>; 3]> =
-            (0..mesh.triangles.len()).map(|t| mesh.corners(t).map(|p| p - origin)).collect();
-        let leaves: Vec<Node> = triangles.chunks(LEAF).map(leaf_node).collect();
+    /// planes through it have `d = 0` and no digits are lost). The leaves are summed in parallel,
+    /// each sequentially and collected in order, so the tree is the same for any thread count.
+    pub fn new(mesh: &'a Mesh, origin: Point3<f64>) -> Self {
+        let leaves: Vec<Node> = mesh
+            .triangles
+            .par_chunks(LEAF)
+            .with_min_len(LEAVES_PER_TASK)
+            .map(|chunk| leaf_node(mesh, origin, chunk))
+            .collect();
         let mut levels = vec![leaves];
         while levels.last().is_some_and(|l| l.len() > 1) {
             let below = levels.last().map(Vec::as_slice).unwrap_or_default();
@@ -60,7 +83,7 @@ impl VolumeTree {
             levels.push(up);
         }
         let volume = levels.last().and_then(|l| l.first()).map_or(0.0, |root| root.det / 6.0);
-        Self { origin, triangles, levels, volume }
+        Self { mesh, origin, levels, volume }
     }
 
     /// The reference point all coordinates are relative to.
@@ -75,37 +98,54 @@ impl VolumeTree {
 
     /// Number of triangles.
     pub fn len(&self) -> usize {
-        self.triangles.len()
+        self.mesh.triangles.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
+        self.mesh.triangles.is_empty()
     }
 
-    /// Extent of the mesh along unit `n`: `(min, max)` of `n·(x − origin)` over the vertices.
+    /// An interval of `n·(x − origin)` (unit `n`) that holds every vertex: the projection of the
+    /// root's bounding box, so the planes at its ends leave all the volume on one side.
     pub fn extent_along(&self, n: &Vector3<f64>) -> (f64, f64) {
-        self.triangles.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            let s = n.dot(v);
-            (lo.min(s), hi.max(s))
-        })
+        match self.levels.last().and_then(|l| l.first()) {
+            Some(root) if !self.is_empty() => {
+                let (c, r) = (n.dot(&root.center), n.abs().dot(&root.half));
+                (c - r, c + r)
+            }
+            _ => (0.0, 0.0),
+        }
     }
 
     /// Volume above the plane `n·(x − origin) = d` (unit `n`).
     pub fn volume_above(&self, n: &Vector3<f64>, d: f64) -> f64 {
-        self.volume_above_counted(n, d).0
+        self.slice(n, d).volume_above
     }
 
-    /// [`Self::volume_above`] with a count of the nodes and triangles it touched.
-    pub fn volume_above_counted(&self, n: &Vector3<f64>, d: f64) -> (f64, Touched) {
+    /// Volume above the plane `n·(x − origin) = d` (unit `n`) and its cross-section.
+    pub fn slice(&self, n: &Vector3<f64>, d: f64) -> Slice {
+        self.slice_counted(n, d).0
+    }
+
+    /// [`Self::slice`] with a count of the nodes and triangles it touched.
+    pub fn slice_counted(&self, n: &Vector3<f64>, d: f64) -> (Slice, Touched) {
         let mut touched = Touched::default();
         let p = n * d;
-        let top = self.levels.len() - 1;
-        let sum =
-            if self.triangles.is_empty() { 0.0 } else { self.node_above(top, 0, n, d, &p, &mut touched) };
-        (sum / 6.0, touched)
+        let mut sums = Clipped::default();
+        if !self.is_empty() {
+            self.node_above(self.levels.len() - 1, 0, n, d, &p, &mut sums, &mut touched);
+        }
+        let section_area = sums.section2 / 2.0;
+        let slice = Slice {
+            volume_above: sums.cone6 / 6.0,
+            section_area,
+            section_moment: sums.moment6 / 6.0 + p * section_area,
+        };
+        (slice, touched)
     }
 
-    /// Six times the volume above within node `index` of `level`.
+    /// Adds the node's part above to `sums` (only crossed triangles have a cut segment).
+    #[allow(clippy::too_many_arguments)]
     fn node_above(
         &self,
         level: usize,
@@ -113,46 +153,57 @@ impl VolumeTree {
         n: &Vector3<f64>,
         d: f64,
         p: &Vector3<f64>,
+        sums: &mut Clipped,
         touched: &mut Touched,
-    ) -> f64 {
+    ) {
         touched.nodes += 1;
         let node = &self.levels[level][index];
         let s = n.dot(&node.center) - d;
         let r = n.abs().dot(&node.half);
         if s > r {
-            return node.det - p.dot(&node.area2);
+            sums.cone6 += node.det - p.dot(&node.area2);
+            return;
         }
         if s < -r {
-            return 0.0;
+            return;
         }
         if level == 0 {
             let start = index * LEAF;
-            let end = (start + LEAF).min(self.triangles.len());
+            let end = (start + LEAF).min(self.len());
             touched.clipped_triangles += end - start;
-            return self.triangles[start..end].iter().map(|t| clipped_cone6(t, n, d, p)).sum();
+            for t in start..end {
+                *sums += clip_triangle(&self.corners(t), n, d, p);
+            }
+            return;
         }
-        let below = &self.levels[level - 1];
-        let mut sum = self.node_above(level - 1, 2 * index, n, d, p, touched);
-        if 2 * index + 1 < below.len() {
-            sum += self.node_above(level - 1, 2 * index + 1, n, d, p, touched);
+        self.node_above(level - 1, 2 * index, n, d, p, sums, touched);
+        if 2 * index + 1 < self.levels[level - 1].len() {
+            self.node_above(level - 1, 2 * index + 1, n, d, p, sums, touched);
         }
-        sum
+    }
+
+    /// Corners of triangle `t` relative to the origin.
+    #[inline]
+    fn corners(&self, t: usize) -> [Vector3<f64>; 3] {
+        self.mesh.triangles[t].map(|i| self.mesh.positions[i as usize] - self.origin)
     }
 }
 
-fn leaf_node(triangles: &[[Vector3<f64>; 3]]) -> Node {
+/// A leaf over `triangles` (indices into `mesh`): bounding box and sums in one pass.
+fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     let mut det = 0.0;
     let mut area2 = Vector3::zeros();
-    for [a, b, c] in triangles {
-        for v in [a, b, c] {
+    for corners in triangles {
+        let [a, b, c] = corners.map(|i| mesh.positions[i as usize] - origin);
+        for v in [&a, &b, &c] {
             lo = lo.inf(v);
             hi = hi.sup(v);
         }
-        let bc = b.cross(c);
+        let bc = b.cross(&c);
         det += a.dot(&bc);
-        area2 += a.cross(b) + bc + c.cross(a);
+        area2 += a.cross(&b) + bc + c.cross(&a);
     }
     Node { center: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2 }
 }
@@ -163,46 +214,12 @@ fn merge(a: &Node, b: &Node) -> Node {
     Node { center: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det: a.det + b.det, area2: a.area2 + b.area2 }
 }
 
-#[inline]
-fn det6(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
-    a.dot(&b.cross(c))
-}
-
-/// Six times the cone volume from apex `p` (on the plane) over the part of triangle `t` above
-/// `n·x = d`. Vertices exactly on the plane count as below; the result is continuous there.
-#[inline]
-pub fn clipped_cone6(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector3<f64>) -> f64 {
-    let s = [n.dot(&t[0]) - d, n.dot(&t[1]) - d, n.dot(&t[2]) - d];
-    let above = [s[0] > 0.0, s[1] > 0.0, s[2] > 0.0];
-    let count = above.iter().filter(|&&x| x).count();
-    let rel = |v: &Vector3<f64>| v - p;
-    match count {
-        0 => 0.0,
-        3 => det6(&rel(&t[0]), &rel(&t[1]), &rel(&t[2])),
-        _ => {
-            // The lone vertex on its side, and the other two in the triangle's cyclic order.
-            let lone_is_above = count == 1;
-            let i = (0..3).find(|&i| above[i] == lone_is_above).unwrap_or(0);
-            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-            let cut = |from: usize, to: usize| {
-                let tt = s[from] / (s[from] - s[to]);
-                t[from] + (t[to] - t[from]) * tt
-            };
-            let (a, ab, ac) = (rel(&t[i]), rel(&cut(i, j)), rel(&cut(i, k)));
-            let lone_piece = det6(&a, &ab, &ac);
-            if lone_is_above {
-                lone_piece
-            } else {
-                det6(&rel(&t[0]), &rel(&t[1]), &rel(&t[2])) - lone_piece
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::generate::bumpy_sphere;
     use crate::mesh::test_shapes::{box_mesh, uv_sphere};
+    use crate::plane::clip::volume_above_full_pass;
     use approx::assert_relative_eq;
 
     #[test]
@@ -222,18 +239,59 @@ mod tests {
     }
 
     #[test]
+    fn box_section_area_and_moment() {
+        let mesh = box_mesh(Point3::new(0.0, 0.0, 0.0), Point3::new(3.0, 2.0, 1.0));
+        let tree = VolumeTree::new(&mesh, Point3::new(1.5, 1.0, 0.5));
+        // The section x = 1.3 (d = −0.2 from the centre) is the 2 × 1 rectangle centred on the axis.
+        let s = tree.slice(&Vector3::x(), -0.2);
+        assert_relative_eq!(s.section_area, 2.0, epsilon = 1e-14);
+        assert_relative_eq!(s.section_moment, Vector3::new(-0.4, 0.0, 0.0), epsilon = 1e-14);
+        assert_relative_eq!(s.volume_above, 3.4, epsilon = 1e-14);
+    }
+
+    #[test]
     fn sphere_cap_volume_matches_brute_force_clipping() {
         let mesh = uv_sphere(Point3::new(0.3, -0.2, 0.1), 1.0, 64);
         let tree = VolumeTree::new(&mesh, Point3::origin());
         for (k, d) in [-0.7, -0.2, 0.0, 0.35, 0.9].iter().enumerate() {
             let n = Vector3::new(1.0, 2.0 + k as f64, -0.5).normalize();
-            let p = n * *d;
-            let brute: f64 = (0..mesh.triangles.len())
-                .map(|t| clipped_cone6(&mesh.corners(t).map(|v| v.coords), &n, *d, &p))
-                .sum();
-            let (fast, touched) = tree.volume_above_counted(&n, *d);
-            assert_relative_eq!(fast, brute / 6.0, max_relative = 1e-12);
+            let brute = volume_above_full_pass(&mesh, Point3::origin(), &n, *d);
+            let (fast, touched) = tree.slice_counted(&n, *d);
+            assert_relative_eq!(fast.volume_above, brute, max_relative = 1e-12);
             assert!(touched.clipped_triangles < mesh.triangles.len() / 2, "{touched:?}");
         }
+    }
+
+    #[test]
+    fn section_area_and_moment_are_the_derivatives_of_the_volume() {
+        let mesh = bumpy_sphere(5000, 3);
+        let tree = VolumeTree::new(&mesh, Point3::new(0.05, -0.02, 0.01));
+        let h = 1e-5;
+        for (k, d) in [-0.4, 0.0, 0.25].iter().enumerate() {
+            let n = Vector3::new(0.3, -1.0 + k as f64, 0.6).normalize();
+            // A direction in the plane to turn the normal toward.
+            let w = n.cross(&Vector3::new(1.0, 0.2, -0.1)).normalize();
+            let turned = |t: f64| tree.volume_above(&(n * t.cos() + w * t.sin()), *d);
+            let s = tree.slice(&n, *d);
+            let by_turning = (turned(h) - turned(-h)) / (2.0 * h);
+            let by_moving = (tree.volume_above(&n, d + h) - tree.volume_above(&n, d - h)) / (2.0 * h);
+            assert!(s.section_area > 0.5, "{s:?}");
+            assert_relative_eq!(-s.section_area, by_moving, max_relative = 1e-6);
+            assert_relative_eq!(w.dot(&s.section_moment), by_turning, epsilon = 1e-6, max_relative = 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_tree_is_the_same_for_any_thread_count() {
+        let mesh = bumpy_sphere(20_000, 5);
+        let origin = Point3::new(0.01, 0.02, -0.03);
+        let build = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool");
+            pool.install(|| VolumeTree::new(&mesh, origin))
+        };
+        let (one, four) = (build(1), build(4));
+        assert!(one.levels[0].len() > 2 * LEAVES_PER_TASK, "the build must split into several tasks");
+        assert_eq!(one.levels, four.levels);
+        assert_eq!(one.volume.to_bits(), four.volume.to_bits());
     }
 }
