@@ -20,6 +20,8 @@ use crate::mesh::obj::write_obj;
 use crate::mesh::Mesh;
 
 pub use crate::rng::SplitMix64;
+#[cfg(test)]
+pub(crate) use sphere::Bumps;
 pub use sphere::{bumpy_sphere, icosphere};
 
 /// One generated object.
