@@ -24,13 +24,18 @@ fn plane_search(c: &mut Criterion) {
         if target > 100_000 {
             group.sample_size(10);
         }
-        for method in [PlaneMethod::Exact, PlaneMethod::Box] {
-            let once = find_halving_plane(&p.mesh, &p.mass, method, 1);
+        // Box evaluates by a full clipping pass (the thesis' cost), exact through the tree: the
+        // evaluation counts show how much of the time ratio is the search itself.
+        let [exact, boxed] =
+            [PlaneMethod::Exact, PlaneMethod::Box].map(|m| find_halving_plane(&p.mesh, &p.mass, m, 1));
+        for (method, once) in [(PlaneMethod::Exact, &exact), (PlaneMethod::Box, &boxed)] {
             eprintln!(
-                "plane/{method}/{label}: {} triangles, RE_V {:e} %, {} evaluations",
+                "plane/{method}/{label}: {} triangles, RE_V {:e} %, {} evaluations (exact {}, box {})",
                 p.mesh.triangles.len(),
                 once.relative_error * 100.0,
-                once.evaluations
+                once.evaluations,
+                exact.evaluations,
+                boxed.evaluations
             );
             group.bench_function(BenchmarkId::new(method.name(), label), |b| {
                 b.iter(|| find_halving_plane(black_box(&p.mesh), &p.mass, method, 1))
