@@ -254,8 +254,8 @@ pub struct PlaneArgs {
     /// exact (default): the plane through the volume centroid whose normal is a root of
     /// V_above(n) − V/2, found by bracketing root finding on the great circle from the axis of
     /// least inertia (the object's longest direction, so the cut goes across it) toward the axis of
-    /// greatest inertia; the root nearest that start (steps of π/64 … π/2, then safeguarded
-    /// Newton) is taken.
+    /// greatest inertia, on the side of the sign change; the root that bracketed Newton steps
+    /// reach from that start (in practice the nearest) is taken, to machine precision.
     /// box: the 2020 thesis' Box complex search, seeded by --seed (the baseline; like the thesis,
     /// it clips every triangle for each evaluation).
     /// normal:x,y,z: cut with this direction; the offset that halves the volume is solved.

@@ -5,9 +5,10 @@
 //!
 //! The rule that picks one plane among the many: `n0` is the axis of least inertia (the object's
 //! longest direction, so the cut goes across it, as a person halves a banana) and `u` the axis of
-//! greatest inertia. Steps of π/64, π/32, … π/2 go out from `θ = 0` on the side where `g` changes
-//! sign; the first bracket found is refined by safeguarded Newton steps, so the root is the one
-//! nearest to `n0` on that side at the resolution of the steps. The derivative comes with each
+//! greatest inertia. `g(0)` and `g(π/2)` tell on which side of `n0` the sign changes; Newton steps
+//! start at `θ = 0` inside that quarter circle, kept in the shrinking sign-change bracket (bisection
+//! where a step would leave it), so the root is the one Newton's method reaches from `n0` — in
+//! practice the nearest on that side — in about half a dozen evaluations. The derivative comes with each
 //! evaluation: turning the plane at rate `n′(θ)` changes `V_above` by `n′(θ)·∫ x dA` over the
 //! cross-section.
 
@@ -43,24 +44,13 @@ pub fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, 
     // opposite to g(0).
     let side = if end.f.signum() != start.f.signum() { 1.0 } else { -1.0 };
     let far = Sample { x: side * FRAC_PI_2, f: side * end.f, df: side * end.df };
-    let mut near = start;
-    let mut step = FRAC_PI_2 / 32.0;
-    let beyond = loop {
-        let theta = near.x.abs() + step;
-        let next = if theta >= FRAC_PI_2 { far } else { g(side * theta) };
-        if next.f == 0.0 || next.f.signum() != near.f.signum() || theta >= FRAC_PI_2 {
-            break next;
-        }
-        near = next;
-        step *= 2.0;
-    };
     let (root, _) = newton_bracketed(
         |theta| {
             let s = g(theta);
             (s.f, s.df)
         },
-        near,
-        beyond,
+        start,
+        far,
         FINAL_STEP,
     );
     (normal(root.x), evaluations)

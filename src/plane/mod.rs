@@ -157,8 +157,8 @@ pub fn halving_offset(tree: &VolumeTree, n: &Vector3<f64>) -> (f64, usize) {
     let guess = Sample { x, f, df };
     // Nothing of the mesh lies beyond the ends: no section there.
     let (below, above) = (Sample { x: lo, f: half, df: 0.0 }, Sample { x: hi, f: -half, df: 0.0 });
-    let (a, b) = if f > 0.0 { (guess, above) } else { (below, guess) };
-    let (root, _) = root::newton_bracketed(g, a, b, FINAL_OFFSET_STEP * (hi - lo));
+    let other = if f > 0.0 { above } else { below };
+    let (root, _) = root::newton_bracketed(g, guess, other, FINAL_OFFSET_STEP * (hi - lo));
     (root.x, evaluations)
 }
 

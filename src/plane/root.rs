@@ -90,7 +90,7 @@ const MAX_NEWTON: usize = 100;
 
 /// A root of `f` (returning value and derivative) between samples `a` and `b` whose values differ
 /// in sign, with the number of evaluations made. Newton steps go from the newest point (first:
-/// the end with the smaller |f|); a step that would leave the current bracket, or that is not half
+/// `a`); a step that would leave the current bracket, or that is not half
 /// the one before (rtsafe's rule against slow progress), is replaced by bisection, and every value
 /// shrinks the bracket by its sign. Stops on a zero, when the bracket cannot be split, or after
 /// evaluating a Newton step no longer than `final_step`: convergence is then quadratic, so that
@@ -105,9 +105,10 @@ pub fn newton_bracketed(
     if best.f == 0.0 {
         return (best, 0);
     }
+    // Newton starts from `a`: the caller decides which end the root should be near.
+    let mut current = a;
     debug_assert!(a.f.signum() != b.f.signum(), "newton_bracketed needs a bracket");
     let (mut neg, mut pos) = if a.f < 0.0 { (a, b) } else { (b, a) };
-    let mut current = best;
     let mut previous_step = (b.x - a.x).abs();
     let mut evaluations = 0;
     while evaluations < MAX_NEWTON {

@@ -22,6 +22,10 @@ use crate::mesh::Mesh;
 /// that the tree stays shallow.
 const LEAF: usize = 16;
 /// Leaves per parallel task of the build: smaller meshes are summed on one thread.
+/// Meshes smaller than this are summed on one thread: below it, handing out the work costs more
+/// than it saves.
+const PARALLEL_FROM: usize = 100_000;
+
 const LEAVES_PER_TASK: usize = 256;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,12 +73,15 @@ impl<'a> VolumeTree<'a> {
     /// planes through it have `d = 0` and no digits are lost). The leaves are summed in parallel,
     /// each sequentially and collected in order, so the tree is the same for any thread count.
     pub fn new(mesh: &'a Mesh, origin: Point3<f64>) -> Self {
-        let leaves: Vec<Node> = mesh
-            .triangles
-            .par_chunks(LEAF)
-            .with_min_len(LEAVES_PER_TASK)
-            .map(|chunk| leaf_node(mesh, origin, chunk))
-            .collect();
+        let leaves: Vec<Node> = if mesh.triangles.len() < PARALLEL_FROM {
+            mesh.triangles.chunks(LEAF).map(|chunk| leaf_node(mesh, origin, chunk)).collect()
+        } else {
+            mesh.triangles
+                .par_chunks(LEAF)
+                .with_min_len(LEAVES_PER_TASK)
+                .map(|chunk| leaf_node(mesh, origin, chunk))
+                .collect()
+        };
         let mut levels = vec![leaves];
         while levels.last().is_some_and(|l| l.len() > 1) {
             let below = levels.last().map(Vec::as_slice).unwrap_or_default();
@@ -191,20 +198,29 @@ impl<'a> VolumeTree<'a> {
 
 /// A leaf over `triangles` (indices into `mesh`): bounding box and sums in one pass.
 fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
     let mut det = 0.0;
     let mut area2 = Vector3::zeros();
-    for corners in triangles {
-        let [a, b, c] = corners.map(|i| mesh.positions[i as usize] - origin);
+    let at = |i: u32| mesh.positions[i as usize] - origin;
+    for &[i, j, k] in triangles {
+        let (a, b, c) = (at(i), at(j), at(k));
+        // Comparisons rather than f64::min/max (no NaN handling needed): this loop is the build.
         for v in [&a, &b, &c] {
-            lo = lo.inf(v);
-            hi = hi.sup(v);
+            for axis in 0..3 {
+                if v[axis] < lo[axis] {
+                    lo[axis] = v[axis];
+                }
+                if v[axis] > hi[axis] {
+                    hi[axis] = v[axis];
+                }
+            }
         }
-        let bc = b.cross(&c);
-        det += a.dot(&bc);
-        area2 += a.cross(&b) + bc + c.cross(&a);
+        det += a.dot(&b.cross(&c));
+        // a×b + b×c + c×a = (b − a)×(c − a), twice the area vector.
+        area2 += (b - a).cross(&(c - a));
     }
+    let (lo, hi) = (Vector3::from(lo), Vector3::from(hi));
     Node { center: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2 }
 }
 
