@@ -5,8 +5,8 @@
 //!
 //! A capsule overlaps the solid when the signed distance along its axis drops below its radius.
 //! The field is 1-Lipschitz, so the axis is walked by sphere tracing: far from the object in a few
-//! long steps, near it in steps of half a cell. Accuracy is about a tenth of a cell (the field is
-//! exact at grid points, linear between them).
+//! long steps, near it in steps of half a cell. The field is exact at grid points and linear
+//! between them: within a quarter cell (1/128 of the object's size) even on ridges of the distance.
 
 use super::dh::{Frames, Joints};
 use super::Robot;
@@ -62,7 +62,7 @@ pub struct PosedCapsule {
 }
 
 /// Cells along the longest side of the object's bounding box.
-const FIELD_CELLS: f64 = 40.0;
+const FIELD_CELLS: f64 = 32.0;
 /// Cells of margin around the bounding box; beyond it the distance is extrapolated.
 const FIELD_MARGIN: usize = 3;
 
@@ -76,20 +76,28 @@ struct DistanceField {
 }
 
 impl DistanceField {
-    fn new(mesh: &TriMesh, lo: &Point3<f64>, hi: &Point3<f64>) -> Self {
+    /// Samples the distance to `mesh` (outward, closed) at every grid point; the sign comes from
+    /// the parity of surface crossings below each point on its vertical grid line, found once per
+    /// line by rasterising the triangles (one point query per grid point instead of two).
+    fn new(mesh: &TriMesh, vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Self {
+        let (lo, hi) = crate::mesh::volume::bounding_box(vertices);
         let cell = ((hi - lo).max() / FIELD_CELLS).max(1e-9);
         let margin = FIELD_MARGIN as f64 * cell;
         let origin = lo - Vector3::repeat(margin);
         let dims = [0, 1, 2].map(|i| ((hi[i] - lo[i] + 2.0 * margin) / cell).ceil() as usize + 1);
-        let mut values = Vec::with_capacity(dims[0] * dims[1] * dims[2]);
-        for k in 0..dims[2] {
-            for j in 0..dims[1] {
-                for i in 0..dims[0] {
+        let crossings = column_crossings(vertices, triangles, &origin, cell, dims);
+        let mut values = vec![0.0; dims[0] * dims[1] * dims[2]];
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let column = &crossings[j * dims[0] + i];
+                let mut below = 0;
+                for k in 0..dims[2] {
                     let p = origin + Vector3::new(i as f64, j as f64, k as f64) * cell;
-                    // The hollow query gives the distance, the pseudo-normal inside test the side.
+                    while below < column.len() && column[below] < p.z {
+                        below += 1;
+                    }
                     let d = mesh.distance_to_local_point(&p, false);
-                    let inside = mesh.contains_local_point(&p);
-                    values.push(if inside { -d } else { d });
+                    values[(k * dims[1] + j) * dims[0] + i] = if below % 2 == 1 { -d } else { d };
                 }
             }
         }
@@ -147,6 +155,50 @@ impl DistanceField {
     }
 }
 
+/// The grid lines are nudged by this fraction of a cell in x and y for the crossing count, so that
+/// they do not run exactly along the edges of meshes built on the same grid (a box, say).
+const LINE_NUDGE: [f64; 2] = [1.234_567e-5, 0.765_432_1e-5];
+
+/// For every vertical grid line `(i, j)`, the sorted heights at which it crosses the surface.
+fn column_crossings(
+    vertices: &[Point3<f64>],
+    triangles: &[[u32; 3]],
+    origin: &Point3<f64>,
+    cell: f64,
+    dims: [usize; 3],
+) -> Vec<Vec<f64>> {
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); dims[0] * dims[1]];
+    let line = |axis: usize, index: usize| origin[axis] + (index as f64 + LINE_NUDGE[axis]) * cell;
+    for t in triangles {
+        let [a, b, c] = t.map(|i| vertices[i as usize]);
+        let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+        if det == 0.0 {
+            continue; // vertical in z: no vertical line crosses it
+        }
+        // Grid lines whose nudged position lies within the triangle's extent along `axis`.
+        let range = |axis: usize| {
+            let (min, max) = (a[axis].min(b[axis]).min(c[axis]), a[axis].max(b[axis]).max(c[axis]));
+            let first = ((min - origin[axis]) / cell - LINE_NUDGE[axis]).ceil().max(0.0) as usize;
+            let last = ((max - origin[axis]) / cell - LINE_NUDGE[axis]).floor().max(-1.0) as i64;
+            first..(last + 1).clamp(0, dims[axis] as i64) as usize
+        };
+        for j in range(1) {
+            for i in range(0) {
+                let (x, y) = (line(0, i), line(1, j));
+                let u = ((x - a.x) * (c.y - a.y) - (c.x - a.x) * (y - a.y)) / det;
+                let v = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / det;
+                if u >= 0.0 && v >= 0.0 && u + v <= 1.0 {
+                    columns[j * dims[0] + i].push(a.z + u * (b.z - a.z) + v * (c.z - a.z));
+                }
+            }
+        }
+    }
+    for column in &mut columns {
+        column.sort_by(f64::total_cmp);
+    }
+    columns
+}
+
 /// A closed object mesh in the robot base frame.
 #[derive(Debug, Clone)]
 pub struct Collider {
@@ -192,10 +244,9 @@ impl Collider {
             triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
         };
         let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
-        let mesh = TriMesh::with_flags(vertices.to_vec(), indices, TriMeshFlags::ORIENTED)
+        let mesh = TriMesh::with_flags(vertices.to_vec(), indices.clone(), TriMeshFlags::ORIENTED)
             .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
-        let (lo, hi) = crate::mesh::volume::bounding_box(vertices);
-        Ok(Self { field: DistanceField::new(&mesh, &lo, &hi), centre, bound })
+        Ok(Self { field: DistanceField::new(&mesh, vertices, &indices), centre, bound })
     }
 
     /// Volume centroid: the push-out moves link points away from it.
@@ -346,8 +397,9 @@ pub(crate) mod tests {
             Capsule { a: Point3::new(0.39, 0.0, 0.2), b: Point3::new(0.41, 0.0, 0.2), radius: 0.001 };
         assert!(c.capsule_intersects(&inside));
         let p = c.capsule_penetration(&inside).expect("inside");
-        // The deepest axis point is the box centre, 0.05 m inside (field accuracy: a tenth of a cell).
-        assert!((p - (0.001 + 0.05)).abs() < 2.5e-4, "depth {p}");
+        // The deepest axis point is the box centre, 0.05 m inside; there the distance has a ridge
+        // that the trilinear field rounds off by up to a quarter cell (0.1 m / 32 cells).
+        assert!((p - (0.001 + 0.05)).abs() < 0.25 * 0.1 / 32.0, "depth {p}");
         // Crossing the surface.
         let crossing =
             Capsule { a: Point3::new(0.3, 0.0, 0.2), b: Point3::new(0.5, 0.0, 0.2), radius: 0.001 };
