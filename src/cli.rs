@@ -16,8 +16,8 @@ use crate::robot::DEFAULT_TOOL_LENGTH;
     version,
     about = "Cut 3D objects exactly in half with a simulated ABB IRB 120 and measure how well it went",
     long_about = "cutsim finds the plane that halves each object's volume, splits the mesh into two closed \
-halves, and writes metric tables (results/metrics.csv, metrics.json) that can be compared, plotted and \
-gated in CI.\n\nExit codes: 0 all objects evaluated (and all thresholds hold); 1 a `check` threshold or \
+halves, drives a simulated ABB IRB 120 along the cut with CCD inverse kinematics, and writes metric \
+tables (results/metrics.csv, metrics.json, report.md) that can be compared, plotted and gated in CI.\n\nExit codes: 0 all objects evaluated (and all thresholds hold); 1 a `check` threshold or \
 baseline regression failed; 2 bad usage or an object that could not be evaluated."
 )]
 pub struct Cli {
@@ -27,8 +27,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Evaluate every object: load, repair, halving plane, cut; write results/metrics.{csv,json},
-    /// report.md and plane_time.svg.
+    /// Evaluate every object: load, repair, halving plane, cut, needle path and CCD tracking by the
+    /// IRB 120; write results/metrics.{csv,json}, report.md and plane_time.svg.
     Eval(EvalArgs),
     /// Cut one object and write its two closed halves and loops (the `eval --export` files).
     Cut(CutArgs),
@@ -150,7 +150,9 @@ pub struct EvalArgs {
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
 
-    /// Also write each object's two halves (<object>.above.obj, .below.obj) and loops into DIR.
+    /// Also write per object into DIR: the two closed halves (<object>.above.obj, .below.obj, file
+    /// coordinates), the cut loops (.loops.csv), the needle path (.path.csv, robot frame) and the
+    /// joints per target (.joints.csv: q1..q6 rad, target, tip = FK of the joints, distance).
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
 
