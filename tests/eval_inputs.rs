@@ -181,3 +181,24 @@ fn export_writes_closed_halves_and_tracks_with_fk_consistent_joints() {
     assert!(above.closed, "the exported half is closed as written");
     assert!((above.mass.volume - 0.5).abs() < 1e-15);
 }
+
+#[test]
+fn generate_refuses_bad_requests_with_exit_code_2() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "x").expect("write");
+    for (args, says) in [
+        (vec![file.to_string_lossy().into_owned()], "not a directory"),
+        (vec![dir.path().display().to_string(), "--family".into(), "dodecahedron".into()], "torus"),
+        (vec![dir.path().display().to_string(), "--resolution".into(), "3".into()], "4"),
+    ] {
+        let output = cutsim().arg("generate").args(&args).output().expect("cutsim runs");
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr).to_lowercase();
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+    let output = cutsim().arg("generate").arg(dir.path()).args(["--family", "cube"]).output().expect("runs");
+    assert!(output.status.success());
+    let cube = cutsim::mesh::load(&dir.path().join("cube.obj")).expect("a generated cube loads");
+    assert_eq!((cube.mesh.triangles.len(), cube.closed, cube.mass.volume), (12, true, 1.0));
+}

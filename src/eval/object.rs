@@ -20,8 +20,20 @@ pub fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
     let started = Instant::now();
     let file = path.display().to_string();
     let mut row = Row::new(object, &file);
-    if let Err(message) = run_pipeline(path, config, &mut row) {
-        row.fail(format!("{file}: {message}"));
+    // A bug must cost one row, not the batch: a panic becomes this object's error.
+    let outcome =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_pipeline(path, config, &mut row)));
+    match outcome {
+        Ok(Ok(())) => {}
+        Ok(Err(message)) => row.fail(format!("{file}: {message}")),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("unknown");
+            row.fail(format!("{file}: internal error ({what}); please report it with this file"));
+        }
     }
     row.total_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     row

@@ -178,12 +178,23 @@ mod tests {
     }
 
     #[test]
-    fn flat_mesh_has_zero_volume() {
+    fn flattened_cube_cancels_to_nothing() {
         let mut mesh = cube();
         for p in &mut mesh.positions {
             p.z = 0.0;
         }
-        // Flattened, the side faces become degenerate and top and bottom cancel.
-        assert!(prepare(&mesh).is_err());
+        // Flattened, the side faces become degenerate and the top and bottom copies cancel.
+        assert_eq!(prepare(&mesh).err(), Some(MeshError::AllDegenerate { dropped: 12 }));
+    }
+
+    #[test]
+    fn flat_closed_surface_has_zero_volume() {
+        // A tetrahedron squashed into the plane z = 0: four proper triangles, no volume.
+        let p = |x: f64, y: f64| nalgebra::Point3::new(x, y, 0.0);
+        let mesh = Mesh::new(
+            vec![p(0.0, 0.0), p(4.0, 0.0), p(0.0, 4.0), p(1.0, 1.0)],
+            vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
+        );
+        assert!(matches!(prepare(&mesh), Err(MeshError::ZeroVolume { .. })), "{:?}", prepare(&mesh).err());
     }
 }
