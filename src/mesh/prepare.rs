@@ -74,7 +74,8 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
         ));
     }
 
-    let closed = analyse(&mesh).is_closed();
+    // Turning triangles changes edge directions, so closedness is known only after it.
+    let closed = if orientation.flipped == 0 { topology.is_closed() } else { analyse(&mesh).is_closed() };
     let topology = if closed {
         topology
     } else {

@@ -4,6 +4,8 @@
 //! in the other (for a manifold edge: exactly two triangles, opposite directions); then the signed
 //! volume is well defined even where more than two triangles meet at an edge.
 
+use rayon::slice::ParallelSliceMut;
+
 use super::Mesh;
 
 /// Half-edge `h` is the edge of triangle `h / 3` from corner `h % 3` to the next corner.
@@ -44,7 +46,8 @@ fn sorted_half_edges(mesh: &Mesh) -> Vec<(u64, HalfEdge)> {
             ((u64::from(lo) << 32) | u64::from(hi), h)
         })
         .collect();
-    edges.sort_unstable();
+    // Keys with half-edge ids are all distinct, so the parallel sort's order is fully determined.
+    edges.par_sort_unstable();
     edges
 }
 

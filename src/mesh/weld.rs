@@ -4,9 +4,9 @@
 //! vertex twice or have exactly zero area are dropped, and so are repeated copies of a triangle
 //! (two copies facing opposite ways cancel, so both go).
 
-use std::collections::HashMap;
-
 use nalgebra::Point3;
+use rayon::slice::ParallelSliceMut;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::Mesh;
 
@@ -31,7 +31,9 @@ pub const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 pub fn weld(mesh: &Mesh) -> (Mesh, WeldReport) {
     let mut report = WeldReport::default();
     let key = |p: &Point3<f64>| p.coords.map(|c| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() });
-    let mut first_index: HashMap<_, u32> = HashMap::with_capacity(mesh.positions.len());
+    // FxHash: a fast, deterministic hash for keys that come from the file, not from an attacker.
+    let mut first_index: HashMap<_, u32> = HashMap::default();
+    first_index.reserve(mesh.positions.len());
     let mut remap = Vec::with_capacity(mesh.positions.len());
     let mut positions = Vec::with_capacity(mesh.positions.len());
     for p in &mesh.positions {
@@ -47,7 +49,8 @@ pub fn weld(mesh: &Mesh) -> (Mesh, WeldReport) {
 
     // Keep each distinct vertex triple once, with the net orientation of its copies.
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len());
-    let mut seen: HashMap<[u32; 3], (usize, i32)> = HashMap::new();
+    let mut seen: HashMap<[u32; 3], (usize, i32)> = HashMap::default();
+    seen.reserve(mesh.triangles.len());
     for t in &mesh.triangles {
         let t = t.map(|i| remap[i as usize]);
         let [a, b, c] = t.map(|i| positions[i as usize]);
@@ -134,7 +137,9 @@ fn count_near_duplicates(positions: &[Point3<f64>]) -> usize {
         return 0;
     }
     let mut order: Vec<u32> = (0..positions.len() as u32).collect();
-    order.sort_unstable_by(|&a, &b| positions[a as usize].x.total_cmp(&positions[b as usize].x));
+    order.par_sort_unstable_by(|&a, &b| {
+        positions[a as usize].x.total_cmp(&positions[b as usize].x).then(a.cmp(&b))
+    });
     let mut near = vec![false; positions.len()];
     for (k, &i) in order.iter().enumerate() {
         let p = positions[i as usize];
