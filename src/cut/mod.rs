@@ -14,6 +14,7 @@ use nalgebra::{Point3, Vector2};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::mesh::topology::chain_loops;
 use crate::mesh::volume::{bounding_box, tet6};
 use crate::mesh::weld::compact;
 use crate::mesh::{Mesh, PreparedMesh};
@@ -202,40 +203,16 @@ fn chain_loops_leftmost(
     edges: &[(u32, u32)],
     p2: &impl Fn(u32) -> Vector2<f64>,
 ) -> Result<Vec<Vec<u32>>, String> {
-    let mut edges = edges.to_vec();
-    edges.sort_unstable();
-    let mut used = vec![false; edges.len()];
-    let mut loops = Vec::new();
-    for start in 0..edges.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let (first, mut at) = edges[start];
-        let mut prev = first;
-        let mut lp = vec![first];
-        while at != first {
-            lp.push(at);
-            let from = edges.partition_point(|&(a, _)| a < at);
-            let incoming = p2(at) - p2(prev);
-            let next = (from..edges.len())
-                .take_while(|&i| edges[i].0 == at)
-                .filter(|&i| !used[i])
-                .max_by(|&i, &j| {
-                    let turn = |k: usize| {
-                        let out = p2(edges[k].1) - p2(at);
-                        incoming.perp(&out).atan2(incoming.dot(&out))
-                    };
-                    turn(i).total_cmp(&turn(j)).then(j.cmp(&i))
-                })
-                .ok_or_else(|| format!("the cut edges around cut vertex {at} do not form a loop"))?;
-            used[next] = true;
-            prev = at;
-            at = edges[next].1;
-        }
-        loops.push(lp);
-    }
-    Ok(loops)
+    chain_loops(edges.to_vec(), |previous, at, ends| {
+        let incoming = p2(at) - p2(previous);
+        let turn = |end: u32| {
+            let out = p2(end) - p2(at);
+            incoming.perp(&out).atan2(incoming.dot(&out))
+        };
+        // The first of equal turns, so ties go to the smaller end vertex.
+        (0..ends.len()).fold(0, |best, k| if turn(ends[k]) > turn(ends[best]) { k } else { best })
+    })
+    .map_err(|e| format!("cut loops: {e}"))
 }
 
 /// Directed edges of the counter-clockwise cap triangles that are not cancelled inside the cap

@@ -193,31 +193,43 @@ pub fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
         let matched = group.len() - excess.len();
         unmatched.extend(excess.into_iter().skip(matched));
     }
-    chain_loops(unmatched)
+    // The smallest end vertex first: any choice closes the loops, this one is deterministic.
+    chain_loops(unmatched, |_, _, _| 0)
 }
 
-/// Chains directed edges `(a, b)` into closed vertex loops that follow them. Where several edges
-/// leave a vertex, the one with the smallest end vertex is taken first (deterministic). Fails if
-/// the edges do not close up.
-pub fn chain_loops(mut edges: Vec<(u32, u32)>) -> Result<Vec<Vec<u32>>, String> {
+/// Chains directed edges `(a, b)` into closed vertex loops that follow them, starting from the
+/// smallest edge not yet used. Where several unused edges leave a vertex, `choose(previous, at,
+/// ends)` picks which to follow from their end vertices (ascending). Fails if the edges do not
+/// close up.
+pub fn chain_loops(
+    mut edges: Vec<(u32, u32)>,
+    mut choose: impl FnMut(u32, u32, &[u32]) -> usize,
+) -> Result<Vec<Vec<u32>>, String> {
     edges.sort_unstable();
     let mut used = vec![false; edges.len()];
     let mut loops = Vec::new();
+    let (mut candidates, mut ends) = (Vec::new(), Vec::new());
     for start in 0..edges.len() {
         if used[start] {
             continue;
         }
         used[start] = true;
         let (first, mut at) = edges[start];
+        let mut previous = first;
         let mut lp = vec![first];
         while at != first {
             lp.push(at);
             let from = edges.partition_point(|&(a, _)| a < at);
-            let next = (from..edges.len())
-                .take_while(|&i| edges[i].0 == at)
-                .find(|&i| !used[i])
-                .ok_or_else(|| format!("the edges around vertex {} do not form a loop", at + 1))?;
+            candidates.clear();
+            candidates.extend((from..edges.len()).take_while(|&i| edges[i].0 == at).filter(|&i| !used[i]));
+            if candidates.is_empty() {
+                return Err(format!("the edges around vertex {} do not form a loop", at + 1));
+            }
+            ends.clear();
+            ends.extend(candidates.iter().map(|&i| edges[i].1));
+            let next = candidates[choose(previous, at, &ends).min(candidates.len() - 1)];
             used[next] = true;
+            previous = at;
             at = edges[next].1;
         }
         loops.push(lp);

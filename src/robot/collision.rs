@@ -328,61 +328,19 @@ pub(crate) mod tests {
     use super::*;
 
     /// Axis-aligned box `centre ± half`, outward winding.
+    /// The shared test shapes as (vertices, triangles).
     pub(crate) fn box_mesh(centre: Point3<f64>, half: Vector3<f64>) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-        let v: Vec<Point3<f64>> = (0..8)
-            .map(|i| {
-                let s = |bit: u32| if i & (1 << bit) != 0 { 1.0 } else { -1.0 };
-                centre + Vector3::new(s(0) * half.x, s(1) * half.y, s(2) * half.z)
-            })
-            .collect();
-        let t = vec![
-            [0, 2, 1],
-            [1, 2, 3], // z-
-            [4, 5, 6],
-            [5, 7, 6], // z+
-            [0, 1, 4],
-            [1, 5, 4], // y-
-            [2, 6, 3],
-            [3, 6, 7], // y+
-            [0, 4, 2],
-            [2, 4, 6], // x-
-            [1, 3, 5],
-            [3, 7, 5], // x+
-        ];
-        (v, t)
+        let m = crate::mesh::test_shapes::box_mesh(centre - half, centre + half);
+        (m.positions, m.triangles)
     }
 
-    /// UV sphere of `radius` about `centre`, outward winding.
     pub(crate) fn sphere_mesh(
         centre: Point3<f64>,
         radius: f64,
-        rings: u32,
-        sectors: u32,
+        segments: u32,
     ) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-        use std::f64::consts::{PI, TAU};
-        let mut v = vec![centre + Vector3::z() * radius];
-        for r in 1..rings {
-            let phi = PI * r as f64 / rings as f64;
-            for s in 0..sectors {
-                let th = TAU * s as f64 / sectors as f64;
-                v.push(centre + radius * Vector3::new(phi.sin() * th.cos(), phi.sin() * th.sin(), phi.cos()));
-            }
-        }
-        v.push(centre - Vector3::z() * radius);
-        let south = v.len() as u32 - 1;
-        let idx = |r: u32, s: u32| 1 + (r - 1) * sectors + s % sectors;
-        let mut t = Vec::new();
-        for s in 0..sectors {
-            t.push([0, idx(1, s), idx(1, s + 1)]);
-            t.push([south, idx(rings - 1, s + 1), idx(rings - 1, s)]);
-        }
-        for r in 1..rings - 1 {
-            for s in 0..sectors {
-                t.push([idx(r, s), idx(r + 1, s), idx(r + 1, s + 1)]);
-                t.push([idx(r, s), idx(r + 1, s + 1), idx(r, s + 1)]);
-            }
-        }
-        (v, t)
+        let m = crate::mesh::test_shapes::uv_sphere(centre, radius, segments);
+        (m.positions, m.triangles)
     }
 
     #[test]
@@ -437,7 +395,7 @@ pub(crate) mod tests {
 
     #[test]
     fn sphere_contains_its_centre() {
-        let (v, t) = sphere_mesh(Point3::new(0.35, 0.0, 0.25), 0.075, 16, 32);
+        let (v, t) = sphere_mesh(Point3::new(0.35, 0.0, 0.25), 0.075, 32);
         let c = Collider::new(&v, &t).expect("closed sphere");
         assert!(c.contains_point(&Point3::new(0.35, 0.0, 0.25)));
         assert!(c.contains_point(&Point3::new(0.35, 0.07, 0.25)));

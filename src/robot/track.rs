@@ -178,7 +178,7 @@ mod tests {
     #[test]
     fn circles_at_the_default_centre_are_tracked_in_every_plane() {
         let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
-        let (v, t) = sphere_mesh(centre, 0.075, 24, 48);
+        let (v, t) = sphere_mesh(centre, 0.075, 48);
         let collider = Collider::new(&v, &t).expect("closed sphere");
         let config = RobotConfig::default();
         let opts = PathOptions::default();
