@@ -108,7 +108,9 @@ fn thesis_table(out: &mut String, rows: &[Row]) {
     out.push_str("## cutsim vs the 2020 thesis\n\n");
     out.push_str(
         "Thesis figures: Table 4.1, measured in Unity (C#) on 2020 hardware; \
-         each cutsim column is followed by the thesis' value.\n\n",
+         each cutsim column is followed by the thesis' value. Objects are matched by name: the \
+         triangle counts show where a mesh is not the thesis' own (a different resolution of the \
+         same model, or a generated stand-in of the same kind).\n\n",
     );
     out.push_str(
         "| object | triangles | thesis | plane time [ms] | thesis | RE_V [%] | thesis \
