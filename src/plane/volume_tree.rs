@@ -198,23 +198,21 @@ impl<'a> VolumeTree<'a> {
 
 /// A leaf over `triangles` (indices into `mesh`): bounding box and sums in one pass.
 fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
+    // Coordinates as plain arrays: the bounding box is a min/max per axis, which the compiler
+    // keeps in registers (nalgebra's generic inf/sup did not), and this loop is the whole build.
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     let mut det = 0.0;
     let mut area2 = Vector3::zeros();
-    let at = |i: u32| mesh.positions[i as usize] - origin;
+    let o = origin.coords;
+    let at = |i: u32| mesh.positions.get(i as usize).map_or(Vector3::zeros(), |p| p.coords - o);
     for &[i, j, k] in triangles {
         let (a, b, c) = (at(i), at(j), at(k));
-        // Comparisons rather than f64::min/max (no NaN handling needed): this loop is the build.
-        for v in [&a, &b, &c] {
-            for axis in 0..3 {
-                if v[axis] < lo[axis] {
-                    lo[axis] = v[axis];
-                }
-                if v[axis] > hi[axis] {
-                    hi[axis] = v[axis];
-                }
-            }
+        for axis in 0..3 {
+            let (x, y, z) = (a[axis], b[axis], c[axis]);
+            let (min, max) = if x < y { (x, y) } else { (y, x) };
+            lo[axis] = lo[axis].min(if z < min { z } else { min });
+            hi[axis] = hi[axis].max(if z > max { z } else { max });
         }
         det += a.dot(&b.cross(&c));
         // a×b + b×c + c×a = (b − a)×(c − a), twice the area vector.
