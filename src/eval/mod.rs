@@ -8,7 +8,7 @@ mod object;
 pub mod row;
 mod scene;
 
-pub use batch::{collect_inputs, ensure_dir, run_batch, BatchOptions, Input};
+pub use batch::{collect_inputs, run_batch, BatchOptions, Input};
 pub use config::{EvalConfig, RobotSettings, DEFAULT_SIZE};
 pub use export::{export_cut, export_robot};
 pub use object::evaluate_object;
