@@ -140,22 +140,8 @@ mod tests {
     use rs_opw_kinematics::kinematics_impl::OPWKinematics;
     use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 
-    /// Small deterministic generator so the tests need no RNG crate.
-    pub(crate) struct SplitMix(pub u64);
-    impl SplitMix {
-        pub fn next_f64(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        pub fn joints_in_range(&mut self) -> Joints {
-            std::array::from_fn(|i| {
-                let r = IRB120.joints[i].range;
-                r.min + (r.max - r.min) * self.next_f64()
-            })
-        }
+    fn joints_in_range(rng: &mut crate::rng::SplitMix64) -> Joints {
+        std::array::from_fn(|i| rng.range(IRB120.joints[i].range.min, IRB120.joints[i].range.max))
     }
 
     #[test]
@@ -178,10 +164,10 @@ mod tests {
     #[test]
     fn flange_positions_match_rs_opw_kinematics() {
         let opw = OPWKinematics::new(Parameters::irb120_3_58());
-        let mut rng = SplitMix(120);
+        let mut rng = crate::rng::SplitMix64::new(120);
         let mut worst: f64 = 0.0;
         for _ in 0..5000 {
-            let q = rng.joints_in_range();
+            let q = joints_in_range(&mut rng);
             let ours = IRB120.flange(&q).translation.vector;
             // Joint angles map one to one: both tables use ROS-Industrial joint zeros and signs.
             let theirs = opw.forward(&q).translation;
