@@ -48,17 +48,6 @@ impl Format {
         }
     }
 
-    /// The format written to a path with this extension (`csv`, `json`, `md`, `svg`).
-    pub fn from_extension(ext: &str) -> Option<Format> {
-        match ext.to_ascii_lowercase().as_str() {
-            "csv" => Some(Format::Csv),
-            "json" => Some(Format::Json),
-            "md" | "markdown" => Some(Format::Markdown),
-            "svg" => Some(Format::Svg),
-            _ => None,
-        }
-    }
-
     pub fn exporter(self) -> Box<dyn Exporter> {
         match self {
             Format::Csv => Box::new(csv::CsvExporter),

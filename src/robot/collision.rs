@@ -278,12 +278,6 @@ impl Collider {
         self.capsule_penetration(capsule).is_some()
     }
 
-    /// Capsules (links and needle shaft) of the robot at `q` that overlap the solid.
-    pub fn colliding_capsules(&self, robot: &Robot, q: &Joints) -> Vec<PosedCapsule> {
-        let frames = robot.chain.forward(q);
-        robot.posed_capsules(&frames, true).filter(|c| self.capsule_intersects(&c.capsule)).collect()
-    }
-
     /// Number of colliding capsules at `q` (0 means the pose is clear).
     pub fn collision_count(&self, robot: &Robot, q: &Joints) -> usize {
         let frames = robot.chain.forward(q);

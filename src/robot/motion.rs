@@ -4,9 +4,7 @@
 //! joints arriving together, so a segment lasts as long as its slowest joint needs:
 //! `max_i |Δq_i| / speed_i`. The cycle time is the sum over segments.
 
-use super::collision::Collider;
 use super::dh::{DhChain, Joints};
-use super::Robot;
 
 /// Duration of the move `from → to` at full joint speed, seconds.
 pub fn segment_time(chain: &DhChain, from: &Joints, to: &Joints) -> f64 {
@@ -37,17 +35,6 @@ pub fn interpolation_samples<'a>(
         let t = k as f64 / count as f64;
         std::array::from_fn(|i| from[i] + (to[i] - from[i]) * t)
     })
-}
-
-/// Collisions (colliding capsules summed over samples) along the interpolation `from → to`.
-pub fn interpolation_collisions(
-    robot: &Robot,
-    collider: &Collider,
-    from: &Joints,
-    to: &Joints,
-    step: f64,
-) -> usize {
-    interpolation_samples(from, to, step).map(|q| collider.collision_count(robot, &q)).sum()
 }
 
 #[cfg(test)]
