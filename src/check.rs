@@ -11,8 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::eval::{Row, RunRecord, Status};
-use crate::report::{row_field_names, row_fields};
+use crate::record::{row_field_names, row_fields, ReadRunError, Row, RunRecord, Status};
 
 /// Default baseline tolerance: 1 % leaves room for intended numeric changes (a reordered sum)
 /// while a real regression of a deterministic metric is far larger.
@@ -403,9 +402,10 @@ fn read(path: &Path) -> Result<String, CheckError> {
 
 /// Reads a `metrics.json`; errors name the file.
 pub fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
-    let text = read(path)?;
-    serde_json::from_str(&text)
-        .map_err(|e| CheckError::Metrics { path: path.to_path_buf(), message: e.to_string() })
+    crate::record::read_run(path).map_err(|e| match e {
+        ReadRunError::Read { path, message } => CheckError::Read { path, message },
+        ReadRunError::NotARun { path, message } => CheckError::Metrics { path, message },
+    })
 }
 
 /// `cutsim check`: loads the files and runs [`check_run`].

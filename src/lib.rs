@@ -17,6 +17,7 @@ pub mod generate;
 pub mod mesh;
 pub mod path;
 pub mod plane;
+pub mod record;
 pub mod report;
 pub mod rng;
 pub mod robot;

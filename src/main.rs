@@ -7,7 +7,8 @@ use anyhow::Result;
 use clap::Parser;
 
 use cutsim::cli::{CheckArgs, Cli, Command, CutArgs, EvalArgs, GenerateArgs, ReportArgs};
-use cutsim::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions, Status};
+use cutsim::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions};
+use cutsim::record::Status;
 use cutsim::{generate, report};
 
 fn main() -> ExitCode {
@@ -66,7 +67,7 @@ fn generate(args: &GenerateArgs) -> Result<ExitCode> {
 }
 
 fn report_command(args: &ReportArgs) -> Result<ExitCode> {
-    let record = report::read_run(&args.metrics)?;
+    let record = cutsim::record::read_run(&args.metrics)?;
     let dir = args.out.clone().unwrap_or_else(|| {
         args.metrics.parent().map_or_else(|| std::path::PathBuf::from("."), std::path::Path::to_path_buf)
     });
@@ -107,7 +108,7 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let out_dir = args.out.clone();
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| anyhow::anyhow!("cannot create the output directory {}: {e}", out_dir.display()))?;
-    let save = |record: &cutsim::eval::RunRecord| report::write_all(record, &out_dir);
+    let save = |record: &cutsim::record::RunRecord| report::write_all(record, &out_dir);
     let record =
         run_batch(&inputs, &config, &BatchOptions { jobs: args.jobs(), quiet: args.quiet, save: &save })?;
     let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();

@@ -10,7 +10,8 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use super::{evaluate_object, EvalConfig, Row, RunRecord};
+use super::{evaluate_object, EvalConfig};
+use crate::record::{Row, RunRecord};
 
 /// One input file and the object name it gets in the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -68,12 +69,8 @@ pub fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) 
     let progress = progress_bar(inputs.len() as u64, options.quiet);
     let done: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; inputs.len()]);
     let config_json = serde_json::to_value(config).context("cannot record the configuration")?;
-    let record_of = |rows: &[Option<Row>]| RunRecord {
-        tool: "cutsim".into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        config: config_json.clone(),
-        objects: rows.iter().flatten().cloned().collect(),
-    };
+    let record_of =
+        |rows: &[Option<Row>]| RunRecord::new(config_json.clone(), rows.iter().flatten().cloned().collect());
     pool.install(|| {
         inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
             let row = evaluate_object(&input.path, &input.object, config);

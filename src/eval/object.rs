@@ -6,13 +6,14 @@ use std::time::Instant;
 
 use nalgebra::Point3;
 
-use super::{export_cut, export_robot, EvalConfig, Placement, RobotSettings, Row};
+use super::{export_cut, export_robot, EvalConfig, Placement, RobotSettings};
 use crate::cut::{cut_mesh, CutLoop, CutResult, LoopKind};
 use crate::mesh;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
 use crate::plane::Plane;
+use crate::record::Row;
 use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
 
 /// Evaluates the object in `path` under the name `object`.

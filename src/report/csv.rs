@@ -5,8 +5,9 @@
 
 use serde_json::Value;
 
-use super::{row_field_names, row_fields, Exporter};
-use crate::eval::RunRecord;
+use super::Exporter;
+use crate::record::RunRecord;
+use crate::record::{row_field_names, row_fields};
 
 pub struct CsvExporter;
 

@@ -3,7 +3,7 @@
 //! round-trip form, so the file carries every digit the run computed.
 
 use super::Exporter;
-use crate::eval::RunRecord;
+use crate::record::RunRecord;
 
 pub struct JsonExporter;
 
@@ -37,7 +37,7 @@ mod tests {
             assert!(value.get(key).is_some(), "missing {key}");
         }
         let first = &value["objects"][0];
-        for name in crate::report::row_field_names() {
+        for name in crate::record::row_field_names() {
             assert!(first.get(name).is_some(), "row misses {name}");
         }
         assert!(first["collisions"].is_u64());

@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use super::thesis::thesis_row_for;
 use super::Exporter;
-use crate::eval::{Row, RunRecord, Status};
+use crate::record::{row_fields, Row, RunRecord, Status};
 
 /// What a cell shows for a value that was not measured.
 pub const MISSING: &str = "–";
@@ -65,37 +65,65 @@ pub fn render(run: &RunRecord) -> String {
     out
 }
 
+/// The results table's columns, in order: the `Row` field and its header. The first five are the
+/// thesis' Table 4.1; a new column is one line here. Text columns are left-aligned, numbers right.
+const RESULT_COLUMNS: &[(&str, &str)] = &[
+    ("object", "object"),
+    ("triangles", "triangles"),
+    ("plane_ms", "plane time [ms]"),
+    ("re_v_pct", "RE_V [%]"),
+    ("mean_tool_distance_mm", "mean tool distance [mm]"),
+    ("status", "status"),
+    ("plane_method", "plane method"),
+    ("loops", "loops"),
+    ("holes", "holes"),
+    ("cap_area", "cap area"),
+    ("max_tool_distance_mm", "max distance [mm]"),
+    ("p95_tool_distance_mm", "p95 distance [mm]"),
+    ("reached_pct", "reached [%]"),
+    ("mean_orientation_error_deg", "orientation error [°]"),
+    ("limit_violations", "limit violations"),
+    ("collisions", "collisions"),
+    ("cycle_time_s", "cycle time [s]"),
+];
+
+/// Columns holding text, which the table aligns left.
+const TEXT_COLUMNS: [&str; 3] = ["object", "status", "plane_method"];
+
 fn results_table(out: &mut String, rows: &[Row]) {
-    out.push_str(
-        "| object | triangles | plane time [ms] | RE_V [%] | mean tool distance [mm] \
-         | status | plane method | loops | holes | cap area | max distance [mm] \
-         | p95 distance [mm] | reached [%] | orientation error [°] | limit violations \
-         | collisions | cycle time [s] |\n",
-    );
-    out.push_str("|---|--:|--:|--:|--:|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+    let headers: Vec<&str> = RESULT_COLUMNS.iter().map(|(_, header)| *header).collect();
+    let rule: Vec<&str> = RESULT_COLUMNS
+        .iter()
+        .map(|(field, _)| if TEXT_COLUMNS.contains(field) { "---" } else { "--:" })
+        .collect();
+    let _ = writeln!(out, "| {} |", headers.join(" | "));
+    let _ = writeln!(out, "|{}|", rule.join("|"));
     for row in rows {
-        let cells = [
-            escape(&row.object),
-            count(row.triangles),
-            number(row.plane_ms),
-            number(row.re_v_pct),
-            number(row.mean_tool_distance_mm),
-            status(row.status).to_string(),
-            row.plane_method.as_deref().map_or_else(|| MISSING.to_string(), escape),
-            count(row.loops),
-            count(row.holes),
-            number(row.cap_area),
-            number(row.max_tool_distance_mm),
-            number(row.p95_tool_distance_mm),
-            number(row.reached_pct),
-            number(row.mean_orientation_error_deg),
-            count(row.limit_violations),
-            count(row.collisions),
-            number(row.cycle_time_s),
-        ];
+        let fields = row_fields(row);
+        let cells: Vec<String> = RESULT_COLUMNS
+            .iter()
+            .map(|(name, _)| {
+                fields.iter().find(|(field, _)| field == name).map_or_else(missing, |(_, v)| cell(v))
+            })
+            .collect();
         let _ = writeln!(out, "| {} |", cells.join(" | "));
     }
     out.push('\n');
+}
+
+fn missing() -> String {
+    MISSING.to_string()
+}
+
+/// One table cell: integers as they are, floats to four significant digits, text escaped.
+fn cell(value: &Value) -> String {
+    match value {
+        Value::Null => missing(),
+        Value::Number(n) if n.is_f64() => n.as_f64().map_or_else(missing, format_significant),
+        Value::Number(n) => n.to_string(),
+        Value::String(s) => escape(s),
+        other => escape(&other.to_string()),
+    }
 }
 
 /// Our figures beside the thesis' for every object it also measured.
@@ -122,7 +150,7 @@ fn thesis_table(out: &mut String, rows: &[Row]) {
             if thesis.re_v_pct == 0.0 { "0".to_string() } else { format!("{:.4}", thesis.re_v_pct) };
         let cells = [
             escape(&row.object),
-            count(row.triangles),
+            row.triangles.map_or_else(missing, |n| n.to_string()),
             thesis.triangles.to_string(),
             number(row.plane_ms),
             format!("{:.0}", thesis.plane_ms),
@@ -154,17 +182,6 @@ fn problem_lists(out: &mut String, rows: &[Row]) {
         }
         out.push('\n');
     }
-}
-
-fn status(status: Status) -> &'static str {
-    match status {
-        Status::Ok => "ok",
-        Status::Error => "error",
-    }
-}
-
-fn count(value: Option<u64>) -> String {
-    value.map_or_else(|| MISSING.to_string(), |n| n.to_string())
 }
 
 fn number(value: Option<f64>) -> String {

@@ -5,7 +5,6 @@
 //! A new format is one file here plus one arm in [`Format`].
 
 pub mod csv;
-mod fields;
 pub mod json;
 pub mod markdown;
 pub mod plot;
@@ -16,9 +15,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::eval::RunRecord;
-
-pub use fields::{row_field_names, row_fields};
+use crate::record::RunRecord;
 
 /// Turns a run into the bytes of one output file.
 pub trait Exporter {
@@ -89,17 +86,6 @@ pub fn write_replacing(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 fn temporary_sibling(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
-}
-
-/// Reads a `metrics.json` written by [`write_all`].
-pub fn read_run(path: &Path) -> anyhow::Result<RunRecord> {
-    let text = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{} is not a cutsim metrics.json (expected {{\"tool\", \"version\", \"config\", \"objects\"}})",
-            path.display()
-        )
-    })
 }
 
 #[cfg(test)]

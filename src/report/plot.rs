@@ -10,7 +10,7 @@ use plotters::prelude::*;
 
 use super::thesis::THESIS_TABLE_4_1;
 use super::Exporter;
-use crate::eval::RunRecord;
+use crate::record::RunRecord;
 
 /// Label of the reference series.
 pub const THESIS_SERIES: &str = "thesis 2020 (Unity)";

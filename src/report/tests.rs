@@ -1,7 +1,7 @@
 //! A fixed run shared by the exporter tests: three thesis objects, one object without robot
 //! stage, one that failed to load, so every kind of cell (tiny, missing, error) is exercised.
 
-use crate::eval::{Row, RunRecord};
+use crate::record::{Row, RunRecord};
 
 /// A fully measured ok row; the callers adjust what their case needs.
 fn ok_row(object: &str, triangles: u64, plane_method: &str) -> Row {
@@ -109,7 +109,8 @@ pub(crate) fn sample_run() -> RunRecord {
 
 mod write_and_read {
     use super::sample_run;
-    use crate::report::{read_run, write_all, Format};
+    use crate::record::read_run;
+    use crate::report::{write_all, Format};
 
     #[test]
     fn write_all_writes_every_format_and_reads_back() {
@@ -126,17 +127,5 @@ mod write_and_read {
         expected.sort();
         assert_eq!(names, expected);
         assert_eq!(read_run(&out.join("metrics.json")).unwrap(), run);
-    }
-
-    #[test]
-    fn read_run_names_the_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("metrics.json");
-        std::fs::write(&path, "{\"tool\": 1}").unwrap();
-        let message = format!("{:#}", read_run(&path).unwrap_err());
-        assert!(message.contains(&path.display().to_string()), "{message}");
-        let missing = dir.path().join("absent.json");
-        let message = format!("{:#}", read_run(&missing).unwrap_err());
-        assert!(message.contains("absent.json"), "{message}");
     }
 }

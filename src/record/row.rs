@@ -1,19 +1,24 @@
 //! One row of the results table: everything measured about one object. The field names are the
-//! output contract (DESIGN.md "Outputs"): CSV columns, JSON keys and `check` metric names alike.
+//! output contract (docs/design.md, "Outputs"): CSV columns, JSON keys and `check` metric names alike.
 //! A stage that did not run (an error earlier, or no robot) leaves its fields `None`, which CSV
 //! writes as an empty cell and JSON as `null`.
 
 use serde::{Deserialize, Serialize};
 
 /// Whether the object went through the whole pipeline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
+    /// Every stage that was asked for ran.
+    #[default]
     Ok,
+    /// A stage failed; `error` says why.
     Error,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Everything measured about one object. Adding a metric is adding a field here: CSV columns,
+/// JSON keys, `check` metric names and the README's column table all follow this declaration.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// File stem of the object (`bunny` for `objects/bunny.obj`).
     pub object: String,
@@ -81,50 +86,7 @@ pub struct Row {
 impl Row {
     /// A row with only its name filled in and `status = ok`; stages fill in the rest.
     pub fn new(object: impl Into<String>, file: impl Into<String>) -> Self {
-        Self {
-            object: object.into(),
-            file: file.into(),
-            status: Status::Ok,
-            error: String::new(),
-            warnings: Vec::new(),
-            triangles: None,
-            vertices: None,
-            shells: None,
-            closed: None,
-            repaired: None,
-            volume: None,
-            plane_method: None,
-            plane_nx: None,
-            plane_ny: None,
-            plane_nz: None,
-            plane_d: None,
-            plane_evaluations: None,
-            plane_ms: None,
-            re_v_pct: None,
-            volume_balance: None,
-            loops: None,
-            holes: None,
-            cap_triangles: None,
-            cap_area: None,
-            cut_ms: None,
-            transform_scale: None,
-            transform_tx: None,
-            transform_ty: None,
-            transform_tz: None,
-            dropped_loops: None,
-            targets: None,
-            mean_tool_distance_mm: None,
-            max_tool_distance_mm: None,
-            p95_tool_distance_mm: None,
-            reached_pct: None,
-            mean_orientation_error_deg: None,
-            limit_violations: None,
-            collisions: None,
-            cycle_time_s: None,
-            ik_ms: None,
-            load_ms: None,
-            total_ms: None,
-        }
+        Self { object: object.into(), file: file.into(), ..Self::default() }
     }
 
     /// Marks the row failed with `message`.
@@ -132,15 +94,4 @@ impl Row {
         self.status = Status::Error;
         self.error = message.into();
     }
-}
-
-/// Everything one `eval` run writes to `metrics.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Always `"cutsim"`.
-    pub tool: String,
-    pub version: String,
-    /// The evaluation settings, as the `EvalConfig` serialises them.
-    pub config: serde_json::Value,
-    pub objects: Vec<Row>,
 }

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use serde::de::{Deserialize, Deserializer, IgnoredAny, MapAccess, Visitor};
 use serde_json::Value;
 
-use crate::eval::Row;
+use super::Row;
 
 /// The keys of a JSON object in the order they appear in the text.
 struct KeyOrder(Vec<String>);
