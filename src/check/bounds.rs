@@ -1,0 +1,65 @@
+//! Judging one run's rows against the thresholds that apply to each object.
+
+use std::collections::BTreeMap;
+
+use serde_json::Value;
+
+use super::outcome::{show, show_f64, CheckReport, Failure, FailureKind};
+use super::thresholds::MetricBounds;
+use crate::record::{row_fields, Row, Status};
+
+/// One object's bounds. When the status is pinned and the object errored, only the status is
+/// judged: its missing metrics follow from the error and would bury it in noise.
+pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, report: &mut CheckReport) {
+    let status_pinned = bounds.get("status").is_some_and(|b| b.equals.is_some());
+    let only_status = status_pinned && row.status == Status::Error;
+    for (metric, value) in row_fields(row) {
+        let Some(bound) = bounds.get(metric) else {
+            continue;
+        };
+        if only_status && metric != "status" {
+            continue;
+        }
+        let mut fail = |value: String, limit: String, kind| {
+            report.failures.push(Failure {
+                object: row.object.clone(),
+                metric: metric.to_string(),
+                value,
+                limit,
+                kind,
+            })
+        };
+        if let Some(expected) = &bound.equals {
+            report.checked += 1;
+            if !same_value(&value, expected) {
+                let shown = if metric == "status" && row.status == Status::Error {
+                    format!("error ({})", row.error)
+                } else {
+                    show(&value)
+                };
+                fail(shown, format!("= {}", show(expected)), FailureKind::NotEqual);
+            }
+        }
+        let number = value.as_f64();
+        for (limit, is_max) in [(bound.max, true), (bound.min, false)] {
+            let Some(limit) = limit else { continue };
+            report.checked += 1;
+            let (name, kind) =
+                if is_max { ("max", FailureKind::AboveMax) } else { ("min", FailureKind::BelowMin) };
+            match number {
+                None => fail("missing".into(), format!("{name} {}", show_f64(limit)), FailureKind::Missing),
+                Some(x) if (is_max && x > limit) || (!is_max && x < limit) => {
+                    fail(show(&value), format!("{name} {}", show_f64(limit)), kind)
+                }
+                Some(_) => {}
+            }
+        }
+    }
+}
+
+fn same_value(a: &Value, b: &Value) -> bool {
+    match (a.as_f64(), b.as_f64()) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}

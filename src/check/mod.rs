@@ -1,0 +1,275 @@
+//! The CI gate: a run's metrics against fixed thresholds (TOML) and, optionally, against an
+//! older run. Thresholds bound a metric (`re_v_pct.max = 1e-10`) or pin a value (`status = "ok"`)
+//! for all objects, overridden per object. A baseline flags every metric that got worse by more
+//! than a tolerance, where "worse" has a direction per metric ([`baseline::DIRECTIONS`]) and changes below a
+//! per-metric floor never count, so round-off noise (1e-14 → 2e-14) is not a 100 % regression.
+//! Failed checks are the answer (exit 1); unreadable or malformed inputs are [`CheckError`]s (exit 2).
+
+mod baseline;
+mod bounds;
+mod outcome;
+mod thresholds;
+
+use std::path::{Path, PathBuf};
+
+pub use baseline::{Direction, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
+pub use outcome::{CheckReport, Failure, FailureKind};
+pub use thresholds::{MetricBounds, Thresholds, ThresholdsError};
+
+use crate::record::{ReadRunError, RunRecord};
+
+/// How a baseline comparison is judged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    /// Allowed worsening against the baseline, in percent of the baseline value.
+    pub tolerance_pct: f64,
+    /// `Some(r)`: a timing fails when it exceeds `r ×` the baseline's. `None`: timings ignored.
+    pub timing_ratio: Option<f64>,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self { tolerance_pct: DEFAULT_TOLERANCE_PCT, timing_ratio: None }
+    }
+}
+
+impl CheckOptions {
+    fn validate(&self) -> Result<(), CheckError> {
+        if !(self.tolerance_pct.is_finite() && self.tolerance_pct >= 0.0) {
+            return Err(CheckError::BadOption {
+                message: format!("--tolerance must be a percentage >= 0, got {}", self.tolerance_pct),
+            });
+        }
+        if let Some(ratio) = self.timing_ratio {
+            if !(ratio.is_finite() && ratio > 0.0) {
+                return Err(CheckError::BadOption {
+                    message: format!("--timing-ratio must be a number > 0 (e.g. 2), got {ratio}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Inputs that could not be used at all; the caller exits 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    #[error("cannot read {}: {message}", path.display())]
+    Read { path: PathBuf, message: String },
+    #[error("{} is not a cutsim metrics.json: {message}", path.display())]
+    Metrics { path: PathBuf, message: String },
+    #[error("{}: {problem}", path.display())]
+    Thresholds { path: PathBuf, problem: ThresholdsError },
+    #[error("{message}")]
+    BadOption { message: String },
+}
+
+fn read(path: &Path) -> Result<String, CheckError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CheckError::Read { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// Reads a `metrics.json`; errors name the file.
+pub fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
+    crate::record::read_run(path).map_err(|e| match e {
+        ReadRunError::Read { path, message } => CheckError::Read { path, message },
+        ReadRunError::NotARun { path, message } => CheckError::Metrics { path, message },
+    })
+}
+
+/// `cutsim check`: loads the files and runs [`check_run`].
+pub fn check_files(
+    metrics: &Path,
+    thresholds: &Path,
+    baseline: Option<&Path>,
+    options: &CheckOptions,
+) -> Result<CheckReport, CheckError> {
+    options.validate()?;
+    let run = load_run(metrics)?;
+    let limits = Thresholds::load(thresholds)?;
+    let old = baseline.map(load_run).transpose()?;
+    check_run(&run, &limits, old.as_ref(), options)
+        .map_err(|problem| CheckError::Thresholds { path: thresholds.to_path_buf(), problem })
+}
+
+/// Checks `run` against `thresholds` and, if given, `baseline`. Failures come in run order,
+/// per object in `Row` field order, then objects that only the baseline has.
+pub fn check_run(
+    run: &RunRecord,
+    thresholds: &Thresholds,
+    baseline: Option<&RunRecord>,
+    options: &CheckOptions,
+) -> Result<CheckReport, ThresholdsError> {
+    if let Some(object) =
+        thresholds.objects.keys().find(|name| !run.objects.iter().any(|row| &row.object == *name))
+    {
+        let present: Vec<&str> = run.objects.iter().map(|r| r.object.as_str()).collect();
+        return Err(ThresholdsError::UnknownObject { object: object.clone(), present: present.join(", ") });
+    }
+    let mut report = CheckReport::default();
+    for row in &run.objects {
+        bounds::check_bounds(row, &thresholds.for_object(&row.object), &mut report);
+    }
+    if let Some(baseline) = baseline {
+        baseline::compare_baseline(run, baseline, options, &mut report);
+    }
+    Ok(report)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::record::Row;
+    use serde_json::Value;
+
+    pub(super) fn row(object: &str, triangles: u64, re_v: f64, distance_mm: f64) -> Row {
+        let mut row = Row::new(object, format!("objects/{object}.obj"));
+        row.triangles = Some(triangles);
+        row.closed = Some(true);
+        row.plane_method = Some("exact".into());
+        row.plane_nz = Some(1.0);
+        row.plane_d = Some(0.0);
+        row.plane_ms = Some(2.0);
+        row.re_v_pct = Some(re_v);
+        row.volume_balance = Some(1e-16);
+        row.loops = Some(1);
+        row.mean_tool_distance_mm = Some(distance_mm);
+        row.reached_pct = Some(100.0);
+        row.limit_violations = Some(0);
+        row.collisions = Some(0);
+        row.cycle_time_s = Some(3.25);
+        row.ik_ms = Some(20.0);
+        row
+    }
+
+    pub(super) fn run() -> RunRecord {
+        RunRecord {
+            tool: "cutsim".into(),
+            version: "0.1.0".into(),
+            config: Value::Null,
+            objects: vec![
+                row("cube", 12, 0.0, 0.02),
+                row("bunny", 17_582, 3e-12, 0.08),
+                row("teapot", 8_160, 1e-13, 0.3),
+            ],
+        }
+    }
+
+    pub(super) const THRESHOLDS: &str = r#"
+        [default]
+        status = "ok"
+        re_v_pct.max = 1e-10
+        mean_tool_distance_mm.max = 0.1
+        limit_violations.max = 0
+        [objects.teapot]
+        mean_tool_distance_mm.max = 0.5
+    "#;
+
+    pub(super) fn thresholds() -> Thresholds {
+        Thresholds::parse(THRESHOLDS).unwrap()
+    }
+
+    pub(super) fn lines(report: &CheckReport) -> Vec<String> {
+        report.to_string().lines().map(str::to_string).collect()
+    }
+
+    #[test]
+    fn a_good_run_passes() {
+        let report = check_run(&run(), &thresholds(), None, &CheckOptions::default()).unwrap();
+        assert!(report.passed(), "{report}");
+        // 4 bounds per object.
+        assert_eq!(report.checked, 12);
+        assert_eq!(report.to_string(), "check passed: all 12 checks hold");
+    }
+
+    #[test]
+    fn a_doctored_run_fails_with_exactly_those_lines() {
+        let mut doctored = run();
+        doctored.objects[1].re_v_pct = Some(0.25);
+        doctored.objects[2].fail("mesh is not closed: 3 boundary loops");
+        let report = check_run(&doctored, &thresholds(), None, &CheckOptions::default()).unwrap();
+        assert_eq!(
+            lines(&report),
+            [
+                "FAIL bunny: re_v_pct = 0.25, limit max 1e-10 (above max)",
+                "FAIL teapot: status = error (mesh is not closed: 3 boundary loops), limit = ok (not equal)",
+                "check failed: 2 of 9 checks failed, in 2 objects",
+            ]
+        );
+    }
+
+    #[test]
+    fn a_bounded_metric_that_was_not_measured_fails_as_missing() {
+        let mut no_robot = run();
+        no_robot.objects[0].mean_tool_distance_mm = None;
+        let report = check_run(&no_robot, &thresholds(), None, &CheckOptions::default()).unwrap();
+        assert_eq!(report.failures.len(), 1);
+        let failure = &report.failures[0];
+        assert_eq!(failure.kind, FailureKind::Missing);
+        assert_eq!(failure.to_string(), "cube: mean_tool_distance_mm = missing, limit max 0.1 (missing)");
+    }
+
+    #[test]
+    fn an_expected_error_can_be_pinned() {
+        let mut with_broken = run();
+        with_broken.objects.push({
+            let mut r = Row::new("nan", "objects/nan.obj");
+            r.fail("vertex 1 has a NaN coordinate");
+            r
+        });
+        let t = Thresholds::parse(&format!("{THRESHOLDS}\n[objects.nan]\nstatus = \"error\"\n")).unwrap();
+        let report = check_run(&with_broken, &t, None, &CheckOptions::default()).unwrap();
+        assert!(report.passed(), "{report}");
+    }
+
+    #[test]
+    fn malformed_toml_is_an_error_naming_the_file() {
+        let err = Thresholds::parse("[default\nre_v_pct.max = 1").unwrap_err();
+        assert!(matches!(err, ThresholdsError::Syntax { .. }), "{err:?}");
+
+        let dir = tempfile::tempdir().unwrap();
+        let metrics = dir.path().join("metrics.json");
+        let bad = dir.path().join("thresholds.toml");
+        std::fs::write(&metrics, serde_json::to_string(&run()).unwrap()).unwrap();
+        std::fs::write(&bad, "re_v_pct.max = = 3").unwrap();
+        let err = check_files(&metrics, &bad, None, &CheckOptions::default()).unwrap_err();
+        let message = err.to_string();
+        assert!(message.starts_with(&bad.display().to_string()), "{message}");
+        assert!(message.contains("malformed TOML"), "{message}");
+    }
+
+    #[test]
+    fn unreadable_and_malformed_metrics_are_errors_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let limits = dir.path().join("t.toml");
+        std::fs::write(&limits, THRESHOLDS).unwrap();
+        let absent = dir.path().join("absent.json");
+        let err = check_files(&absent, &limits, None, &CheckOptions::default()).unwrap_err();
+        assert!(matches!(&err, CheckError::Read { path, .. } if path == &absent));
+        assert!(err.to_string().contains("absent.json"));
+
+        let garbage = dir.path().join("metrics.json");
+        std::fs::write(&garbage, "{\"objects\": 3}").unwrap();
+        let err = check_files(&garbage, &limits, None, &CheckOptions::default()).unwrap_err();
+        assert!(matches!(&err, CheckError::Metrics { path, .. } if path == &garbage));
+    }
+
+    #[test]
+    fn thresholds_for_an_absent_object_are_an_error() {
+        let t = Thresholds::parse("[objects.suzanne]\nre_v_pct.max = 1").unwrap();
+        let err = check_run(&run(), &t, None, &CheckOptions::default()).unwrap_err();
+        assert_eq!(
+            err,
+            ThresholdsError::UnknownObject {
+                object: "suzanne".into(),
+                present: "cube, bunny, teapot".into()
+            }
+        );
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let bad = CheckOptions { tolerance_pct: -1.0, timing_ratio: None };
+        assert!(matches!(bad.validate(), Err(CheckError::BadOption { .. })));
+    }
+}

@@ -1,0 +1,118 @@
+//! What a check found: one [`Failure`] per failed comparison, with its numbers formatted at full
+//! precision, and the [`CheckReport`] that prints them and a one-line verdict.
+
+use std::fmt;
+
+use serde_json::Value;
+
+/// Why a check failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    AboveMax,
+    BelowMin,
+    NotEqual,
+    /// A bounded or baseline metric has no value (its stage did not run).
+    Missing,
+    /// Worse than the baseline beyond tolerance and floor.
+    Regressed,
+    /// A metric that must stay equal changed beyond tolerance and floor.
+    Changed,
+    /// `ok` in the baseline, `error` now.
+    StatusRegressed,
+    TimingRegressed,
+    /// In the baseline, not in this run.
+    ObjectMissing,
+    /// In this run, not in the baseline.
+    ObjectNotInBaseline,
+}
+
+impl fmt::Display for FailureKind {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(match self {
+            FailureKind::AboveMax => "above max",
+            FailureKind::BelowMin => "below min",
+            FailureKind::NotEqual => "not equal",
+            FailureKind::Missing => "missing",
+            FailureKind::Regressed => "regressed",
+            FailureKind::Changed => "changed",
+            FailureKind::StatusRegressed => "status regressed",
+            FailureKind::TimingRegressed => "slower",
+            FailureKind::ObjectMissing => "object missing",
+            FailureKind::ObjectNotInBaseline => "object not in baseline",
+        })
+    }
+}
+
+/// One failed check, with its numbers already formatted at full precision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    pub object: String,
+    pub metric: String,
+    pub value: String,
+    pub limit: String,
+    pub kind: FailureKind,
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{}: {} = {}, limit {} ({})", self.object, self.metric, self.value, self.limit, self.kind)
+    }
+}
+
+/// Everything a check found.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CheckReport {
+    pub failures: Vec<Failure>,
+    /// Number of individual comparisons made (bounds, baseline metrics, object presence).
+    pub checked: usize,
+}
+
+impl CheckReport {
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+impl fmt::Display for CheckReport {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        for failure in &self.failures {
+            writeln!(f, "FAIL {failure}")?;
+        }
+        if self.passed() {
+            write!(f, "check passed: all {} checks hold", self.checked)
+        } else {
+            let mut objects: Vec<&str> = self.failures.iter().map(|x| x.object.as_str()).collect();
+            objects.sort_unstable();
+            objects.dedup();
+            write!(
+                f,
+                "check failed: {} of {} checks failed, in {} object{}",
+                self.failures.len(),
+                self.checked,
+                objects.len(),
+                if objects.len() == 1 { "" } else { "s" }
+            )
+        }
+    }
+}
+
+/// A field value for a failure line: floats at full round-trip precision (`1e-13`, `0.5`),
+/// integers and text as they are, `null` as `missing`.
+pub(super) fn show(value: &Value) -> String {
+    match value {
+        Value::Null => "missing".into(),
+        Value::Number(n) if n.is_f64() => n.as_f64().map_or_else(|| n.to_string(), show_f64),
+        Value::Number(n) => n.to_string(),
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Round-trip form without a redundant `.0` (`1e-10`, `0.5`, `3`).
+pub(super) fn show_f64(x: f64) -> String {
+    let text = format!("{x:?}");
+    match text.strip_suffix(".0") {
+        Some(integral) => integral.to_string(),
+        None => text,
+    }
+}

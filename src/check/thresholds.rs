@@ -1,0 +1,247 @@
+//! The thresholds file: a `[default]` table of bounds for every object and `[objects.<name>]`
+//! tables that override it per bound. A bound limits a number (`re_v_pct.max = 1e-10`) or pins a
+//! value (`status = "ok"`). Metric names and value types are checked against `Row` itself.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::{read, CheckError};
+use crate::record::{row_field_names, Row};
+
+/// Limits on one metric; any combination may be set.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MetricBounds {
+    /// The largest allowed value.
+    pub max: Option<f64>,
+    /// The smallest allowed value.
+    pub min: Option<f64>,
+    /// The value the field must have, in its JSON form (`"ok"`, `true`, `0`).
+    pub equals: Option<Value>,
+}
+
+impl MetricBounds {
+    /// `self` with every bound that `over` sets replaced by `over`'s.
+    fn overridden_by(&self, over: &MetricBounds) -> MetricBounds {
+        MetricBounds {
+            max: over.max.or(self.max),
+            min: over.min.or(self.min),
+            equals: over.equals.clone().or_else(|| self.equals.clone()),
+        }
+    }
+}
+
+/// A parsed thresholds file: `[default]` bounds and `[objects.<name>]` overrides, the latter
+/// replacing the default per bound (an object's `max` keeps the default's `min`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Thresholds {
+    pub default: BTreeMap<String, MetricBounds>,
+    pub objects: BTreeMap<String, BTreeMap<String, MetricBounds>>,
+}
+
+/// What is wrong with a thresholds file (or its fit to the metrics).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ThresholdsError {
+    #[error("malformed TOML: {message}")]
+    Syntax { message: String },
+    #[error("unknown table `{key}`: use [default] and [objects.<name>]")]
+    UnknownTable { key: String },
+    #[error("unknown metric `{key}` in [{table}]; valid metrics: {valid}")]
+    UnknownMetric { table: String, key: String, valid: String },
+    #[error("`{key}` in [{table}]: {message}")]
+    BadBound { table: String, key: String, message: String },
+    #[error("[objects.{object}] names an object that is not in the metrics; objects there: {present}")]
+    UnknownObject { object: String, present: String },
+}
+
+impl Thresholds {
+    /// Parses a thresholds file's text. Metric names and value types are checked here, against
+    /// `Row`'s own fields; object names only in [`check_run`], which has the metrics.
+    pub fn parse(text: &str) -> Result<Self, ThresholdsError> {
+        let table: toml::Table = toml::from_str(text)
+            .map_err(|e| ThresholdsError::Syntax { message: e.to_string().trim_end().to_string() })?;
+        let mut thresholds = Thresholds::default();
+        for (key, value) in &table {
+            match (key.as_str(), value) {
+                ("default", toml::Value::Table(bounds)) => {
+                    thresholds.default = parse_bounds("default", bounds)?;
+                }
+                ("objects", toml::Value::Table(objects)) => {
+                    for (object, bounds) in objects {
+                        let name = format!("objects.{object}");
+                        let toml::Value::Table(bounds) = bounds else {
+                            return Err(ThresholdsError::BadBound {
+                                table: "objects".into(),
+                                key: object.clone(),
+                                message: format!("must be a table: write [objects.{object}]"),
+                            });
+                        };
+                        thresholds.objects.insert(object.clone(), parse_bounds(&name, bounds)?);
+                    }
+                }
+                _ => return Err(ThresholdsError::UnknownTable { key: key.clone() }),
+            }
+        }
+        Ok(thresholds)
+    }
+
+    /// Reads and parses a thresholds file; errors name it.
+    pub fn load(path: &Path) -> Result<Self, CheckError> {
+        let text = read(path)?;
+        Self::parse(&text).map_err(|problem| CheckError::Thresholds { path: path.to_path_buf(), problem })
+    }
+
+    /// The bounds that apply to `object`: the default, overridden by its own table.
+    pub fn for_object(&self, object: &str) -> BTreeMap<String, MetricBounds> {
+        let mut bounds = self.default.clone();
+        for (metric, over) in self.objects.get(object).into_iter().flatten() {
+            let merged = bounds.get(metric).cloned().unwrap_or_default().overridden_by(over);
+            bounds.insert(metric.clone(), merged);
+        }
+        bounds
+    }
+}
+
+fn parse_bounds(
+    table: &str,
+    entries: &toml::Table,
+) -> Result<BTreeMap<String, MetricBounds>, ThresholdsError> {
+    let names = row_field_names();
+    let mut out = BTreeMap::new();
+    for (key, value) in entries {
+        if !names.iter().any(|n| n == key) {
+            return Err(ThresholdsError::UnknownMetric {
+                table: table.to_string(),
+                key: key.clone(),
+                valid: names.join(", "),
+            });
+        }
+        let bad = |message: String| ThresholdsError::BadBound {
+            table: table.to_string(),
+            key: key.clone(),
+            message,
+        };
+        let mut bounds = MetricBounds::default();
+        match value {
+            toml::Value::Table(limits) => {
+                if !accepts(key, Value::from(1)) {
+                    return Err(bad(format!(
+                        "`max`/`min` need a numeric metric; pin this one with `{key} = <value>`"
+                    )));
+                }
+                for (limit, number) in limits {
+                    let number = match number {
+                        toml::Value::Integer(i) => *i as f64,
+                        toml::Value::Float(x) => *x,
+                        other => {
+                            return Err(bad(format!("`{limit}` must be a number, got {}", other.type_str())))
+                        }
+                    };
+                    match limit.as_str() {
+                        "max" => bounds.max = Some(number),
+                        "min" => bounds.min = Some(number),
+                        _ => {
+                            return Err(bad(format!(
+                                "unknown bound `{limit}`: use `max`, `min`, or `{key} = <value>`"
+                            )))
+                        }
+                    }
+                }
+            }
+            toml::Value::String(_)
+            | toml::Value::Integer(_)
+            | toml::Value::Float(_)
+            | toml::Value::Boolean(_) => {
+                let json = toml_scalar_to_json(value);
+                if let Err(message) = accepts_or_why(key, json.clone()) {
+                    return Err(bad(format!("{} is not a valid value: {message}", value)));
+                }
+                bounds.equals = Some(json);
+            }
+            other => {
+                return Err(bad(format!(
+                    "expected a value or a table of `max`/`min`, got {}",
+                    other.type_str()
+                )))
+            }
+        }
+        out.insert(key.clone(), bounds);
+    }
+    Ok(out)
+}
+
+fn toml_scalar_to_json(value: &toml::Value) -> Value {
+    match value {
+        toml::Value::String(s) => Value::from(s.as_str()),
+        toml::Value::Integer(i) => Value::from(*i),
+        toml::Value::Float(x) => Value::from(*x),
+        toml::Value::Boolean(b) => Value::from(*b),
+        _ => Value::Null,
+    }
+}
+
+/// Whether `Row`'s field `metric` can hold `value`, asked of serde itself: the field types are
+/// then known without a second list of them to keep in step with `Row`.
+fn accepts_or_why(metric: &str, value: Value) -> Result<(), String> {
+    let Ok(Value::Object(mut map)) = serde_json::to_value(Row::new("x", "x")) else {
+        unreachable!("a Row serialises to a JSON object");
+    };
+    map.insert(metric.to_string(), value);
+    serde_json::from_value::<Row>(Value::Object(map)).map(drop).map_err(|e| e.to_string())
+}
+
+fn accepts(metric: &str, value: Value) -> bool {
+    accepts_or_why(metric, value).is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_object_bounds_override_the_default_per_bound() {
+        let t = Thresholds::parse(
+            "[default]\nreached_pct.min = 90\nreached_pct.max = 100\n\
+             [objects.cube]\nreached_pct.min = 99.5\n",
+        )
+        .unwrap();
+        let cube = &t.for_object("cube")["reached_pct"];
+        assert_eq!((cube.min, cube.max), (Some(99.5), Some(100.0)));
+        assert_eq!(t.for_object("bunny")["reached_pct"].min, Some(90.0));
+    }
+
+    #[test]
+    fn unknown_metric_names_the_key_and_lists_the_valid_ones() {
+        let err = Thresholds::parse("[default]\nre_v.max = 1e-10\n").unwrap_err();
+        let ThresholdsError::UnknownMetric { table, key, valid } = &err else {
+            panic!("{err:?}");
+        };
+        assert_eq!((table.as_str(), key.as_str()), ("default", "re_v"));
+        assert!(valid.contains("re_v_pct") && valid.contains("mean_tool_distance_mm"));
+        assert!(err
+            .to_string()
+            .starts_with("unknown metric `re_v` in [default]; valid metrics: object, file, status"));
+
+        let err = Thresholds::parse("[objects.cube]\nvolume_ratio = 1\n").unwrap_err();
+        assert!(matches!(err, ThresholdsError::UnknownMetric { ref table, .. } if table == "objects.cube"));
+        let err = Thresholds::parse("[defaults]\n").unwrap_err();
+        assert_eq!(err, ThresholdsError::UnknownTable { key: "defaults".into() });
+    }
+
+    #[test]
+    fn bounds_must_fit_the_field() {
+        for (text, needle) in [
+            ("[default]\nstatus = \"okay\"", "unknown variant"),
+            ("[default]\nplane_method.max = 3", "numeric metric"),
+            ("[default]\nre_v_pct.maximum = 3", "unknown bound `maximum`"),
+            ("[default]\nre_v_pct.max = \"small\"", "must be a number"),
+            ("[default]\nclosed = 1", "not a valid value"),
+        ] {
+            let err = Thresholds::parse(text).unwrap_err();
+            assert!(matches!(err, ThresholdsError::BadBound { .. }), "{text}: {err:?}");
+            assert!(err.to_string().contains(needle), "{text}: {err}");
+        }
+        assert!(Thresholds::parse("[default]\nclosed = true\nloops = 1\nplane_method = \"exact\"").is_ok());
+    }
+}
