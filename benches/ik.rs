@@ -19,9 +19,8 @@ fn circle_targets(robot: &Robot, normal: Vector3<f64>) -> Vec<(Point3<f64>, Opti
             centre + (u * t.cos() + v * t.sin()) * 0.07
         })
         .collect();
-    let (home, axis) = robot.home_tip();
-    let opts = PathOptions { home, home_direction: Some(axis), ..PathOptions::default() };
-    let path = build_path(&[CutLoop { kind: LoopKind::Outer, solid: 0, points }], &n, &opts);
+    let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points };
+    let path = build_path(&[lp], &n, &robot.home_pose(), &PathOptions::default());
     path.targets.iter().filter(|t| t.kind == TargetKind::Cut).map(|t| (t.position, t.direction)).collect()
 }
 

@@ -3,12 +3,10 @@
 
 mod batch;
 mod config;
-mod export;
 mod object;
 mod scene;
 
 pub use batch::{collect_inputs, run_batch, BatchOptions, Input};
 pub use config::{EvalConfig, RobotSettings, DEFAULT_SIZE};
-pub use export::{export_cut, export_robot};
 pub use object::evaluate_object;
 pub use scene::Placement;

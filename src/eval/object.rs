@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use nalgebra::Point3;
 
-use super::{export_cut, export_robot, EvalConfig, Placement, RobotSettings};
+use super::{EvalConfig, Placement, RobotSettings};
 use crate::cut::{cut_mesh, CutLoop, CutResult, LoopKind};
 use crate::mesh;
 use crate::mesh::PreparedMesh;
@@ -14,6 +14,7 @@ use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
 use crate::plane::Plane;
 use crate::record::Row;
+use crate::report::{export_cut, export_robot};
 use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
 
 /// Evaluates the object in `path` under the name `object`.
@@ -112,14 +113,8 @@ fn run_robot(
         ik: IkOptions { tol: settings.ik_tol, iters: settings.ik_iters, ..IkOptions::default() },
         ..RobotConfig::default()
     };
-    let (home, home_direction) = robot_config.robot.home_tip();
-    let options = PathOptions {
-        spacing: settings.spacing,
-        home,
-        home_direction: Some(home_direction),
-        ..PathOptions::default()
-    };
-    let path = build_path(&loops, &plane.normal, &options);
+    let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
+    let path = build_path(&loops, &plane.normal, &robot_config.robot.home_pose(), &options);
     let placed: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.apply(p)).collect();
     let collider =
         Collider::new(&placed, &prepared.mesh.triangles).map_err(|e| format!("collision model: {e}"))?;

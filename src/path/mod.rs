@@ -7,7 +7,6 @@
 //! given order, entered and left along the needle axis, and joined by transits lifted along `+n`.
 
 use nalgebra::{Point3, Vector3};
-use std::io::{self, Write};
 
 pub use crate::cut::{CutLoop, LoopKind};
 
@@ -46,14 +45,14 @@ pub struct Target {
 
 /// The ordered targets of one object, and how many loops could not be cut.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Path {
+pub struct NeedlePath {
     pub targets: Vec<Target>,
     /// Loops left out: `Inside` loops and degenerate ones (fewer than three distinct points, zero
     /// area or non-finite coordinates).
     pub dropped_loops: usize,
 }
 
-impl Path {
+impl NeedlePath {
     /// Number of cut targets.
     pub fn cut_targets(&self) -> usize {
         self.targets.iter().filter(|t| t.kind == TargetKind::Cut).count()
@@ -68,31 +67,30 @@ pub const DEFAULT_CLEARANCE: f64 = 0.03;
 /// the plane so the transit passes over it: 0.10 m clears an object scaled to 0.15 m.
 pub const DEFAULT_LIFT: f64 = 0.10;
 
-/// How targets are made.
+/// How targets are made from loops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathOptions {
+    /// Largest step between cut targets, metres.
     pub spacing: f64,
+    /// Distance outside a loop at which the needle approaches and retracts, metres.
     pub clearance: f64,
+    /// Lift along `+n` for moves between loops, metres.
     pub lift: f64,
-    /// Tip position of the robot's home pose: the first and last target.
-    pub home: Point3<f64>,
-    /// Needle axis at home.
-    pub home_direction: Option<Vector3<f64>>,
 }
 
 impl Default for PathOptions {
-    /// Spacing, clearance and lift defaults; home is the tip of [`crate::robot::HOME`] with the
-    /// default tool.
     fn default() -> Self {
-        let (home, axis) = crate::robot::Robot::default().home_tip();
-        Self {
-            spacing: DEFAULT_SPACING,
-            clearance: DEFAULT_CLEARANCE,
-            lift: DEFAULT_LIFT,
-            home,
-            home_direction: Some(axis),
-        }
+        Self { spacing: DEFAULT_SPACING, clearance: DEFAULT_CLEARANCE, lift: DEFAULT_LIFT }
     }
+}
+
+/// Where the tool starts and ends: the tip position and, if given, the needle axis (unit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToolPose {
+    /// Tool tip, robot frame.
+    pub tip: Point3<f64>,
+    /// Needle axis, robot frame.
+    pub axis: Option<Vector3<f64>>,
 }
 
 /// Points of the closed loop with no step longer than `spacing`, original vertices kept, ending
@@ -148,12 +146,18 @@ fn needle_directions(closed: &[Point3<f64>], n: &Vector3<f64>, side: f64) -> Vec
     dirs
 }
 
-/// Builds the path: home, then each cuttable loop in the given order (approach, cut around and back
+/// Builds the path from `home`: home, then each cuttable loop in the given order (approach, cut around and back
 /// to the start, retract), loops joined by transits lifted by `opts.lift` along `+n`, then home.
 /// A loop wound against its promise (negative area) is still cut with the needle into the material.
-pub fn build_path(loops: &[CutLoop], normal: &Vector3<f64>, opts: &PathOptions) -> Path {
-    let mut path = Path::default();
-    path.targets.push(Target { position: opts.home, direction: opts.home_direction, kind: TargetKind::Home });
+pub fn build_path(
+    loops: &[CutLoop],
+    normal: &Vector3<f64>,
+    home: &ToolPose,
+    opts: &PathOptions,
+) -> NeedlePath {
+    let mut path = NeedlePath::default();
+    let home = Target { position: home.tip, direction: home.axis, kind: TargetKind::Home };
+    path.targets.push(home);
     let n = normal.try_normalize(1e-12).filter(|n| n.iter().all(|c| c.is_finite()));
     let mut last_exit: Option<(Point3<f64>, Vector3<f64>)> = None;
     for l in loops {
@@ -202,23 +206,8 @@ pub fn build_path(loops: &[CutLoop], normal: &Vector3<f64>, opts: &PathOptions) 
         path.targets.push(Target { position: outside, direction: Some(into), kind: TargetKind::Transit });
         last_exit = Some((outside, into));
     }
-    path.targets.push(Target { position: opts.home, direction: opts.home_direction, kind: TargetKind::Home });
+    path.targets.push(home);
     path
-}
-
-/// Writes the targets as CSV: `index,kind,x,y,z,dx,dy,dz` (metres, robot frame; the direction is
-/// empty when the target has none). Floats are printed so they read back bit for bit.
-pub fn write_path_csv(path: &Path, mut w: impl Write) -> io::Result<()> {
-    writeln!(w, "index,kind,x,y,z,dx,dy,dz")?;
-    for (i, t) in path.targets.iter().enumerate() {
-        let p = t.position;
-        write!(w, "{i},{},{:?},{:?},{:?}", t.kind.as_str(), p.x, p.y, p.z)?;
-        match t.direction {
-            Some(d) => writeln!(w, ",{:?},{:?},{:?}", d.x, d.y, d.z)?,
-            None => writeln!(w, ",,,")?,
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -239,8 +228,8 @@ mod tests {
         p
     }
 
-    fn options() -> PathOptions {
-        PathOptions { home: Point3::new(0.3, 0.0, 0.5), home_direction: None, ..PathOptions::default() }
+    fn home() -> ToolPose {
+        ToolPose { tip: Point3::new(0.3, 0.0, 0.5), axis: None }
     }
 
     #[test]
@@ -263,8 +252,12 @@ mod tests {
         let c = Point3::new(0.4, 0.0, 0.2);
         let n = Vector3::z();
         for kind in [LoopKind::Outer, LoopKind::Hole] {
-            let path =
-                build_path(&[CutLoop { kind, solid: 0, points: square(c, 0.05, true) }], &n, &options());
+            let path = build_path(
+                &[CutLoop { kind, solid: 0, points: square(c, 0.05, true) }],
+                &n,
+                &home(),
+                &PathOptions::default(),
+            );
             let cuts: Vec<_> = path.targets.iter().filter(|t| t.kind == TargetKind::Cut).collect();
             assert_eq!(cuts.len(), 81);
             for t in cuts {
@@ -292,7 +285,8 @@ mod tests {
         let path = build_path(
             &[CutLoop { kind: LoopKind::Outer, solid: 0, points: square(c, 0.05, false) }],
             &Vector3::z(),
-            &options(),
+            &home(),
+            &PathOptions::default(),
         );
         for t in path.targets.iter().filter(|t| t.kind == TargetKind::Cut) {
             assert!((c - t.position).dot(&t.direction.expect("direction")) > 0.0);
@@ -320,8 +314,8 @@ mod tests {
             },
             CutLoop { kind: LoopKind::Outer, solid: 0, points: vec![Point3::origin(); 2] },
         ];
-        let opts = options();
-        let path = build_path(&loops, &n, &opts);
+        let opts = PathOptions::default();
+        let path = build_path(&loops, &n, &home(), &opts);
         assert_eq!(path.dropped_loops, 2);
         let kinds: Vec<_> = path.targets.iter().map(|t| t.kind).collect();
         assert_eq!(kinds.first(), Some(&TargetKind::Home));
@@ -342,10 +336,5 @@ mod tests {
             opts.clearance,
             epsilon = 1e-12
         );
-        let mut csv = Vec::new();
-        write_path_csv(&path, &mut csv).expect("write to memory");
-        let text = String::from_utf8(csv).expect("utf-8");
-        assert_eq!(text.lines().count(), path.targets.len() + 1);
-        assert!(text.starts_with("index,kind,x,y,z,dx,dy,dz\n0,home,0.3,0.0,0.5,,,\n"));
     }
 }

@@ -7,6 +7,7 @@
 pub mod csv;
 pub mod json;
 pub mod markdown;
+mod objects;
 pub mod plot;
 pub mod thesis;
 
@@ -16,6 +17,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::record::RunRecord;
+
+pub use objects::{export_cut, export_robot};
 
 /// Turns a run into the bytes of one output file.
 pub trait Exporter {

@@ -16,9 +16,11 @@ pub use ccd::{solve, IkOptions, IkSolution};
 pub use collision::{Capsule, Collider, CollisionError};
 pub use dh::{DhChain, DhJoint, Frames, JointRange, Joints};
 pub use irb120::{LinkCapsule, HOME, IRB120, IRB120_CAPSULES};
-pub use track::{track_path, write_joints_csv, TargetRecord, Tracking};
+pub use track::{track_path, TargetRecord, Tracking};
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
+
+use crate::path::ToolPose;
 
 /// Needle length used when none is configured, metres. Longer than the 0.10 m first tried: with a
 /// 0.15 m object at [`DEFAULT_OBJECT_CENTRE`] it tracks cut loops in every plane tried (mean tool
@@ -65,10 +67,10 @@ impl Robot {
         self.chain.forward(q).tool_tip(self.tool_length)
     }
 
-    /// Tool tip and needle axis of the home pose.
-    pub fn home_tip(&self) -> (Point3<f64>, Vector3<f64>) {
+    /// Tool tip and needle axis of the home pose: where a path starts and ends.
+    pub fn home_pose(&self) -> ToolPose {
         let frames = self.chain.forward(&self.home);
-        (frames.tool_tip(self.tool_length), frames.tool_axis())
+        ToolPose { tip: frames.tool_tip(self.tool_length), axis: Some(frames.tool_axis()) }
     }
 
     /// Link capsules (and optionally the needle shaft) posed by `frames`.

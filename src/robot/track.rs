@@ -9,9 +9,8 @@ use super::collision::Collider;
 use super::dh::Joints;
 use super::motion::{cycle_time, interpolation_samples};
 use super::RobotConfig;
-use crate::path::{Path, TargetKind};
+use crate::path::{NeedlePath, TargetKind};
 use nalgebra::{Point3, Vector3};
-use std::io::{self, Write};
 
 /// A cut target counts as reached within this distance, metres (1 mm).
 pub const REACHED_DISTANCE: f64 = 1e-3;
@@ -67,7 +66,7 @@ fn percentile(sorted: &[f64], pct: f64) -> f64 {
 }
 
 /// Runs CCD over every target of `path` in order, from the home pose of `config.robot`.
-pub fn track_path(path: &Path, config: &RobotConfig, collider: Option<&Collider>) -> Tracking {
+pub fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Collider>) -> Tracking {
     let robot = &config.robot;
     let mut q = robot.home;
     let mut joints_path = vec![q];
@@ -123,27 +122,12 @@ pub fn track_path(path: &Path, config: &RobotConfig, collider: Option<&Collider>
     }
 }
 
-/// Writes `joints.csv`: `index,kind,q1..q6` (rad), `target_x..z`, `tip_x..z`, `distance_m`. Floats
-/// are printed so they read back bit for bit, and the tip is the forward kinematics of the written
-/// joints, so a reader with the DH table can recompute every distance.
-pub fn write_joints_csv(tracking: &Tracking, mut w: impl Write) -> io::Result<()> {
-    writeln!(w, "index,kind,q1,q2,q3,q4,q5,q6,target_x,target_y,target_z,tip_x,tip_y,tip_z,distance_m")?;
-    for (i, r) in tracking.records.iter().enumerate() {
-        write!(w, "{i},{}", r.kind.as_str())?;
-        for v in r.q.iter().chain(r.target.coords.iter()).chain(r.tip.coords.iter()) {
-            write!(w, ",{v:?}")?;
-        }
-        writeln!(w, ",{:?}", r.distance)?;
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::path::{build_path, CutLoop, LoopKind, PathOptions};
     use crate::robot::collision::tests::sphere_mesh;
-    use crate::robot::{Robot, DEFAULT_OBJECT_CENTRE};
+    use crate::robot::DEFAULT_OBJECT_CENTRE;
     use nalgebra::{Rotation3, Unit};
 
     /// Counter-clockwise circle about `n` (radius `r`, `m` points).
@@ -187,7 +171,7 @@ mod tests {
             // Exactly on the sphere the needle tip touches the collider; the loop of the real cut is
             // on the surface too.
             let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points: circle(centre, &n, 0.075, 96) };
-            let path = build_path(&[lp], &n, &opts);
+            let path = build_path(&[lp], &n, &config.robot.home_pose(), &opts);
             let tr = track_path(&path, &config, Some(&collider));
             println!(
                 "plane {name:5}: targets {} mean {:.4} mm p95 {:.4} mm max {:.3} mm reached {:.1} % orient {:.3}° collisions {} cycle {:.2} s sweeps {}",
@@ -200,31 +184,5 @@ mod tests {
         for (name, tr) in &all {
             assert!(tr.mean_tool_distance_mm <= 0.1, "plane {name}: mean {} mm", tr.mean_tool_distance_mm);
         }
-    }
-
-    #[test]
-    fn joints_csv_tips_are_forward_kinematics_of_the_written_joints() {
-        let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
-        let n = Vector3::y();
-        let path = build_path(
-            &[CutLoop { kind: LoopKind::Outer, solid: 0, points: circle(centre, &n, 0.05, 24) }],
-            &n,
-            &PathOptions::default(),
-        );
-        let tr = track_path(&path, &RobotConfig::default(), None);
-        let mut out = Vec::new();
-        write_joints_csv(&tr, &mut out).expect("write to memory");
-        let text = String::from_utf8(out).expect("utf-8");
-        let robot = Robot::default();
-        for line in text.lines().skip(1) {
-            let f: Vec<&str> = line.split(',').collect();
-            let num = |i: usize| f[i].parse::<f64>().expect("number");
-            let q: Joints = std::array::from_fn(|i| num(2 + i));
-            let tip = robot.tip(&q);
-            let target = Point3::new(num(8), num(9), num(10));
-            assert_eq!([tip.x, tip.y, tip.z], [num(11), num(12), num(13)]);
-            assert_eq!((tip - target).norm(), num(14));
-        }
-        assert_eq!(text.lines().count(), path.targets.len() + 1);
     }
 }

@@ -1,0 +1,200 @@
+//! Per-object files written with `--export DIR`: the two closed halves as OBJ (file coordinates;
+//! "above" is n·x > d), and as CSV the cut loops, the needle path (robot frame) and the joints per
+//! target, whose tips are forward kinematics of the written joints. Every CSV goes through the
+//! `csv` crate from a serde record, so a header is the record's field names and cannot drift from
+//! its columns. Floats are written in shortest round-trip form, so they read back bit for bit.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use super::write_replacing;
+use crate::cut::CutResult;
+use crate::mesh::obj::write_obj;
+use crate::path::NeedlePath;
+use crate::plane::Plane;
+use crate::robot::Tracking;
+
+/// Writes `<object>.above.obj`, `<object>.below.obj` and `<object>.loops.csv` into `dir`.
+pub fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the export directory {}", dir.display()))?;
+    let n = plane.normal;
+    for (side, mesh, relation) in [("above", &cut.above, ">"), ("below", &cut.below, "<")] {
+        let comment = format!(
+            "{object}: the half with n·x {relation}= d, n = ({:?}, {:?}, {:?}), d = {:?}; closed, written by cutsim",
+            n.x, n.y, n.z, plane.offset
+        );
+        let mut bytes = Vec::new();
+        write_obj(mesh, &comment, &mut bytes)?;
+        write_replacing(&dir.join(format!("{object}.{side}.obj")), &bytes)?;
+    }
+    write_replacing(&dir.join(format!("{object}.loops.csv")), &loops_csv(cut)?)
+}
+
+/// Writes `<object>.path.csv` and `<object>.joints.csv` into `dir`.
+pub fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
+    write_replacing(&dir.join(format!("{object}.path.csv")), &path_csv(path)?)?;
+    write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)
+}
+
+/// One point of a cut loop (`loops.csv`), file coordinates.
+#[derive(Serialize)]
+struct LoopPoint {
+    #[serde(rename = "loop")]
+    loop_index: usize,
+    kind: String,
+    solid: u32,
+    point: usize,
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+/// One needle target (`path.csv`), robot frame, metres; the direction is empty when the target
+/// has none.
+#[derive(Serialize)]
+struct PathTarget {
+    index: usize,
+    kind: &'static str,
+    x: f64,
+    y: f64,
+    z: f64,
+    dx: Option<f64>,
+    dy: Option<f64>,
+    dz: Option<f64>,
+}
+
+/// The solution at one target (`joints.csv`): joints in radians, points in metres.
+#[derive(Serialize)]
+struct JointsAtTarget {
+    index: usize,
+    kind: &'static str,
+    q1: f64,
+    q2: f64,
+    q3: f64,
+    q4: f64,
+    q5: f64,
+    q6: f64,
+    target_x: f64,
+    target_y: f64,
+    target_z: f64,
+    tip_x: f64,
+    tip_y: f64,
+    tip_z: f64,
+    distance_m: f64,
+}
+
+fn csv_bytes<R: Serialize>(records: impl IntoIterator<Item = R>) -> Result<Vec<u8>> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for record in records {
+        writer.serialize(record)?;
+    }
+    Ok(writer.into_inner()?)
+}
+
+fn loops_csv(cut: &CutResult) -> Result<Vec<u8>> {
+    csv_bytes(cut.loops.iter().enumerate().flat_map(|(loop_index, lp)| {
+        lp.points.iter().enumerate().map(move |(point, p)| LoopPoint {
+            loop_index,
+            kind: lp.kind.to_string(),
+            solid: lp.solid,
+            point,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        })
+    }))
+}
+
+fn path_csv(path: &NeedlePath) -> Result<Vec<u8>> {
+    csv_bytes(path.targets.iter().enumerate().map(|(index, t)| PathTarget {
+        index,
+        kind: t.kind.as_str(),
+        x: t.position.x,
+        y: t.position.y,
+        z: t.position.z,
+        dx: t.direction.map(|d| d.x),
+        dy: t.direction.map(|d| d.y),
+        dz: t.direction.map(|d| d.z),
+    }))
+}
+
+fn joints_csv(tracking: &Tracking) -> Result<Vec<u8>> {
+    csv_bytes(tracking.records.iter().enumerate().map(|(index, r)| JointsAtTarget {
+        index,
+        kind: r.kind.as_str(),
+        q1: r.q[0],
+        q2: r.q[1],
+        q3: r.q[2],
+        q4: r.q[3],
+        q5: r.q[4],
+        q6: r.q[5],
+        target_x: r.target.x,
+        target_y: r.target.y,
+        target_z: r.target.z,
+        tip_x: r.tip.x,
+        tip_y: r.tip.y,
+        tip_z: r.tip.z,
+        distance_m: r.distance,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::{build_path, CutLoop, LoopKind, PathOptions, TargetKind};
+    use crate::robot::{track_path, Joints, Robot, RobotConfig, DEFAULT_OBJECT_CENTRE};
+    use nalgebra::{Point3, Vector3};
+
+    fn circle(centre: Point3<f64>, r: f64, m: usize) -> Vec<Point3<f64>> {
+        (0..m)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / m as f64;
+                centre + Vector3::new(t.cos() * r, 0.0, t.sin() * r)
+            })
+            .collect()
+    }
+
+    fn tracked_circle() -> (NeedlePath, Tracking) {
+        let robot = Robot::default();
+        let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
+        let n = Vector3::y();
+        let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points: circle(centre, 0.05, 24) };
+        let path = build_path(&[lp], &n, &robot.home_pose(), &PathOptions::default());
+        let tracking = track_path(&path, &RobotConfig::default(), None);
+        (path, tracking)
+    }
+
+    #[test]
+    fn path_csv_has_a_row_per_target_and_empty_cells_without_direction() {
+        let (mut path, _) = tracked_circle();
+        path.targets[0].direction = None;
+        let text = String::from_utf8(path_csv(&path).unwrap()).unwrap();
+        assert_eq!(text.lines().count(), path.targets.len() + 1);
+        assert!(text.starts_with("index,kind,x,y,z,dx,dy,dz\n0,home,"), "{text}");
+        assert!(text.lines().nth(1).unwrap().ends_with(",,,"));
+        assert_eq!(path.targets.iter().filter(|t| t.kind == TargetKind::Cut).count(), path.cut_targets());
+    }
+
+    #[test]
+    fn joints_csv_tips_are_forward_kinematics_of_the_written_joints() {
+        let (path, tracking) = tracked_circle();
+        let text = String::from_utf8(joints_csv(&tracking).unwrap()).unwrap();
+        assert!(text.starts_with(
+            "index,kind,q1,q2,q3,q4,q5,q6,target_x,target_y,target_z,tip_x,tip_y,tip_z,distance_m\n"
+        ));
+        let robot = Robot::default();
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let num = |i: usize| f[i].parse::<f64>().expect("number");
+            let q: Joints = std::array::from_fn(|i| num(2 + i));
+            let tip = robot.tip(&q);
+            let target = Point3::new(num(8), num(9), num(10));
+            assert_eq!([tip.x, tip.y, tip.z], [num(11), num(12), num(13)]);
+            assert_eq!((tip - target).norm(), num(14));
+        }
+        assert_eq!(text.lines().count(), path.targets.len() + 1);
+    }
+}
