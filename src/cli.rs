@@ -1,15 +1,21 @@
 //! The command line, and only that: clap parses the arguments and this module turns them into the
-//! plain config structs the rest of the crate takes. Nothing else in the crate sees clap.
+//! plain config structs the rest of the crate takes. Nothing else in the crate sees clap. Every
+//! default is taken from the constant or `Default` impl that owns it, never typed twice.
 
+use std::fmt;
 use std::path::PathBuf;
+use std::str::FromStr;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::eval::{EvalConfig, RobotSettings, DEFAULT_SIZE};
+use crate::check::{CheckOptions, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
+use crate::eval::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
+use crate::generate::DEFAULT_RESOLUTION;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
-use crate::robot::DEFAULT_TOOL_LENGTH;
+use crate::robot::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH};
 
+/// The parsed command line.
 #[derive(Debug, Parser)]
 #[command(
     name = "cutsim",
@@ -17,16 +23,18 @@ use crate::robot::DEFAULT_TOOL_LENGTH;
     about = "Cut 3D objects exactly in half with a simulated ABB IRB 120 and measure how well it went",
     long_about = "cutsim finds the plane that halves each object's volume, splits the mesh into two closed \
 halves, drives a simulated ABB IRB 120 along the cut with CCD inverse kinematics, and writes metric \
-tables (results/metrics.csv, metrics.json, report.md) that can be compared, plotted and gated in CI.\n\nExit codes: 0 all objects evaluated (and all thresholds hold); 1 a `check` threshold or \
+tables (results/metrics.csv, metrics.json, report.md) that can be compared, plotted and gated in CI.\n\n\
+Messages and summaries go to stderr; data (generate --list, completions, man) to stdout.\n\n\
+Exit codes: 0 all objects evaluated (and all thresholds hold); 1 a `check` threshold or \
 baseline regression failed; 2 bad usage or an object that could not be evaluated."
 )]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub(crate) command: Command,
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// Evaluate every object: load, repair, halving plane, cut, needle path and CCD tracking by the
     /// IRB 120; write results/metrics.{csv,json}, report.md and plane_time.svg.
     Eval(EvalArgs),
@@ -39,23 +47,41 @@ pub enum Command {
     Report(ReportArgs),
     /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
     Check(CheckArgs),
+    /// Print a shell completion script to stdout, e.g. `cutsim completions bash > ~/.local/share/bash-completion/completions/cutsim`.
+    Completions(CompletionsArgs),
+    /// Print the man page (roff) to stdout, e.g. `cutsim man | man -l -`, or write one page per
+    /// command with --out.
+    Man(ManArgs),
+}
+
+/// What the terminal shows besides the summary line.
+#[derive(Debug, Args, Clone, Copy)]
+pub(crate) struct Verbosity {
+    /// No progress bar and no per-object warnings (errors and the summary still print).
+    #[arg(long, short = 'q', conflicts_with = "verbose")]
+    pub(crate) quiet: bool,
+
+    /// One line per finished object with its key figures.
+    #[arg(long, short = 'v')]
+    pub(crate) verbose: bool,
 }
 
 #[derive(Debug, Args)]
-pub struct CutArgs {
+pub(crate) struct CutArgs {
     /// The OBJ mesh to cut.
-    pub mesh: PathBuf,
+    pub(crate) mesh: PathBuf,
 
     #[command(flatten)]
-    pub plane: PlaneArgs,
+    pub(crate) plane: PlaneArgs,
 
-    /// Directory for <object>.above.obj, <object>.below.obj and <object>.loops.csv.
+    /// Directory (created if missing) for <object>.above.obj and <object>.below.obj (the closed
+    /// halves, file coordinates) and <object>.loops.csv (the cut loops).
     #[arg(long, default_value = "results/cut")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
 }
 
 impl CutArgs {
-    pub fn config(&self) -> EvalConfig {
+    pub(crate) fn config(&self) -> EvalConfig {
         EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
@@ -67,169 +93,190 @@ impl CutArgs {
 }
 
 #[derive(Debug, Args)]
-pub struct GenerateArgs {
-    /// Directory to write the OBJ files into (created if missing).
+pub(crate) struct GenerateArgs {
+    /// Directory (created if missing) for one <name>.obj per object and SOURCES.md, which says
+    /// how each was made and its analytic volume.
     #[arg(default_value = "objects")]
-    pub dir: PathBuf,
+    pub(crate) dir: PathBuf,
 
     /// Seed for the seeded shapes (the bumpy blobs); the same seed gives the same bytes.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub(crate) seed: u64,
 
-    /// Only these families (repeatable). Default: all of them.
+    /// Only these families (repeatable). Default: all of them (see --list).
     #[arg(long = "family", value_name = "NAME")]
-    pub families: Vec<String>,
+    pub(crate) families: Vec<String>,
 
-    /// Segments around a full circle (4 to 2048). Default: 80.
-    #[arg(long)]
-    pub resolution: Option<u32>,
+    /// Segments around a full circle (4 to 2048).
+    #[arg(long, default_value_t = DEFAULT_RESOLUTION)]
+    pub(crate) resolution: u32,
 
-    /// List the families and exit.
+    /// List the families on stdout and exit.
     #[arg(long)]
-    pub list: bool,
+    pub(crate) list: bool,
 }
 
 #[derive(Debug, Args)]
-pub struct ReportArgs {
+pub(crate) struct ReportArgs {
     /// The metrics.json of an `eval` run.
-    pub metrics: PathBuf,
+    pub(crate) metrics: PathBuf,
 
-    /// Directory for report.md and plane_time.svg. Default: beside the metrics file.
+    /// Directory (created if missing) for report.md and plane_time.svg. Default: beside the
+    /// metrics file.
     #[arg(long)]
-    pub out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
-pub struct CheckArgs {
+pub(crate) struct CheckArgs {
     /// The metrics.json of an `eval` run.
-    pub metrics: PathBuf,
+    pub(crate) metrics: PathBuf,
 
     /// Thresholds in TOML: a [default] table and [objects.NAME] overrides, e.g. `re_v_pct.max = 1e-10`.
     #[arg(long)]
-    pub thresholds: PathBuf,
+    pub(crate) thresholds: PathBuf,
 
     /// A previous metrics.json; non-timing metrics that got worse by more than --tolerance fail.
     #[arg(long)]
-    pub baseline: Option<PathBuf>,
+    pub(crate) baseline: Option<PathBuf>,
 
     /// Allowed worsening against the baseline, in percent.
-    #[arg(long, default_value_t = 1.0)]
-    pub tolerance: f64,
+    #[arg(long, default_value_t = DEFAULT_TOLERANCE_PCT)]
+    pub(crate) tolerance: f64,
 
-    /// Also compare timings (*_ms) with the baseline: fail when new > --timing-ratio × old.
+    /// Also compare timings (*_ms) with the baseline: fail when new > --timing-ratio × old. Only
+    /// meaningful against a baseline written on the same machine.
     #[arg(long)]
-    pub timings: bool,
+    pub(crate) timings: bool,
 
     /// Allowed slowdown factor for --timings.
-    #[arg(long, default_value_t = 2.0)]
-    pub timing_ratio: f64,
+    #[arg(long, default_value_t = DEFAULT_TIMING_RATIO)]
+    pub(crate) timing_ratio: f64,
 }
 
 impl CheckArgs {
-    pub fn options(&self) -> crate::check::CheckOptions {
-        crate::check::CheckOptions {
-            tolerance_pct: self.tolerance,
-            timing_ratio: self.timings.then_some(self.timing_ratio),
-        }
+    pub(crate) fn options(&self) -> CheckOptions {
+        CheckOptions { tolerance_pct: self.tolerance, timing_ratio: self.timings.then_some(self.timing_ratio) }
     }
 }
 
 #[derive(Debug, Args)]
-pub struct EvalArgs {
-    /// OBJ files or directories of them (their *.obj, sorted). Default: objects/
-    pub paths: Vec<PathBuf>,
-
-    #[command(flatten)]
-    pub plane: PlaneArgs,
-
-    /// Worker threads (objects are evaluated in parallel). Default: the number of cores.
-    #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub jobs: Option<u64>,
-
-    /// Directory for metrics.csv and metrics.json (rewritten after every finished object).
-    #[arg(long, default_value = "results")]
-    pub out: PathBuf,
-
-    /// Also write per object into DIR: the two closed halves (<object>.above.obj, .below.obj, file
-    /// coordinates), the cut loops (.loops.csv), the needle path (.path.csv, robot frame) and the
-    /// joints per target (.joints.csv: q1..q6 rad, target, tip = FK of the joints, distance).
-    #[arg(long, value_name = "DIR")]
-    pub export: Option<PathBuf>,
-
-    /// No progress bar (it is hidden anyway when stderr is not a terminal).
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
-
-    #[command(flatten)]
-    pub robot: RobotArgs,
+pub(crate) struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub(crate) shell: clap_complete::Shell,
 }
 
 #[derive(Debug, Args)]
-pub struct RobotArgs {
+pub(crate) struct ManArgs {
+    /// Write cutsim.1 and one cutsim-<command>.1 per command into this directory (created if
+    /// missing) instead of printing cutsim.1 to stdout.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct EvalArgs {
+    /// OBJ files or directories of them (their *.obj, sorted). Default: objects/
+    pub(crate) paths: Vec<PathBuf>,
+
+    #[command(flatten)]
+    pub(crate) plane: PlaneArgs,
+
+    /// Worker threads (objects are evaluated in parallel; results are identical for any value).
+    /// Default: the number of cores.
+    #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub(crate) jobs: Option<u64>,
+
+    /// Directory (created if missing) for metrics.csv, metrics.json, report.md and plane_time.svg,
+    /// rewritten after every finished object.
+    #[arg(long, default_value = "results")]
+    pub(crate) out: PathBuf,
+
+    /// Also write per object into DIR (created if missing): the two closed halves
+    /// (<object>.above.obj, .below.obj, file coordinates), the cut loops (.loops.csv), the needle
+    /// path (.path.csv, robot frame) and the joints per target (.joints.csv: q1..q6 rad, target,
+    /// tip = FK of the joints, distance).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) export: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub(crate) verbosity: Verbosity,
+
+    #[command(flatten)]
+    pub(crate) robot: RobotArgs,
+}
+
+/// A point given on the command line as `x,y,z`, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Xyz(pub(crate) [f64; 3]);
+
+impl FromStr for Xyz {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        crate::text::parse_xyz(s)
+            .map(Xyz)
+            .ok_or_else(|| format!("'{s}' is not x,y,z with three finite numbers in metres"))
+    }
+}
+
+impl fmt::Display for Xyz {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{},{},{}", self.0[0], self.0[1], self.0[2])
+    }
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct RobotArgs {
     /// Skip the robot stage (placement, needle path, CCD); only load, plane and cut.
     #[arg(long)]
-    pub no_robot: bool,
+    pub(crate) no_robot: bool,
 
     /// Size of the placed object: its largest bounding-box edge, in metres.
     #[arg(long, default_value_t = DEFAULT_SIZE, value_parser = positive)]
-    pub size: f64,
+    pub(crate) size: f64,
 
     /// Where the object's volume centroid goes in the robot base frame, metres (x forward, z up).
     /// The default puts a 0.15 m object in front of the IRB 120 at mid height, where the needle
     /// reaches every side of it.
-    #[arg(long, value_name = "X,Y,Z", default_value = "0.3,0,0.3", value_parser = point)]
-    pub at: [f64; 3],
+    #[arg(long, value_name = "X,Y,Z", default_value_t = Xyz(DEFAULT_OBJECT_CENTRE))]
+    pub(crate) at: Xyz,
 
     /// Needle length along the flange z axis, metres.
     #[arg(long, default_value_t = DEFAULT_TOOL_LENGTH, value_parser = positive)]
-    pub tool_length: f64,
+    pub(crate) tool_length: f64,
 
     /// Largest step between cut targets along a loop, metres.
     #[arg(long, default_value_t = DEFAULT_SPACING, value_parser = positive)]
-    pub spacing: f64,
+    pub(crate) spacing: f64,
 
-    /// Inverse kinematics: ccd (Cyclic Coordinate Descent, as in the thesis) is the only one.
-    #[arg(long, default_value = "ccd", value_parser = ["ccd"])]
-    pub ik: String,
+    /// CCD stops when the tip is this close to its target, metres.
+    #[arg(long, default_value_t = DEFAULT_IK_TOL, value_parser = positive)]
+    pub(crate) ik_tol: f64,
 
-    /// CCD stops when the tip is this close to its target, metres (default 1e-5 = 0.01 mm).
-    #[arg(long, default_value_t = 1e-5, value_parser = positive)]
-    pub ik_tol: f64,
-
-    /// CCD sweeps per target at most.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=100_000))]
-    pub ik_iters: u64,
+    /// CCD sweeps (flange to waist) per target at most.
+    #[arg(long, alias = "ik-iters", default_value_t = DEFAULT_IK_MAX_SWEEPS,
+          value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub(crate) ik_max_sweeps: u64,
 }
-
-/// The IRB 120's reach from the shoulder to the wrist centre, metres.
-const WRIST_REACH: f64 = 0.58;
-/// Height of the shoulder above the base, metres.
-const SHOULDER_HEIGHT: f64 = 0.29;
 
 impl RobotArgs {
     /// The robot settings, or why the placement cannot work.
-    pub fn settings(&self) -> Result<Option<RobotSettings>, String> {
+    fn settings(&self) -> Result<Option<RobotSettings>, String> {
         if self.no_robot {
             return Ok(None);
         }
-        let shoulder = nalgebra::Point3::new(0.0, 0.0, SHOULDER_HEIGHT);
-        let far = (nalgebra::Point3::from(self.at) - shoulder).norm() + self.size / 2.0;
-        let reach = WRIST_REACH + self.tool_length + 0.072;
-        if far > reach {
-            return Err(format!(
-                "--at {},{},{} with --size {} puts the object up to {far:.3} m from the shoulder, beyond the \
-                 IRB 120's reach of {reach:.3} m with this tool; move it closer (default --at 0.3,0,0.3)",
-                self.at[0], self.at[1], self.at[2], self.size
-            ));
-        }
-        Ok(Some(RobotSettings {
+        let settings = RobotSettings {
             size: self.size,
-            at: self.at,
+            at: self.at.0,
             tool_length: self.tool_length,
             spacing: self.spacing,
             ik_tol: self.ik_tol,
-            ik_iters: self.ik_iters as usize,
-        }))
+            ik_max_sweeps: self.ik_max_sweeps,
+        };
+        settings.check_reach().map_err(|e| format!("{e}; move it closer (default --at {})", Xyz(DEFAULT_OBJECT_CENTRE)))?;
+        Ok(Some(settings))
     }
 }
 
@@ -241,16 +288,8 @@ fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
-fn point(s: &str) -> Result<[f64; 3], String> {
-    let values: Result<Vec<f64>, _> = s.split(',').map(|v| v.trim().parse::<f64>()).collect();
-    match values.as_deref() {
-        Ok([x, y, z]) if [x, y, z].iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
-        _ => Err(format!("'{s}' is not x,y,z with three finite numbers in metres")),
-    }
-}
-
 #[derive(Debug, Args)]
-pub struct PlaneArgs {
+pub(crate) struct PlaneArgs {
     /// How to choose the halving plane.
     ///
     /// exact (default): the plane through the volume centroid whose normal is a root of
@@ -261,12 +300,12 @@ pub struct PlaneArgs {
     /// box: the 2020 thesis' Box complex search, seeded by --seed (the baseline; like the thesis,
     /// it clips every triangle for each evaluation).
     /// normal:x,y,z: cut with this direction; the offset that halves the volume is solved.
-    #[arg(long, default_value = "exact", value_parser = parse_plane, verbatim_doc_comment)]
-    pub plane: PlaneMethod,
+    #[arg(long, default_value_t = PlaneMethod::default(), value_parser = parse_plane, verbatim_doc_comment)]
+    pub(crate) plane: PlaneMethod,
 
     /// Seed for the box search's random starting complex.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub(crate) seed: u64,
 }
 
 fn parse_plane(s: &str) -> Result<PlaneMethod, String> {
@@ -275,7 +314,7 @@ fn parse_plane(s: &str) -> Result<PlaneMethod, String> {
 
 impl EvalArgs {
     /// The evaluation settings these arguments ask for, or a usage error naming the flag.
-    pub fn config(&self) -> Result<EvalConfig, String> {
+    pub(crate) fn config(&self) -> Result<EvalConfig, String> {
         Ok(EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
@@ -286,7 +325,7 @@ impl EvalArgs {
     }
 
     /// The inputs, `objects/` when none are given.
-    pub fn inputs(&self) -> Vec<PathBuf> {
+    pub(crate) fn inputs(&self) -> Vec<PathBuf> {
         if self.paths.is_empty() {
             vec![PathBuf::from("objects")]
         } else {
@@ -295,7 +334,82 @@ impl EvalArgs {
     }
 
     /// Worker threads: `--jobs`, else the number of cores.
-    pub fn jobs(&self) -> usize {
+    pub(crate) fn jobs(&self) -> usize {
         self.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), |j| j as usize)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    fn parse(args: &[&str]) -> Command {
+        Cli::try_parse_from(std::iter::once("cutsim").chain(args.iter().copied())).unwrap().command
+    }
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn eval_defaults_are_the_config_defaults() {
+        let Command::Eval(args) = parse(&["eval"]) else { panic!("not eval") };
+        assert_eq!(args.config().unwrap(), EvalConfig::default());
+        assert_eq!(args.inputs(), [PathBuf::from("objects")]);
+    }
+
+    #[test]
+    fn check_defaults_are_the_check_defaults() {
+        let Command::Check(args) = parse(&["check", "m.json", "--thresholds", "t.toml"]) else {
+            panic!("not check")
+        };
+        assert_eq!(args.options(), CheckOptions::default());
+        assert_eq!(args.timing_ratio, DEFAULT_TIMING_RATIO);
+    }
+
+    #[test]
+    fn cut_and_generate_defaults() {
+        let Command::Cut(args) = parse(&["cut", "a.obj"]) else { panic!("not cut") };
+        let config = args.config();
+        assert_eq!((config.plane, config.seed, config.robot), (PlaneMethod::default(), DEFAULT_SEED, None));
+        let Command::Generate(args) = parse(&["generate"]) else { panic!("not generate") };
+        assert_eq!((args.seed, args.resolution), (DEFAULT_SEED, DEFAULT_RESOLUTION));
+    }
+
+    #[test]
+    fn robot_flags_reach_the_settings() {
+        let Command::Eval(args) =
+            parse(&["eval", "--at", "0.35,0.05,0.25", "--tool-length", "0.1", "--ik-iters", "7"])
+        else {
+            panic!("not eval")
+        };
+        let robot = args.config().unwrap().robot.unwrap();
+        assert_eq!((robot.at, robot.tool_length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
+        let Command::Eval(args) = parse(&["eval", "--no-robot"]) else { panic!("not eval") };
+        assert_eq!(args.config().unwrap().robot, None);
+    }
+
+    #[test]
+    fn a_placement_out_of_reach_names_the_flag() {
+        let Command::Eval(args) = parse(&["eval", "--at", "2,0,0.3"]) else { panic!("not eval") };
+        let message = args.config().unwrap_err();
+        assert!(message.contains("--at 2,0,0.3") && message.contains("default --at 0.3,0,0.3"), "{message}");
+    }
+
+    #[test]
+    fn bad_values_are_usage_errors() {
+        for args in [
+            &["eval", "--size", "-1"][..],
+            &["eval", "--at", "1,2"],
+            &["eval", "--plane", "sideways"],
+            &["eval", "--jobs", "0"],
+            &["eval", "--ik", "ccd"],
+            &["eval", "-q", "-v"],
+        ] {
+            let argv = std::iter::once("cutsim").chain(args.iter().copied());
+            assert!(Cli::try_parse_from(argv).is_err(), "{args:?}");
+        }
     }
 }

@@ -6,18 +6,28 @@
 //!
 //! The modules follow the data: [`mesh`] loads and repairs, [`plane`] finds the halving plane,
 //! [`cut`] splits the mesh into two closed halves and their loops, [`path`] turns the loops into
-//! needle targets, [`robot`] tracks them with CCD, [`eval`] runs the pipeline per object and per
-//! batch, [`report`] writes the tables, [`check`] gates CI on them and [`generate`] makes test objects.
+//! needle targets, [`robot`] tracks them with CCD, `eval` runs the pipeline per object and per
+//! batch into `record`'s rows, `report` writes the tables, `check` gates CI on them and
+//! [`generate`] makes test objects. `cli` parses the command line and `commands` runs it.
+//! Lower layers never import higher ones: mesh → plane → cut → path → robot → eval → report,
+//! check → commands.
+//!
+//! The public API is what the binary, the integration tests and the benchmarks need.
 
-pub mod check;
-pub mod cli;
+mod check;
+mod cli;
+mod commands;
 pub mod cut;
-pub mod eval;
+mod eval;
 pub mod generate;
 pub mod mesh;
 pub mod path;
 pub mod plane;
-pub mod record;
-pub mod report;
-pub mod rng;
+mod record;
+mod report;
+mod rng;
 pub mod robot;
+mod text;
+
+pub use cli::Cli;
+pub use commands::run;

@@ -110,7 +110,7 @@ pub(super) fn show(value: &Value) -> String {
 
 /// Round-trip form without a redundant `.0` (`1e-10`, `0.5`, `3`).
 pub(super) fn show_f64(x: f64) -> String {
-    let text = format!("{x:?}");
+    let text = crate::text::round_trip(x);
     match text.strip_suffix(".0") {
         Some(integral) => integral.to_string(),
         None => text,

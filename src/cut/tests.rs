@@ -9,7 +9,7 @@ use nalgebra::{Point3, Vector3};
 use proptest::prelude::*;
 
 use super::*;
-use crate::generate::{generate_family, FAMILIES};
+use crate::generate::{family_names, generate_family};
 use crate::mesh::test_shapes::{box_mesh, cube, merge, uv_sphere};
 use crate::mesh::topology::analyse;
 use crate::mesh::volume::signed_volume;
@@ -425,13 +425,13 @@ proptest! {
 
     #[test]
     fn random_planes_through_generated_shapes_give_closed_balanced_halves(
-        family_index in 0..FAMILIES.len(),
+        family_index in 0..family_names().count(),
         variant_index in 0..3usize,
         resolution in 6u32..28,
         normal in unit_normal(),
         at in -0.45..0.45f64,
     ) {
-        let variants = family(FAMILIES[family_index], resolution);
+        let variants = family(family_names().nth(family_index).unwrap_or("cube"), resolution);
         let g = &variants[variant_index % variants.len()];
         let prepared = prepare(&g.mesh).unwrap();
         let (lo, hi) = prepared

@@ -3,7 +3,7 @@
 //! thread count) so that a crash late in a long batch loses nothing.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use anyhow::{Context, Result};
@@ -39,8 +39,7 @@ pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
     }
     let mut inputs: Vec<Input> = Vec::with_capacity(files.len());
     for path in files {
-        let stem =
-            path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned());
+        let stem = object_name(&path);
         let mut object = stem.clone();
         let mut k = 2;
         while inputs.iter().any(|i| i.object == object) {
@@ -52,12 +51,19 @@ pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
     Ok(inputs)
 }
 
+/// The object name a file gets: its stem (`bunny` for `objects/bunny.obj`).
+pub fn object_name(path: &Path) -> String {
+    path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned())
+}
+
 /// How the batch reports progress and where it saves what it has so far.
 pub struct BatchOptions<'a> {
     pub jobs: usize,
     pub quiet: bool,
     /// Called with the record so far after every finished object (in input order).
     pub save: &'a (dyn Fn(&RunRecord) -> Result<()> + Sync),
+    /// Lines to show on stderr, above the progress bar, for each finished object.
+    pub finished: &'a (dyn Fn(&Row) -> Vec<String> + Sync),
 }
 
 /// Evaluates every input and returns the complete record.
@@ -74,6 +80,10 @@ pub fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) 
     pool.install(|| {
         inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
             let row = evaluate_object(&input.path, &input.object, config);
+            let lines = (options.finished)(&row);
+            if !lines.is_empty() {
+                progress.suspend(|| lines.iter().for_each(|line| eprintln!("{line}")));
+            }
             progress.set_message(input.object.clone());
             progress.inc(1);
             let mut rows = done.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;

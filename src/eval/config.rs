@@ -8,7 +8,9 @@ use serde::Serialize;
 use crate::cut::DEFAULT_ON_PLANE_EPSILON;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
-use crate::robot::{IkOptions, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH};
+use crate::robot::{
+    max_tip_reach, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH, SHOULDER,
+};
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,7 +32,7 @@ impl Default for EvalConfig {
     fn default() -> Self {
         Self {
             plane: PlaneMethod::Exact,
-            seed: 1,
+            seed: DEFAULT_SEED,
             on_plane_epsilon: DEFAULT_ON_PLANE_EPSILON,
             robot: Some(RobotSettings::default()),
             export_dir: None,
@@ -52,22 +54,41 @@ pub struct RobotSettings {
     /// CCD stops when the tip is this close to the target, metres.
     pub ik_tol: f64,
     /// CCD sweeps per target at most.
-    pub ik_iters: usize,
+    pub ik_max_sweeps: u64,
 }
+
+/// Default seed of the seeded searches and shapes.
+pub const DEFAULT_SEED: u64 = 1;
 
 /// Default object size: 0.15 m, a hand-sized object that the IRB 120 (reach 0.58 m) can circle.
 pub const DEFAULT_SIZE: f64 = 0.15;
 
 impl Default for RobotSettings {
     fn default() -> Self {
-        let ik = IkOptions::default();
         Self {
             size: DEFAULT_SIZE,
             at: DEFAULT_OBJECT_CENTRE,
             tool_length: DEFAULT_TOOL_LENGTH,
             spacing: DEFAULT_SPACING,
-            ik_tol: ik.tol,
-            ik_iters: ik.iters,
+            ik_tol: DEFAULT_IK_TOL,
+            ik_max_sweeps: DEFAULT_IK_MAX_SWEEPS,
         }
+    }
+}
+
+impl RobotSettings {
+    /// Whether the whole placed object lies within the IRB 120's reach with this needle (its
+    /// farthest point, taken as `size / 2` from the centroid, measured from the shoulder).
+    pub fn check_reach(&self) -> Result<(), String> {
+        let far = (nalgebra::Point3::from(self.at) - SHOULDER).norm() + self.size / 2.0;
+        let reach = max_tip_reach(self.tool_length);
+        if far > reach {
+            return Err(format!(
+                "--at {},{},{} with --size {} puts the object up to {far:.3} m from the shoulder, beyond the \
+                 IRB 120's reach of {reach:.3} m with a {} m needle",
+                self.at[0], self.at[1], self.at[2], self.size, self.tool_length
+            ));
+        }
+        Ok(())
     }
 }

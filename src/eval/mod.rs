@@ -6,7 +6,7 @@ mod config;
 mod object;
 mod scene;
 
-pub use batch::{collect_inputs, run_batch, BatchOptions, Input};
-pub use config::{EvalConfig, RobotSettings, DEFAULT_SIZE};
+pub use batch::{collect_inputs, object_name, run_batch, BatchOptions, Input};
+pub use config::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
 pub use object::evaluate_object;
 pub use scene::Placement;

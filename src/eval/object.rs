@@ -110,7 +110,11 @@ fn run_robot(
         .collect();
     let robot_config = RobotConfig {
         robot: Robot::irb120(settings.tool_length),
-        ik: IkOptions { tol: settings.ik_tol, iters: settings.ik_iters, ..IkOptions::default() },
+        ik: IkOptions {
+            tol: settings.ik_tol,
+            max_sweeps: settings.ik_max_sweeps as usize,
+            ..IkOptions::default()
+        },
         ..RobotConfig::default()
     };
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };

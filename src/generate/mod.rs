@@ -34,7 +34,7 @@ pub struct Generated {
     pub analytic_volume: f64,
     /// Bound on `|signed_volume(mesh) − analytic_volume| / analytic_volume`.
     pub volume_tolerance: f64,
-    /// The family in [`FAMILIES`] that made it.
+    /// The family that made it (one of [`family_names`]).
     pub family: &'static str,
 }
 
@@ -57,27 +57,36 @@ impl GenerateError {
     }
 }
 
-/// Every family name, in the order [`generate_all`] produces them.
-pub const FAMILIES: &[&str] = &[
-    "cube",
-    "box",
-    "uv_sphere",
-    "icosphere",
-    "ellipsoid",
-    "superellipsoid",
-    "torus",
-    "capsule",
-    "cylinder",
-    "cone",
-    "blob",
-    "star_prism",
-    "banana",
-    "u_shape",
-    "hollow_sphere",
-    "two_spheres",
-    "torus_knot",
-    "fish",
+/// Builds every variant of one family from the seed and the resolution.
+type FamilyBuilder = fn(u64, usize) -> Vec<Generated>;
+
+/// Every family with its builder, in the order [`generate_all`] produces them. A new family is
+/// one line here.
+const FAMILIES: &[(&str, FamilyBuilder)] = &[
+    ("cube", |_, _| families::cube()),
+    ("box", |_, _| families::cuboid()),
+    ("uv_sphere", |_, n| families::uv_sphere(n)),
+    ("icosphere", |_, n| families::icosphere_family(n)),
+    ("ellipsoid", |_, n| families::ellipsoid(n)),
+    ("superellipsoid", |_, n| families::superellipsoid_family(n)),
+    ("torus", |_, n| families::torus(n)),
+    ("capsule", |_, n| families::capsule(n)),
+    ("cylinder", |_, n| families::cylinder(n)),
+    ("cone", |_, n| families::cone(n)),
+    ("blob", families::blob),
+    ("star_prism", |_, _| families::star_prism()),
+    ("banana", |_, n| families::banana(n)),
+    ("u_shape", |_, _| families::u_shape()),
+    ("hollow_sphere", |_, n| families::hollow_sphere(n)),
+    ("two_spheres", |_, n| families::two_spheres(n)),
+    ("torus_knot", |_, n| families::torus_knot(n)),
+    ("fish", |_, n| families::fish(n)),
 ];
+
+/// Every family name, in the order [`generate_all`] produces them.
+pub fn family_names() -> impl Iterator<Item = &'static str> {
+    FAMILIES.iter().map(|(name, _)| *name)
+}
 
 /// Smallest accepted resolution: a square around each circle, the coarsest closed lathe.
 pub const MIN_RESOLUTION: u32 = 4;
@@ -86,9 +95,7 @@ pub const MAX_RESOLUTION: u32 = 2048;
 
 /// The resolution of the shipped test set: every object gets between 12 and ~20k triangles and
 /// the whole set stays well under 15 MB of OBJ text.
-pub fn default_resolution() -> u32 {
-    80
-}
+pub const DEFAULT_RESOLUTION: u32 = 80;
 
 /// All variants of one family. `seed` only affects seeded families (the blobs); `resolution` is
 /// the number of segments around a full circle, in `MIN_RESOLUTION..=MAX_RESOLUTION`. Polyhedral
@@ -101,36 +108,16 @@ pub fn generate_family(family: &str, seed: u64, resolution: u32) -> Result<Vec<G
             max: MAX_RESOLUTION,
         });
     }
-    let n = resolution as usize;
-    Ok(match family {
-        "cube" => families::cube(),
-        "box" => families::cuboid(),
-        "uv_sphere" => families::uv_sphere(n),
-        "icosphere" => families::icosphere_family(n),
-        "ellipsoid" => families::ellipsoid(n),
-        "superellipsoid" => families::superellipsoid_family(n),
-        "torus" => families::torus(n),
-        "capsule" => families::capsule(n),
-        "cylinder" => families::cylinder(n),
-        "cone" => families::cone(n),
-        "blob" => families::blob(seed, n),
-        "star_prism" => families::star_prism(),
-        "banana" => families::banana(n),
-        "u_shape" => families::u_shape(),
-        "hollow_sphere" => families::hollow_sphere(n),
-        "two_spheres" => families::two_spheres(n),
-        "torus_knot" => families::torus_knot(n),
-        "fish" => families::fish(n),
-        _ => {
-            return Err(GenerateError::UnknownFamily {
-                name: family.to_string(),
-                known: FAMILIES.iter().map(|f| f.to_string()).collect(),
-            })
-        }
-    })
+    let Some((_, build)) = FAMILIES.iter().find(|(name, _)| *name == family) else {
+        return Err(GenerateError::UnknownFamily {
+            name: family.to_string(),
+            known: family_names().map(str::to_string).collect(),
+        });
+    };
+    Ok(build(seed, resolution as usize))
 }
 
-/// The variants of the named families in the given order (all of [`FAMILIES`] when empty).
+/// The variants of the named families in the given order (all families when empty).
 /// Every name is checked before anything is built.
 pub fn generate_all(
     families: &[String],
@@ -138,8 +125,8 @@ pub fn generate_all(
     resolution: u32,
 ) -> Result<Vec<Generated>, GenerateError> {
     let names: Vec<&str> =
-        if families.is_empty() { FAMILIES.to_vec() } else { families.iter().map(String::as_str).collect() };
-    if let Some(unknown) = names.iter().find(|n| !FAMILIES.contains(n)) {
+        if families.is_empty() { family_names().collect() } else { families.iter().map(String::as_str).collect() };
+    if let Some(unknown) = names.iter().find(|n| !family_names().any(|f| f == **n)) {
         return generate_family(unknown, seed, resolution);
     }
     let mut all = Vec::new();

@@ -109,7 +109,7 @@ fn check_family_set(resolution: u32, check_volume: bool) {
 
 #[test]
 fn every_family_is_closed_clean_outward_and_accurate_at_default_resolution() {
-    check_family_set(default_resolution(), true);
+    check_family_set(DEFAULT_RESOLUTION, true);
 }
 
 #[test]
@@ -124,7 +124,7 @@ fn every_family_is_closed_and_outward_at_the_minimum_resolution() {
 
 #[test]
 fn hollow_sphere_cavity_faces_inward() {
-    for g in generate_family("hollow_sphere", 0, default_resolution()).unwrap() {
+    for g in generate_family("hollow_sphere", 0, DEFAULT_RESOLUTION).unwrap() {
         let mut volumes: Vec<f64> = shells(&g.mesh).iter().map(|s| shell_volume(&g.mesh, s)).collect();
         volumes.sort_by(f64::total_cmp);
         assert!(volumes[0] < 0.0 && volumes[1] > 0.0, "{}: {volumes:?}", g.name);
@@ -134,7 +134,7 @@ fn hollow_sphere_cavity_faces_inward() {
 
 #[test]
 fn polyhedra_are_exact_and_the_cube_is_the_thesis_cube() {
-    for g in all(default_resolution()) {
+    for g in all(DEFAULT_RESOLUTION) {
         if ["cube", "box", "star_prism", "u_shape"].contains(&g.family) {
             assert!(relative_error(&g) < 1e-12, "{}", g.name);
             assert_eq!(g.volume_tolerance, 1e-12);
@@ -165,14 +165,14 @@ fn curved_shapes_converge_when_resolution_doubles() {
 
 #[test]
 fn tolerances_are_useful_at_the_default_resolution() {
-    for g in all(default_resolution()) {
+    for g in all(DEFAULT_RESOLUTION) {
         assert!(g.volume_tolerance < 0.05, "{}: tolerance {}", g.name, g.volume_tolerance);
     }
 }
 
 #[test]
 fn names_are_unique_and_sizes_fit_the_shipped_set() {
-    let set = all(default_resolution());
+    let set = all(DEFAULT_RESOLUTION);
     let mut names: Vec<&str> = set.iter().map(|g| g.name.as_str()).collect();
     names.sort_unstable();
     let before = names.len();
@@ -183,12 +183,12 @@ fn names_are_unique_and_sizes_fit_the_shipped_set() {
         let triangles = g.mesh.triangles.len();
         assert!((12..=50_000).contains(&triangles), "{}: {triangles} triangles", g.name);
         let mut text = Vec::new();
-        write_obj(&g.mesh, &provenance(g, 7, default_resolution()), &mut text).unwrap();
+        write_obj(&g.mesh, &provenance(g, 7, DEFAULT_RESOLUTION), &mut text).unwrap();
         bytes += text.len();
     }
     assert!(bytes <= 15_000_000, "the default set is {bytes} bytes of OBJ");
-    for family in FAMILIES {
-        let n = set.iter().filter(|g| g.family == *family).count();
+    for family in family_names() {
+        let n = set.iter().filter(|g| g.family == family).count();
         assert!((1..=3).contains(&n), "{family}: {n} variants");
     }
 }
@@ -227,7 +227,7 @@ fn output_is_byte_identical_for_a_seed() {
 #[test]
 fn unknown_family_lists_the_known_ones() {
     let error = generate_all(&["cube".into(), "dodecahedron".into()], 0, 16).unwrap_err();
-    let known: Vec<String> = FAMILIES.iter().map(|f| f.to_string()).collect();
+    let known: Vec<String> = family_names().map(str::to_string).collect();
     assert_eq!(error, GenerateError::UnknownFamily { name: "dodecahedron".into(), known });
     let message = error.to_string();
     assert!(message.contains("dodecahedron") && message.contains("torus_knot") && message.contains("cube"));
@@ -289,7 +289,7 @@ fn knot_tube_clears_itself() {
 
 #[test]
 fn fish_is_thin() {
-    let g = &generate_family("fish", 0, default_resolution()).unwrap()[0];
+    let g = &generate_family("fish", 0, DEFAULT_RESOLUTION).unwrap()[0];
     let (lo, hi) = bounding_box(&g.mesh.positions);
     let (length, thickness) = (hi.x - lo.x, hi.z - lo.z);
     let ratio = thickness / length;

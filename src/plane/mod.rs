@@ -24,10 +24,11 @@ use root::Sample;
 use volume_tree::VolumeTree;
 
 /// How to choose the halving plane.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlaneMethod {
     /// Root of `V_above − V/2` through the centroid, starting from the axis of least inertia.
+    #[default]
     Exact,
     /// The thesis' Box complex method (seeded).
     Box,
@@ -63,14 +64,8 @@ impl FromStr for PlaneMethod {
                 let Some(rest) = s.strip_prefix("normal:") else {
                     return Err(format!("unknown plane method '{s}'; use exact, box or normal:x,y,z"));
                 };
-                let parts: Vec<&str> = rest.split(',').collect();
-                let values: Result<Vec<f64>, _> = parts.iter().map(|p| p.trim().parse::<f64>()).collect();
-                match values.as_deref() {
-                    Ok([x, y, z])
-                        if [x, y, z].iter().all(|v| v.is_finite()) && (x * x + y * y + z * z) > 0.0 =>
-                    {
-                        Ok(Self::Normal([*x, *y, *z]))
-                    }
+                match crate::text::parse_xyz(rest) {
+                    Some([x, y, z]) if x * x + y * y + z * z > 0.0 => Ok(Self::Normal([x, y, z])),
                     _ => Err(format!("'{s}' is not normal:x,y,z with three finite numbers, not all zero")),
                 }
             }

@@ -29,7 +29,7 @@ fn cell(value: &Value) -> String {
         Value::Bool(b) => b.to_string(),
         Value::Number(n) => match n.as_f64() {
             // Integers print as integers; only genuine floats take the round-trip float form.
-            Some(x) if n.is_f64() => format!("{x:?}"),
+            Some(x) if n.is_f64() => crate::text::round_trip(x),
             _ => n.to_string(),
         },
         Value::String(s) => s.clone(),

@@ -13,6 +13,11 @@ use nalgebra::{Point3, Vector3};
 /// Joint index of the wrist centre frame (origin where axes 4, 5 and 6 meet).
 const WRIST_FRAME: usize = 4;
 
+/// Default tip-to-target distance at which CCD stops, metres (0.01 mm).
+pub const DEFAULT_IK_TOL: f64 = 1e-5;
+/// Default sweeps per target at most.
+pub const DEFAULT_IK_MAX_SWEEPS: u64 = 200;
+
 /// CCD settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IkOptions {
@@ -23,7 +28,7 @@ pub struct IkOptions {
     /// Maximum number of sweeps per target, both phases together (default 200). Warm-started
     /// tracking along a path needs a handful; the budget bounds the time of an unreachable target
     /// to about 40 µs while leaving room for jumps such as home → first approach.
-    pub iters: usize,
+    pub max_sweeps: usize,
     /// Fraction of each joint's CCD angle that is applied (1 = plain CCD). Values below 1 damp the
     /// zig-zag of joints that fight each other, at the price of slower progress.
     pub damping: f64,
@@ -44,9 +49,9 @@ pub struct IkOptions {
 impl Default for IkOptions {
     fn default() -> Self {
         Self {
-            tol: 1e-5,
+            tol: DEFAULT_IK_TOL,
             orientation_tol: 1e-4,
-            iters: 200,
+            max_sweeps: DEFAULT_IK_MAX_SWEEPS as usize,
             damping: 1.0,
             push_out: true,
             push_margin: 0.002,
@@ -68,7 +73,7 @@ pub struct IkSolution {
     /// Angle between the needle axis and the desired direction, degrees (`None` without one).
     pub orientation_error_deg: Option<f64>,
     /// Sweeps used.
-    pub iterations: usize,
+    pub sweeps: usize,
 }
 
 /// Exact CCD angle about unit `axis` that turns `from` closest to `to` (both relative to a point on
@@ -194,13 +199,13 @@ pub fn solve(
     collider: Option<&Collider>,
 ) -> IkSolution {
     let mut best = solve_from(robot, start, target, direction, opts, collider);
-    let mut sweeps = best.iterations;
+    let mut sweeps = best.sweeps;
     for k in 0..opts.restarts {
         if best.distance <= opts.tol.max(opts.restart_above) || !target.coords.iter().all(|c| c.is_finite()) {
             break;
         }
         let s = solve_from(robot, &restart_seed(robot, k, start), target, direction, opts, collider);
-        sweeps += s.iterations;
+        sweeps += s.sweeps;
         if s.distance < best.distance {
             best = s;
         }
@@ -215,11 +220,11 @@ pub fn solve(
             s.orientation_error_deg = direction
                 .and_then(|d| d.try_normalize(1e-12))
                 .map(|d| axis_error(&robot.chain.forward(&s.q).tool_axis(), &d).to_degrees());
-            sweeps += s.iterations;
+            sweeps += s.sweeps;
             best = s;
         }
     }
-    best.iterations = sweeps;
+    best.sweeps = sweeps;
     best
 }
 
@@ -243,7 +248,7 @@ fn solve_from(
         let reach = robot.chain.joints[JOINTS - 1].d + tool;
         let wrist_goal = target - dir * reach;
         let mut previous = f64::INFINITY;
-        while sweeps < opts.iters {
+        while sweeps < opts.max_sweeps {
             let frames = robot.chain.forward(&q);
             let distance = (frames.tool_tip(tool) - target).norm();
             let angle = axis_error(&frames.tool_axis(), &dir);
@@ -265,7 +270,7 @@ fn solve_from(
     }
 
     let mut previous = f64::INFINITY;
-    while sweeps < opts.iters {
+    while sweeps < opts.max_sweeps {
         let frames = robot.chain.forward(&q);
         let distance = (frames.tool_tip(tool) - target).norm();
         if distance <= opts.tol || distance >= previous * (1.0 - 1e-9) {
@@ -288,7 +293,7 @@ fn solve_from(
         tip,
         distance: (tip - target).norm(),
         orientation_error_deg: dir.map(|d| axis_error(&frames.tool_axis(), &d).to_degrees()),
-        iterations: sweeps,
+        sweeps,
     }
 }
 
@@ -322,18 +327,18 @@ mod tests {
         let opts = IkOptions::default();
         let mut seed = 7;
         let n = 2000;
-        let (mut reached, mut iters) = (0, 0);
+        let (mut reached, mut sweeps) = (0, 0);
         for _ in 0..n {
             let target = robot.tip(&rng_joints(&mut seed));
             let s = solve(&robot, &robot.home, &target, None, &opts, None);
             assert!(robot.chain.contains(&s.q));
             reached += usize::from(s.distance <= 1e-4);
-            iters += s.iterations;
+            sweeps += s.sweeps;
         }
         let rate = 100.0 * reached as f64 / n as f64;
         println!(
             "position-only random targets from home: {rate:.2} % within 0.1 mm, mean sweeps {:.1}",
-            iters as f64 / n as f64
+            sweeps as f64 / n as f64
         );
         assert!(rate >= 99.0, "reach rate {rate} %");
     }
@@ -349,7 +354,7 @@ mod tests {
         ) {
             let robot = Robot::default();
             let d = Vector3::from(dir);
-            let s = solve(&robot, &start, &Point3::from(target), with_dir.then_some(&d), &IkOptions { iters: 50, ..IkOptions::default() }, None);
+            let s = solve(&robot, &start, &Point3::from(target), with_dir.then_some(&d), &IkOptions { max_sweeps: 50, ..IkOptions::default() }, None);
             prop_assert!(robot.chain.contains(&s.q), "{:?}", s.q);
             prop_assert_eq!(robot.chain.violations(&s.q), 0);
         }

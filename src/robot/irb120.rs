@@ -77,6 +77,21 @@ pub const IRB120: DhChain = DhChain {
 /// flange, metres.
 pub const WRIST_TO_FLANGE: f64 = 0.072;
 
+/// The shoulder axis' point above the waist, robot base frame, metres (d1 of the table).
+pub const SHOULDER: Point3<f64> = Point3::new(0.0, 0.0, 0.290);
+
+/// Largest distance from [`SHOULDER`] to the wrist centre, metres: the upper arm (a2) plus the
+/// elbow-to-wrist offset √(a3² + d4²), about 0.58 m.
+pub fn wrist_reach() -> f64 {
+    let j = &IRB120.joints;
+    j[1].a + j[2].a.hypot(j[3].d)
+}
+
+/// Largest distance from [`SHOULDER`] to the needle tip with a needle of `tool_length`, metres.
+pub fn max_tip_reach(tool_length: f64) -> f64 {
+    wrist_reach() + WRIST_TO_FLANGE + tool_length
+}
+
 /// Home pose: arm upright, forearm forward, wrist bent 90° so the needle points straight down from
 /// the flange at (0.302, 0, 0.558) m. Away from the wrist singularity q5 = 0 and well inside every
 /// range, so tracking starts with room to move every joint both ways.
@@ -148,6 +163,13 @@ mod tests {
     fn zero_joints_put_the_flange_at_the_datasheet_point() {
         let f = IRB120.flange(&[0.0; 6]);
         assert_relative_eq!(f.translation.vector, Vector3::new(0.374, 0.0, 0.630), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn reach_follows_from_the_table() {
+        assert_relative_eq!(wrist_reach(), 0.27 + 0.07f64.hypot(0.302), epsilon = 1e-15);
+        assert!((wrist_reach() - 0.58).abs() < 0.001);
+        assert_eq!(SHOULDER.z, IRB120.joints[0].d);
     }
 
     #[test]

@@ -12,10 +12,10 @@ pub mod irb120;
 pub mod motion;
 pub mod track;
 
-pub use ccd::{solve, IkOptions, IkSolution};
+pub use ccd::{solve, IkOptions, IkSolution, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 pub use collision::{Capsule, Collider, CollisionError};
 pub use dh::{DhChain, DhJoint, Frames, JointRange, Joints};
-pub use irb120::{LinkCapsule, HOME, IRB120, IRB120_CAPSULES};
+pub use irb120::{max_tip_reach, LinkCapsule, HOME, IRB120, IRB120_CAPSULES, SHOULDER};
 pub use track::{track_path, TargetRecord, Tracking};
 
 use nalgebra::Point3;

@@ -27,7 +27,7 @@ pub struct TargetRecord {
     /// `|tip − target|`, metres.
     pub distance: f64,
     pub orientation_error_deg: Option<f64>,
-    pub iterations: usize,
+    pub sweeps: usize,
     /// True when a link or the needle shaft is in the object at `q`.
     pub collides: bool,
 }
@@ -53,7 +53,7 @@ pub struct Tracking {
     /// Time of the whole joint-space motion at full joint speed, seconds.
     pub cycle_time_s: f64,
     /// CCD sweeps summed over all targets.
-    pub ik_sweeps: usize,
+    pub sweeps: usize,
 }
 
 /// Nearest-rank percentile of sorted values.
@@ -89,7 +89,7 @@ pub fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Col
             tip: s.tip,
             distance: s.distance,
             orientation_error_deg: s.orientation_error_deg,
-            iterations: s.iterations,
+            sweeps: s.sweeps,
             collides,
         });
         q = s.q;
@@ -117,7 +117,7 @@ pub fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Col
         limit_violations: records.iter().map(|r| robot.chain.violations(&r.q)).sum(),
         collisions,
         cycle_time_s: cycle_time(&robot.chain, &joints_path),
-        ik_sweeps: records.iter().map(|r| r.iterations).sum(),
+        sweeps: records.iter().map(|r| r.sweeps).sum(),
         records,
     }
 }
@@ -176,7 +176,7 @@ mod tests {
             println!(
                 "plane {name:5}: targets {} mean {:.4} mm p95 {:.4} mm max {:.3} mm reached {:.1} % orient {:.3}° collisions {} cycle {:.2} s sweeps {}",
                 tr.targets, tr.mean_tool_distance_mm, tr.p95_tool_distance_mm, tr.max_tool_distance_mm, tr.reached_pct,
-                tr.mean_orientation_error_deg, tr.collisions, tr.cycle_time_s, tr.ik_sweeps
+                tr.mean_orientation_error_deg, tr.collisions, tr.cycle_time_s, tr.sweeps
             );
             assert_eq!(tr.limit_violations, 0);
             all.push((name, tr));

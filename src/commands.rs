@@ -1,0 +1,221 @@
+//! What each command does, from a parsed command line to an exit code: the glue between the CLI
+//! and the pipeline, and the only place that talks to the terminal. Messages, warnings and
+//! summaries go to stderr; data that a user pipes (`generate --list`, `completions`, `man`) goes
+//! to stdout. Exit codes: 0 ok, 1 a check failed, 2 bad usage or an object that failed.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::CommandFactory;
+
+use crate::cli::{
+    CheckArgs, Cli, Command, CompletionsArgs, CutArgs, EvalArgs, GenerateArgs, ManArgs, ReportArgs, Verbosity,
+};
+use crate::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions};
+use crate::record::{Row, RunRecord, Status};
+use crate::report::markdown::format_significant;
+use crate::text::plural;
+use crate::{generate, report};
+
+/// Longest per-object warning line on the terminal; the full text is in the tables.
+const WARNING_LINE_CHARS: usize = 160;
+
+/// Runs the command `cli` asks for.
+pub fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Eval(args) => eval(&args),
+        Command::Cut(args) => cut(&args),
+        Command::Generate(args) => generate(&args),
+        Command::Report(args) => report_command(&args),
+        Command::Check(args) => check(&args),
+        Command::Completions(args) => completions(&args),
+        Command::Man(args) => man(&args),
+    }
+}
+
+fn cut(args: &CutArgs) -> Result<ExitCode> {
+    let config = args.config();
+    let object = crate::eval::object_name(&args.mesh);
+    let row = evaluate_object(&args.mesh, &object, &config);
+    print_warnings(&row);
+    if row.status == Status::Error {
+        eprintln!("error: {}", row.error);
+        return Ok(ExitCode::from(2));
+    }
+    eprintln!(
+        "{object}: RE_V {:e} %, {} ({}), cap area {}; halves and loops in {}",
+        row.re_v_pct.unwrap_or(f64::NAN),
+        plural(row.loops.unwrap_or(0) as usize, "loop"),
+        plural(row.holes.unwrap_or(0) as usize, "hole"),
+        row.cap_area.unwrap_or(f64::NAN),
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn generate(args: &GenerateArgs) -> Result<ExitCode> {
+    if args.list {
+        let mut out = std::io::stdout().lock();
+        for family in generate::family_names() {
+            writeln!(out, "{family}")?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let objects = generate::generate_all(&args.families, args.seed, args.resolution)?;
+    let written = generate::write_set(&args.dir, &objects, args.seed, args.resolution)?;
+    let triangles: usize = objects.iter().map(|g| g.mesh.triangles.len()).sum();
+    eprintln!(
+        "wrote {} ({}) to {}",
+        plural(written.len(), "object"),
+        plural(triangles, "triangle"),
+        args.dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report_command(args: &ReportArgs) -> Result<ExitCode> {
+    let record = crate::record::read_run(&args.metrics)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.metrics.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf));
+    create_out_dir(&dir)?;
+    for format in [report::Format::Markdown, report::Format::Svg] {
+        let bytes = format.exporter().serialize(&record)?;
+        report::write_replacing(&dir.join(format.file_name()), &bytes)?;
+    }
+    eprintln!("wrote report.md and plane_time.svg to {}", dir.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn check(args: &CheckArgs) -> Result<ExitCode> {
+    let outcome =
+        crate::check::check_files(&args.metrics, &args.thresholds, args.baseline.as_deref(), &args.options())?;
+    eprintln!("{outcome}");
+    Ok(if outcome.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn completions(args: &CompletionsArgs) -> Result<ExitCode> {
+    let mut command = Cli::command();
+    let mut out = Vec::new();
+    clap_complete::generate(args.shell, &mut command, "cutsim", &mut out);
+    std::io::stdout().lock().write_all(&out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn man(args: &ManArgs) -> Result<ExitCode> {
+    let command = Cli::command();
+    let Some(dir) = &args.out else {
+        let mut out = Vec::new();
+        clap_mangen::Man::new(command).render(&mut out)?;
+        std::io::stdout().lock().write_all(&out)?;
+        return Ok(ExitCode::SUCCESS);
+    };
+    create_out_dir(dir)?;
+    clap_mangen::generate_to(command, dir).with_context(|| format!("cannot write man pages to {}", dir.display()))?;
+    eprintln!("wrote man pages to {}", dir.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn eval(args: &EvalArgs) -> Result<ExitCode> {
+    let config = match args.config() {
+        Ok(config) => config,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let inputs = collect_inputs(&args.inputs())?;
+    if inputs.is_empty() {
+        anyhow::bail!(
+            "no .obj files in {}; give files or directories of OBJ meshes",
+            list_paths(&args.inputs())
+        );
+    }
+    let out_dir = args.out.clone();
+    create_out_dir(&out_dir)?;
+    let save = |record: &RunRecord| report::write_all(record, &out_dir);
+    let verbosity = args.verbosity;
+    let finished = |row: &Row| object_lines(row, verbosity);
+    let options =
+        BatchOptions { jobs: args.jobs(), quiet: verbosity.quiet, save: &save, finished: &finished };
+    let record = run_batch(&inputs, &config, &options)?;
+    let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();
+    for row in &failed {
+        eprintln!("error: {}", row.error);
+    }
+    eprintln!(
+        "evaluated {} ({} failed); results in {}",
+        plural(record.objects.len(), "object"),
+        failed.len(),
+        out_dir.display()
+    );
+    Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
+}
+
+/// What the terminal shows for one finished object: its key figures with `-v`, its warnings
+/// unless `-q`. Errors are listed once at the end of the batch.
+fn object_lines(row: &Row, verbosity: Verbosity) -> Vec<String> {
+    let mut lines = Vec::new();
+    if verbosity.verbose {
+        lines.push(key_figures(row));
+    }
+    if !verbosity.quiet {
+        lines.extend(warning_line(row));
+    }
+    lines
+}
+
+fn print_warnings(row: &Row) {
+    if let Some(line) = warning_line(row) {
+        eprintln!("{line}");
+    }
+}
+
+/// `warning: teapot: filled 4 holes; …` on one line, cut to [`WARNING_LINE_CHARS`].
+fn warning_line(row: &Row) -> Option<String> {
+    if row.warnings.is_empty() {
+        return None;
+    }
+    let text = row.warnings.join("; ");
+    let shown: String = if text.chars().count() > WARNING_LINE_CHARS {
+        let cut: String = text.chars().take(WARNING_LINE_CHARS).collect();
+        format!("{cut}… ({}, in full in metrics.csv)", plural(row.warnings.len(), "warning"))
+    } else {
+        text
+    };
+    Some(format!("warning: {}: {shown}", row.object))
+}
+
+/// `bunny: ok, 69451 triangles, RE_V 1.2e-13 %, …`: the figures a person looks at first.
+fn key_figures(row: &Row) -> String {
+    if row.status == Status::Error {
+        return format!("{}: error", row.object);
+    }
+    let show = |x: Option<f64>| x.map_or_else(|| "–".to_string(), format_significant);
+    let mut parts = vec![
+        format!("{}: ok", row.object),
+        plural(row.triangles.unwrap_or(0) as usize, "triangle"),
+        format!("RE_V {} %", show(row.re_v_pct)),
+        format!("plane {} ms", show(row.plane_ms)),
+        plural(row.loops.unwrap_or(0) as usize, "loop"),
+    ];
+    if row.targets.is_some() {
+        parts.push(format!("reached {} %", show(row.reached_pct)));
+        parts.push(format!("mean distance {} mm", show(row.mean_tool_distance_mm)));
+        parts.push(format!("orientation error {}°", show(row.mean_orientation_error_deg)));
+        parts.push(plural(row.collisions.unwrap_or(0) as usize, "collision"));
+    }
+    parts.push(format!("{} ms", show(row.total_ms)));
+    parts.join(", ")
+}
+
+fn create_out_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output directory {}", dir.display()))
+}
+
+fn list_paths(paths: &[PathBuf]) -> String {
+    paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+}
