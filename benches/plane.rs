@@ -49,7 +49,7 @@ fn load(c: &mut Criterion) {
     let mesh = bumpy_sphere(1_200_000, 7);
     let dir = tempfile::tempdir().expect("a temporary directory");
     let path = dir.path().join("bumpy.obj");
-    mesh::obj::save_obj(&mesh, "benchmark input", &path).expect("writable temp dir");
+    mesh::save_obj(&mesh, "benchmark input", &path).expect("writable temp dir");
     let mut group = c.benchmark_group("load");
     group.sample_size(10).measurement_time(Duration::from_secs(10));
     group.bench_function("obj_1.3M", |b| b.iter(|| mesh::load(black_box(&path)).expect("loads")));

@@ -9,18 +9,18 @@ use crate::record::{row_fields, Row, RunRecord, Status};
 
 /// Default baseline tolerance: 1 % leaves room for intended numeric changes (a reordered sum)
 /// while a real regression of a deterministic metric is far larger.
-pub const DEFAULT_TOLERANCE_PCT: f64 = 1.0;
+pub(crate) const DEFAULT_TOLERANCE_PCT: f64 = 1.0;
 /// Default timing ratio: wall-clock times on a shared 2-core machine vary by tens of percent.
-pub const DEFAULT_TIMING_RATIO: f64 = 2.0;
+pub(crate) const DEFAULT_TIMING_RATIO: f64 = 2.0;
 /// Timings are compared as `max(old, TIMING_FLOOR_MS)`: sub-millisecond stages are pure noise.
-pub const TIMING_FLOOR_MS: f64 = 1.0;
+pub(super) const TIMING_FLOOR_MS: f64 = 1.0;
 /// Floor of the metrics that must stay equal: absorbs sign flips of values that are zero up to
 /// rounding (a plane offset of ±1e-17).
-pub const EQUAL_FLOOR: f64 = 1e-12;
+pub(super) const EQUAL_FLOOR: f64 = 1e-12;
 
 /// Which way a metric may move against the baseline without being a regression.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Direction {
+pub(crate) enum Direction {
     /// An increase beyond the tolerance is a regression.
     LowerIsBetter,
     /// An increase of the absolute value beyond the tolerance is a regression.
@@ -35,7 +35,7 @@ pub enum Direction {
 /// it exceeds both `tolerance % × |baseline|` and the floor, so two values both below the floor
 /// always compare as equal. Floors are in the metric's own unit. Every other numeric or boolean
 /// field is [`Direction::Equal`] with [`EQUAL_FLOOR`]; fields ending in `_ms` are timings.
-pub const DIRECTIONS: [(&str, Direction, f64); 10] = [
+pub(super) const DIRECTIONS: [(&str, Direction, f64); 10] = [
     // %, so 1e-10 % is ~1e-12 relative: far below any real halving error, above round-off.
     ("re_v_pct", Direction::LowerIsBetter, 1e-10),
     // Relative; the halves of a closed mesh sum to V within a few ULPs of a sum over N triangles.
@@ -54,7 +54,7 @@ pub const DIRECTIONS: [(&str, Direction, f64); 10] = [
 ];
 
 /// The direction and floor of `metric` (see [`DIRECTIONS`]).
-pub fn direction_of(metric: &str) -> (Direction, f64) {
+pub(super) fn direction_of(metric: &str) -> (Direction, f64) {
     DIRECTIONS
         .iter()
         .find(|(name, _, _)| *name == metric)
@@ -62,7 +62,7 @@ pub fn direction_of(metric: &str) -> (Direction, f64) {
 }
 
 /// Wall-clock timings, compared only on request and by ratio.
-pub fn is_timing(metric: &str) -> bool {
+pub(super) fn is_timing(metric: &str) -> bool {
     metric.ends_with("_ms")
 }
 
@@ -186,7 +186,7 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
 
 /// The verdict on one metric moving from `old` to `new`: a change counts only when it exceeds
 /// both `tolerance_pct % × |old|` and the metric's absolute `floor`.
-pub fn judge(
+pub(super) fn judge(
     direction: Direction,
     floor: f64,
     tolerance_pct: f64,

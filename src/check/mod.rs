@@ -12,15 +12,15 @@ mod thresholds;
 
 use std::path::{Path, PathBuf};
 
-pub use baseline::{Direction, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
-pub use outcome::{CheckReport, Failure, FailureKind};
-pub use thresholds::{MetricBounds, Thresholds, ThresholdsError};
+pub(crate) use baseline::{DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
+pub(crate) use outcome::CheckReport;
+pub(crate) use thresholds::{Thresholds, ThresholdsError};
 
 use crate::record::{ReadRunError, RunRecord};
 
 /// How a baseline comparison is judged.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CheckOptions {
+pub(crate) struct CheckOptions {
     /// Allowed worsening against the baseline, in percent of the baseline value.
     pub tolerance_pct: f64,
     /// `Some(r)`: a timing fails when it exceeds `r ×` the baseline's. `None`: timings ignored.
@@ -53,7 +53,7 @@ impl CheckOptions {
 
 /// Inputs that could not be used at all; the caller exits 2.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CheckError {
+pub(crate) enum CheckError {
     #[error("cannot read {}: {message}", path.display())]
     Read { path: PathBuf, message: String },
     #[error("{} is not a cutsim metrics.json: {message}", path.display())]
@@ -70,7 +70,7 @@ fn read(path: &Path) -> Result<String, CheckError> {
 }
 
 /// Reads a `metrics.json`; errors name the file.
-pub fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
+pub(crate) fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
     crate::record::read_run(path).map_err(|e| match e {
         ReadRunError::Read { path, message } => CheckError::Read { path, message },
         ReadRunError::NotARun { path, message } => CheckError::Metrics { path, message },
@@ -78,7 +78,7 @@ pub fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
 }
 
 /// `cutsim check`: loads the files and runs [`check_run`].
-pub fn check_files(
+pub(crate) fn check_files(
     metrics: &Path,
     thresholds: &Path,
     baseline: Option<&Path>,
@@ -94,7 +94,7 @@ pub fn check_files(
 
 /// Checks `run` against `thresholds` and, if given, `baseline`. Failures come in run order,
 /// per object in `Row` field order, then objects that only the baseline has.
-pub fn check_run(
+pub(crate) fn check_run(
     run: &RunRecord,
     thresholds: &Thresholds,
     baseline: Option<&RunRecord>,
@@ -118,6 +118,7 @@ pub fn check_run(
 
 #[cfg(test)]
 pub(crate) mod tests {
+    use super::outcome::FailureKind;
     use super::*;
     use crate::record::Row;
     use serde_json::Value;

@@ -7,7 +7,7 @@ use serde_json::Value;
 
 /// Why a check failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FailureKind {
+pub(crate) enum FailureKind {
     AboveMax,
     BelowMin,
     NotEqual,
@@ -45,7 +45,7 @@ impl fmt::Display for FailureKind {
 
 /// One failed check, with its numbers already formatted at full precision.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Failure {
+pub(crate) struct Failure {
     pub object: String,
     pub metric: String,
     pub value: String,
@@ -61,14 +61,14 @@ impl fmt::Display for Failure {
 
 /// Everything a check found.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct CheckReport {
+pub(crate) struct CheckReport {
     pub failures: Vec<Failure>,
     /// Number of individual comparisons made (bounds, baseline metrics, object presence).
     pub checked: usize,
 }
 
 impl CheckReport {
-    pub fn passed(&self) -> bool {
+    pub(crate) fn passed(&self) -> bool {
         self.failures.is_empty()
     }
 }

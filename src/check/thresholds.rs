@@ -12,7 +12,7 @@ use crate::record::{row_field_names, Row};
 
 /// Limits on one metric; any combination may be set.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct MetricBounds {
+pub(crate) struct MetricBounds {
     /// The largest allowed value.
     pub max: Option<f64>,
     /// The smallest allowed value.
@@ -35,14 +35,14 @@ impl MetricBounds {
 /// A parsed thresholds file: `[default]` bounds and `[objects.<name>]` overrides, the latter
 /// replacing the default per bound (an object's `max` keeps the default's `min`).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Thresholds {
+pub(crate) struct Thresholds {
     pub default: BTreeMap<String, MetricBounds>,
     pub objects: BTreeMap<String, BTreeMap<String, MetricBounds>>,
 }
 
 /// What is wrong with a thresholds file (or its fit to the metrics).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ThresholdsError {
+pub(crate) enum ThresholdsError {
     #[error("malformed TOML: {message}")]
     Syntax { message: String },
     #[error("unknown table `{key}`: use [default] and [objects.<name>]")]
@@ -58,7 +58,7 @@ pub enum ThresholdsError {
 impl Thresholds {
     /// Parses a thresholds file's text. Metric names and value types are checked here, against
     /// `Row`'s own fields; object names only in [`check_run`], which has the metrics.
-    pub fn parse(text: &str) -> Result<Self, ThresholdsError> {
+    pub(crate) fn parse(text: &str) -> Result<Self, ThresholdsError> {
         let table: toml::Table = toml::from_str(text)
             .map_err(|e| ThresholdsError::Syntax { message: e.to_string().trim_end().to_string() })?;
         let mut thresholds = Thresholds::default();
@@ -87,13 +87,13 @@ impl Thresholds {
     }
 
     /// Reads and parses a thresholds file; errors name it.
-    pub fn load(path: &Path) -> Result<Self, CheckError> {
+    pub(crate) fn load(path: &Path) -> Result<Self, CheckError> {
         let text = read(path)?;
         Self::parse(&text).map_err(|problem| CheckError::Thresholds { path: path.to_path_buf(), problem })
     }
 
     /// The bounds that apply to `object`: the default, overridden by its own table.
-    pub fn for_object(&self, object: &str) -> BTreeMap<String, MetricBounds> {
+    pub(crate) fn for_object(&self, object: &str) -> BTreeMap<String, MetricBounds> {
         let mut bounds = self.default.clone();
         for (metric, over) in self.objects.get(object).into_iter().flatten() {
             let merged = bounds.get(metric).cloned().unwrap_or_default().overridden_by(over);

@@ -4,8 +4,8 @@
 //! each. Because the caps use exactly the cut vertices, `V_above + V_below = V` to rounding, and
 //! RE_V is measured on the halves themselves.
 
-pub mod cap;
-pub mod split;
+pub(crate) mod cap;
+pub(crate) mod split;
 
 use std::collections::BTreeMap;
 use std::fmt;

@@ -15,14 +15,14 @@ use crate::record::{Row, RunRecord};
 
 /// One input file and the object name it gets in the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Input {
+pub(crate) struct Input {
     pub path: PathBuf,
     pub object: String,
 }
 
 /// Expands files and directories (their `*.obj`, sorted) into inputs with unique object names.
 /// A path that does not exist is kept, so that its row reports it.
-pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
+pub(crate) fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
     let mut files = Vec::new();
     for path in paths {
         if path.is_dir() {
@@ -52,12 +52,12 @@ pub fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
 }
 
 /// The object name a file gets: its stem (`bunny` for `objects/bunny.obj`).
-pub fn object_name(path: &Path) -> String {
+pub(crate) fn object_name(path: &Path) -> String {
     path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned())
 }
 
 /// How the batch reports progress and where it saves what it has so far.
-pub struct BatchOptions<'a> {
+pub(crate) struct BatchOptions<'a> {
     pub jobs: usize,
     pub quiet: bool,
     /// Called with the record so far after every finished object (in input order).
@@ -67,7 +67,7 @@ pub struct BatchOptions<'a> {
 }
 
 /// Evaluates every input and returns the complete record.
-pub fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) -> Result<RunRecord> {
+pub(crate) fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) -> Result<RunRecord> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs)
         .build()

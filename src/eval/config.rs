@@ -14,7 +14,7 @@ use crate::robot::{
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EvalConfig {
+pub(crate) struct EvalConfig {
     /// How the halving plane is chosen.
     pub plane: PlaneMethod,
     /// Seed for the seeded searches (`box`).
@@ -42,7 +42,7 @@ impl Default for EvalConfig {
 
 /// The robot scene and the tracking settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RobotSettings {
+pub(crate) struct RobotSettings {
     /// Largest bounding-box edge of the placed object, metres.
     pub size: f64,
     /// Where the object's centroid goes in the robot base frame, metres.
@@ -58,10 +58,10 @@ pub struct RobotSettings {
 }
 
 /// Default seed of the seeded searches and shapes.
-pub const DEFAULT_SEED: u64 = 1;
+pub(crate) const DEFAULT_SEED: u64 = 1;
 
 /// Default object size: 0.15 m, a hand-sized object that the IRB 120 (reach 0.58 m) can circle.
-pub const DEFAULT_SIZE: f64 = 0.15;
+pub(crate) const DEFAULT_SIZE: f64 = 0.15;
 
 impl Default for RobotSettings {
     fn default() -> Self {
@@ -79,7 +79,7 @@ impl Default for RobotSettings {
 impl RobotSettings {
     /// Whether the whole placed object lies within the IRB 120's reach with this needle (its
     /// farthest point, taken as `size / 2` from the centroid, measured from the shoulder).
-    pub fn check_reach(&self) -> Result<(), String> {
+    pub(crate) fn check_reach(&self) -> Result<(), String> {
         let far = (nalgebra::Point3::from(self.at) - SHOULDER).norm() + self.size / 2.0;
         let reach = max_tip_reach(self.tool_length);
         if far > reach {

@@ -6,7 +6,7 @@ mod config;
 mod object;
 mod scene;
 
-pub use batch::{collect_inputs, object_name, run_batch, BatchOptions, Input};
-pub use config::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
-pub use object::evaluate_object;
-pub use scene::Placement;
+pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
+pub(crate) use config::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
+pub(crate) use object::evaluate_object;
+pub(crate) use scene::Placement;

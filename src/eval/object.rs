@@ -18,7 +18,7 @@ use crate::report::{export_cut, export_robot};
 use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
 
 /// Evaluates the object in `path` under the name `object`.
-pub fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
+pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
     let started = Instant::now();
     let file = path.display().to_string();
     let mut row = Row::new(object, &file);

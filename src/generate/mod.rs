@@ -19,7 +19,7 @@ use thiserror::Error;
 use crate::mesh::obj::write_obj;
 use crate::mesh::Mesh;
 
-pub use crate::rng::SplitMix64;
+pub(crate) use crate::rng::SplitMix64;
 #[cfg(test)]
 pub(crate) use sphere::Bumps;
 pub use sphere::{bumpy_sphere, icosphere};

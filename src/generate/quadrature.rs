@@ -7,14 +7,14 @@ use std::f64::consts::{PI, TAU};
 
 /// `∫_0^{2π} f(θ) dθ` by the trapezoid rule with `n` nodes (spectrally accurate when f is smooth
 /// and 2π-periodic).
-pub fn periodic(n: usize, f: impl Fn(f64) -> f64) -> f64 {
+pub(super) fn periodic(n: usize, f: impl Fn(f64) -> f64) -> f64 {
     let h = TAU / n as f64;
     (0..n).map(|i| f(i as f64 * h)).sum::<f64>() * h
 }
 
 /// Gauss–Legendre nodes and weights on `[-1, 1]`: Newton's method on `P_n` from the Chebyshev-like
 /// initial guess `cos(π(i + 3/4)/(n + 1/2))`, which converges for every root.
-pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+pub(super) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     (0..n)
         .map(|i| {
             let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
@@ -47,7 +47,7 @@ fn legendre(n: usize, x: f64) -> (f64, f64) {
 
 /// `∫_{S²} f(d) dω` over unit directions `d`: Gauss–Legendre in `z = cos θ` times the trapezoid
 /// rule in the azimuth.
-pub fn sphere(n_z: usize, n_phi: usize, f: impl Fn([f64; 3]) -> f64) -> f64 {
+pub(super) fn sphere(n_z: usize, n_phi: usize, f: impl Fn([f64; 3]) -> f64) -> f64 {
     gauss_legendre(n_z)
         .into_iter()
         .map(|(z, w)| {
@@ -59,7 +59,7 @@ pub fn sphere(n_z: usize, n_phi: usize, f: impl Fn([f64; 3]) -> f64) -> f64 {
 
 /// Γ(x) for x > 0 by the Lanczos approximation (g = 7, 9 terms; relative error ~1e-15),
 /// lifted through Γ(x) = Γ(x+1)/x below 1/2 where the series is less accurate.
-pub fn gamma(x: f64) -> f64 {
+pub(super) fn gamma(x: f64) -> f64 {
     const G: f64 = 7.0;
     const C: [f64; 9] = [
         0.999_999_999_999_809_9,
@@ -85,7 +85,7 @@ pub fn gamma(x: f64) -> f64 {
 }
 
 /// The Beta function B(a, b) = Γ(a)Γ(b)/Γ(a+b).
-pub fn beta(a: f64, b: f64) -> f64 {
+pub(super) fn beta(a: f64, b: f64) -> f64 {
     gamma(a) * gamma(b) / gamma(a + b)
 }
 

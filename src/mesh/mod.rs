@@ -4,18 +4,19 @@
 use nalgebra::Point3;
 
 mod error;
-pub mod load;
-pub mod obj;
-pub mod prepare;
-pub mod repair;
-pub mod topology;
-pub mod volume;
-pub mod weld;
+pub(crate) mod load;
+pub(crate) mod obj;
+pub(crate) mod prepare;
+pub(crate) mod repair;
+pub(crate) mod topology;
+pub(crate) mod volume;
+pub(crate) mod weld;
 
 #[cfg(test)]
 pub(crate) mod test_shapes;
 
 pub use error::MeshError;
+pub use obj::save_obj;
 pub use prepare::{load, prepare, PreparedMesh};
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh

@@ -5,11 +5,11 @@
 //! and solves the offset, `V_above(d)` being monotone in `d` with `dV_above/dd = −section area`.
 //! `exact` and `normal` query a [`VolumeTree`], which also gives the derivatives for Newton steps.
 
-pub mod box_complex;
-pub mod clip;
-pub mod exact;
-pub mod root;
-pub mod volume_tree;
+pub(crate) mod box_complex;
+pub(crate) mod clip;
+pub(crate) mod exact;
+pub(crate) mod root;
+pub(crate) mod volume_tree;
 
 use std::fmt;
 use std::str::FromStr;

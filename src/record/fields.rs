@@ -35,7 +35,7 @@ impl<'de> Deserialize<'de> for KeyOrder {
 }
 
 /// Every field name of [`Row`], in declaration order (`object`, `file`, `status`, …).
-pub fn row_field_names() -> &'static [String] {
+pub(crate) fn row_field_names() -> &'static [String] {
     static NAMES: OnceLock<Vec<String>> = OnceLock::new();
     NAMES.get_or_init(|| {
         // A Row always serialises (plain data, string keys), so a failure here is a bug in Row.
@@ -46,7 +46,7 @@ pub fn row_field_names() -> &'static [String] {
 }
 
 /// The fields of `row` as `(name, value)` pairs in declaration order; `None` is `Value::Null`.
-pub fn row_fields(row: &Row) -> Vec<(&'static str, Value)> {
+pub(crate) fn row_fields(row: &Row) -> Vec<(&'static str, Value)> {
     let mut map = match serde_json::to_value(row) {
         Ok(Value::Object(map)) => map,
         _ => unreachable!("a Row serialises to a JSON object"),

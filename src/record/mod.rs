@@ -10,15 +10,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub use fields::{row_field_names, row_fields};
-pub use row::{Row, Status};
+pub(crate) use fields::{row_field_names, row_fields};
+pub(crate) use row::{Row, Status};
 
 /// The name every `metrics.json` carries in its `tool` field.
-pub const TOOL: &str = "cutsim";
+pub(crate) const TOOL: &str = "cutsim";
 
 /// Everything one `eval` run writes to `metrics.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
+pub(crate) struct RunRecord {
     /// Always [`TOOL`].
     pub tool: String,
     /// The cutsim version that wrote the run.
@@ -31,14 +31,14 @@ pub struct RunRecord {
 
 impl RunRecord {
     /// A record of this cutsim build with `config` and `objects`.
-    pub fn new(config: serde_json::Value, objects: Vec<Row>) -> Self {
+    pub(crate) fn new(config: serde_json::Value, objects: Vec<Row>) -> Self {
         Self { tool: TOOL.into(), version: env!("CARGO_PKG_VERSION").into(), config, objects }
     }
 }
 
 /// Why a `metrics.json` could not be read back.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ReadRunError {
+pub(crate) enum ReadRunError {
     /// The file could not be read.
     #[error("cannot read {}: {message}", path.display())]
     Read {
@@ -61,7 +61,7 @@ pub enum ReadRunError {
 }
 
 /// Reads a `metrics.json` written by `eval`; errors name the file.
-pub fn read_run(path: &Path) -> Result<RunRecord, ReadRunError> {
+pub(crate) fn read_run(path: &Path) -> Result<RunRecord, ReadRunError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| ReadRunError::Read { path: path.to_path_buf(), message: e.to_string() })?;
     serde_json::from_str(&text)

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 /// Whether the object went through the whole pipeline.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Status {
+pub(crate) enum Status {
     /// Every stage that was asked for ran.
     #[default]
     Ok,
@@ -19,7 +19,7 @@ pub enum Status {
 /// Everything measured about one object. Adding a metric is adding a field here: CSV columns,
 /// JSON keys, `check` metric names and the README's column table all follow this declaration.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Row {
+pub(crate) struct Row {
     /// File stem of the object (`bunny` for `objects/bunny.obj`).
     pub object: String,
     /// The path as given on the command line.
@@ -85,12 +85,12 @@ pub struct Row {
 
 impl Row {
     /// A row with only its name filled in and `status = ok`; stages fill in the rest.
-    pub fn new(object: impl Into<String>, file: impl Into<String>) -> Self {
+    pub(crate) fn new(object: impl Into<String>, file: impl Into<String>) -> Self {
         Self { object: object.into(), file: file.into(), ..Self::default() }
     }
 
     /// Marks the row failed with `message`.
-    pub fn fail(&mut self, message: impl Into<String>) {
+    pub(crate) fn fail(&mut self, message: impl Into<String>) {
         self.status = Status::Error;
         self.error = message.into();
     }

@@ -9,7 +9,7 @@ use super::Exporter;
 use crate::record::RunRecord;
 use crate::record::{row_field_names, row_fields};
 
-pub struct CsvExporter;
+pub(crate) struct CsvExporter;
 
 impl Exporter for CsvExporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {

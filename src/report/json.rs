@@ -5,7 +5,7 @@
 use super::Exporter;
 use crate::record::RunRecord;
 
-pub struct JsonExporter;
+pub(crate) struct JsonExporter;
 
 impl Exporter for JsonExporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {

@@ -13,9 +13,9 @@ use super::Exporter;
 use crate::record::{row_fields, Row, RunRecord, Status};
 
 /// What a cell shows for a value that was not measured.
-pub const MISSING: &str = "–";
+pub(crate) const MISSING: &str = "–";
 
-pub struct MarkdownExporter;
+pub(crate) struct MarkdownExporter;
 
 impl Exporter for MarkdownExporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {
@@ -24,7 +24,7 @@ impl Exporter for MarkdownExporter {
 }
 
 /// The whole report as text.
-pub fn render(run: &RunRecord) -> String {
+pub(crate) fn render(run: &RunRecord) -> String {
     let mut out = String::new();
     let ok = run.objects.iter().filter(|r| r.status == Status::Ok).count();
     let failed = run.objects.len() - ok;
@@ -191,7 +191,7 @@ fn number(value: Option<f64>) -> String {
 /// Up to four significant digits in fixed notation between 0.001 and 100 000, scientific
 /// outside, so no nonzero value ever prints as zero: `0.7107`, `65.27`, `17582`, `1.23e-13`.
 /// Trailing zeros are dropped (`4.4`, not `4.400`): they would claim digits nobody measured.
-pub fn format_significant(x: f64) -> String {
+pub(crate) fn format_significant(x: f64) -> String {
     if x == 0.0 {
         return "0".to_string();
     }

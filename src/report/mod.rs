@@ -4,12 +4,12 @@
 //! crash mid-write leaves the previous complete file, never half of a new one.
 //! A new format is one file here plus one arm in [`Format`].
 
-pub mod csv;
-pub mod json;
-pub mod markdown;
+pub(crate) mod csv;
+pub(crate) mod json;
+pub(crate) mod markdown;
 mod objects;
-pub mod plot;
-pub mod thesis;
+pub(crate) mod plot;
+pub(crate) mod thesis;
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -18,16 +18,16 @@ use anyhow::Context;
 
 use crate::record::RunRecord;
 
-pub use objects::{export_cut, export_robot};
+pub(crate) use objects::{export_cut, export_robot};
 
 /// Turns a run into the bytes of one output file.
-pub trait Exporter {
+pub(crate) trait Exporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>>;
 }
 
 /// The formats cutsim writes, each with its fixed file name under the results directory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
+pub(crate) enum Format {
     Csv,
     Json,
     Markdown,
@@ -36,10 +36,10 @@ pub enum Format {
 
 impl Format {
     /// All formats, in the order [`write_all`] writes them.
-    pub const ALL: [Format; 4] = [Format::Csv, Format::Json, Format::Markdown, Format::Svg];
+    pub(crate) const ALL: [Format; 4] = [Format::Csv, Format::Json, Format::Markdown, Format::Svg];
 
     /// The file name inside the results directory (DESIGN.md "Outputs").
-    pub fn file_name(self) -> &'static str {
+    pub(crate) fn file_name(self) -> &'static str {
         match self {
             Format::Csv => "metrics.csv",
             Format::Json => "metrics.json",
@@ -48,7 +48,7 @@ impl Format {
         }
     }
 
-    pub fn exporter(self) -> Box<dyn Exporter> {
+    pub(crate) fn exporter(self) -> Box<dyn Exporter> {
         match self {
             Format::Csv => Box::new(csv::CsvExporter),
             Format::Json => Box::new(json::JsonExporter),
@@ -60,7 +60,7 @@ impl Format {
 
 /// Writes `metrics.csv`, `metrics.json`, `report.md` and `plane_time.svg` into `out_dir`
 /// (created if missing), each replaced whole.
-pub fn write_all(run: &RunRecord, out_dir: &Path) -> anyhow::Result<()> {
+pub(crate) fn write_all(run: &RunRecord, out_dir: &Path) -> anyhow::Result<()> {
     fs::create_dir_all(out_dir)
         .with_context(|| format!("cannot create the results directory {}", out_dir.display()))?;
     for format in Format::ALL {
@@ -76,7 +76,7 @@ pub fn write_all(run: &RunRecord, out_dir: &Path) -> anyhow::Result<()> {
 /// is atomic on one file system: readers and a later crash see the old file or the new one.
 /// No fsync: the guard is against a crashed batch, not a power cut, and a sync per object per
 /// file would dominate small batches.
-pub fn write_replacing(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub(crate) fn write_replacing(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let tmp = temporary_sibling(path);
     fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
     fs::rename(&tmp, path).with_context(|| {

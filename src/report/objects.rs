@@ -17,7 +17,7 @@ use crate::plane::Plane;
 use crate::robot::Tracking;
 
 /// Writes `<object>.above.obj`, `<object>.below.obj` and `<object>.loops.csv` into `dir`.
-pub fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
+pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the export directory {}", dir.display()))?;
     let n = plane.normal;
@@ -34,7 +34,7 @@ pub fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> R
 }
 
 /// Writes `<object>.path.csv` and `<object>.joints.csv` into `dir`.
-pub fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
+pub(crate) fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
     write_replacing(&dir.join(format!("{object}.path.csv")), &path_csv(path)?)?;
     write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)
 }

@@ -13,7 +13,7 @@ use super::Exporter;
 use crate::record::RunRecord;
 
 /// Label of the reference series.
-pub const THESIS_SERIES: &str = "thesis 2020 (Unity)";
+pub(crate) const THESIS_SERIES: &str = "thesis 2020 (Unity)";
 
 const SIZE: (u32, u32) = (800, 560);
 
@@ -28,7 +28,7 @@ const PALETTE: [RGBColor; 6] = [
 ];
 const THESIS_COLOUR: RGBColor = RGBColor(110, 110, 110);
 
-pub struct PlaneTimePlot;
+pub(crate) struct PlaneTimePlot;
 
 impl Exporter for PlaneTimePlot {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {
@@ -38,7 +38,7 @@ impl Exporter for PlaneTimePlot {
 
 /// `(triangles, plane ms)` per plane method, each sorted by triangle count. Points that a log
 /// axis cannot show (zero or missing time) are left out.
-pub fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
+pub(crate) fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
     let mut series: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     for row in &run.objects {
         if let (Some(method), Some(triangles), Some(ms)) = (&row.plane_method, row.triangles, row.plane_ms) {
@@ -54,7 +54,7 @@ pub fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
 }
 
 /// The SVG document.
-pub fn render(run: &RunRecord) -> anyhow::Result<String> {
+pub(crate) fn render(run: &RunRecord) -> anyhow::Result<String> {
     let ours = series_by_method(run);
     let thesis: Vec<(f64, f64)> =
         THESIS_TABLE_4_1.iter().map(|row| (row.triangles as f64, row.plane_ms)).collect();

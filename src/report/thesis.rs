@@ -5,7 +5,7 @@
 
 /// One row of the thesis' Table 4.1.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThesisRow {
+pub(crate) struct ThesisRow {
     pub object: &'static str,
     pub triangles: u64,
     pub plane_ms: f64,
@@ -24,7 +24,7 @@ const fn row(
 }
 
 /// Table 4.1 of the thesis, in its own order (by triangle count).
-pub const THESIS_TABLE_4_1: [ThesisRow; 13] = [
+pub(crate) const THESIS_TABLE_4_1: [ThesisRow; 13] = [
     row("cube", 12, 4.0, 0.0, 4.40),
     row("shield", 1070, 9.0, 0.1738, 2.74),
     row("stone", 1470, 10.0, 0.0062, 3.10),
@@ -41,7 +41,7 @@ pub const THESIS_TABLE_4_1: [ThesisRow; 13] = [
 ];
 
 /// The thesis row for one of our objects, if the object is one the thesis measured.
-pub fn thesis_row_for(object: &str) -> Option<&'static ThesisRow> {
+pub(crate) fn thesis_row_for(object: &str) -> Option<&'static ThesisRow> {
     let name = object.to_ascii_lowercase();
     THESIS_TABLE_4_1.iter().find(|row| {
         name.strip_prefix(row.object).is_some_and(|rest| !rest.starts_with(|c: char| c.is_ascii_alphabetic()))

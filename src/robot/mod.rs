@@ -5,18 +5,21 @@
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
 //! should point into the material.
 
-pub mod ccd;
-pub mod collision;
-pub mod dh;
-pub mod irb120;
-pub mod motion;
-pub mod track;
+pub(crate) mod ccd;
+pub(crate) mod collision;
+pub(crate) mod dh;
+pub(crate) mod irb120;
+pub(crate) mod motion;
+pub(crate) mod track;
 
-pub use ccd::{solve, IkOptions, IkSolution, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
-pub use collision::{Capsule, Collider, CollisionError};
-pub use dh::{DhChain, DhJoint, Frames, JointRange, Joints};
-pub use irb120::{max_tip_reach, LinkCapsule, HOME, IRB120, IRB120_CAPSULES, SHOULDER};
-pub use track::{track_path, TargetRecord, Tracking};
+pub use ccd::{solve, IkOptions, IkSolution};
+pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
+pub(crate) use collision::Collider;
+pub use dh::{DhChain, DhJoint, JointRange, Joints};
+pub(crate) use dh::Frames;
+pub use irb120::LinkCapsule;
+pub(crate) use irb120::{max_tip_reach, HOME, IRB120, IRB120_CAPSULES, SHOULDER};
+pub(crate) use track::{track_path, Tracking};
 
 use nalgebra::Point3;
 

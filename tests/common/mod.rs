@@ -8,31 +8,31 @@ use assert_cmd::Command;
 use serde_json::Value;
 
 /// The binary, run from the crate root so that `objects/` and `tests/fixtures/` resolve.
-pub fn cutsim() -> Command {
+pub(crate) fn cutsim() -> Command {
     let mut cmd = Command::cargo_bin("cutsim").expect("the cutsim binary is built");
     cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
     cmd
 }
 
-pub fn fixture(name: &str) -> PathBuf {
+pub(crate) fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
 }
 
-pub fn object(name: &str) -> PathBuf {
+pub(crate) fn object(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("objects").join(name)
 }
 
 /// The rows of `DIR/metrics.json`, keyed by object name.
-pub fn rows(dir: &Path) -> Vec<Value> {
+pub(crate) fn rows(dir: &Path) -> Vec<Value> {
     let text = std::fs::read_to_string(dir.join("metrics.json")).expect("metrics.json was written");
     let json: Value = serde_json::from_str(&text).expect("metrics.json is JSON");
     json["objects"].as_array().expect("an objects array").clone()
 }
 
-pub fn row<'a>(rows: &'a [Value], object: &str) -> &'a Value {
+pub(crate) fn row<'a>(rows: &'a [Value], object: &str) -> &'a Value {
     rows.iter().find(|r| r["object"] == object).unwrap_or_else(|| panic!("no row for {object}"))
 }
 
-pub fn f(row: &Value, key: &str) -> f64 {
+pub(crate) fn f(row: &Value, key: &str) -> f64 {
     row[key].as_f64().unwrap_or_else(|| panic!("{key} is not a number in {row}"))
 }
