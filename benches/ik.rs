@@ -2,6 +2,9 @@
 //! the robot frame, needle into the material, each target warm-started from the previous solution
 //! exactly as tracking does. The throughput line gives targets per second; divide to get µs/target.
 
+// criterion_main! defines the bench's `main`, which cannot carry a doc comment.
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use cutsim::path::{build_path, CutLoop, LoopKind, PathOptions, TargetKind};
 use cutsim::robot::{solve, IkOptions, Robot};

@@ -2,6 +2,9 @@
 //! against the thesis' Box complex on the same meshes in the same run, loading a 1.3M-triangle
 //! OBJ, and split + caps on the bunny and a 1.3M-triangle icosphere.
 
+// criterion_main! defines the bench's `main`, which cannot carry a doc comment.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::time::Duration;
 

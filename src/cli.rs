@@ -156,7 +156,10 @@ pub(crate) struct CheckArgs {
 
 impl CheckArgs {
     pub(crate) fn options(&self) -> CheckOptions {
-        CheckOptions { tolerance_pct: self.tolerance, timing_ratio: self.timings.then_some(self.timing_ratio) }
+        CheckOptions {
+            tolerance_pct: self.tolerance,
+            timing_ratio: self.timings.then_some(self.timing_ratio),
+        }
     }
 }
 
@@ -275,7 +278,9 @@ impl RobotArgs {
             ik_tol: self.ik_tol,
             ik_max_sweeps: self.ik_max_sweeps,
         };
-        settings.check_reach().map_err(|e| format!("{e}; move it closer (default --at {})", Xyz(DEFAULT_OBJECT_CENTRE)))?;
+        settings
+            .check_reach()
+            .map_err(|e| format!("{e}; move it closer (default --at {})", Xyz(DEFAULT_OBJECT_CENTRE)))?;
         Ok(Some(settings))
     }
 }

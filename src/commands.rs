@@ -91,8 +91,12 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
 }
 
 fn check(args: &CheckArgs) -> Result<ExitCode> {
-    let outcome =
-        crate::check::check_files(&args.metrics, &args.thresholds, args.baseline.as_deref(), &args.options())?;
+    let outcome = crate::check::check_files(
+        &args.metrics,
+        &args.thresholds,
+        args.baseline.as_deref(),
+        &args.options(),
+    )?;
     eprintln!("{outcome}");
     Ok(if outcome.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -114,7 +118,8 @@ fn man(args: &ManArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     };
     create_out_dir(dir)?;
-    clap_mangen::generate_to(command, dir).with_context(|| format!("cannot write man pages to {}", dir.display()))?;
+    clap_mangen::generate_to(command, dir)
+        .with_context(|| format!("cannot write man pages to {}", dir.display()))?;
     eprintln!("wrote man pages to {}", dir.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -213,7 +218,8 @@ fn key_figures(row: &Row) -> String {
 }
 
 fn create_out_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output directory {}", dir.display()))
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output directory {}", dir.display()))
 }
 
 fn list_paths(paths: &[PathBuf]) -> String {

@@ -53,7 +53,7 @@ fn check_passes_a_real_run_and_fails_a_doctored_one() {
         .args(["--thresholds", "thresholds.toml"])
         .output()
         .expect("runs");
-    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stdout));
+    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
 
     let mut json: Value =
         serde_json::from_str(&std::fs::read_to_string(&metrics).expect("read")).expect("json");
@@ -69,7 +69,7 @@ fn check_passes_a_real_run_and_fails_a_doctored_one() {
         .output()
         .expect("runs");
     assert_eq!(bad.status.code(), Some(1));
-    let report = String::from_utf8_lossy(&bad.stdout);
+    let report = String::from_utf8_lossy(&bad.stderr);
     let failures: Vec<&str> = report.lines().filter(|l| l.starts_with("FAIL")).collect();
     assert_eq!(failures.len(), 2, "{report}");
     assert!(failures[0].contains("teapot") && failures[0].contains("re_v_pct"), "{report}");

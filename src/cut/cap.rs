@@ -24,21 +24,21 @@ impl HasPosition for CapVertex {
 /// An orthonormal frame of the plane: `u × v = n`, so counter-clockwise in (u, v) is
 /// counter-clockwise seen from the `+n` side.
 #[derive(Debug, Clone, Copy)]
-pub struct PlaneFrame {
+pub(crate) struct PlaneFrame {
     pub origin: Point3<f64>,
     pub u: Vector3<f64>,
     pub v: Vector3<f64>,
 }
 
 impl PlaneFrame {
-    pub fn new(origin: Point3<f64>, n: &Vector3<f64>) -> Self {
+    pub(crate) fn new(origin: Point3<f64>, n: &Vector3<f64>) -> Self {
         let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
         let u = n.cross(&helper).normalize();
         let v = n.cross(&u);
         Self { origin, u, v }
     }
 
-    pub fn project(&self, p: &Point3<f64>) -> Vector2<f64> {
+    pub(crate) fn project(&self, p: &Point3<f64>) -> Vector2<f64> {
         let d = p - self.origin;
         Vector2::new(d.dot(&self.u), d.dot(&self.v))
     }
@@ -46,7 +46,7 @@ impl PlaneFrame {
 
 /// Why a section could not be capped.
 #[derive(Debug, Clone, PartialEq)]
-pub enum CapError {
+pub(crate) enum CapError {
     /// Loop edges of one solid cross each other.
     Crossing { conflicts: usize },
     /// Two distinct cut vertices fall on the same point of the plane.
@@ -57,7 +57,7 @@ pub enum CapError {
 
 /// Triangulates the region bounded by the directed `edges` (indices into `points`, 2D), keeping the
 /// faces inside by even–odd parity. Triangles are counter-clockwise in 2D, as indices into `points`.
-pub fn triangulate_section(
+pub(crate) fn triangulate_section(
     points: &[Vector2<f64>],
     edges: &[[usize; 2]],
 ) -> Result<Vec<[usize; 3]>, CapError> {
@@ -106,7 +106,7 @@ pub fn triangulate_section(
 }
 
 /// Area of a 2D triangle.
-pub fn triangle_area(a: &Vector2<f64>, b: &Vector2<f64>, c: &Vector2<f64>) -> f64 {
+pub(crate) fn triangle_area(a: &Vector2<f64>, b: &Vector2<f64>, c: &Vector2<f64>) -> f64 {
     0.5 * (b - a).perp(&(c - a)).abs()
 }
 

@@ -55,9 +55,11 @@ impl fmt::Display for LoopKind {
 /// left of travel, for `Hole` loops on the right. Starts at its point of least plane coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CutLoop {
+    /// Outer boundary, hole, or inside other material.
     pub kind: LoopKind,
     /// The solid (outer shell with its cavities) this loop bounds.
     pub solid: u32,
+    /// The loop's points, file coordinates (robot frame once placed).
     pub points: Vec<Point3<f64>>,
 }
 
@@ -66,29 +68,42 @@ pub struct CutLoop {
 pub struct CutResult {
     /// The part with `n·x ≥ d`, closed by its cap.
     pub above: Mesh,
+    /// The part with `n·x ≤ d`, closed by its cap.
     pub below: Mesh,
+    /// The section's loops, ordered.
     pub loops: Vec<CutLoop>,
+    /// Volume of `above`, file units³.
     pub volume_above: f64,
+    /// Volume of `below`, file units³.
     pub volume_below: f64,
+    /// Triangles of one cap (both halves get the same, mirrored).
     pub cap_triangles: usize,
+    /// Area of one cap, file units².
     pub cap_area: f64,
     /// Area enclosed by the loops (shoelace), computed without the caps.
     pub section_area: f64,
 }
 
+/// Why a plane gives no closed cut. The fields are the numbers the message quotes.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[allow(missing_docs)] // Each field is named in its variant's message.
 pub enum CutError {
+    /// Every triangle lies on one side.
     #[error("the plane {plane} leaves the {side} side empty; give a plane that crosses the object")]
     OneSideEmpty { side: &'static str, plane: String },
     #[error(
         "the section of solid {solid} in the plane {plane} has loops that cross each other ({conflicts} \
          conflicting edges): the shell intersects itself; repair the mesh"
     )]
+    /// The section's loops cross: the shell intersects itself.
     SelfIntersecting { solid: u32, plane: String, conflicts: usize },
+    /// Distinct cut vertices fall on one point.
     #[error("the section of solid {solid} in the plane {plane} has {vertices} cut vertices on only {distinct} distinct points")]
     CoincidentVertices { solid: u32, plane: String, vertices: usize, distinct: usize },
+    /// The cap leaves edges of the loops open.
     #[error("the cap of solid {solid} does not close the cut ({open} open edges); the section is not a set of simple loops")]
     CapNotClosed { solid: u32, open: usize },
+    /// The triangulation library refused the section.
     #[error("the section cannot be triangulated: {0}")]
     Triangulation(String),
 }

@@ -14,14 +14,14 @@ use crate::plane::Plane;
 
 /// Which side of the plane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
+pub(crate) enum Side {
     Above,
     Below,
 }
 
 /// The split mesh before capping.
 #[derive(Debug, Clone, Default)]
-pub struct Split {
+pub(crate) struct Split {
     /// The input positions followed by the cut vertices.
     pub positions: Vec<Point3<f64>>,
     /// Triangles of each half with the index of the input triangle they came from.
@@ -34,7 +34,7 @@ pub struct Split {
 }
 
 /// Splits `mesh` by `plane`; vertices within `epsilon` of the plane count as on it.
-pub fn split_mesh(mesh: &Mesh, plane: &Plane, epsilon: f64) -> Split {
+pub(crate) fn split_mesh(mesh: &Mesh, plane: &Plane, epsilon: f64) -> Split {
     let distance: Vec<f64> = mesh.positions.iter().map(|p| plane.distance(p)).collect();
     let class: Vec<i8> = distance
         .iter()

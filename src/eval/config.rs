@@ -9,7 +9,8 @@ use crate::cut::DEFAULT_ON_PLANE_EPSILON;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
-    max_tip_reach, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH, SHOULDER,
+    max_tip_reach, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH,
+    SHOULDER,
 };
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.

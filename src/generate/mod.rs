@@ -19,14 +19,13 @@ use thiserror::Error;
 use crate::mesh::obj::write_obj;
 use crate::mesh::Mesh;
 
-pub(crate) use crate::rng::SplitMix64;
 #[cfg(test)]
 pub(crate) use sphere::Bumps;
 pub use sphere::{bumpy_sphere, icosphere};
 
 /// One generated object.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Generated {
+pub(crate) struct Generated {
     /// File stem, e.g. `torus_r3`: unique across all families.
     pub name: String,
     pub mesh: Mesh,
@@ -40,7 +39,7 @@ pub struct Generated {
 
 /// Errors of the generator; each says what was wrong and what is accepted.
 #[derive(Debug, Error, PartialEq)]
-pub enum GenerateError {
+pub(crate) enum GenerateError {
     #[error("unknown object family '{name}'; known families: {}", known.join(", "))]
     UnknownFamily { name: String, known: Vec<String> },
     #[error("resolution {value} is out of range {min}..={max} (segments around a full circle)")]
@@ -84,23 +83,27 @@ const FAMILIES: &[(&str, FamilyBuilder)] = &[
 ];
 
 /// Every family name, in the order [`generate_all`] produces them.
-pub fn family_names() -> impl Iterator<Item = &'static str> {
+pub(crate) fn family_names() -> impl Iterator<Item = &'static str> {
     FAMILIES.iter().map(|(name, _)| *name)
 }
 
 /// Smallest accepted resolution: a square around each circle, the coarsest closed lathe.
-pub const MIN_RESOLUTION: u32 = 4;
+pub(crate) const MIN_RESOLUTION: u32 = 4;
 /// Largest accepted resolution: a sphere then has ~4 million triangles (about 250 MB of OBJ).
-pub const MAX_RESOLUTION: u32 = 2048;
+pub(crate) const MAX_RESOLUTION: u32 = 2048;
 
 /// The resolution of the shipped test set: every object gets between 12 and ~20k triangles and
 /// the whole set stays well under 15 MB of OBJ text.
-pub const DEFAULT_RESOLUTION: u32 = 80;
+pub(crate) const DEFAULT_RESOLUTION: u32 = 80;
 
 /// All variants of one family. `seed` only affects seeded families (the blobs); `resolution` is
 /// the number of segments around a full circle, in `MIN_RESOLUTION..=MAX_RESOLUTION`. Polyhedral
 /// families (cube, box, star prism, U shape) ignore it.
-pub fn generate_family(family: &str, seed: u64, resolution: u32) -> Result<Vec<Generated>, GenerateError> {
+pub(crate) fn generate_family(
+    family: &str,
+    seed: u64,
+    resolution: u32,
+) -> Result<Vec<Generated>, GenerateError> {
     if !(MIN_RESOLUTION..=MAX_RESOLUTION).contains(&resolution) {
         return Err(GenerateError::ResolutionOutOfRange {
             value: resolution,
@@ -119,13 +122,16 @@ pub fn generate_family(family: &str, seed: u64, resolution: u32) -> Result<Vec<G
 
 /// The variants of the named families in the given order (all families when empty).
 /// Every name is checked before anything is built.
-pub fn generate_all(
+pub(crate) fn generate_all(
     families: &[String],
     seed: u64,
     resolution: u32,
 ) -> Result<Vec<Generated>, GenerateError> {
-    let names: Vec<&str> =
-        if families.is_empty() { family_names().collect() } else { families.iter().map(String::as_str).collect() };
+    let names: Vec<&str> = if families.is_empty() {
+        family_names().collect()
+    } else {
+        families.iter().map(String::as_str).collect()
+    };
     if let Some(unknown) = names.iter().find(|n| !family_names().any(|f| f == **n)) {
         return generate_family(unknown, seed, resolution);
     }
@@ -147,7 +153,7 @@ fn provenance(g: &Generated, seed: u64, resolution: u32) -> String {
 }
 
 /// Writes `<dir>/<name>.obj` for every object (creating `dir` if needed) and returns the paths.
-pub fn write_set(
+pub(crate) fn write_set(
     dir: &Path,
     generated: &[Generated],
     seed: u64,

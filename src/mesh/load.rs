@@ -10,7 +10,7 @@ use nalgebra::Point3;
 use super::{Mesh, MeshError};
 
 /// Reads `path` as OBJ. Missing, unreadable, binary, empty and non-finite inputs are errors.
-pub fn read_obj(path: &Path) -> Result<Mesh, MeshError> {
+pub(crate) fn read_obj(path: &Path) -> Result<Mesh, MeshError> {
     let bytes = std::fs::read(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => MeshError::NotFound,
         _ => MeshError::Unreadable { reason: e.to_string() },
@@ -19,7 +19,7 @@ pub fn read_obj(path: &Path) -> Result<Mesh, MeshError> {
 }
 
 /// Parses OBJ text held in memory.
-pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
+pub(crate) fn parse_obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
     if bytes.contains(&0) {
         return Err(MeshError::NotObj { reason: "it contains binary data".into() });
     }

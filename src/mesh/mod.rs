@@ -23,11 +23,14 @@ pub use prepare::{load, prepare, PreparedMesh};
 /// is oriented (the signed volume is then positive).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertex positions.
     pub positions: Vec<Point3<f64>>,
+    /// Corner indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
 }
 
 impl Mesh {
+    /// A mesh of these vertices and triangles.
     pub fn new(positions: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Self {
         Self { positions, triangles }
     }

@@ -8,7 +8,7 @@ use std::path::Path;
 use super::Mesh;
 
 /// Writes `mesh` as OBJ text (1-based indices) with a comment line on top.
-pub fn write_obj(mesh: &Mesh, comment: &str, out: &mut impl Write) -> io::Result<()> {
+pub(crate) fn write_obj(mesh: &Mesh, comment: &str, out: &mut impl Write) -> io::Result<()> {
     for line in comment.lines() {
         writeln!(out, "# {line}")?;
     }

@@ -13,13 +13,17 @@ use super::{load::read_obj, Mesh, MeshError};
 /// A closed, consistently oriented mesh and what it took to get there.
 #[derive(Debug, Clone)]
 pub struct PreparedMesh {
+    /// The welded, repaired, outward mesh.
     pub mesh: Mesh,
+    /// Connected components.
     pub shells: usize,
     /// Closed as loaded (after welding), before any hole was filled.
     pub closed: bool,
     /// Holes were filled or triangles/shells turned.
     pub repaired: bool,
+    /// Volume, centroid and inertia of the solid.
     pub mass: MassProperties,
+    /// Every repair and suspicion, one sentence each.
     pub warnings: Vec<String>,
     /// Pairs of shells that overlap without nesting (their overlap counts twice).
     pub crossing_shells: Vec<(usize, usize)>,

@@ -13,7 +13,7 @@ use super::Mesh;
 
 /// Closes every boundary loop with a fan from a new vertex at the loop's centroid (one triangle
 /// for a three-edge loop). Returns the length of each loop closed.
-pub fn fill_holes(mesh: &mut Mesh) -> Result<Vec<usize>, String> {
+pub(crate) fn fill_holes(mesh: &mut Mesh) -> Result<Vec<usize>, String> {
     let loops = boundary_loops(mesh)?;
     let mut lengths = Vec::with_capacity(loops.len());
     for lp in loops {
@@ -46,7 +46,7 @@ struct Shell {
 
 /// How nesting changed the shells.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct Nesting {
+pub(crate) struct Nesting {
     /// Nesting depth of each shell (0 = outermost).
     pub depth: Vec<usize>,
     /// The innermost shell containing each shell, if any.
@@ -58,7 +58,7 @@ pub struct Nesting {
 }
 
 /// Orients every closed shell by its nesting depth (see the module docs).
-pub fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Nesting {
+pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Nesting {
     let mut list: Vec<Shell> = (0..shells)
         .map(|_| Shell { triangles: Vec::new(), lo: Point3::origin(), hi: Point3::origin(), volume6: 0.0 })
         .collect();

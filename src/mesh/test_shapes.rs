@@ -5,12 +5,12 @@ use nalgebra::Point3;
 use super::Mesh;
 
 /// The unit cube [0,1]³, outward, 12 triangles.
-pub fn cube() -> Mesh {
+pub(crate) fn cube() -> Mesh {
     box_mesh(Point3::origin(), Point3::new(1.0, 1.0, 1.0))
 }
 
 /// An axis-aligned box between `lo` and `hi`, outward, 12 triangles.
-pub fn box_mesh(lo: Point3<f64>, hi: Point3<f64>) -> Mesh {
+pub(crate) fn box_mesh(lo: Point3<f64>, hi: Point3<f64>) -> Mesh {
     let p = |x: bool, y: bool, z: bool| {
         Point3::new(if x { hi.x } else { lo.x }, if y { hi.y } else { lo.y }, if z { hi.z } else { lo.z })
     };
@@ -42,13 +42,13 @@ pub fn box_mesh(lo: Point3<f64>, hi: Point3<f64>) -> Mesh {
 }
 
 /// The mesh without its two top (+z) triangles of a [`box_mesh`].
-pub fn with_open_top(mut mesh: Mesh) -> Mesh {
+pub(crate) fn with_open_top(mut mesh: Mesh) -> Mesh {
     mesh.triangles.drain(2..4);
     mesh
 }
 
 /// All meshes in one, indices offset.
-pub fn merge(meshes: &[Mesh]) -> Mesh {
+pub(crate) fn merge(meshes: &[Mesh]) -> Mesh {
     let mut out = Mesh::default();
     for m in meshes {
         let base = out.positions.len() as u32;
@@ -59,7 +59,7 @@ pub fn merge(meshes: &[Mesh]) -> Mesh {
 }
 
 /// A UV sphere with `segments` around and `segments / 2` rings, outward.
-pub fn uv_sphere(center: Point3<f64>, radius: f64, segments: u32) -> Mesh {
+pub(crate) fn uv_sphere(center: Point3<f64>, radius: f64, segments: u32) -> Mesh {
     let rings = (segments / 2).max(2);
     let mut positions = vec![center + nalgebra::Vector3::new(0.0, 0.0, radius)];
     for r in 1..rings {

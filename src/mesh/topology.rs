@@ -13,7 +13,7 @@ type HalfEdge = u32;
 
 /// The edge-sharing structure of a mesh, computed by sorting half-edges by their endpoints.
 #[derive(Debug, Clone)]
-pub struct Topology {
+pub(crate) struct Topology {
     /// Shell index of every triangle, numbered in order of each shell's first triangle.
     pub shell_of: Vec<u32>,
     pub shells: usize,
@@ -26,7 +26,7 @@ pub struct Topology {
 }
 
 impl Topology {
-    pub fn is_closed(&self) -> bool {
+    pub(crate) fn is_closed(&self) -> bool {
         self.boundary_edges == 0
     }
 }
@@ -57,7 +57,7 @@ fn edge_groups(edges: &[(u64, HalfEdge)]) -> impl Iterator<Item = &[(u64, HalfEd
 }
 
 /// Finds shells, boundary and non-manifold edges.
-pub fn analyse(mesh: &Mesh) -> Topology {
+pub(crate) fn analyse(mesh: &Mesh) -> Topology {
     let n = mesh.triangles.len();
     let edges = sorted_half_edges(mesh);
     let mut parent: Vec<u32> = (0..n as u32).collect();
@@ -120,7 +120,7 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
 
 /// What [`orient_consistently`] did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Orientation {
+pub(crate) struct Orientation {
     /// Triangles turned to agree with their shell's first triangle.
     pub flipped: usize,
     /// Shells with no consistent orientation (a Möbius strip or worse).
@@ -129,7 +129,7 @@ pub struct Orientation {
 
 /// Turns triangles so that across every manifold edge the two triangles traverse it in opposite
 /// directions, spreading from each shell's first triangle. Non-manifold edges do not propagate.
-pub fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orientation {
+pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orientation {
     let n = mesh.triangles.len();
     let mut flip = vec![None::<bool>; n];
     let mut report = Orientation::default();
@@ -176,7 +176,7 @@ pub fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orientation 
 /// The boundary of an open mesh as closed vertex loops, each following its unmatched half-edges
 /// (so a cap that closes it must run the other way). Fails if the unmatched half-edges do not
 /// chain into loops.
-pub fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
+pub(crate) fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
     let edges = sorted_half_edges(mesh);
     let mut unmatched: Vec<(u32, u32)> = Vec::new();
     for group in edge_groups(&edges) {
@@ -201,7 +201,7 @@ pub fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
 /// smallest edge not yet used. Where several unused edges leave a vertex, `choose(previous, at,
 /// ends)` picks which to follow from their end vertices (ascending). Fails if the edges do not
 /// close up.
-pub fn chain_loops(
+pub(crate) fn chain_loops(
     mut edges: Vec<(u32, u32)>,
     mut choose: impl FnMut(u32, u32, &[u32]) -> usize,
 ) -> Result<Vec<Vec<u32>>, String> {

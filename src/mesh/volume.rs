@@ -20,18 +20,18 @@ pub struct MassProperties {
 
 /// Six times the signed volume of the tetrahedron (o, a, b, c).
 #[inline]
-pub fn tet6(o: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> f64 {
+pub(crate) fn tet6(o: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> f64 {
     (a - o).dot(&(b - o).cross(&(c - o)))
 }
 
 /// Centre of the axis-aligned bounding box, a good reference point for the tetrahedron sums.
-pub fn bbox_center(positions: &[Point3<f64>]) -> Point3<f64> {
+pub(crate) fn bbox_center(positions: &[Point3<f64>]) -> Point3<f64> {
     let (lo, hi) = bounding_box(positions);
     nalgebra::center(&lo, &hi)
 }
 
 /// Axis-aligned bounding box `(min, max)`; the origin twice for no points.
-pub fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
+pub(crate) fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
     let Some(first) = positions.first() else {
         return (Point3::origin(), Point3::origin());
     };
@@ -39,7 +39,7 @@ pub fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
 }
 
 /// Signed volume of the mesh.
-pub fn signed_volume(mesh: &Mesh) -> f64 {
+pub(crate) fn signed_volume(mesh: &Mesh) -> f64 {
     let o = bbox_center(&mesh.positions);
     (0..mesh.triangles.len())
         .map(|t| {
@@ -55,7 +55,7 @@ pub fn signed_volume(mesh: &Mesh) -> f64 {
 /// Each signed tetrahedron (o, a, b, c) contributes its volume, first and second moments; the
 /// second moment of a tetrahedron with one vertex at the origin is
 /// `det/120 · (Σ v vᵀ + (Σ v)(Σ v)ᵀ)` over its three other vertices.
-pub fn mass_properties(mesh: &Mesh) -> MassProperties {
+pub(crate) fn mass_properties(mesh: &Mesh) -> MassProperties {
     let o = bbox_center(&mesh.positions);
     let mut volume6 = 0.0;
     let mut first = Vector3::zeros();

@@ -12,7 +12,7 @@ use super::Mesh;
 
 /// What welding changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct WeldReport {
+pub(crate) struct WeldReport {
     /// Positions merged into an earlier identical one.
     pub welded: usize,
     /// Distinct positions closer than the near-duplicate tolerance to another one.
@@ -25,10 +25,10 @@ pub struct WeldReport {
 
 /// Relative tolerance (of the bounding-box diagonal) under which distinct positions count as
 /// near-duplicates in the report.
-pub const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
+pub(crate) const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 
 /// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices.
-pub fn weld(mesh: &Mesh) -> (Mesh, WeldReport) {
+pub(crate) fn weld(mesh: &Mesh) -> (Mesh, WeldReport) {
     let mut report = WeldReport::default();
     let key = |p: &Point3<f64>| p.coords.map(|c| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() });
     // FxHash: a fast, deterministic hash for keys that come from the file, not from an attacker.
@@ -109,7 +109,7 @@ fn sort3(t: [u32; 3]) -> ([u32; 3], i32) {
 }
 
 /// Drops vertices no triangle uses, keeping the order of the rest.
-pub fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>) -> Mesh {
+pub(crate) fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>) -> Mesh {
     let mut new_index = vec![u32::MAX; positions.len()];
     for t in &triangles {
         for &i in t {

@@ -38,14 +38,18 @@ impl TargetKind {
 /// One tool target: where the tip should be and, if given, where the needle should point (unit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Target {
+    /// Tool tip, robot frame.
     pub position: Point3<f64>,
+    /// Needle axis, unit, robot frame.
     pub direction: Option<Vector3<f64>>,
+    /// What the robot does here.
     pub kind: TargetKind,
 }
 
 /// The ordered targets of one object, and how many loops could not be cut.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct NeedlePath {
+    /// In the order the robot visits them.
     pub targets: Vec<Target>,
     /// Loops left out: `Inside` loops and degenerate ones (fewer than three distinct points, zero
     /// area or non-finite coordinates).

@@ -32,7 +32,7 @@ const NOT_ALL_ZERO: f64 = 1e-9;
 
 /// Normal of the best plane through `origin` (the centroid) found for a mesh of volume `total`
 /// (unit), and the number of volume evaluations (memo misses).
-pub fn box_normal(mesh: &Mesh, origin: Point3<f64>, total: f64, seed: u64) -> (Vector3<f64>, usize) {
+pub(crate) fn box_normal(mesh: &Mesh, origin: Point3<f64>, total: f64, seed: u64) -> (Vector3<f64>, usize) {
     let mut rng = SplitMix64::new(seed);
     let mut memo: HashMap<[u64; 3], f64> = HashMap::new();
     let mut f = |x: &Vector3<f64>| -> f64 {

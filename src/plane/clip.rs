@@ -10,7 +10,7 @@ use crate::mesh::Mesh;
 
 /// A triangle's part above a plane, as sums that add up over triangles.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Clipped {
+pub(crate) struct Clipped {
     /// Six times the cone volume from the apex over the part above.
     pub cone6: f64,
     /// Twice the signed area of the triangle (apex, cut start, cut end), counter-clockwise seen
@@ -40,7 +40,7 @@ fn det6(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
 /// `n` (the cap that closes the part above faces `−n` and runs the other way), so the segments'
 /// fans from `p` sum to the section with holes subtracted, whatever the nesting.
 #[inline]
-pub fn clip_triangle(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector3<f64>) -> Clipped {
+pub(crate) fn clip_triangle(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector3<f64>) -> Clipped {
     let s = [n.dot(&t[0]) - d, n.dot(&t[1]) - d, n.dot(&t[2]) - d];
     let above = [s[0] > 0.0, s[1] > 0.0, s[2] > 0.0];
     let count = above.iter().filter(|&&x| x).count();
@@ -74,13 +74,13 @@ pub fn clip_triangle(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector
 /// Six times the cone volume from apex `p` (on the plane) over the part of triangle `t` above
 /// `n·x = d`.
 #[inline]
-pub fn clipped_cone6(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector3<f64>) -> f64 {
+pub(crate) fn clipped_cone6(t: &[Vector3<f64>; 3], n: &Vector3<f64>, d: f64, p: &Vector3<f64>) -> f64 {
     clip_triangle(t, n, d, p).cone6
 }
 
 /// Volume above `n·(x − origin) = d` (unit `n`) by clipping every triangle of the mesh: the
 /// thesis' cost model, linear in the triangle count, and the reference the tree is tested against.
-pub fn volume_above_full_pass(mesh: &Mesh, origin: Point3<f64>, n: &Vector3<f64>, d: f64) -> f64 {
+pub(crate) fn volume_above_full_pass(mesh: &Mesh, origin: Point3<f64>, n: &Vector3<f64>, d: f64) -> f64 {
     let p = n * d;
     let six: f64 = (0..mesh.triangles.len())
         .map(|t| clipped_cone6(&mesh.corners(t).map(|v| v - origin), n, d, &p))

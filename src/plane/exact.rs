@@ -24,7 +24,7 @@ use crate::mesh::volume::MassProperties;
 const FINAL_STEP: f64 = 1e-9;
 
 /// Normal of the halving plane through the tree's origin (the centroid) and the evaluations made.
-pub fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, usize) {
+pub(crate) fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, usize) {
     let (n0, u) = principal_axes(mass);
     let half = tree.volume() / 2.0;
     let normal = |theta: f64| n0 * theta.cos() + u * theta.sin();
@@ -58,7 +58,7 @@ pub fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, 
 
 /// The axes of least and greatest inertia (unit, each with its largest component positive so the
 /// choice does not depend on the eigen solver's sign).
-pub fn principal_axes(mass: &MassProperties) -> (Vector3<f64>, Vector3<f64>) {
+pub(crate) fn principal_axes(mass: &MassProperties) -> (Vector3<f64>, Vector3<f64>) {
     let eigen = SymmetricEigen::new(mass.inertia);
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
@@ -71,7 +71,7 @@ pub fn principal_axes(mass: &MassProperties) -> (Vector3<f64>, Vector3<f64>) {
 }
 
 /// `v` or `−v`, whichever points up: `z > 0`, else `y > 0`, else `x > 0` (the thesis' `C > 0`).
-pub fn upward(v: Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn upward(v: Vector3<f64>) -> Vector3<f64> {
     let key = if v.z != 0.0 {
         v.z
     } else if v.y != 0.0 {
@@ -87,7 +87,7 @@ pub fn upward(v: Vector3<f64>) -> Vector3<f64> {
 }
 
 /// `v` or `−v`, whichever has its largest-magnitude component positive (ties: the first).
-pub fn canonical_sign(v: Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn canonical_sign(v: Vector3<f64>) -> Vector3<f64> {
     let i = v.iamax();
     if v[i] < 0.0 {
         -v

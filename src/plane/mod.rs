@@ -76,7 +76,9 @@ impl FromStr for PlaneMethod {
 /// A plane `normal·x = offset` in the input file's coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
+    /// Unit normal; "above" is the side it points to.
     pub normal: Vector3<f64>,
+    /// `d` of `n·x = d`.
     pub offset: f64,
 }
 
@@ -90,6 +92,7 @@ impl Plane {
 /// The answer of a plane search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaneSearch {
+    /// The halving plane found.
     pub plane: Plane,
     /// How many times the volume on one side was computed.
     pub evaluations: usize,

@@ -5,7 +5,7 @@
 
 /// A point of a function with its value and derivative.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
+pub(crate) struct Sample {
     pub x: f64,
     pub f: f64,
     /// `f′(x)`; NaN or 0 where unknown, which makes the first step a bisection.
@@ -22,7 +22,7 @@ const MAX_NEWTON: usize = 100;
 /// shrinks the bracket by its sign. Stops on a zero, when the bracket cannot be split, or after
 /// evaluating a Newton step no longer than `final_step`: convergence is then quadratic, so that
 /// last point is exact to rounding. Returns the evaluated sample with the smallest |f|.
-pub fn newton_bracketed(
+pub(crate) fn newton_bracketed(
     mut f: impl FnMut(f64) -> (f64, f64),
     a: Sample,
     b: Sample,

@@ -14,9 +14,9 @@ use nalgebra::{Point3, Vector3};
 const WRIST_FRAME: usize = 4;
 
 /// Default tip-to-target distance at which CCD stops, metres (0.01 mm).
-pub const DEFAULT_IK_TOL: f64 = 1e-5;
+pub(crate) const DEFAULT_IK_TOL: f64 = 1e-5;
 /// Default sweeps per target at most.
-pub const DEFAULT_IK_MAX_SWEEPS: u64 = 200;
+pub(crate) const DEFAULT_IK_MAX_SWEEPS: u64 = 200;
 
 /// CCD settings.
 #[derive(Debug, Clone, PartialEq)]

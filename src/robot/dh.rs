@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Number of revolute joints of the arm.
-pub const JOINTS: usize = 6;
+pub(crate) const JOINTS: usize = 6;
 
 /// Joint angles in radians, waist first.
 pub type Joints = [f64; JOINTS];
@@ -17,11 +17,14 @@ pub type Joints = [f64; JOINTS];
 /// Closed interval of allowed joint angles, radians.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointRange {
+    /// Smallest allowed angle, radians.
     pub min: f64,
+    /// Largest allowed angle, radians.
     pub max: f64,
 }
 
 impl JointRange {
+    /// The range `min ..= max`.
     pub const fn new(min: f64, max: f64) -> Self {
         Self { min, max }
     }
@@ -31,6 +34,7 @@ impl JointRange {
         Self { min: -half, max: half }
     }
 
+    /// Whether `q` is allowed.
     pub fn contains(&self, q: f64) -> bool {
         q >= self.min && q <= self.max
     }
@@ -62,7 +66,7 @@ impl JointRange {
 }
 
 /// Angular distance between two angles, in `[0, π]`.
-pub fn circular_distance(a: f64, b: f64) -> f64 {
+pub(crate) fn circular_distance(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(std::f64::consts::TAU);
     d.min(std::f64::consts::TAU - d)
 }
@@ -78,6 +82,7 @@ pub struct DhJoint {
     pub a: f64,
     /// Twist about the new x, radians.
     pub alpha: f64,
+    /// Allowed joint angles.
     pub range: JointRange,
     /// Maximum joint speed, rad/s.
     pub speed: f64,
@@ -125,13 +130,14 @@ impl Frames {
 }
 
 /// Tip of a needle of `tool_length` along the z axis of `flange`.
-pub fn tool_tip(flange: &Isometry3<f64>, tool_length: f64) -> Point3<f64> {
+pub(crate) fn tool_tip(flange: &Isometry3<f64>, tool_length: f64) -> Point3<f64> {
     flange * Point3::new(0.0, 0.0, tool_length)
 }
 
 /// A serial chain of six revolute DH joints.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DhChain {
+    /// Waist first.
     pub joints: [DhJoint; JOINTS],
 }
 

@@ -14,7 +14,7 @@ const fn deg(d: f64) -> f64 {
 }
 
 /// The IRB 120 table of DESIGN.md step 6 (ranges and speeds from the ABB product specification).
-pub const IRB120: DhChain = DhChain {
+pub(crate) const IRB120: DhChain = DhChain {
     joints: [
         // 1 waist
         DhJoint {
@@ -75,43 +75,48 @@ pub const IRB120: DhChain = DhChain {
 
 /// Distance from the wrist centre (where axes 4, 5, 6 meet: the origin of frames 4 and 5) to the
 /// flange, metres.
-pub const WRIST_TO_FLANGE: f64 = 0.072;
+pub(crate) const WRIST_TO_FLANGE: f64 = 0.072;
 
 /// The shoulder axis' point above the waist, robot base frame, metres (d1 of the table).
-pub const SHOULDER: Point3<f64> = Point3::new(0.0, 0.0, 0.290);
+pub(crate) const SHOULDER: Point3<f64> = Point3::new(0.0, 0.0, 0.290);
 
 /// Largest distance from [`SHOULDER`] to the wrist centre, metres: the upper arm (a2) plus the
 /// elbow-to-wrist offset √(a3² + d4²), about 0.58 m.
-pub fn wrist_reach() -> f64 {
+pub(crate) fn wrist_reach() -> f64 {
     let j = &IRB120.joints;
     j[1].a + j[2].a.hypot(j[3].d)
 }
 
 /// Largest distance from [`SHOULDER`] to the needle tip with a needle of `tool_length`, metres.
-pub fn max_tip_reach(tool_length: f64) -> f64 {
+pub(crate) fn max_tip_reach(tool_length: f64) -> f64 {
     wrist_reach() + WRIST_TO_FLANGE + tool_length
 }
 
 /// Home pose: arm upright, forearm forward, wrist bent 90° so the needle points straight down from
 /// the flange at (0.302, 0, 0.558) m. Away from the wrist singularity q5 = 0 and well inside every
 /// range, so tracking starts with room to move every joint both ways.
-pub const HOME: Joints = [0.0, 0.0, 0.0, 0.0, FRAC_PI_2, 0.0];
+pub(crate) const HOME: Joints = [0.0, 0.0, 0.0, 0.0, FRAC_PI_2, 0.0];
 
 /// A link enclosed by a capsule: the segment `a → b`, both given in DH frame `frame`, swept by a
 /// ball of `radius`. Joints `1..=frame` move it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkCapsule {
+    /// Link name in messages and tables (`upper_arm`).
     pub name: &'static str,
+    /// DH frame that carries the segment.
     pub frame: usize,
+    /// Segment start, in `frame`, metres.
     pub a: Point3<f64>,
+    /// Segment end, in `frame`, metres.
     pub b: Point3<f64>,
+    /// Ball radius, metres.
     pub radius: f64,
 }
 
 /// IRB 120 link capsules. Frame 1 sits on the shoulder axis, frame 2 on the elbow axis, frame 3
 /// 0.070 m up the elbow housing (its z runs along the forearm), frame 4 at the wrist centre, frame 6
 /// at the flange (z along the needle).
-pub const IRB120_CAPSULES: [LinkCapsule; 4] = [
+pub(crate) const IRB120_CAPSULES: [LinkCapsule; 4] = [
     // Upper arm: shoulder axis to elbow axis. In frame 2 the shoulder lies 0.270 m back along x.
     LinkCapsule {
         name: "upper_arm",

@@ -15,8 +15,8 @@ pub(crate) mod track;
 pub use ccd::{solve, IkOptions, IkSolution};
 pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 pub(crate) use collision::Collider;
-pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub(crate) use dh::Frames;
+pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub use irb120::LinkCapsule;
 pub(crate) use irb120::{max_tip_reach, HOME, IRB120, IRB120_CAPSULES, SHOULDER};
 pub(crate) use track::{track_path, Tracking};
@@ -39,9 +39,11 @@ pub const DEFAULT_OBJECT_CENTRE: [f64; 3] = [0.30, 0.0, 0.30];
 /// An arm with its needle: kinematics, collision capsules and home pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
+    /// Kinematics, ranges and speeds.
     pub chain: DhChain,
     /// Needle length from the flange to the tip along flange z, metres.
     pub tool_length: f64,
+    /// Collision capsules of the links.
     pub capsules: Vec<LinkCapsule>,
     /// Radius of the needle shaft for collision checks, metres.
     pub needle_radius: f64,
@@ -94,9 +96,9 @@ impl Default for Robot {
 
 /// Everything tracking needs besides the path and the object.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RobotConfig {
-    pub robot: Robot,
-    pub ik: IkOptions,
+pub(crate) struct RobotConfig {
+    pub(crate) robot: Robot,
+    pub(crate) ik: IkOptions,
     /// Joint-space interpolation between targets is checked for collisions every this many radians
     /// of the largest joint change (default 2°).
     pub interpolation_step: f64,

@@ -7,7 +7,7 @@
 use super::dh::{DhChain, Joints};
 
 /// Duration of the move `from → to` at full joint speed, seconds.
-pub fn segment_time(chain: &DhChain, from: &Joints, to: &Joints) -> f64 {
+pub(crate) fn segment_time(chain: &DhChain, from: &Joints, to: &Joints) -> f64 {
     chain
         .joints
         .iter()
@@ -17,13 +17,13 @@ pub fn segment_time(chain: &DhChain, from: &Joints, to: &Joints) -> f64 {
 }
 
 /// Total time of visiting `path` in order, seconds.
-pub fn cycle_time(chain: &DhChain, path: &[Joints]) -> f64 {
+pub(crate) fn cycle_time(chain: &DhChain, path: &[Joints]) -> f64 {
     path.windows(2).map(|w| segment_time(chain, &w[0], &w[1])).sum()
 }
 
 /// Interior joint vectors of `from → to`, one every `step` radians of the largest joint change
 /// (the endpoints are not included: they are checked as targets).
-pub fn interpolation_samples<'a>(
+pub(crate) fn interpolation_samples<'a>(
     from: &'a Joints,
     to: &Joints,
     step: f64,

@@ -13,11 +13,11 @@ use crate::path::{NeedlePath, TargetKind};
 use nalgebra::{Point3, Vector3};
 
 /// A cut target counts as reached within this distance, metres (1 mm).
-pub const REACHED_DISTANCE: f64 = 1e-3;
+pub(crate) const REACHED_DISTANCE: f64 = 1e-3;
 
 /// The outcome at one target.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TargetRecord {
+pub(crate) struct TargetRecord {
     pub kind: TargetKind,
     pub q: Joints,
     pub target: Point3<f64>,
@@ -34,7 +34,7 @@ pub struct TargetRecord {
 
 /// Per-target records and the aggregates the metrics table reports.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Tracking {
+pub(crate) struct Tracking {
     pub records: Vec<TargetRecord>,
     /// Number of cut targets.
     pub targets: usize,
@@ -66,7 +66,7 @@ fn percentile(sorted: &[f64], pct: f64) -> f64 {
 }
 
 /// Runs CCD over every target of `path` in order, from the home pose of `config.robot`.
-pub fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Collider>) -> Tracking {
+pub(crate) fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Collider>) -> Tracking {
     let robot = &config.robot;
     let mut q = robot.home;
     let mut joints_path = vec![q];
