@@ -10,7 +10,7 @@ pub(crate) mod split;
 use std::collections::BTreeMap;
 use std::fmt;
 
-use nalgebra::{Point3, Vector2};
+use nalgebra::{Point3, Vector2, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -250,6 +250,18 @@ fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
 }
 
 /// The signed area (shoelace) of a closed 2D polygon.
+/// Signed area of a closed polygon about unit `n` (positive: counter-clockwise seen from `+n`),
+/// by a fan from its first point; the closing point may be repeated or not.
+pub(crate) fn signed_area_about(points: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
+    let Some(o) = points.first() else { return 0.0 };
+    let mut sum = Vector3::zeros();
+    for w in points.windows(2).skip(1) {
+        sum += (w[0] - o).cross(&(w[1] - o));
+    }
+    sum.dot(n) / 2.0
+}
+
+/// Signed area of a polygon in plane coordinates (shoelace).
 fn signed_area(points: &[Vector2<f64>]) -> f64 {
     let n = points.len();
     (0..n).map(|i| points[i].perp(&points[(i + 1) % n])).sum::<f64>() / 2.0

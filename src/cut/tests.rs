@@ -33,16 +33,6 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
 
-/// Signed area of a loop about the plane normal (positive: counter-clockwise seen from `+n`).
-fn signed_area_about(points: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
-    let o = points[0];
-    let mut sum = Vector3::zeros();
-    for w in 1..points.len().saturating_sub(1) {
-        sum += (points[w] - o).cross(&(points[w + 1] - o));
-    }
-    sum.dot(n) / 2.0
-}
-
 /// Everything every cut must satisfy; `Err` says which property broke and by how much.
 fn check_cut(prepared: &PreparedMesh, plane: &Plane, cut: &CutResult) -> Result<(), String> {
     let input_non_manifold = analyse(&prepared.mesh).non_manifold_edges;
@@ -91,7 +81,7 @@ fn check_cut(prepared: &PreparedMesh, plane: &Plane, cut: &CutResult) -> Result<
         if lp.points.len() < 3 {
             return Err(format!("loop {i} has {} points", lp.points.len()));
         }
-        let area = signed_area_about(&lp.points, &plane.normal);
+        let area = super::signed_area_about(&lp.points, &plane.normal);
         let counter_clockwise = area > 0.0;
         if !counter_clockwise {
             return Err(format!("loop {i} ({}) has signed area {area:e} about n", lp.kind));
@@ -233,7 +223,8 @@ fn touching_boxes_give_two_loops_through_one_shared_vertex() {
     for lp in &cut.loops {
         assert_eq!(lp.points.iter().filter(|p| **p == shared).count(), 1, "{:?}", lp.points);
     }
-    let mut areas: Vec<f64> = cut.loops.iter().map(|l| signed_area_about(&l.points, &Vector3::z())).collect();
+    let mut areas: Vec<f64> =
+        cut.loops.iter().map(|l| super::signed_area_about(&l.points, &Vector3::z())).collect();
     areas.sort_by(f64::total_cmp);
     assert!(relative(areas[0], 1.0) < 1e-12 && relative(areas[1], 1.5) < 1e-12, "{areas:?}");
 }
@@ -299,7 +290,7 @@ fn loops_run_counter_clockwise_from_plus_n_and_holes_are_marked() {
         let n = Vector3::from(normal);
         let area = |k| {
             let lp = cut.loops.iter().find(|l| l.kind == k).unwrap();
-            signed_area_about(&lp.points, &n)
+            super::signed_area_about(&lp.points, &n)
         };
         assert!(relative(area(LoopKind::Outer), ngon_area(24, 2.0)) < 1e-12);
         assert!(relative(area(LoopKind::Hole), ngon_area(24, 1.0)) < 1e-12);

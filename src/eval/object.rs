@@ -13,7 +13,7 @@ use crate::mesh::PreparedMesh;
 use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
 use crate::plane::Plane;
-use crate::record::Row;
+use crate::record::{without_negative_zeros, Row};
 use crate::report::{export_cut, export_robot};
 use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
 
@@ -38,7 +38,7 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
         }
     }
     row.total_ms = Some(started.elapsed().as_secs_f64() * 1e3);
-    row
+    without_negative_zeros(row)
 }
 
 fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {

@@ -133,13 +133,13 @@ pub(crate) fn densify(profile: &[[f64; 2]], max_step: f64) -> Profile {
     out
 }
 
-/// A circular arc of the profile from angle `from` to `to` (radians, about `center`), both
+/// A circular arc of the profile from angle `from` to `to` (radians, about `centre`), both
 /// ends included, in `pieces` equal steps.
-pub(crate) fn arc(center: [f64; 2], radius: f64, from: f64, to: f64, pieces: usize) -> Profile {
+pub(crate) fn arc(centre: [f64; 2], radius: f64, from: f64, to: f64, pieces: usize) -> Profile {
     (0..=pieces)
         .map(|k| {
             let a = from + (to - from) * k as f64 / pieces as f64;
-            [center[0] + radius * a.cos(), center[1] + radius * a.sin()]
+            [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
         })
         .collect()
 }

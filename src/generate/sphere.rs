@@ -126,10 +126,10 @@ impl Bumps {
                 let z = rng.range(-1.0, 1.0);
                 let phi = rng.range(0.0, std::f64::consts::TAU);
                 let s = (1.0 - z * z).sqrt();
-                let center = Vector3::new(s * phi.cos(), s * phi.sin(), z);
+                let centre = Vector3::new(s * phi.cos(), s * phi.sin(), z);
                 let amplitude = rng.range(-1.0, 1.0);
                 let width = rng.range(0.3, 0.7);
-                (center, amplitude, width)
+                (centre, amplitude, width)
             })
             .collect();
         let total: f64 = bumps.iter().map(|b| b.1.abs()).sum();

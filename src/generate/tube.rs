@@ -12,12 +12,12 @@ use super::build::{capped_grid, periodic_grid};
 use super::quadrature;
 use crate::mesh::Mesh;
 
-/// The ring of `m` points of radius `a` about `center` in the plane spanned by `n` and `b`.
-fn ring(center: Point3<f64>, n: Vector3<f64>, b: Vector3<f64>, a: f64, m: usize) -> Vec<Point3<f64>> {
+/// The ring of `m` points of radius `a` about `centre` in the plane spanned by `n` and `b`.
+fn ring(centre: Point3<f64>, n: Vector3<f64>, b: Vector3<f64>, a: f64, m: usize) -> Vec<Point3<f64>> {
     (0..m)
         .map(|i| {
             let u = TAU * i as f64 / m as f64;
-            center + a * (u.cos() * n + u.sin() * b)
+            centre + a * (u.cos() * n + u.sin() * b)
         })
         .collect()
 }
@@ -108,8 +108,8 @@ impl Banana {
         let rings: Vec<_> = (1..steps)
             .map(|k| {
                 let tau = (1.0 - (PI * k as f64 / steps as f64).cos()) / 2.0;
-                let (center, n) = at(tau);
-                ring(center, n, b, self.a_max * (PI * tau).sin().sqrt(), m)
+                let (centre, n) = at(tau);
+                ring(centre, n, b, self.a_max * (PI * tau).sin().sqrt(), m)
             })
             .collect();
         capped_grid(at(0.0).0, &rings, at(1.0).0)

@@ -22,10 +22,10 @@ pub(crate) fn fill_holes(mesh: &mut Mesh) -> Result<Vec<usize>, String> {
             0..=2 => return Err(format!("a boundary loop has only {} edges", lp.len())),
             3 => mesh.triangles.push([lp[0], lp[2], lp[1]]),
             k => {
-                let center = lp.iter().fold(Vector3::zeros(), |s, &i| s + mesh.positions[i as usize].coords)
+                let centre = lp.iter().fold(Vector3::zeros(), |s, &i| s + mesh.positions[i as usize].coords)
                     / k as f64;
                 let c = mesh.positions.len() as u32;
-                mesh.positions.push(Point3::from(center));
+                mesh.positions.push(Point3::from(centre));
                 for i in 0..k {
                     // The fill runs against the boundary: edge v(i+1) → v(i).
                     mesh.triangles.push([c, lp[(i + 1) % k], lp[i]]);
@@ -65,7 +65,7 @@ pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize
     for (t, &s) in shell_of.iter().enumerate() {
         list[s as usize].triangles.push(t as u32);
     }
-    let reference = super::volume::bbox_center(&mesh.positions);
+    let reference = super::volume::bbox_centre(&mesh.positions);
     for shell in &mut list {
         let points: Vec<Point3<f64>> =
             shell.triangles.iter().flat_map(|&t| mesh.corners(t as usize)).collect();

@@ -59,15 +59,15 @@ pub(crate) fn merge(meshes: &[Mesh]) -> Mesh {
 }
 
 /// A UV sphere with `segments` around and `segments / 2` rings, outward.
-pub(crate) fn uv_sphere(center: Point3<f64>, radius: f64, segments: u32) -> Mesh {
+pub(crate) fn uv_sphere(centre: Point3<f64>, radius: f64, segments: u32) -> Mesh {
     let rings = (segments / 2).max(2);
-    let mut positions = vec![center + nalgebra::Vector3::new(0.0, 0.0, radius)];
+    let mut positions = vec![centre + nalgebra::Vector3::new(0.0, 0.0, radius)];
     for r in 1..rings {
         let theta = std::f64::consts::PI * f64::from(r) / f64::from(rings);
         for s in 0..segments {
             let phi = 2.0 * std::f64::consts::PI * f64::from(s) / f64::from(segments);
             positions.push(
-                center
+                centre
                     + radius
                         * nalgebra::Vector3::new(
                             theta.sin() * phi.cos(),
@@ -77,7 +77,7 @@ pub(crate) fn uv_sphere(center: Point3<f64>, radius: f64, segments: u32) -> Mesh
             );
         }
     }
-    positions.push(center - nalgebra::Vector3::new(0.0, 0.0, radius));
+    positions.push(centre - nalgebra::Vector3::new(0.0, 0.0, radius));
     let south = positions.len() as u32 - 1;
     let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
     let mut triangles = Vec::new();

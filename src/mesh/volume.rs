@@ -25,7 +25,7 @@ pub(crate) fn tet6(o: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>, c: &Point3
 }
 
 /// Centre of the axis-aligned bounding box, a good reference point for the tetrahedron sums.
-pub(crate) fn bbox_center(positions: &[Point3<f64>]) -> Point3<f64> {
+pub(crate) fn bbox_centre(positions: &[Point3<f64>]) -> Point3<f64> {
     let (lo, hi) = bounding_box(positions);
     nalgebra::center(&lo, &hi)
 }
@@ -40,7 +40,7 @@ pub(crate) fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f6
 
 /// Signed volume of the mesh.
 pub(crate) fn signed_volume(mesh: &Mesh) -> f64 {
-    let o = bbox_center(&mesh.positions);
+    let o = bbox_centre(&mesh.positions);
     (0..mesh.triangles.len())
         .map(|t| {
             let [a, b, c] = mesh.corners(t);
@@ -56,7 +56,7 @@ pub(crate) fn signed_volume(mesh: &Mesh) -> f64 {
 /// second moment of a tetrahedron with one vertex at the origin is
 /// `det/120 · (Σ v vᵀ + (Σ v)(Σ v)ᵀ)` over its three other vertices.
 pub(crate) fn mass_properties(mesh: &Mesh) -> MassProperties {
-    let o = bbox_center(&mesh.positions);
+    let o = bbox_centre(&mesh.positions);
     let mut volume6 = 0.0;
     let mut first = Vector3::zeros();
     let mut second = Matrix3::zeros();

@@ -8,6 +8,7 @@
 
 use nalgebra::{Point3, Vector3};
 
+use crate::cut::signed_area_about;
 pub use crate::cut::{CutLoop, LoopKind};
 
 /// What the robot does at a target.
@@ -121,16 +122,6 @@ pub fn resample_loop(points: &[Point3<f64>], spacing: f64) -> Vec<Point3<f64>> {
     out
 }
 
-/// Signed area of a closed polygon about unit `n` (positive: counter-clockwise seen from `+n`).
-fn signed_area(points: &[Point3<f64>], n: &Vector3<f64>) -> f64 {
-    let Some(o) = points.first() else { return 0.0 };
-    let mut sum = 0.0;
-    for i in 1..points.len().saturating_sub(1) {
-        sum += n.dot(&(points[i] - o).cross(&(points[i + 1] - o)));
-    }
-    sum / 2.0
-}
-
 /// Needle directions into the material at each point of a resampled closed loop (last = first).
 /// `side` is +1 when the material lies left of travel about `n`, −1 when right.
 fn needle_directions(closed: &[Point3<f64>], n: &Vector3<f64>, side: f64) -> Vec<Vector3<f64>> {
@@ -179,7 +170,7 @@ pub fn build_path(
             continue;
         };
         let closed = resample_loop(&l.points, opts.spacing);
-        let area = signed_area(&closed, &n);
+        let area = signed_area_about(&closed, &n);
         if closed.len() < 4
             || area.abs()
                 <= f64::EPSILON * closed.iter().map(|p| (p - closed[0]).norm_squared()).fold(0.0, f64::max)

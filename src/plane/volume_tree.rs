@@ -30,7 +30,7 @@ const LEAVES_PER_TASK: usize = 256;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Node {
-    center: Vector3<f64>,
+    centre: Vector3<f64>,
     half: Vector3<f64>,
     /// Σ det(a, b, c) over the node's triangles.
     det: f64,
@@ -117,7 +117,7 @@ impl<'a> VolumeTree<'a> {
     pub fn extent_along(&self, n: &Vector3<f64>) -> (f64, f64) {
         match self.levels.last().and_then(|l| l.first()) {
             Some(root) if !self.is_empty() => {
-                let (c, r) = (n.dot(&root.center), n.abs().dot(&root.half));
+                let (c, r) = (n.dot(&root.centre), n.abs().dot(&root.half));
                 (c - r, c + r)
             }
             _ => (0.0, 0.0),
@@ -165,7 +165,7 @@ impl<'a> VolumeTree<'a> {
     ) {
         touched.nodes += 1;
         let node = &self.levels[level][index];
-        let s = n.dot(&node.center) - d;
+        let s = n.dot(&node.centre) - d;
         let r = n.abs().dot(&node.half);
         if s > r {
             sums.cone6 += node.det - p.dot(&node.area2);
@@ -219,13 +219,13 @@ fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
         area2 += (b - a).cross(&(c - a));
     }
     let (lo, hi) = (Vector3::from(lo), Vector3::from(hi));
-    Node { center: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2 }
+    Node { centre: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2 }
 }
 
 fn merge(a: &Node, b: &Node) -> Node {
-    let lo = (a.center - a.half).inf(&(b.center - b.half));
-    let hi = (a.center + a.half).sup(&(b.center + b.half));
-    Node { center: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det: a.det + b.det, area2: a.area2 + b.area2 }
+    let lo = (a.centre - a.half).inf(&(b.centre - b.half));
+    let hi = (a.centre + a.half).sup(&(b.centre + b.half));
+    Node { centre: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det: a.det + b.det, area2: a.area2 + b.area2 }
 }
 
 #[cfg(test)]

@@ -54,6 +54,25 @@ pub(crate) fn row_fields(row: &Row) -> Vec<(&'static str, Value)> {
     row_field_names().iter().map(|name| (name.as_str(), map.remove(name).unwrap_or(Value::Null))).collect()
 }
 
+/// `row` with every `-0.0` written as `0.0`: a plane normal's zero component would otherwise
+/// print as `-0.0` in JSON and CSV, which readers take for a different number than `0.0`.
+pub(crate) fn without_negative_zeros(row: Row) -> Row {
+    let Ok(Value::Object(mut map)) = serde_json::to_value(&row) else {
+        unreachable!("a Row serialises to a JSON object");
+    };
+    let mut changed = false;
+    for value in map.values_mut() {
+        if value.as_f64().is_some_and(|x| x == 0.0 && x.is_sign_negative()) {
+            *value = Value::from(0.0);
+            changed = true;
+        }
+    }
+    if !changed {
+        return row;
+    }
+    serde_json::from_value(Value::Object(map)).unwrap_or(row)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +83,27 @@ mod tests {
         assert_eq!(&names[..5], ["object", "file", "status", "error", "warnings"]);
         assert_eq!(names.last().map(String::as_str), Some("total_ms"));
         assert!(names.iter().any(|n| n == "re_v_pct"));
+    }
+
+    #[test]
+    fn negative_zeros_become_zeros_and_nothing_else_changes() {
+        let mut row = Row::new("a", "a.obj");
+        row.plane_nx = Some(-0.0);
+        row.plane_ny = Some(-1e-300);
+        row.plane_nz = Some(1.0);
+        let fixed = without_negative_zeros(row.clone());
+        assert!(fixed.plane_nx.unwrap().is_sign_positive());
+        assert_eq!(fixed.plane_ny, row.plane_ny);
+        assert_eq!(fixed.plane_nz, row.plane_nz);
+        assert_eq!(serde_json::to_value(&fixed).unwrap()["plane_nx"].to_string(), "0.0");
+    }
+
+    #[test]
+    fn every_column_is_documented() {
+        let doc = include_str!("../../docs/columns.md");
+        for name in row_field_names() {
+            assert!(doc.contains(&format!("`{name}`")), "docs/columns.md does not describe `{name}`");
+        }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub(crate) use fields::{row_field_names, row_fields};
+pub(crate) use fields::{row_field_names, row_fields, without_negative_zeros};
 pub(crate) use row::{Row, Status};
 
 /// The name every `metrics.json` carries in its `tool` field.

@@ -1,7 +1,9 @@
 //! `metrics.csv`: one row per object, one column per `Row` field in declaration order, so the
 //! header is the output contract itself. Cells are plain values a spreadsheet or pandas reads
 //! without help: `None` is an empty cell, booleans `true`/`false`, warnings joined with `; `, and
-//! floats in Rust's shortest round-trip form (`1e-12`, `0.1`), never rounded.
+//! floats in Rust's shortest round-trip form (`1e-12`, `0.1`, `0.0` for `-0.0`), never rounded.
+//! Empty text (no error, no warnings) is [`EMPTY_TEXT`], not an empty cell: a column whose cells
+//! are all empty reads as numbers full of NaN in pandas, and `error` is empty in every good run.
 
 use serde_json::Value;
 
@@ -10,6 +12,9 @@ use crate::record::RunRecord;
 use crate::record::{row_field_names, row_fields};
 
 pub(crate) struct CsvExporter;
+
+/// The cell of a text field with no text. pandas' default NA strings do not include it.
+pub(crate) const EMPTY_TEXT: &str = "-";
 
 impl Exporter for CsvExporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {
@@ -32,7 +37,9 @@ fn cell(value: &Value) -> String {
             Some(x) if n.is_f64() => crate::text::round_trip(x),
             _ => n.to_string(),
         },
+        Value::String(s) if s.is_empty() => EMPTY_TEXT.to_string(),
         Value::String(s) => s.clone(),
+        Value::Array(items) if items.is_empty() => EMPTY_TEXT.to_string(),
         Value::Array(items) => items.iter().map(cell).collect::<Vec<_>>().join("; "),
         Value::Object(_) => value.to_string(),
     }
@@ -85,5 +92,8 @@ mod tests {
         assert_eq!(cell(&serde_json::json!(1.0)), "1.0");
         assert_eq!(cell(&serde_json::json!(1e-12)), "1e-12");
         assert_eq!(cell(&serde_json::json!(false)), "false");
+        assert_eq!(cell(&serde_json::json!(-0.0)), "0.0");
+        assert_eq!(cell(&serde_json::json!("")), EMPTY_TEXT);
+        assert_eq!(cell(&serde_json::json!([])), EMPTY_TEXT);
     }
 }

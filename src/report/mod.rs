@@ -38,7 +38,7 @@ impl Format {
     /// All formats, in the order [`write_all`] writes them.
     pub(crate) const ALL: [Format; 4] = [Format::Csv, Format::Json, Format::Markdown, Format::Svg];
 
-    /// The file name inside the results directory (DESIGN.md "Outputs").
+    /// The file name inside the results directory (docs/design.md, "Outputs").
     pub(crate) fn file_name(self) -> &'static str {
         match self {
             Format::Csv => "metrics.csv",

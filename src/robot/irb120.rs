@@ -13,7 +13,7 @@ const fn deg(d: f64) -> f64 {
     d * PI / 180.0
 }
 
-/// The IRB 120 table of DESIGN.md step 6 (ranges and speeds from the ABB product specification).
+/// The IRB 120 table of docs/design.md, step 6 (ranges and speeds from the ABB product specification).
 pub(crate) const IRB120: DhChain = DhChain {
     joints: [
         // 1 waist
