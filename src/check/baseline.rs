@@ -3,7 +3,7 @@
 //! floor, so round-off noise (1e-14 → 2e-14) is not a 100 % regression. Timings (`*_ms`) are
 //! compared only on request and by ratio.
 
-use super::outcome::{show, show_f64, CheckReport, Failure, FailureKind};
+use super::outcome::{show, show_f64, CheckReport, FailureKind};
 use super::CheckOptions;
 use crate::record::{row_fields, Row, RunRecord, Status};
 
@@ -81,25 +81,25 @@ pub(super) fn compare_baseline(
         report.checked += 1;
         match find(&baseline.objects, &row.object) {
             Some(i) => compare_rows(&baseline.objects[i], row, options, report),
-            None => report.failures.push(Failure {
-                object: row.object.clone(),
-                metric: "object".into(),
-                value: "present".into(),
-                limit: "absent from the baseline".into(),
-                kind: FailureKind::ObjectNotInBaseline,
-            }),
+            None => report.fail(
+                &row.object,
+                "object",
+                "present",
+                "absent from the baseline",
+                FailureKind::ObjectNotInBaseline,
+            ),
         }
     }
     for old in &baseline.objects {
         if find(&run.objects, &old.object).is_none() {
             report.checked += 1;
-            report.failures.push(Failure {
-                object: old.object.clone(),
-                metric: "object".into(),
-                value: "absent".into(),
-                limit: "present in the baseline".into(),
-                kind: FailureKind::ObjectMissing,
-            });
+            report.fail(
+                &old.object,
+                "object",
+                "absent",
+                "present in the baseline",
+                FailureKind::ObjectMissing,
+            );
         }
     }
 }
@@ -107,13 +107,8 @@ pub(super) fn compare_baseline(
 fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut CheckReport) {
     report.checked += 1;
     if old.status == Status::Ok && new.status == Status::Error {
-        report.failures.push(Failure {
-            object: new.object.clone(),
-            metric: "status".into(),
-            value: format!("error ({})", new.error),
-            limit: "baseline ok".into(),
-            kind: FailureKind::StatusRegressed,
-        });
+        let value = format!("error ({})", new.error);
+        report.fail(&new.object, "status", value, "baseline ok", FailureKind::StatusRegressed);
     }
     // An errored object has no metrics to compare; one that now works has only gained some.
     if new.status == Status::Error || old.status == Status::Error {
@@ -124,15 +119,6 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
         if NOT_COMPARED.contains(&metric) || before.is_null() {
             continue;
         }
-        let mut fail = |value: String, limit: String, kind| {
-            report.failures.push(Failure {
-                object: new.object.clone(),
-                metric: metric.to_string(),
-                value,
-                limit,
-                kind,
-            })
-        };
         if is_timing(metric) {
             let (Some(ratio), Some(t_old), Some(t_new)) =
                 (options.timing_ratio, before.as_f64(), now.as_f64())
@@ -147,15 +133,19 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
                     show_f64(t_old),
                     show_f64(TIMING_FLOOR_MS)
                 );
-                fail(show(&now), limit, FailureKind::TimingRegressed);
+                report.fail(&new.object, metric, show(&now), limit, FailureKind::TimingRegressed);
             }
             continue;
         }
         report.checked += 1;
         match (before.as_f64(), now.as_f64()) {
-            (Some(_), None) => {
-                fail("missing".into(), format!("baseline {}", show(&before)), FailureKind::Missing)
-            }
+            (Some(_), None) => report.fail(
+                &new.object,
+                metric,
+                "missing",
+                format!("baseline {}", show(&before)),
+                FailureKind::Missing,
+            ),
             (Some(b), Some(n)) => {
                 let (direction, floor) = direction_of(metric);
                 if let Some(kind) = judge(direction, floor, tolerance, b, n) {
@@ -170,14 +160,14 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
                         show_f64(tolerance),
                         show_f64(floor)
                     );
-                    fail(show(&now), limit, kind);
+                    report.fail(&new.object, metric, show(&now), limit, kind);
                 }
             }
             // Booleans and text (closed, repaired, plane_method) must simply stay the same.
             (None, _) => {
                 if now != before {
                     let limit = format!("= baseline {}", show(&before));
-                    fail(show(&now), limit, FailureKind::Changed);
+                    report.fail(&new.object, metric, show(&now), limit, FailureKind::Changed);
                 }
             }
         }

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde_json::Value;
 
-use super::outcome::{show, show_f64, CheckReport, Failure, FailureKind};
+use super::outcome::{show, show_f64, CheckReport, FailureKind};
 use super::thresholds::MetricBounds;
 use crate::record::{row_fields, Row, Status};
 
@@ -20,15 +20,6 @@ pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, r
         if only_status && metric != "status" {
             continue;
         }
-        let mut fail = |value: String, limit: String, kind| {
-            report.failures.push(Failure {
-                object: row.object.clone(),
-                metric: metric.to_string(),
-                value,
-                limit,
-                kind,
-            })
-        };
         if let Some(expected) = &bound.equals {
             report.checked += 1;
             if !same_value(&value, expected) {
@@ -37,7 +28,13 @@ pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, r
                 } else {
                     show(&value)
                 };
-                fail(shown, format!("= {}", show(expected)), FailureKind::NotEqual);
+                report.fail(
+                    &row.object,
+                    metric,
+                    shown,
+                    format!("= {}", show(expected)),
+                    FailureKind::NotEqual,
+                );
             }
         }
         let number = value.as_f64();
@@ -47,10 +44,20 @@ pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, r
             let (name, kind) =
                 if is_max { ("max", FailureKind::AboveMax) } else { ("min", FailureKind::BelowMin) };
             match number {
-                None => fail("missing".into(), format!("{name} {}", show_f64(limit)), FailureKind::Missing),
-                Some(x) if (is_max && x > limit) || (!is_max && x < limit) => {
-                    fail(show(&value), format!("{name} {}", show_f64(limit)), kind)
-                }
+                None => report.fail(
+                    &row.object,
+                    metric,
+                    "missing",
+                    format!("{name} {}", show_f64(limit)),
+                    FailureKind::Missing,
+                ),
+                Some(x) if (is_max && x > limit) || (!is_max && x < limit) => report.fail(
+                    &row.object,
+                    metric,
+                    show(&value),
+                    format!("{name} {}", show_f64(limit)),
+                    kind,
+                ),
                 Some(_) => {}
             }
         }

@@ -68,8 +68,27 @@ pub(crate) struct CheckReport {
 }
 
 impl CheckReport {
+    /// True when no check failed.
     pub(crate) fn passed(&self) -> bool {
         self.failures.is_empty()
+    }
+
+    /// Records that `metric` of `object` failed: it is `value`, the limit says `limit`.
+    pub(super) fn fail(
+        &mut self,
+        object: &str,
+        metric: &str,
+        value: impl Into<String>,
+        limit: impl Into<String>,
+        kind: FailureKind,
+    ) {
+        self.failures.push(Failure {
+            object: object.to_string(),
+            metric: metric.to_string(),
+            value: value.into(),
+            limit: limit.into(),
+            kind,
+        });
     }
 }
 
