@@ -5,6 +5,7 @@
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
 //! should point into the material.
 
+pub mod analytic;
 pub mod ccd;
 pub mod collision;
 pub mod dh;
@@ -12,6 +13,7 @@ pub mod irb120;
 pub mod motion;
 pub mod track;
 
+pub use analytic::{first_out_of_range, solve_needle, solve_pose, Branches, BRANCHES};
 pub use ccd::{solve, IkOptions, IkSolution};
 pub use collision::{Capsule, Collider, CollisionError};
 pub use dh::{DhChain, DhJoint, Frames, JointRange, Joints};

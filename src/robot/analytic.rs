@@ -1,0 +1,356 @@
+//! Closed-form inverse kinematics for the IRB 120: a spherical wrist, so the wrist centre fixes
+//! q1–q3 (shoulder front/back × elbow up/down, a planar two-link problem in the arm plane) and the
+//! flange axis seen from frame 3 fixes q4, q5 (two wrist flips). A needle target leaves the roll
+//! about the needle free; that roll is q6 alone, so q6 is chosen by rule, not solved for.
+//!
+//! Own code rather than `rs-opw-kinematics` at run time: ours is faster and stays in nalgebra
+//! (that crate computes in glam), see `benches/ik.rs`.
+
+use super::dh::{DhChain, JointRange, Joints, JOINTS};
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::f64::consts::{PI, TAU};
+
+/// Number of poses of one target.
+pub const BRANCHES: usize = 8;
+/// Branch bit 0: shoulder back, q1 = atan2(y, x) + π of the wrist centre (0 = front).
+pub const SHOULDER_BACK: usize = 1;
+/// Branch bit 1: elbow on the side where θ3 + β = −acos(…); 0 is the side of `HOME` (elbow up
+/// for a front shoulder).
+pub const ELBOW_DOWN: usize = 2;
+/// Branch bit 2: wrist flipped, q5 ≤ 0 (0 takes q5 ≥ 0) with q4 turned by π.
+pub const WRIST_FLIP: usize = 4;
+
+/// One answer per branch (index = sum of the branch bits); `None` where the wrist centre is out of
+/// reach. Poses are returned whether or not their joints are in range.
+pub type Branches = [Option<Joints>; BRANCHES];
+
+/// The wrist centre lies this close to the waist axis (m) before q1 stops being defined by it and
+/// is set to 0 (front) or π (back): any q1 places the wrist centre there.
+const AXIS_EPS: f64 = 1e-12;
+/// sin q5 below this: the wrist is straight, q4 and q6 turn about the same axis and q4 is set to 0.
+const WRIST_EPS: f64 = 1e-12;
+/// A cosine of the elbow this far past ±1 still counts as in reach (rounding at full stretch).
+const REACH_EPS: f64 = 1e-12;
+
+/// The link lengths the closed form needs, read from the chain. The chain must have the IRB 120
+/// structure (α = −π/2, 0, −π/2, π/2, −π/2, 0; d2 = d3 = d5 = 0; a4 = a5 = a6 = 0); only lengths
+/// and offsets may differ.
+#[derive(Debug, Clone, Copy)]
+struct Geometry {
+    d1: f64,
+    a1: f64,
+    a2: f64,
+    /// Length from the elbow axis to the wrist centre and its angle above the frame-3 x axis.
+    forearm: f64,
+    beta: f64,
+    d6: f64,
+    offsets: [f64; JOINTS],
+}
+
+impl Geometry {
+    fn of(chain: &DhChain) -> Self {
+        let j = &chain.joints;
+        Self {
+            d1: j[0].d,
+            a1: j[0].a,
+            a2: j[1].a,
+            forearm: j[2].a.hypot(j[3].d),
+            beta: j[3].d.atan2(j[2].a),
+            d6: j[5].d,
+            offsets: j.map(|joint| joint.offset),
+        }
+    }
+}
+
+/// One solution of the arm joints with the axes of frame 3 in the base frame.
+#[derive(Debug, Clone, Copy)]
+struct Arm {
+    q: [f64; 3],
+    x3: Vector3<f64>,
+    y3: Vector3<f64>,
+    z3: Vector3<f64>,
+}
+
+/// Angle wrapped to (−π, π].
+fn wrap(q: f64) -> f64 {
+    let w = (q + PI).rem_euclid(TAU) - PI;
+    if w <= -PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// `q` (any turn) as the equivalent inside `range` when there is one, else wrapped to (−π, π].
+fn in_range_equivalent(range: &JointRange, q: f64) -> f64 {
+    let w = wrap(q);
+    [w, w - TAU, w + TAU].into_iter().find(|&c| range.contains(c)).unwrap_or(w)
+}
+
+/// The four arm solutions for `wrist` (base frame), indexed by shoulder bit + elbow bit.
+fn arm_solutions(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>) -> [Option<Arm>; 4] {
+    let radial = wrist.x.hypot(wrist.y);
+    let front = if radial > AXIS_EPS { wrist.y.atan2(wrist.x) } else { 0.0 };
+    let mut out = [None; 4];
+    for shoulder in 0..2 {
+        let theta1 = front + PI * shoulder as f64;
+        let (s1, c1) = theta1.sin_cos();
+        // In frame 1 (x1 radial, y1 down) the wrist centre, seen from the shoulder axis, is
+        // a2·e^{iθ2} + forearm·e^{i(θ2+θ3+β)}: a planar two-link arm.
+        let px = wrist.x * c1 + wrist.y * s1 - g.a1;
+        let py = g.d1 - wrist.z;
+        let cos_psi = (px * px + py * py - g.a2 * g.a2 - g.forearm * g.forearm) / (2.0 * g.a2 * g.forearm);
+        if !(cos_psi.abs() <= 1.0 + REACH_EPS) {
+            continue; // out of reach, or NaN input
+        }
+        let psi_up = cos_psi.clamp(-1.0, 1.0).acos();
+        for elbow in 0..2 {
+            let psi = if elbow == 0 { psi_up } else { -psi_up };
+            let theta3 = psi - g.beta;
+            let (sp, cp) = psi.sin_cos();
+            let theta2 = py.atan2(px) - (g.forearm * sp).atan2(g.a2 + g.forearm * cp);
+            let (s23, c23) = (theta2 + theta3).sin_cos();
+            let radial_dir = Vector3::new(c1, s1, 0.0);
+            let lateral = Vector3::new(-s1, c1, 0.0);
+            let up = Vector3::z();
+            let q = [theta1, theta2, theta3];
+            out[shoulder | elbow << 1] = Some(Arm {
+                q: std::array::from_fn(|i| in_range_equivalent(&chain.joints[i].range, q[i] - g.offsets[i])),
+                x3: radial_dir * c23 - up * s23,
+                y3: -lateral,
+                z3: -radial_dir * s23 - up * c23,
+            });
+        }
+    }
+    out
+}
+
+/// q4, q5 (DH angles θ4, θ5) that turn the flange z axis onto `axis3` (unit, frame 3): flange z in
+/// frame 3 is (−sin θ5 cos θ4, −sin θ5 sin θ4, cos θ5). Index 0 has θ5 ≥ 0, index 1 the flip.
+fn wrist_solutions(axis3: &Vector3<f64>) -> [(f64, f64); 2] {
+    let s = axis3.x.hypot(axis3.y);
+    let theta5 = s.atan2(axis3.z);
+    let theta4 = if s > WRIST_EPS { (-axis3.y).atan2(-axis3.x) } else { 0.0 };
+    let flipped = if s > WRIST_EPS { wrap(theta4 + PI) } else { 0.0 };
+    [(theta4, theta5), (flipped, -theta5)]
+}
+
+fn assemble(chain: &DhChain, g: &Geometry, arm: &Arm, t4: f64, t5: f64, q6: f64) -> Joints {
+    let r = |i: usize, theta: f64| in_range_equivalent(&chain.joints[i].range, theta - g.offsets[i]);
+    [arm.q[0], arm.q[1], arm.q[2], r(3, t4), r(4, t5), q6]
+}
+
+fn to_frame3(arm: &Arm, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(arm.x3.dot(v), arm.y3.dot(v), arm.z3.dot(v))
+}
+
+/// Every pose that puts the tip of a needle of `tool_length` (along flange z) at `tip` with the
+/// needle along `axis` (base frame; normalised here, `None` everywhere when zero or not finite).
+/// q6 is the free roll: the equivalent of `q6_near` inside the q6 range nearest to it (0 when not
+/// finite), the same in every branch.
+pub fn solve_needle(
+    chain: &DhChain,
+    tool_length: f64,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    q6_near: f64,
+) -> Branches {
+    let mut out = [None; BRANCHES];
+    let Some(axis) = axis.try_normalize(1e-12) else { return out };
+    let g = Geometry::of(chain);
+    let wrist = tip - axis * (tool_length + g.d6);
+    let near = if q6_near.is_finite() { q6_near } else { 0.0 };
+    let q6 = chain.joints[5].range.best_equivalent(near, near);
+    for (i, arm) in arm_solutions(chain, &g, &wrist).iter().enumerate() {
+        let Some(arm) = arm else { continue };
+        for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &axis)).into_iter().enumerate() {
+            out[i | flip << 2] = Some(assemble(chain, &g, arm, t4, t5, q6));
+        }
+    }
+    out
+}
+
+/// Every pose that puts the flange at `flange` (base frame), with the same branch numbering as
+/// [`solve_needle`]; q6 is the equivalent inside its range nearest to the (−π, π] value.
+pub fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+    let mut out = [None; BRANCHES];
+    let g = Geometry::of(chain);
+    let z = flange.rotation * Vector3::z();
+    let x = flange.rotation * Vector3::x();
+    let wrist = Point3::from(flange.translation.vector - z * g.d6);
+    for (i, arm) in arm_solutions(chain, &g, &wrist).iter().enumerate() {
+        let Some(arm) = arm else { continue };
+        let x3 = to_frame3(arm, &x);
+        for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &z)).into_iter().enumerate() {
+            // Frame 3 to flange is Rz(θ4)·Ry(−θ5)·Rz(θ6), so Ry(θ5)·Rz(−θ4) applied to the flange
+            // x axis (in frame 3) leaves Rz(θ6)·x: valid also where the wrist is straight.
+            let (s4, c4) = t4.sin_cos();
+            let (s5, c5) = t5.sin_cos();
+            let n00 = c5 * c4 * x3.x + c5 * s4 * x3.y + s5 * x3.z;
+            let n10 = -s4 * x3.x + c4 * x3.y;
+            let theta6 = wrap(n10.atan2(n00) - g.offsets[5]);
+            let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
+            out[i | flip << 2] = Some(assemble(chain, &g, arm, t4, t5, q6));
+        }
+    }
+    out
+}
+
+/// First joint (0-based) outside its range, for reasons like `range:q3` (index 2).
+pub fn first_out_of_range(chain: &DhChain, q: &Joints) -> Option<usize> {
+    chain.joints.iter().zip(q).position(|(j, &v)| !j.range.contains(v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{DhChain, IRB120};
+    use proptest::prelude::*;
+
+    const TOOL: f64 = 0.15;
+
+    fn needle(chain: &DhChain, q: &Joints) -> (Point3<f64>, Vector3<f64>) {
+        let f = chain.forward(q);
+        (f.tool_tip(TOOL), f.tool_axis())
+    }
+
+    fn same_angle(a: f64, b: f64) -> bool {
+        crate::robot::dh::circular_distance(a, b) < 1e-7
+    }
+
+    fn check_round_trip(q: &Joints) -> Result<(), TestCaseError> {
+        let (tip, axis) = needle(&IRB120, q);
+        let branches = solve_needle(&IRB120, TOOL, &tip, &axis, q[5]);
+        let mut found = false;
+        for b in branches.iter().flatten() {
+            let (t, a) = needle(&IRB120, b);
+            prop_assert!((t - tip).norm() <= 1e-9, "tip error {:e}", (t - tip).norm());
+            prop_assert!((a - axis).norm() <= 1e-9, "axis error {:e}", (a - axis).norm());
+            prop_assert_eq!(b[5], q[5]);
+            found |= (0..5).all(|i| same_angle(b[i], q[i]));
+        }
+        prop_assert!(found, "{q:?} not among {branches:?}");
+        Ok(())
+    }
+
+    fn joint_strategy() -> impl Strategy<Value = Joints> {
+        let r = |i: usize| IRB120.joints[i].range.min..IRB120.joints[i].range.max;
+        (r(0), r(1), r(2), r(3), r(4), r(5)).prop_map(|(a, b, c, d, e, f)| [a, b, c, d, e, f])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn needle_branches_round_trip_and_contain_the_original(q in joint_strategy()) {
+            // Away from the wrist singularity the original is recovered; near it q4 is arbitrary.
+            prop_assume!(q[4].abs() > 1e-3);
+            check_round_trip(&q)?;
+        }
+
+        #[test]
+        fn pose_branches_round_trip_and_contain_the_original(q in joint_strategy()) {
+            prop_assume!(q[4].abs() > 1e-3);
+            let flange = IRB120.flange(&q);
+            let mut found = false;
+            for b in solve_pose(&IRB120, &flange).iter().flatten() {
+                let f = IRB120.flange(b);
+                prop_assert!((f.translation.vector - flange.translation.vector).norm() <= 1e-9);
+                prop_assert!(f.rotation.angle_to(&flange.rotation) <= 1e-9);
+                found |= (0..JOINTS).all(|i| same_angle(b[i], q[i]));
+            }
+            prop_assert!(found);
+        }
+    }
+
+    #[test]
+    fn all_eight_branches_are_distinct_for_a_generic_target() {
+        let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
+        let (tip, axis) = needle(&IRB120, &q);
+        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0);
+        let poses: Vec<Joints> = b.iter().flatten().copied().collect();
+        assert_eq!(poses.len(), 8);
+        for i in 0..8 {
+            for j in 0..i {
+                assert!((0..5).any(|k| !same_angle(poses[i][k], poses[j][k])), "{i} == {j}");
+            }
+        }
+        // The branch bits mean what the constants say.
+        assert!(b[WRIST_FLIP].unwrap()[4] <= 0.0 && b[0].unwrap()[4] >= 0.0);
+        assert!(same_angle(b[SHOULDER_BACK].unwrap()[0], b[0].unwrap()[0] + PI));
+    }
+
+    #[test]
+    fn home_is_branch_zero() {
+        let (tip, axis) = needle(&IRB120, &crate::robot::HOME);
+        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0)[0].unwrap();
+        for (x, y) in b.iter().zip(crate::robot::HOME) {
+            assert!((x - y).abs() < 1e-12, "{b:?}");
+        }
+    }
+
+    #[test]
+    fn wrist_centre_on_the_waist_axis_is_deterministic() {
+        // Needle straight down with the wrist centre right above the base.
+        let tip = Point3::new(0.0, 0.0, 0.4);
+        let axis = -Vector3::z();
+        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0);
+        assert_eq!(b.iter().flatten().count(), 8);
+        for q in b.iter().flatten() {
+            assert!(q.iter().all(|v| v.is_finite()));
+            let (t, a) = needle(&IRB120, q);
+            assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9, "{q:?}");
+        }
+        assert_eq!(b[0].unwrap()[0], 0.0);
+        assert_eq!(b, solve_needle(&IRB120, TOOL, &tip, &axis, 0.0));
+    }
+
+    #[test]
+    fn straight_wrist_is_deterministic_and_exact() {
+        let q = [0.2, 0.1, -0.3, 0.9, 0.0, 0.4];
+        let (tip, axis) = needle(&IRB120, &q);
+        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.4);
+        // Only the original arm solution (branch 0) sees the wrist straight; both its wrist
+        // branches then coincide with q4 set to 0.
+        assert_eq!(b[0].unwrap()[3], 0.0);
+        assert_eq!(b[0].unwrap()[..4], b[WRIST_FLIP].unwrap()[..4]);
+        for p in b.iter().flatten() {
+            assert!(p.iter().all(|v| v.is_finite()));
+            let (t, a) = needle(&IRB120, p);
+            assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9);
+        }
+        // The full pose keeps the roll: q4 + q6 carries it when q5 = 0.
+        let flange = IRB120.flange(&q);
+        for p in solve_pose(&IRB120, &flange).iter().flatten() {
+            let f = IRB120.flange(p);
+            assert!(f.rotation.angle_to(&flange.rotation) < 1e-9);
+            assert!((f.translation.vector - flange.translation.vector).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn out_of_reach_and_bad_axes_give_no_pose() {
+        let far = Point3::new(1.0, 0.0, 0.3);
+        assert!(solve_needle(&IRB120, TOOL, &far, &Vector3::x(), 0.0).iter().all(Option::is_none));
+        let tip = Point3::new(0.3, 0.0, 0.3);
+        assert!(solve_needle(&IRB120, TOOL, &tip, &Vector3::zeros(), 0.0).iter().all(Option::is_none));
+        let nan = Vector3::new(f64::NAN, 0.0, 1.0);
+        assert!(solve_needle(&IRB120, TOOL, &tip, &nan, 0.0).iter().all(Option::is_none));
+        // Wrist centre at the shoulder: closer than the arm folds.
+        let shoulder = Point3::new(0.0, 0.0, 0.290 + TOOL + 0.072);
+        assert!(solve_needle(&IRB120, TOOL, &shoulder, &Vector3::z(), 0.0).iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn q6_takes_the_in_range_equivalent_of_the_preference() {
+        let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
+        let (tip, axis) = needle(&IRB120, &q);
+        let limit = IRB120.joints[5].range.max;
+        let b = solve_needle(&IRB120, TOOL, &tip, &axis, limit + 0.5)[0].unwrap();
+        assert!((b[5] - (limit + 0.5 - TAU)).abs() < 1e-12);
+        assert_eq!(first_out_of_range(&IRB120, &b), None);
+        let mut out = b;
+        out[2] = 1.5;
+        assert_eq!(first_out_of_range(&IRB120, &out), Some(2));
+    }
+}
