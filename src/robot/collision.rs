@@ -7,12 +7,16 @@
 //! The field is 1-Lipschitz, so the axis is walked by sphere tracing: far from the object in a few
 //! long steps, near it in steps of half a cell. The field is exact at grid points and linear
 //! between them: within a quarter cell (1/128 of the object's size) even on ridges of the distance.
+//!
+//! [`Collider::capsule_touches`] is the exact answer feasibility needs: the field with a proven
+//! error bound decides capsules that are clearly apart or clearly inside, and only those within
+//! about a cell of the surface go to parry's exact capsule–mesh test.
 
 use super::dh::{Frames, Joints};
 use super::Robot;
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{Capsule as ParryCapsule, TriMesh, TriMeshFlags};
 use thiserror::Error;
 
 /// Why a mesh cannot serve as a collision solid.
@@ -73,6 +77,18 @@ struct DistanceField {
     cell: f64,
     dims: [usize; 3],
     values: Vec<f64>,
+    /// Bounding box of the mesh: every surface point lies inside it.
+    lo: Point3<f64>,
+    hi: Point3<f64>,
+}
+
+/// What the field alone can prove about a capsule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Proximity {
+    Clear,
+    Touching,
+    /// Within the field's error of the surface: only an exact test can tell.
+    Near,
 }
 
 impl DistanceField {
@@ -101,7 +117,7 @@ impl DistanceField {
                 }
             }
         }
-        Self { origin, cell, dims, values }
+        Self { origin, cell, dims, values, lo, hi }
     }
 
     fn at(&self, i: usize, j: usize, k: usize) -> f64 {
@@ -155,6 +171,67 @@ impl DistanceField {
     }
 }
 
+impl DistanceField {
+    /// Largest |trilinear value − true signed distance| inside the grid. Each corner holds the
+    /// exact distance there, which differs from the distance at `p` by at most |p − corner|
+    /// (1-Lipschitz); the trilinear weights average that to at most √(Σ w·|p − corner|²) =
+    /// cell·√(Σ u(1−u)) ≤ cell·√3/2. A hair more covers rounding.
+    fn error_bound(&self) -> f64 {
+        0.8661 * self.cell
+    }
+
+    fn in_grid(&self, p: &Point3<f64>) -> bool {
+        (0..3).all(|a| {
+            let x = (p[a] - self.origin[a]) / self.cell;
+            x >= 0.0 && x <= (self.dims[a] - 1) as f64
+        })
+    }
+
+    /// Distance from `p` to the mesh's bounding box: a lower bound of its distance to the surface.
+    fn box_distance(&self, p: &Point3<f64>) -> f64 {
+        (0..3).map(|a| (self.lo[a] - p[a]).max(p[a] - self.hi[a]).max(0.0).powi(2)).sum::<f64>().sqrt()
+    }
+
+    /// Sphere tracing on a proven lower bound of the true distance: from a point whose bound
+    /// exceeds `radius` by `c`, the next `c` of the axis is clear, so every point the walk skips is
+    /// covered. Where the bound comes within half a cell of `radius` the walk goes on in half-cell
+    /// steps, looking for a point that proves contact (a capsule crossing into the solid); without
+    /// one the answer is `Near`.
+    fn classify(&self, a: &Point3<f64>, b: &Point3<f64>, radius: f64) -> Proximity {
+        let ab = b - a;
+        let length = ab.norm();
+        let error = self.error_bound();
+        let step_min = 0.5 * self.cell;
+        let mut t = 0.0;
+        let mut near = false;
+        loop {
+            let p = if length > 0.0 { a + ab * (t / length) } else { *a };
+            let outside = self.box_distance(&p);
+            let lower = if self.in_grid(&p) {
+                let d = self.distance(&p);
+                if d + error < radius {
+                    return Proximity::Touching;
+                }
+                (d - error).max(outside)
+            } else {
+                outside
+            };
+            let clear = lower - radius;
+            near |= clear < step_min;
+            let step = clear.max(step_min);
+            if t + step >= length {
+                // The last point is checked too: segments end where links end.
+                if t < length {
+                    t = length;
+                    continue;
+                }
+                return if near { Proximity::Near } else { Proximity::Clear };
+            }
+            t += step;
+        }
+    }
+}
+
 /// The grid lines are nudged by this fraction of a cell in x and y for the crossing count, so that
 /// they do not run exactly along the edges of meshes built on the same grid (a box, say).
 const LINE_NUDGE: [f64; 2] = [1.234_567e-5, 0.765_432_1e-5];
@@ -203,6 +280,8 @@ fn column_crossings(
 #[derive(Debug, Clone)]
 pub struct Collider {
     field: DistanceField,
+    /// The oriented mesh itself, for exact tests near the surface.
+    mesh: TriMesh,
     centre: Point3<f64>,
     /// Radius of a ball about `centre` that holds every vertex: a cheap first rejection.
     bound: f64,
@@ -246,7 +325,8 @@ impl Collider {
         let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
         let mesh = TriMesh::with_flags(vertices.to_vec(), indices.clone(), TriMeshFlags::ORIENTED)
             .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
-        Ok(Self { field: DistanceField::new(&mesh, vertices, &indices), centre, bound })
+        let field = DistanceField::new(&mesh, vertices, &indices);
+        Ok(Self { field, mesh, centre, bound })
     }
 
     /// Volume centroid: the push-out moves link points away from it.
@@ -276,6 +356,30 @@ impl Collider {
     /// True when the capsule touches or enters the solid.
     pub fn capsule_intersects(&self, capsule: &Capsule) -> bool {
         self.capsule_penetration(capsule).is_some()
+    }
+
+    /// Exact: true when the capsule touches the surface or lies inside the solid. The field settles
+    /// capsules farther than its error bound from the surface; the rest get parry's capsule–mesh
+    /// intersection test, plus a point-in-solid test (pseudo-normals) for a capsule wholly inside.
+    pub fn capsule_touches(&self, capsule: &Capsule) -> bool {
+        let nearest = capsule.nearest_segment_point(&self.centre);
+        if (nearest - self.centre).norm() > self.bound + capsule.radius {
+            return false;
+        }
+        match self.field.classify(&capsule.a, &capsule.b, capsule.radius) {
+            Proximity::Clear => false,
+            Proximity::Touching => true,
+            Proximity::Near => self.capsule_touches_mesh(capsule),
+        }
+    }
+
+    /// The exact test alone, without the field.
+    pub fn capsule_touches_mesh(&self, capsule: &Capsule) -> bool {
+        let shape = ParryCapsule::new(capsule.a, capsule.b, capsule.radius);
+        let identity = Isometry3::identity();
+        // Capsule against a composite shape is always supported; treat a refusal as contact.
+        parry3d_f64::query::intersection_test(&identity, &shape, &identity, &self.mesh).unwrap_or(true)
+            || self.mesh.contains_local_point(&capsule.a)
     }
 
     /// Number of colliding capsules at `q` (0 means the pose is clear).
@@ -362,6 +466,34 @@ pub(crate) mod tests {
         assert!((c.capsule_penetration(&above).expect("grazes") - 0.01).abs() < 1e-9);
         let clear = Capsule { radius: 0.005, ..above };
         assert!(!c.capsule_intersects(&clear));
+    }
+
+    #[test]
+    fn exact_touch_test_agrees_with_the_mesh_everywhere() {
+        // Random capsules around a sphere and a box, many of them grazing: the field may only
+        // settle the ones it can prove, so every answer must equal the mesh-only answer.
+        let shapes = [
+            sphere_mesh(Point3::new(0.3, 0.0, 0.3), 0.075, 24),
+            box_mesh(Point3::new(0.3, 0.0, 0.3), Vector3::new(0.075, 0.075, 0.075)),
+        ];
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let (mut near, mut total) = (0, 0);
+        for (v, t) in &shapes {
+            let c = Collider::new(v, t).expect("closed");
+            for _ in 0..4000 {
+                let mut point =
+                    || Point3::new(rng.range(0.15, 0.45), rng.range(-0.15, 0.15), rng.range(0.15, 0.45));
+                let (a, b) = (point(), point());
+                let capsule = Capsule { a, b, radius: rng.range(0.0005, 0.06) };
+                let fast = c.capsule_touches(&capsule);
+                assert_eq!(fast, c.capsule_touches_mesh(&capsule), "{capsule:?}");
+                total += 1;
+                near += usize::from(c.field.classify(&a, &b, capsule.radius) == Proximity::Near);
+            }
+        }
+        // Most capsules are settled by the field alone.
+        println!("{near} of {total} random capsules needed the mesh");
+        assert!(near * 4 < total, "{near} of {total} needed the mesh");
     }
 
     #[test]

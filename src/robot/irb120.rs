@@ -3,7 +3,7 @@
 //! The table is the one of ROS-Industrial's `abb_irb120_support` URDF written as standard DH: at
 //! all-zero joints the arm stands up with the forearm pointing forward and the flange at
 //! (0.374, 0, 0.630) m. Capsules are segments fixed in one DH frame plus a radius; they enclose the
-//! URDF collision meshes of the upper arm, forearm, wrist and flange.
+//! URDF collision meshes of the base, link 1, upper arm, forearm, wrist and flange.
 
 use super::dh::{DhChain, DhJoint, JointRange, Joints};
 use nalgebra::Point3;
@@ -93,10 +93,11 @@ pub struct LinkCapsule {
     pub radius: f64,
 }
 
-/// IRB 120 link capsules. Frame 1 sits on the shoulder axis, frame 2 on the elbow axis, frame 3
+/// IRB 120 link capsules, the four arm links first (their indices are used elsewhere), then the
+/// base and link 1. Frame 0 is the base (fixed), frame 1 sits on the shoulder axis, frame 2 on the elbow axis, frame 3
 /// 0.070 m up the elbow housing (its z runs along the forearm), frame 4 at the wrist centre, frame 6
 /// at the flange (z along the needle).
-pub const IRB120_CAPSULES: [LinkCapsule; 4] = [
+pub const IRB120_CAPSULES: [LinkCapsule; 6] = [
     // Upper arm: shoulder axis to elbow axis. In frame 2 the shoulder lies 0.270 m back along x.
     LinkCapsule {
         name: "upper_arm",
@@ -128,6 +129,26 @@ pub const IRB120_CAPSULES: [LinkCapsule; 4] = [
         a: Point3::new(0.0, 0.0, -0.02),
         b: Point3::new(0.0, 0.0, 0.0),
         radius: 0.02,
+    },
+    // Base, fixed: the 180 mm square footprint and the housing of axis 1 up to 0.20 m, a cylinder
+    // of r = 0.10 m on the waist axis (the half-width 0.09 m plus the cable connectors at the
+    // back); the capsule's caps reach 0.10 m below the floor, where nothing else may be anyway.
+    LinkCapsule {
+        name: "base",
+        frame: 0,
+        a: Point3::new(0.0, 0.0, 0.0),
+        b: Point3::new(0.0, 0.0, 0.20),
+        radius: 0.10,
+    },
+    // Link 1, turned by the waist: from 0.20 m up the waist axis to the shoulder axis (in frame 1
+    // the waist axis is −y, the base at z = 0.20 m is y = +0.09), r = 0.10 m like the base. The
+    // shoulder housing around the axis is inside the upper-arm capsule (r = 0.14 m about it).
+    LinkCapsule {
+        name: "link1",
+        frame: 1,
+        a: Point3::new(0.0, 0.09, 0.0),
+        b: Point3::new(0.0, 0.0, 0.0),
+        radius: 0.10,
     },
 ];
 
@@ -189,5 +210,15 @@ mod tests {
         assert_relative_eq!(ends[1].0, Point3::new(0.0, 0.0, 0.630), epsilon = 1e-12);
         assert_relative_eq!(ends[1].1, Point3::new(0.302, 0.0, 0.630), epsilon = 1e-12);
         assert_relative_eq!(ends[2].0, Point3::new(0.302, 0.0, 0.630), epsilon = 1e-12);
+        assert_relative_eq!(ends[4].1, Point3::new(0.0, 0.0, 0.20), epsilon = 1e-12);
+        // Link 1 runs down the waist axis whatever q1 is.
+        for q1 in [-2.0, 0.0, 1.0] {
+            let f = IRB120.forward(&[q1, 0.3, 0.0, 0.0, 0.0, 0.0]);
+            assert_relative_eq!(
+                f.frames[1] * IRB120_CAPSULES[5].a,
+                Point3::new(0.0, 0.0, 0.20),
+                epsilon = 1e-12
+            );
+        }
     }
 }

@@ -9,6 +9,7 @@ pub mod analytic;
 pub mod ccd;
 pub mod collision;
 pub mod dh;
+pub mod feasibility;
 pub mod irb120;
 pub mod motion;
 pub mod track;
@@ -17,6 +18,9 @@ pub use analytic::{first_out_of_range, solve_needle, solve_pose, Branches, BRANC
 pub use ccd::{solve, IkOptions, IkSolution};
 pub use collision::{Capsule, Collider, CollisionError};
 pub use dh::{DhChain, DhJoint, Frames, JointRange, Joints};
+pub use feasibility::{
+    pose_reason, swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepHit, SweepOptions,
+};
 pub use irb120::{LinkCapsule, HOME, IRB120, IRB120_CAPSULES};
 pub use track::{track_path, write_joints_csv, TargetRecord, Tracking};
 

@@ -1,0 +1,380 @@
+//! Is a cut pose executable? A pose is feasible when its tip is on the target, every joint is in
+//! range, the needle lies within the allowed tilt of the desired direction, no moving capsule goes
+//! below the floor (z = 0), and nothing but the needle's last `needle_clearance` touches the object.
+//! The checks run in that order and the first failure is the reason. Collisions are decided
+//! exactly ([`Collider::capsule_touches`]); a joint-space move is checked at samples no link point
+//! moves more than a given step apart between.
+
+use super::analytic::{first_out_of_range, solve_needle, BRANCHES};
+use super::collision::{Capsule, Collider};
+use super::dh::{Frames, Joints, JOINTS};
+use super::Robot;
+use nalgebra::{Point3, Vector3};
+use std::fmt;
+
+/// Name of the needle shaft in reasons (`collision:needle`).
+pub const NEEDLE: &str = "needle";
+
+/// The first reason a pose is not executable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Infeasible {
+    /// No pose puts the tip on the target (or the given pose misses it).
+    Reach,
+    /// Joint `0`-based index out of its range; displays 1-based, `range:q3`.
+    Range(usize),
+    /// The needle is farther from the desired direction than allowed.
+    Tilt,
+    /// This part (a moving link or the needle) reaches below z = 0.
+    Floor(&'static str),
+    /// This part touches the object.
+    Collision(&'static str),
+}
+
+impl fmt::Display for Infeasible {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Reach => write!(f, "reach"),
+            Self::Range(j) => write!(f, "range:q{}", j + 1),
+            Self::Tilt => write!(f, "tilt"),
+            Self::Floor(part) => write!(f, "floor:{part}"),
+            Self::Collision(part) => write!(f, "collision:{part}"),
+        }
+    }
+}
+
+/// The least tilt allowance: a "0°" cone still accepts rounding of the needle direction.
+pub const MIN_TILT: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+/// Feasibility settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeasibilityOptions {
+    /// Allowed angle between needle and desired direction, radians (default 0, which means
+    /// [`MIN_TILT`]).
+    pub max_tilt: f64,
+    /// Tip-to-target distance still on the target, metres (default 1e-6).
+    pub reach_tol: f64,
+}
+
+impl Default for FeasibilityOptions {
+    fn default() -> Self {
+        Self { max_tilt: 0.0, reach_tol: 1e-6 }
+    }
+}
+
+/// Name of posed capsule `link` of `robot` (the needle after the links).
+fn part_name(robot: &Robot, link: usize) -> &'static str {
+    robot.capsules.get(link).map_or(NEEDLE, |c| c.name)
+}
+
+/// Floor and object checks of the posed robot, capsule radii grown by `inflate` (metres). The base
+/// (frame 0) stands on the floor and is only checked against the object. Floor first for every
+/// part, then collisions, both from the base outwards, then the needle.
+pub fn collision_reason(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    frames: &Frames,
+    inflate: f64,
+) -> Option<Infeasible> {
+    let mut posed: Vec<_> = robot.posed_capsules(frames, true).collect();
+    posed.sort_by_key(|c| c.frame);
+    for c in &posed {
+        let z = c.capsule.a.z.min(c.capsule.b.z) - c.capsule.radius - inflate;
+        if c.frame > 0 && z < 0.0 {
+            return Some(Infeasible::Floor(part_name(robot, c.link)));
+        }
+    }
+    if frames.tool_tip(robot.tool_length).z < 0.0 {
+        return Some(Infeasible::Floor(NEEDLE));
+    }
+    let collider = collider?;
+    posed.iter().find_map(|c| {
+        let grown = Capsule { radius: c.capsule.radius + inflate, ..c.capsule };
+        collider.capsule_touches(&grown).then(|| Infeasible::Collision(part_name(robot, c.link)))
+    })
+}
+
+/// The first reason pose `q` cannot serve the target (tip at `tip`, needle along `axis`), or
+/// `None` when it is feasible.
+pub fn pose_reason(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    q: &Joints,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    opts: &FeasibilityOptions,
+) -> Option<Infeasible> {
+    let frames = robot.chain.forward(q);
+    if !((frames.tool_tip(robot.tool_length) - tip).norm() <= opts.reach_tol) {
+        return Some(Infeasible::Reach);
+    }
+    if let Some(j) = first_out_of_range(&robot.chain, q) {
+        return Some(Infeasible::Range(j));
+    }
+    let Some(desired) = axis.try_normalize(1e-12) else { return Some(Infeasible::Tilt) };
+    let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
+    if !(tilt <= opts.max_tilt.max(MIN_TILT)) {
+        return Some(Infeasible::Tilt);
+    }
+    collision_reason(robot, collider, &frames, 0.0)
+}
+
+/// Every pose of a needle target by branch (numbering of [`super::analytic`]), each either
+/// feasible or with its first reason; q6 is chosen near `q6_near`.
+pub fn target_poses(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    q6_near: f64,
+    opts: &FeasibilityOptions,
+) -> [Result<Joints, Infeasible>; BRANCHES] {
+    let branches = solve_needle(&robot.chain, robot.tool_length, tip, axis, q6_near);
+    branches.map(|b| {
+        let q = b.ok_or(Infeasible::Reach)?;
+        pose_reason(robot, collider, &q, tip, axis, opts).map_or(Ok(q), Err)
+    })
+}
+
+/// For each joint, a bound on the distance of any point it moves (link capsules, needle shaft and
+/// tip) from its axis: from a point on the axis (the origin of the frame carrying it) through the
+/// link offsets to the capsule's frame (triangle inequality; the joint's own `d` runs along its
+/// axis and adds nothing), plus the capsule's farthest end and its radius.
+pub fn sweep_radii(robot: &Robot) -> Joints {
+    let links = &robot.chain.joints;
+    // Bound on the distance from axis j to the origin of frame f (> j).
+    let reach =
+        |j: usize, f: usize| links[j].a.abs() + links[j + 1..f].iter().map(|l| l.a.hypot(l.d)).sum::<f64>();
+    std::array::from_fn(|j| {
+        let needle = reach(j, JOINTS) + robot.tool_length + robot.needle_radius;
+        robot
+            .capsules
+            .iter()
+            .filter(|c| c.frame > j)
+            .map(|c| reach(j, c.frame) + c.a.coords.norm().max(c.b.coords.norm()) + c.radius)
+            .fold(needle, f64::max)
+    })
+}
+
+/// Sweep settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepOptions {
+    /// Largest distance any robot point moves between two checked samples, metres (default 2 mm).
+    pub max_step: f64,
+    /// Capsules are grown by this much at every sample (default 0). With `max_step / 2` every
+    /// point of the motion lies within the grown capsules of the nearest sample, so a clear answer
+    /// covers the whole move, not only the samples.
+    pub inflate: f64,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        Self { max_step: 0.002, inflate: 0.0 }
+    }
+}
+
+/// The first colliding sample of a joint-space move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepHit {
+    /// Interpolation parameter of the sample, 0 at `from`, 1 at `to`.
+    pub t: f64,
+    pub q: Joints,
+    pub reason: Infeasible,
+}
+
+/// Number of intervals the move `from → to` is cut into so that no point moves more than
+/// `max_step` within one: Σ |Δq_j| · r_j over the joints bounds every point's path length.
+pub fn sweep_intervals(radii: &Joints, from: &Joints, to: &Joints, max_step: f64) -> usize {
+    let travel: f64 = (0..JOINTS).map(|j| (to[j] - from[j]).abs() * radii[j]).sum();
+    ((travel / max_step).ceil() as usize).max(1)
+}
+
+/// Checks the straight joint-space move `from → to` (both ends included) for floor and object
+/// contacts and returns the first sample that has one. Ranges are not checked: the move between
+/// two in-range poses stays in range.
+pub fn swept_collision(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    from: &Joints,
+    to: &Joints,
+    opts: &SweepOptions,
+) -> Option<SweepHit> {
+    let n = sweep_intervals(&sweep_radii(robot), from, to, opts.max_step);
+    (0..=n).find_map(|k| {
+        let t = k as f64 / n as f64;
+        let q: Joints = std::array::from_fn(|j| from[j] + (to[j] - from[j]) * t);
+        let frames = robot.chain.forward(&q);
+        collision_reason(robot, collider, &frames, opts.inflate).map(|reason| SweepHit { t, q, reason })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::collision::tests::box_mesh;
+    use crate::robot::{HOME, IRB120};
+
+    fn cube() -> Collider {
+        let (v, t) = box_mesh(Point3::new(0.3, 0.0, 0.3), Vector3::repeat(0.075));
+        Collider::new(&v, &t).expect("closed cube")
+    }
+
+    #[test]
+    fn reasons_display_as_documented() {
+        assert_eq!(Infeasible::Reach.to_string(), "reach");
+        assert_eq!(Infeasible::Range(2).to_string(), "range:q3");
+        assert_eq!(Infeasible::Collision("upper_arm").to_string(), "collision:upper_arm");
+        assert_eq!(Infeasible::Collision(NEEDLE).to_string(), "collision:needle");
+        assert_eq!(Infeasible::Floor("wrist").to_string(), "floor:wrist");
+    }
+
+    #[test]
+    fn the_top_of_the_cube_from_above_is_feasible() {
+        let robot = Robot::default();
+        let c = cube();
+        let tip = Point3::new(0.3, 0.0, 0.375);
+        let poses = target_poses(&robot, Some(&c), &tip, &-Vector3::z(), 0.0, &Default::default());
+        let q = poses[0].expect("the home-like branch is feasible");
+        assert!((q[1] - HOME[1]).abs() < 0.5 && (q[4] - HOME[4]).abs() < 0.5, "{q:?}");
+        // Lowering the same target into the cube makes the shaft touch it.
+        let deep = tip - Vector3::z() * 0.05;
+        let poses = target_poses(&robot, Some(&c), &deep, &-Vector3::z(), 0.0, &Default::default());
+        assert_eq!(poses[0], Err(Infeasible::Collision(NEEDLE)));
+    }
+
+    #[test]
+    fn the_cube_bottom_from_below_is_infeasible_in_every_branch() {
+        let robot = Robot::default();
+        let c = cube();
+        let tip = Point3::new(0.3, 0.0, 0.225);
+        let axis = Vector3::z();
+        let poses = target_poses(&robot, Some(&c), &tip, &axis, 0.0, &Default::default());
+        let solved = solve_needle(&robot.chain, robot.tool_length, &tip, &axis, 0.0);
+        for (b, (result, q)) in poses.iter().zip(&solved).enumerate() {
+            let reason = result.expect_err("no branch may be feasible");
+            // The reason is the true first failure of that branch.
+            match reason {
+                Infeasible::Reach => assert!(q.is_none()),
+                Infeasible::Range(j) => assert_eq!(first_out_of_range(&robot.chain, &q.unwrap()), Some(j)),
+                Infeasible::Floor(_) | Infeasible::Collision(_) => {
+                    let q = q.unwrap();
+                    assert_eq!(first_out_of_range(&robot.chain, &q), None);
+                    let frames = robot.chain.forward(&q);
+                    let (Infeasible::Floor(name) | Infeasible::Collision(name)) = reason else {
+                        unreachable!()
+                    };
+                    let part =
+                        robot.posed_capsules(&frames, true).find(|p| part_name(&robot, p.link) == name);
+                    let part = part.expect("named part exists");
+                    if let Infeasible::Collision(_) = reason {
+                        assert!(c.capsule_touches_mesh(&part.capsule), "branch {b}: {reason}");
+                    }
+                }
+                Infeasible::Tilt => panic!("analytic poses have no tilt"),
+            }
+        }
+    }
+
+    #[test]
+    fn given_poses_that_miss_are_reach_and_tilt() {
+        let robot = Robot::default();
+        let (tip, axis) = robot.home_tip();
+        let opts = FeasibilityOptions::default();
+        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &axis, &opts), None);
+        let off = tip + Vector3::x() * 1e-3;
+        assert_eq!(pose_reason(&robot, None, &HOME, &off, &axis, &opts), Some(Infeasible::Reach));
+        let tilted = (axis + Vector3::x() * 0.01).normalize(); // 0.57°
+        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &tilted, &opts), Some(Infeasible::Tilt));
+        let cone = FeasibilityOptions { max_tilt: 1f64.to_radians(), ..opts };
+        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &tilted, &cone), None);
+        let mut q = HOME;
+        q[2] = 1.5;
+        let frames = robot.chain.forward(&q);
+        let (t, a) = (frames.tool_tip(robot.tool_length), frames.tool_axis());
+        assert_eq!(pose_reason(&robot, None, &q, &t, &a, &opts), Some(Infeasible::Range(2)));
+    }
+
+    #[test]
+    fn reaching_down_to_the_floor_is_caught() {
+        let robot = Robot::default();
+        // Needle straight down to a tip on the floor: the tip is fine at z = 0, lower is not.
+        let tip = Point3::new(0.4, 0.0, -0.01);
+        let poses = target_poses(&robot, None, &tip, &-Vector3::z(), 0.0, &Default::default());
+        assert!(poses.iter().all(|p| matches!(p, Err(Infeasible::Floor(_) | Infeasible::Range(_)))));
+        assert!(poses.contains(&Err(Infeasible::Floor(NEEDLE))), "{poses:?}");
+    }
+
+    #[test]
+    fn sweep_radii_bound_every_point() {
+        let robot = Robot::default();
+        let radii = sweep_radii(&robot);
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for _ in 0..500 {
+            let q: Joints =
+                std::array::from_fn(|i| rng.range(IRB120.joints[i].range.min, IRB120.joints[i].range.max));
+            let frames = robot.chain.forward(&q);
+            let tip = frames.tool_tip(robot.tool_length);
+            for j in 0..JOINTS {
+                let (p, k) = frames.joint_axis(j);
+                let from_axis = |x: &Point3<f64>| (x - p - k * k.dot(&(x - p))).norm();
+                assert!(from_axis(&tip) <= radii[j]);
+                for c in robot.posed_capsules(&frames, true).filter(|c| c.frame > j) {
+                    let far = from_axis(&c.capsule.a).max(from_axis(&c.capsule.b)) + c.capsule.radius;
+                    assert!(far <= radii[j] + 1e-12, "joint {j}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_sweep_through_a_box_is_caught_and_a_clear_one_is_not() {
+        let robot = Robot::default();
+        // At all-zero joints the forearm and needle point forward at z = 0.63 m, the tip reaching
+        // x = 0.524 m; the box sits across that line, so the waist turn from −1 to +1 rad crosses it.
+        let (v, t) = box_mesh(Point3::new(0.45, 0.0, 0.63), Vector3::repeat(0.03));
+        let c = Collider::new(&v, &t).expect("closed box");
+        let a = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let b = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for q in [a, b] {
+            assert_eq!(collision_reason(&robot, Some(&c), &robot.chain.forward(&q), 0.0), None);
+        }
+        let opts = SweepOptions::default();
+        let hit = swept_collision(&robot, Some(&c), &a, &b, &opts).expect("crosses the box");
+        assert!(hit.t > 0.0 && hit.t < 0.5, "{hit:?}");
+        assert!(
+            matches!(hit.reason, Infeasible::Collision("wrist" | "flange" | "forearm" | NEEDLE)),
+            "{hit:?}"
+        );
+        let away = [1.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(swept_collision(&robot, Some(&c), &b, &away, &opts), None);
+        // The sample spacing holds: consecutive samples move the tip at most max_step.
+        let n = sweep_intervals(&sweep_radii(&robot), &a, &b, opts.max_step);
+        let tip = |t: f64| robot.tip(&std::array::from_fn(|j| a[j] + (b[j] - a[j]) * t));
+        for k in 0..n {
+            assert!((tip((k + 1) as f64 / n as f64) - tip(k as f64 / n as f64)).norm() <= opts.max_step);
+        }
+    }
+
+    #[test]
+    fn timing_per_check() {
+        // Printed with --nocapture; the figures go into the module notes.
+        let robot = Robot::default();
+        let (v, t) = crate::robot::collision::tests::sphere_mesh(Point3::new(0.3, 0.0, 0.3), 0.075, 64);
+        let c = Collider::new(&v, &t).expect("closed sphere");
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let targets: Vec<_> = (0..200)
+            .map(|_| {
+                let n = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                    .normalize();
+                (Point3::new(0.3, 0.0, 0.3) + n * 0.075, -n)
+            })
+            .collect();
+        let start = std::time::Instant::now();
+        let mut feasible = 0;
+        for (tip, axis) in &targets {
+            let poses = target_poses(&robot, Some(&c), tip, axis, 0.0, &Default::default());
+            feasible += poses.iter().filter(|p| p.is_ok()).count();
+        }
+        let per_target = start.elapsed().as_secs_f64() * 1e6 / targets.len() as f64;
+        println!("target_poses: {per_target:.1} µs per target (8 branches), {feasible} feasible poses");
+    }
+}
