@@ -104,7 +104,8 @@ pub fn pose_reason(
     opts: &FeasibilityOptions,
 ) -> Option<Infeasible> {
     let frames = robot.chain.forward(q);
-    if !((frames.tool_tip(robot.tool_length) - tip).norm() <= opts.reach_tol) {
+    let miss = (frames.tool_tip(robot.tool_length) - tip).norm();
+    if miss.is_nan() || miss > opts.reach_tol {
         return Some(Infeasible::Reach);
     }
     if let Some(j) = first_out_of_range(&robot.chain, q) {
@@ -112,7 +113,7 @@ pub fn pose_reason(
     }
     let Some(desired) = axis.try_normalize(1e-12) else { return Some(Infeasible::Tilt) };
     let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
-    if !(tilt <= opts.max_tilt.max(MIN_TILT)) {
+    if tilt.is_nan() || tilt > opts.max_tilt.max(MIN_TILT) {
         return Some(Infeasible::Tilt);
     }
     collision_reason(robot, collider, &frames, 0.0)
@@ -313,13 +314,13 @@ mod tests {
                 std::array::from_fn(|i| rng.range(IRB120.joints[i].range.min, IRB120.joints[i].range.max));
             let frames = robot.chain.forward(&q);
             let tip = frames.tool_tip(robot.tool_length);
-            for j in 0..JOINTS {
+            for (j, &radius) in radii.iter().enumerate() {
                 let (p, k) = frames.joint_axis(j);
                 let from_axis = |x: &Point3<f64>| (x - p - k * k.dot(&(x - p))).norm();
-                assert!(from_axis(&tip) <= radii[j]);
+                assert!(from_axis(&tip) <= radius);
                 for c in robot.posed_capsules(&frames, true).filter(|c| c.frame > j) {
                     let far = from_axis(&c.capsule.a).max(from_axis(&c.capsule.b)) + c.capsule.radius;
-                    assert!(far <= radii[j] + 1e-12, "joint {j}");
+                    assert!(far <= radius + 1e-12, "joint {j}");
                 }
             }
         }
