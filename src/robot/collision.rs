@@ -16,7 +16,7 @@ use super::dh::{Frames, Joints};
 use super::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{Capsule as ParryCapsule, TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{Segment, TriMesh, TriMeshFlags};
 use thiserror::Error;
 
 /// Why a mesh cannot serve as a collision solid.
@@ -83,12 +83,13 @@ struct DistanceField {
 }
 
 /// What the field alone can prove about a capsule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Proximity {
     Clear,
     Touching,
-    /// Within the field's error of the surface: only an exact test can tell.
-    Near,
+    /// Within the field's error of the surface between these distances along the axis (the rest
+    /// is proven clear): only an exact test of that piece can tell.
+    Near(f64, f64),
 }
 
 impl DistanceField {
@@ -196,14 +197,14 @@ impl DistanceField {
     /// exceeds `radius` by `c`, the next `c` of the axis is clear, so every point the walk skips is
     /// covered. Where the bound comes within half a cell of `radius` the walk goes on in half-cell
     /// steps, looking for a point that proves contact (a capsule crossing into the solid); without
-    /// one the answer is `Near`.
+    /// one the answer is `Near` with the stretch of the axis those half-cell steps left unproven.
     fn classify(&self, a: &Point3<f64>, b: &Point3<f64>, radius: f64) -> Proximity {
         let ab = b - a;
         let length = ab.norm();
         let error = self.error_bound();
         let step_min = 0.5 * self.cell;
         let mut t = 0.0;
-        let mut near = false;
+        let mut near: Option<(f64, f64)> = None;
         loop {
             let p = if length > 0.0 { a + ab * (t / length) } else { *a };
             let outside = self.box_distance(&p);
@@ -217,7 +218,10 @@ impl DistanceField {
                 outside
             };
             let clear = lower - radius;
-            near |= clear < step_min;
+            if clear < step_min {
+                let end = (t + step_min).min(length);
+                near = Some(near.map_or((t, end), |(start, _)| (start, end)));
+            }
             let step = clear.max(step_min);
             if t + step >= length {
                 // The last point is checked too: segments end where links end.
@@ -225,7 +229,7 @@ impl DistanceField {
                     t = length;
                     continue;
                 }
-                return if near { Proximity::Near } else { Proximity::Clear };
+                return near.map_or(Proximity::Clear, |(start, end)| Proximity::Near(start, end));
             }
             t += step;
         }
@@ -369,17 +373,34 @@ impl Collider {
         match self.field.classify(&capsule.a, &capsule.b, capsule.radius) {
             Proximity::Clear => false,
             Proximity::Touching => true,
-            Proximity::Near => self.capsule_touches_mesh(capsule),
+            Proximity::Near(start, end) => {
+                // Only the unproven stretch goes to the mesh: a short capsule overlaps few
+                // triangles' boxes, where the whole upper arm would overlap hundreds.
+                let ab = capsule.b - capsule.a;
+                let length = ab.norm();
+                let at = |t: f64| if length > 0.0 { capsule.a + ab * (t / length) } else { capsule.a };
+                // A piece joined to a proven-clear stretch is outside unless it meets the surface,
+                // so only an axis unproven end to end needs the point-in-solid test.
+                let whole = start <= 0.0 && end >= length;
+                self.touches_mesh(&Capsule { a: at(start), b: at(end), radius: capsule.radius }, whole)
+            }
         }
     }
 
-    /// The exact test alone, without the field.
+    /// The exact test alone, without the field: the distance from the axis to the mesh surface
+    /// against the radius (a best-first descent of the mesh tree that stops at the nearest
+    /// triangle; an intersection test would visit every triangle near a fat capsule), and a
+    /// point-in-solid test (pseudo-normals) for an axis wholly inside.
     pub fn capsule_touches_mesh(&self, capsule: &Capsule) -> bool {
-        let shape = ParryCapsule::new(capsule.a, capsule.b, capsule.radius);
+        self.touches_mesh(capsule, true)
+    }
+
+    fn touches_mesh(&self, capsule: &Capsule, may_be_inside: bool) -> bool {
+        let axis = Segment::new(capsule.a, capsule.b);
         let identity = Isometry3::identity();
-        // Capsule against a composite shape is always supported; treat a refusal as contact.
-        parry3d_f64::query::intersection_test(&identity, &shape, &identity, &self.mesh).unwrap_or(true)
-            || self.mesh.contains_local_point(&capsule.a)
+        // Segment against a composite shape is always supported; treat a refusal as contact.
+        let distance = parry3d_f64::query::distance(&identity, &axis, &identity, &self.mesh).unwrap_or(0.0);
+        distance <= capsule.radius || (may_be_inside && self.mesh.contains_local_point(&capsule.a))
     }
 
     /// Number of colliding capsules at `q` (0 means the pose is clear).
@@ -487,8 +508,14 @@ pub(crate) mod tests {
                 let capsule = Capsule { a, b, radius: rng.range(0.0005, 0.06) };
                 let fast = c.capsule_touches(&capsule);
                 assert_eq!(fast, c.capsule_touches_mesh(&capsule), "{capsule:?}");
+                // And the distance-based mesh test agrees with parry's capsule intersection test.
+                let shape = parry3d_f64::shape::Capsule::new(a, b, capsule.radius);
+                let id = Isometry3::identity();
+                let touches = parry3d_f64::query::intersection_test(&id, &shape, &id, &c.mesh).unwrap()
+                    || c.mesh.contains_local_point(&a);
+                assert_eq!(fast, touches, "{capsule:?}");
                 total += 1;
-                near += usize::from(c.field.classify(&a, &b, capsule.radius) == Proximity::Near);
+                near += usize::from(matches!(c.field.classify(&a, &b, capsule.radius), Proximity::Near(..)));
             }
         }
         // Most capsules are settled by the field alone.
