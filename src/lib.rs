@@ -25,7 +25,7 @@ pub mod path;
 pub mod plane;
 mod record;
 mod report;
-mod rng;
+pub mod rng;
 pub mod robot;
 mod text;
 

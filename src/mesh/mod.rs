@@ -17,6 +17,7 @@ pub(crate) mod test_shapes;
 
 pub use error::MeshError;
 pub use obj::save_obj;
+pub use volume::bounding_box;
 pub use prepare::{load, prepare, PreparedMesh};
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh

@@ -31,7 +31,7 @@ pub(crate) fn bbox_centre(positions: &[Point3<f64>]) -> Point3<f64> {
 }
 
 /// Axis-aligned bounding box `(min, max)`; the origin twice for no points.
-pub(crate) fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
+pub fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
     let Some(first) = positions.first() else {
         return (Point3::origin(), Point3::origin());
     };

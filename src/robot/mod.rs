@@ -5,20 +5,25 @@
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
 //! should point into the material.
 
+pub(crate) mod analytic;
 pub(crate) mod ccd;
 pub(crate) mod collision;
 pub(crate) mod dh;
+pub mod feasibility;
 pub(crate) mod irb120;
 pub(crate) mod motion;
 pub(crate) mod track;
 
+pub use analytic::{solve_needle, solve_pose, Branches};
 pub use ccd::{solve, IkOptions, IkSolution};
 pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
-pub(crate) use collision::Collider;
+pub use collision::Collider;
 pub(crate) use dh::Frames;
 pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub use irb120::LinkCapsule;
-pub(crate) use irb120::{max_tip_reach, HOME, IRB120, IRB120_CAPSULES, SHOULDER};
+pub use irb120::IRB120;
+pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
+pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
 pub(crate) use track::{track_path, Tracking};
 
 use nalgebra::Point3;
