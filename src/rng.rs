@@ -10,6 +10,7 @@ pub struct SplitMix64 {
 }
 
 impl SplitMix64 {
+    /// A stream that starts from `seed`.
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }

@@ -17,8 +17,8 @@ pub(crate) mod test_shapes;
 
 pub use error::MeshError;
 pub use obj::save_obj;
-pub use volume::bounding_box;
 pub use prepare::{load, prepare, PreparedMesh};
+pub use volume::bounding_box;
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh
 /// is oriented (the signed volume is then positive).

@@ -12,14 +12,14 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use std::f64::consts::{PI, TAU};
 
 /// Number of poses of one target.
-pub const BRANCHES: usize = 8;
+pub(crate) const BRANCHES: usize = 8;
 /// Branch bit 0: shoulder back, q1 = atan2(y, x) + π of the wrist centre (0 = front).
-pub const SHOULDER_BACK: usize = 1;
+pub(crate) const SHOULDER_BACK: usize = 1;
 /// Branch bit 1: elbow on the side where θ3 + β = −acos(…); 0 is the side of `HOME` (elbow up
 /// for a front shoulder).
-pub const ELBOW_DOWN: usize = 2;
+pub(crate) const ELBOW_DOWN: usize = 2;
 /// Branch bit 2: wrist flipped, q5 ≤ 0 (0 takes q5 ≥ 0) with q4 turned by π.
-pub const WRIST_FLIP: usize = 4;
+pub(crate) const WRIST_FLIP: usize = 4;
 
 /// One answer per branch (index = sum of the branch bits); `None` where the wrist centre is out of
 /// reach. Poses are returned whether or not their joints are in range.
@@ -115,7 +115,7 @@ fn arm_solutions(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>) -> [Option<
             let lateral = Vector3::new(-s1, c1, 0.0);
             let up = Vector3::z();
             let q = [theta1, theta2, theta3];
-            out[shoulder | elbow << 1] = Some(Arm {
+            out[shoulder * SHOULDER_BACK + elbow * ELBOW_DOWN] = Some(Arm {
                 q: std::array::from_fn(|i| in_range_equivalent(&chain.joints[i].range, q[i] - g.offsets[i])),
                 x3: radial_dir * c23 - up * s23,
                 y3: -lateral,
@@ -165,7 +165,7 @@ pub fn solve_needle(
     for (i, arm) in arm_solutions(chain, &g, &wrist).iter().enumerate() {
         let Some(arm) = arm else { continue };
         for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &axis)).into_iter().enumerate() {
-            out[i | flip << 2] = Some(assemble(chain, &g, arm, t4, t5, q6));
+            out[i + flip * WRIST_FLIP] = Some(assemble(chain, &g, arm, t4, t5, q6));
         }
     }
     out
@@ -191,14 +191,14 @@ pub fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
             let n10 = -s4 * x3.x + c4 * x3.y;
             let theta6 = wrap(n10.atan2(n00) - g.offsets[5]);
             let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
-            out[i | flip << 2] = Some(assemble(chain, &g, arm, t4, t5, q6));
+            out[i + flip * WRIST_FLIP] = Some(assemble(chain, &g, arm, t4, t5, q6));
         }
     }
     out
 }
 
 /// First joint (0-based) outside its range, for reasons like `range:q3` (index 2).
-pub fn first_out_of_range(chain: &DhChain, q: &Joints) -> Option<usize> {
+pub(crate) fn first_out_of_range(chain: &DhChain, q: &Joints) -> Option<usize> {
     chain.joints.iter().zip(q).position(|(j, &v)| !j.range.contains(v))
 }
 

@@ -20,10 +20,10 @@ pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 pub use collision::Collider;
 pub(crate) use dh::Frames;
 pub use dh::{DhChain, DhJoint, JointRange, Joints};
+pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
 pub use irb120::LinkCapsule;
 pub use irb120::IRB120;
 pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
-pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
 pub(crate) use track::{track_path, Tracking};
 
 use nalgebra::Point3;
