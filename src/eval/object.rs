@@ -100,9 +100,10 @@ fn run_robot(
     let started = Instant::now();
     let placement = Placement::new(prepared, settings.size, Point3::from(settings.at));
     row.transform_scale = Some(placement.scale);
-    row.transform_tx = Some(placement.translation.x);
-    row.transform_ty = Some(placement.translation.y);
-    row.transform_tz = Some(placement.translation.z);
+    let translation = placement.translation();
+    row.transform_tx = Some(translation.x);
+    row.transform_ty = Some(translation.y);
+    row.transform_tz = Some(translation.z);
     let loops: Vec<CutLoop> = cut
         .loops
         .iter()
@@ -119,9 +120,11 @@ fn run_robot(
     };
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
     let path = build_path(&loops, &plane.normal, &robot_config.robot.home_pose(), &options);
-    let placed: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.apply(p)).collect();
-    let collider =
-        Collider::new(&placed, &prepared.mesh.triangles).map_err(|e| format!("collision model: {e}"))?;
+    // The prepared mesh is closed and outward with a known centroid: no second validation.
+    let canonical: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.canonical(p)).collect();
+    let collider = Collider::of_outward_solid(&canonical, &prepared.mesh.triangles, Point3::origin())
+        .map_err(|e| format!("collision model: {e}"))?
+        .placed(&placement.isometry());
     let tracking = track_path(&path, &robot_config, Some(&collider));
     row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     let finite = |x: f64| x.is_finite().then_some(x);

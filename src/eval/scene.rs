@@ -1,29 +1,78 @@
-//! Placing the object in the robot's world: scaled uniformly so its largest bounding-box edge is
-//! `size` metres, with its volume centroid moved to `at` in the robot base frame. No rotation, so
-//! the plane normal is the same in both frames and `x_robot = scale·x_file + translation`.
+//! Placing the object in the robot's world. The object is scaled uniformly so its largest
+//! bounding-box edge is `size` metres; its *canonical* frame has the volume centroid at the origin
+//! and the file's axes. A placement turns it about the vertical by `yaw` and puts the centroid at
+//! `centre` in the robot base frame:
+//! `x_robot = Rz(yaw)·(scale·(x_file − centroid)) + centre = Rz(yaw)·(scale·x_file) + translation`.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::mesh::volume::bounding_box;
 use crate::mesh::PreparedMesh;
 
-/// The file → robot transform `x_robot = scale·x_file + translation`.
+/// The file → robot transform of one placement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Placement {
-    pub scale: f64,
-    pub translation: Vector3<f64>,
+    /// Metres per file unit.
+    pub(crate) scale: f64,
+    /// Volume centroid, file coordinates.
+    pub(crate) centroid: Point3<f64>,
+    /// Turn about the vertical through the centroid, radians.
+    pub(crate) yaw: f64,
+    /// Where the centroid goes, robot frame, metres.
+    pub(crate) centre: Point3<f64>,
 }
 
 impl Placement {
-    /// Scales the object's largest box edge to `size` and puts its centroid at `at`.
-    pub(crate) fn new(prepared: &PreparedMesh, size: f64, at: Point3<f64>) -> Self {
+    /// Scales the object's largest box edge to `size` and puts its centroid at `centre`, unturned.
+    pub(crate) fn new(prepared: &PreparedMesh, size: f64, centre: Point3<f64>) -> Self {
         let (lo, hi) = bounding_box(&prepared.mesh.positions);
         let extent = (hi - lo).max();
         let scale = if extent > 0.0 { size / extent } else { 1.0 };
-        Self { scale, translation: at.coords - prepared.mass.centroid.coords * scale }
+        Self { scale, centroid: prepared.mass.centroid, yaw: 0.0, centre }
     }
 
+    /// The same scale, at another centre and yaw.
+    pub(crate) fn moved(&self, centre: Point3<f64>, yaw: f64) -> Self {
+        Self { centre, yaw, ..*self }
+    }
+
+    /// A file point in the canonical frame (scaled, centroid at the origin).
+    pub(crate) fn canonical(&self, p: &Point3<f64>) -> Point3<f64> {
+        Point3::from((p - self.centroid) * self.scale)
+    }
+
+    /// Canonical frame → robot frame.
+    pub(crate) fn isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.centre.coords),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.yaw),
+        )
+    }
+
+    /// A file point in the robot frame.
     pub(crate) fn apply(&self, p: &Point3<f64>) -> Point3<f64> {
-        Point3::from(p.coords * self.scale + self.translation)
+        self.isometry() * self.canonical(p)
+    }
+
+    /// `translation` of `x_robot = Rz(yaw)·(scale·x_file) + translation`.
+    pub(crate) fn translation(&self) -> Vector3<f64> {
+        self.apply(&Point3::origin()).coords
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn the_row_transform_reproduces_every_point() {
+        let placement = Placement { scale: 0.5, centroid: Point3::new(1.0, 2.0, 3.0), yaw: 0.3, centre: Point3::new(0.3, 0.0, 0.3) };
+        let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw);
+        for p in [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 2.0, 3.0), Point3::new(-4.0, 5.5, 0.25)] {
+            let by_row = rz * (p.coords * placement.scale) + placement.translation();
+            assert_relative_eq!(placement.apply(&p).coords, by_row, epsilon = 1e-14);
+        }
+        assert_relative_eq!(placement.apply(&placement.centroid), placement.centre, epsilon = 1e-15);
     }
 }

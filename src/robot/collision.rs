@@ -16,6 +16,8 @@ use super::dh::{Frames, Joints};
 use super::Robot;
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::PointQuery;
+use std::sync::Arc;
+
 use parry3d_f64::shape::{Segment, TriMesh, TriMeshFlags};
 use thiserror::Error;
 
@@ -280,9 +282,20 @@ fn column_crossings(
     columns
 }
 
-/// A closed object mesh in the robot base frame.
+/// The object as a solid for collision checks, at a pose in the robot frame. The field and the
+/// mesh are built once in the frame the vertices were given in (the solid's own frame) and shared;
+/// [`Collider::placed`] puts the same solid elsewhere at no cost, which the placement search and
+/// the turntable use for every pose they try. Queries take robot-frame shapes and move them into
+/// the solid's frame.
 #[derive(Debug, Clone)]
 pub struct Collider {
+    solid: Arc<Solid>,
+    /// Robot frame → the solid's own frame.
+    robot_to_solid: Isometry3<f64>,
+}
+
+#[derive(Debug)]
+struct Solid {
     field: DistanceField,
     /// The oriented mesh itself, for exact tests near the surface.
     mesh: TriMesh,
@@ -321,40 +334,57 @@ impl Collider {
             return Err(CollisionError::NoVolume { volume });
         }
         let centre = Point3::from(o + moment / volume);
-        let indices: Vec<[u32; 3]> = if volume > 0.0 {
-            triangles.to_vec()
+        if volume > 0.0 {
+            Self::of_outward_solid(vertices, triangles, centre)
         } else {
-            triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
-        };
-        let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
-        let mesh = TriMesh::with_flags(vertices.to_vec(), indices.clone(), TriMeshFlags::ORIENTED)
-            .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
-        let field = DistanceField::new(&mesh, vertices, &indices);
-        Ok(Self { field, mesh, centre, bound })
-    }
-
-    /// Volume centroid: the push-out moves link points away from it.
-    pub fn centre(&self) -> Point3<f64> {
-        self.centre
-    }
-
-    /// True when `p` lies inside the solid.
-    pub fn contains_point(&self, p: &Point3<f64>) -> bool {
-        if (p - self.centre).norm() > self.bound {
-            return false;
+            let flipped: Vec<[u32; 3]> = triangles.iter().map(|&[a, b, c]| [a, c, b]).collect();
+            Self::of_outward_solid(vertices, &flipped, centre)
         }
-        self.field.distance(p) < 0.0
+    }
+
+    /// Builds the solid from a mesh that is already closed and outward, with its volume centroid
+    /// known (a prepared mesh): no second validation or volume pass.
+    pub(crate) fn of_outward_solid(
+        vertices: &[Point3<f64>],
+        triangles: &[[u32; 3]],
+        centre: Point3<f64>,
+    ) -> Result<Self, CollisionError> {
+        let bound = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
+        let mesh = TriMesh::with_flags(vertices.to_vec(), triangles.to_vec(), TriMeshFlags::ORIENTED)
+            .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
+        let field = DistanceField::new(&mesh, vertices, triangles);
+        let solid = Solid { field, mesh, centre, bound };
+        Ok(Self { solid: Arc::new(solid), robot_to_solid: Isometry3::identity() })
+    }
+
+    /// The same solid with its own frame moved to `solid_to_robot` (the frame its vertices were
+    /// given in, placed in the robot frame).
+    pub(crate) fn placed(&self, solid_to_robot: &Isometry3<f64>) -> Self {
+        Self { solid: Arc::clone(&self.solid), robot_to_solid: solid_to_robot.inverse() }
+    }
+
+    fn local_point(&self, p: &Point3<f64>) -> Point3<f64> {
+        self.robot_to_solid * p
+    }
+
+    fn local_capsule(&self, capsule: &Capsule) -> Capsule {
+        Capsule { a: self.local_point(&capsule.a), b: self.local_point(&capsule.b), radius: capsule.radius }
+    }
+
+    /// Volume centroid, robot frame: the push-out moves link points away from it.
+    pub fn centre(&self) -> Point3<f64> {
+        self.robot_to_solid.inverse_transform_point(&self.solid.centre)
+    }
+
+    /// True when `p` (robot frame) lies inside the solid.
+    pub fn contains_point(&self, p: &Point3<f64>) -> bool {
+        self.solid.contains_point(&self.local_point(p))
     }
 
     /// How deep a capsule reaches into the solid: `None` when it is clear, else the depth in metres
     /// (radius minus the least signed distance of its axis, so a capsule inside counts deeper).
     pub fn capsule_penetration(&self, capsule: &Capsule) -> Option<f64> {
-        let nearest = capsule.nearest_segment_point(&self.centre);
-        if (nearest - self.centre).norm() > self.bound + capsule.radius {
-            return None;
-        }
-        let least = self.field.min_along(&capsule.a, &capsule.b, capsule.radius);
-        (least < capsule.radius).then_some(capsule.radius - least)
+        self.solid.capsule_penetration(&self.local_capsule(capsule))
     }
 
     /// True when the capsule touches or enters the solid.
@@ -363,9 +393,45 @@ impl Collider {
     }
 
     /// Exact: true when the capsule touches the surface or lies inside the solid. The field settles
-    /// capsules farther than its error bound from the surface; the rest get parry's capsule–mesh
-    /// intersection test, plus a point-in-solid test (pseudo-normals) for a capsule wholly inside.
+    /// capsules farther than its error bound from the surface; the rest get parry's segment–mesh
+    /// distance against the radius, plus a point-in-solid test for a capsule wholly inside.
     pub fn capsule_touches(&self, capsule: &Capsule) -> bool {
+        self.solid.capsule_touches(&self.local_capsule(capsule))
+    }
+
+    /// The exact test alone, without the field: the distance from the axis to the mesh surface
+    /// against the radius (a best-first descent of the mesh tree that stops at the nearest
+    /// triangle; an intersection test would visit every triangle near a fat capsule), and a
+    /// point-in-solid test (pseudo-normals) for an axis wholly inside.
+    pub fn capsule_touches_mesh(&self, capsule: &Capsule) -> bool {
+        self.solid.touches_mesh(&self.local_capsule(capsule), true)
+    }
+
+    /// Number of colliding capsules at `q` (0 means the pose is clear).
+    pub fn collision_count(&self, robot: &Robot, q: &Joints) -> usize {
+        let frames = robot.chain.forward(q);
+        robot.posed_capsules(&frames, true).filter(|c| self.capsule_intersects(&c.capsule)).count()
+    }
+}
+
+impl Solid {
+    fn contains_point(&self, p: &Point3<f64>) -> bool {
+        if (p - self.centre).norm() > self.bound {
+            return false;
+        }
+        self.field.distance(p) < 0.0
+    }
+
+    fn capsule_penetration(&self, capsule: &Capsule) -> Option<f64> {
+        let nearest = capsule.nearest_segment_point(&self.centre);
+        if (nearest - self.centre).norm() > self.bound + capsule.radius {
+            return None;
+        }
+        let least = self.field.min_along(&capsule.a, &capsule.b, capsule.radius);
+        (least < capsule.radius).then_some(capsule.radius - least)
+    }
+
+    fn capsule_touches(&self, capsule: &Capsule) -> bool {
         let nearest = capsule.nearest_segment_point(&self.centre);
         if (nearest - self.centre).norm() > self.bound + capsule.radius {
             return false;
@@ -387,26 +453,12 @@ impl Collider {
         }
     }
 
-    /// The exact test alone, without the field: the distance from the axis to the mesh surface
-    /// against the radius (a best-first descent of the mesh tree that stops at the nearest
-    /// triangle; an intersection test would visit every triangle near a fat capsule), and a
-    /// point-in-solid test (pseudo-normals) for an axis wholly inside.
-    pub fn capsule_touches_mesh(&self, capsule: &Capsule) -> bool {
-        self.touches_mesh(capsule, true)
-    }
-
     fn touches_mesh(&self, capsule: &Capsule, may_be_inside: bool) -> bool {
         let axis = Segment::new(capsule.a, capsule.b);
         let identity = Isometry3::identity();
         // Segment against a composite shape is always supported; treat a refusal as contact.
         let distance = parry3d_f64::query::distance(&identity, &axis, &identity, &self.mesh).unwrap_or(0.0);
         distance <= capsule.radius || (may_be_inside && self.mesh.contains_local_point(&capsule.a))
-    }
-
-    /// Number of colliding capsules at `q` (0 means the pose is clear).
-    pub fn collision_count(&self, robot: &Robot, q: &Joints) -> usize {
-        let frames = robot.chain.forward(q);
-        robot.posed_capsules(&frames, true).filter(|c| self.capsule_intersects(&c.capsule)).count()
     }
 }
 
@@ -511,16 +563,46 @@ pub(crate) mod tests {
                 // And the distance-based mesh test agrees with parry's capsule intersection test.
                 let shape = parry3d_f64::shape::Capsule::new(a, b, capsule.radius);
                 let id = Isometry3::identity();
-                let touches = parry3d_f64::query::intersection_test(&id, &shape, &id, &c.mesh).unwrap()
-                    || c.mesh.contains_local_point(&a);
+                let touches = parry3d_f64::query::intersection_test(&id, &shape, &id, &c.solid.mesh).unwrap()
+                    || c.solid.mesh.contains_local_point(&a);
                 assert_eq!(fast, touches, "{capsule:?}");
                 total += 1;
-                near += usize::from(matches!(c.field.classify(&a, &b, capsule.radius), Proximity::Near(..)));
+                near += usize::from(matches!(
+                    c.solid.field.classify(&a, &b, capsule.radius),
+                    Proximity::Near(..)
+                ));
             }
         }
         // Most capsules are settled by the field alone.
         println!("{near} of {total} random capsules needed the mesh");
         assert!(near * 4 < total, "{near} of {total} needed the mesh");
+    }
+
+    #[test]
+    fn a_placed_solid_answers_as_one_built_there() {
+        use nalgebra::{Translation3, UnitQuaternion};
+        let (v, t) = box_mesh(Point3::origin(), Vector3::new(0.075, 0.05, 0.03));
+        let canonical = Collider::new(&v, &t).expect("closed box");
+        let pose = Isometry3::from_parts(
+            Translation3::new(0.3, -0.05, 0.3),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7),
+        );
+        let moved: Vec<Point3<f64>> = v.iter().map(|p| pose * p).collect();
+        let built_there = Collider::new(&moved, &t).expect("closed box");
+        let placed = canonical.placed(&pose);
+        assert!((placed.centre() - built_there.centre()).norm() < 1e-12);
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let mut touching = 0;
+        for _ in 0..2000 {
+            let mut p =
+                || pose * Point3::new(rng.range(-0.15, 0.15), rng.range(-0.15, 0.15), rng.range(-0.1, 0.1));
+            let capsule = Capsule { a: p(), b: p(), radius: 0.01 };
+            assert_eq!(placed.capsule_touches(&capsule), built_there.capsule_touches(&capsule));
+            touching += usize::from(placed.capsule_touches(&capsule));
+        }
+        assert!(touching > 200, "{touching} of 2000 random capsules touch");
+        assert!(placed.contains_point(&(pose * Point3::new(0.07, 0.0, 0.0))));
+        assert!(!placed.contains_point(&(pose * Point3::new(0.0, 0.06, 0.0))));
     }
 
     #[test]
