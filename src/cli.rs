@@ -9,11 +9,15 @@ use std::str::FromStr;
 use clap::{Args, Parser, Subcommand};
 
 use crate::check::{CheckOptions, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
-use crate::eval::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
+use crate::eval::{
+    EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
+};
 use crate::generate::DEFAULT_RESOLUTION;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
-use crate::robot::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH};
+use crate::robot::{
+    IkMethod, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH,
+};
 
 /// The parsed command line.
 #[derive(Debug, Parser)]
@@ -258,6 +262,28 @@ pub(crate) struct RobotArgs {
     #[arg(long, default_value_t = DEFAULT_IK_TOL, value_parser = positive)]
     pub(crate) ik_tol: f64,
 
+    /// Which solver's poses the robot executes. analytic (default): the closed form's planned
+    /// poses, exact and with every branch known. ccd: the thesis' Cyclic Coordinate Descent,
+    /// solving each planned target from the pose planned before it, executed only where it
+    /// passes the same feasibility test. Both are always measured (analytic_* and ccd_* columns).
+    #[arg(long, default_value_t = IkMethod::default(), value_parser = parse_named::<IkMethod>)]
+    pub(crate) ik: IkMethod,
+
+    /// fixed: the centroid at --at, not turned. auto (default): search the centre (in reach,
+    /// above the floor, clear of the base) and the yaw for the largest feasible share, preferring
+    /// a placement whose neighbours (±25 mm, ±15°) are almost as good.
+    #[arg(long, default_value_t = PlacementMode::default(), value_parser = parse_named::<PlacementMode>)]
+    pub(crate) placement: PlacementMode,
+
+    /// none (default), or turntable: the object turns about the vertical through its centroid
+    /// (±180°, 90 °/s, angles tried every 15°), chosen per target; written as q7 in joints.csv.
+    #[arg(long, default_value_t = Positioner::default(), value_parser = parse_named::<Positioner>)]
+    pub(crate) positioner: Positioner,
+
+    /// Largest angle between the needle and the into-material direction, degrees (0: within 0.1°).
+    #[arg(long, default_value_t = DEFAULT_MAX_TILT_DEG, value_parser = tilt)]
+    pub(crate) max_tilt: f64,
+
     /// CCD sweeps (flange to waist) per target at most.
     #[arg(long, alias = "ik-iters", default_value_t = DEFAULT_IK_MAX_SWEEPS,
           value_parser = clap::value_parser!(u64).range(1..=100_000))]
@@ -277,11 +303,27 @@ impl RobotArgs {
             spacing: self.spacing,
             ik_tol: self.ik_tol,
             ik_max_sweeps: self.ik_max_sweeps,
+            ik: self.ik,
+            placement: self.placement,
+            positioner: self.positioner,
+            max_tilt_deg: self.max_tilt,
         };
         settings
             .check_reach()
             .map_err(|e| format!("{e}; move it closer (default --at {})", Xyz(DEFAULT_OBJECT_CENTRE)))?;
         Ok(Some(settings))
+    }
+}
+
+fn parse_named<T: FromStr<Err = String>>(s: &str) -> Result<T, String> {
+    s.parse()
+}
+
+fn tilt(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=90.0).contains(&v) => Ok(v),
+        Ok(v) => Err(format!("{v} is not an angle from 0 to 90 degrees")),
+        Err(e) => Err(format!("'{s}' is not a number: {e}")),
     }
 }
 
@@ -410,7 +452,9 @@ mod tests {
             &["eval", "--at", "1,2"],
             &["eval", "--plane", "sideways"],
             &["eval", "--jobs", "0"],
-            &["eval", "--ik", "ccd"],
+            &["eval", "--ik", "newton"],
+            &["eval", "--placement", "best"],
+            &["eval", "--max-tilt", "91"],
             &["eval", "-q", "-v"],
         ] {
             let argv = std::iter::once("cutsim").chain(args.iter().copied());

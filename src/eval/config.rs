@@ -8,6 +8,7 @@ use serde::Serialize;
 use crate::cut::DEFAULT_ON_PLANE_EPSILON;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
+use crate::robot::IkMethod;
 use crate::robot::{
     max_tip_reach, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH,
     SHOULDER,
@@ -56,7 +57,52 @@ pub(crate) struct RobotSettings {
     pub ik_tol: f64,
     /// CCD sweeps per target at most.
     pub ik_max_sweeps: u64,
+    /// Which solver's answers the robot executes.
+    pub ik: IkMethod,
+    /// How the object's centre and yaw are chosen.
+    pub placement: PlacementMode,
+    /// What holds the object.
+    pub positioner: Positioner,
+    /// Largest allowed angle between the needle and the into-material direction, degrees (0 means
+    /// within 0.1°).
+    pub max_tilt_deg: f64,
 }
+
+/// How the object is placed in front of the robot.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlacementMode {
+    /// The centroid at `at`, not turned.
+    Fixed,
+    /// The centre and yaw with the largest robust feasible share.
+    #[default]
+    Auto,
+}
+
+impl PlacementMode {
+    /// Lower-case name, as on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Fixed => "fixed",
+            Self::Auto => "auto",
+        }
+    }
+}
+
+/// What holds the object.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Positioner {
+    /// A fixed table.
+    #[default]
+    None,
+    /// A turntable about the vertical through the object's centroid (a seventh axis).
+    Turntable,
+}
+
+/// Default largest needle tilt from the into-material direction, degrees: 0, the exact direction
+/// (within 0.1°).
+pub const DEFAULT_MAX_TILT_DEG: f64 = 0.0;
 
 /// Default seed of the seeded searches and shapes.
 pub(crate) const DEFAULT_SEED: u64 = 1;
@@ -73,6 +119,10 @@ impl Default for RobotSettings {
             spacing: DEFAULT_SPACING,
             ik_tol: DEFAULT_IK_TOL,
             ik_max_sweeps: DEFAULT_IK_MAX_SWEEPS,
+            ik: IkMethod::default(),
+            placement: PlacementMode::default(),
+            positioner: Positioner::default(),
+            max_tilt_deg: DEFAULT_MAX_TILT_DEG,
         }
     }
 }
@@ -93,3 +143,39 @@ impl RobotSettings {
         Ok(())
     }
 }
+
+impl Positioner {
+    /// Lower-case name, as on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Turntable => "turntable",
+        }
+    }
+}
+
+/// Named choices read from and written as their lower-case names (`auto`, `turntable`, `ccd`).
+macro_rules! named_choice {
+    ($type:ty, $what:literal, [$($variant:ident),+]) => {
+        impl std::fmt::Display for $type {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl std::str::FromStr for $type {
+            type Err = String;
+
+            fn from_str(s: &str) -> Result<Self, String> {
+                [$(<$type>::$variant),+].into_iter().find(|v| v.as_str() == s).ok_or_else(|| {
+                    let names: Vec<&str> = [$(<$type>::$variant),+].iter().map(|v| v.as_str()).collect();
+                    format!("unknown {} '{s}'; use {}", $what, names.join(" or "))
+                })
+            }
+        }
+    };
+}
+
+named_choice!(PlacementMode, "placement", [Fixed, Auto]);
+named_choice!(Positioner, "positioner", [None, Turntable]);
+named_choice!(IkMethod, "IK method", [Analytic, Ccd]);

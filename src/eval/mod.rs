@@ -2,11 +2,14 @@
 //! that for many files in parallel and keeps the outputs up to date as objects finish.
 
 mod batch;
+mod cell;
 mod config;
 mod object;
 mod scene;
 
 pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
-pub(crate) use config::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
+pub(crate) use config::{
+    EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
+};
 pub(crate) use object::evaluate_object;
 pub(crate) use scene::Placement;

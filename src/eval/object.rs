@@ -14,8 +14,7 @@ use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
 use crate::plane::Plane;
 use crate::record::{without_negative_zeros, Row};
-use crate::report::{export_cut, export_robot};
-use crate::robot::{track_path, Collider, IkOptions, Robot, RobotConfig};
+use crate::report::export_cut;
 
 /// Evaluates the object in `path` under the name `object`.
 pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
@@ -83,63 +82,7 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
         export_cut(dir, &row.object, &search.plane, &cut).map_err(|e| format!("{e:#}"))?;
     }
     if let Some(settings) = &config.robot {
-        run_robot(&prepared, &search.plane, &cut, settings, config.export_dir.as_deref(), row)?;
-    }
-    Ok(())
-}
-
-/// Places the object, builds the needle path from the loops and tracks it with CCD.
-fn run_robot(
-    prepared: &PreparedMesh,
-    plane: &Plane,
-    cut: &CutResult,
-    settings: &RobotSettings,
-    export_dir: Option<&Path>,
-    row: &mut Row,
-) -> Result<(), String> {
-    let started = Instant::now();
-    let placement = Placement::new(prepared, settings.size, Point3::from(settings.at));
-    row.transform_scale = Some(placement.scale);
-    let translation = placement.translation();
-    row.transform_tx = Some(translation.x);
-    row.transform_ty = Some(translation.y);
-    row.transform_tz = Some(translation.z);
-    let loops: Vec<CutLoop> = cut
-        .loops
-        .iter()
-        .map(|l| CutLoop { points: l.points.iter().map(|p| placement.apply(p)).collect(), ..l.clone() })
-        .collect();
-    let robot_config = RobotConfig {
-        robot: Robot::irb120(settings.tool_length),
-        ik: IkOptions {
-            tol: settings.ik_tol,
-            max_sweeps: settings.ik_max_sweeps as usize,
-            ..IkOptions::default()
-        },
-        ..RobotConfig::default()
-    };
-    let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
-    let path = build_path(&loops, &plane.normal, &robot_config.robot.home_pose(), &options);
-    // The prepared mesh is closed and outward with a known centroid: no second validation.
-    let canonical: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.canonical(p)).collect();
-    let collider = Collider::of_outward_solid(&canonical, &prepared.mesh.triangles, Point3::origin())
-        .map_err(|e| format!("collision model: {e}"))?
-        .placed(&placement.isometry());
-    let tracking = track_path(&path, &robot_config, Some(&collider));
-    row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
-    let finite = |x: f64| x.is_finite().then_some(x);
-    row.dropped_loops = Some(path.dropped_loops as u64);
-    row.targets = Some(tracking.targets as u64);
-    row.mean_tool_distance_mm = finite(tracking.mean_tool_distance_mm);
-    row.max_tool_distance_mm = finite(tracking.max_tool_distance_mm);
-    row.p95_tool_distance_mm = finite(tracking.p95_tool_distance_mm);
-    row.reached_pct = finite(tracking.reached_pct);
-    row.mean_orientation_error_deg = finite(tracking.mean_orientation_error_deg);
-    row.limit_violations = Some(tracking.limit_violations as u64);
-    row.collisions = Some(tracking.collisions as u64);
-    row.cycle_time_s = finite(tracking.cycle_time_s);
-    if let Some(dir) = export_dir {
-        export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
+        super::cell::run_robot(&prepared, &search.plane, &cut, settings, config.export_dir.as_deref(), row)?;
     }
     Ok(())
 }

@@ -67,7 +67,12 @@ mod tests {
 
     #[test]
     fn the_row_transform_reproduces_every_point() {
-        let placement = Placement { scale: 0.5, centroid: Point3::new(1.0, 2.0, 3.0), yaw: 0.3, centre: Point3::new(0.3, 0.0, 0.3) };
+        let placement = Placement {
+            scale: 0.5,
+            centroid: Point3::new(1.0, 2.0, 3.0),
+            yaw: 0.3,
+            centre: Point3::new(0.3, 0.0, 0.3),
+        };
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw);
         for p in [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 2.0, 3.0), Point3::new(-4.0, 5.5, 0.25)] {
             let by_row = rz * (p.coords * placement.scale) + placement.translation();

@@ -61,22 +61,47 @@ pub(crate) struct Row {
     pub cap_area: Option<f64>,
     pub cut_ms: Option<f64>,
 
-    // Robot. The object is placed by x_robot = transform_scale·x_file + transform_t.
+    // Robot. The object is placed by x_robot = Rz(yaw)·(transform_scale·x_file) + transform_t.
     pub transform_scale: Option<f64>,
+    pub transform_yaw_deg: Option<f64>,
     pub transform_tx: Option<f64>,
     pub transform_ty: Option<f64>,
     pub transform_tz: Option<f64>,
+    /// `fixed` or `auto`.
+    pub placement: Option<String>,
+    /// `none` or `turntable`.
+    pub positioner: Option<String>,
+    /// `analytic` or `ccd`: whose answers were executed.
+    pub ik: Option<String>,
     /// Loops left out of the path (inside other material, or degenerate).
     pub dropped_loops: Option<u64>,
     pub targets: Option<u64>,
+    pub feasible_pct: Option<f64>,
+    pub skipped_targets: Option<u64>,
+    pub infeasible_reach: Option<u64>,
+    pub infeasible_range: Option<u64>,
+    pub infeasible_collision: Option<u64>,
     pub mean_tool_distance_mm: Option<f64>,
     pub max_tool_distance_mm: Option<f64>,
     pub p95_tool_distance_mm: Option<f64>,
     pub reached_pct: Option<f64>,
     pub mean_orientation_error_deg: Option<f64>,
+    pub max_orientation_error_deg: Option<f64>,
     pub limit_violations: Option<u64>,
     pub collisions: Option<u64>,
+    pub colliding_poses: Option<u64>,
     pub cycle_time_s: Option<f64>,
+    /// Feasible share the placement search expected, and its worst case nearby.
+    pub placement_share_pct: Option<f64>,
+    pub placement_worst_pct: Option<f64>,
+    /// The closed form's and CCD's feasible shares, CCD's loss against the closed form, and
+    /// their times per target.
+    pub analytic_feasible_pct: Option<f64>,
+    pub ccd_feasible_pct: Option<f64>,
+    pub ccd_loss_pct: Option<f64>,
+    pub analytic_us_per_target: Option<f64>,
+    pub ccd_us_per_target: Option<f64>,
+    pub placement_ms: Option<f64>,
     pub ik_ms: Option<f64>,
 
     pub load_ms: Option<f64>,

@@ -66,24 +66,33 @@ struct PathTarget {
     dz: Option<f64>,
 }
 
-/// The solution at one target (`joints.csv`): joints in radians, points in metres.
+/// One waypoint of the executed motion, or one skipped cut target (`joints.csv`): joints in
+/// radians (q7 the turntable, 0 without one), points in metres (robot frame), time in seconds.
 #[derive(Serialize)]
-struct JointsAtTarget {
+struct JointsRow {
     index: usize,
+    time_s: f64,
     kind: &'static str,
-    q1: f64,
-    q2: f64,
-    q3: f64,
-    q4: f64,
-    q5: f64,
-    q6: f64,
-    target_x: f64,
-    target_y: f64,
-    target_z: f64,
-    tip_x: f64,
-    tip_y: f64,
-    tip_z: f64,
-    distance_m: f64,
+    /// Index among the path's cut targets (path.csv rows of kind `cut`, in order).
+    cut_target: Option<usize>,
+    feasible: Option<bool>,
+    reason: Option<String>,
+    branch: Option<usize>,
+    q1: Option<f64>,
+    q2: Option<f64>,
+    q3: Option<f64>,
+    q4: Option<f64>,
+    q5: Option<f64>,
+    q6: Option<f64>,
+    q7: Option<f64>,
+    target_x: Option<f64>,
+    target_y: Option<f64>,
+    target_z: Option<f64>,
+    tip_x: Option<f64>,
+    tip_y: Option<f64>,
+    tip_z: Option<f64>,
+    distance_m: Option<f64>,
+    orientation_error_deg: Option<f64>,
 }
 
 fn csv_bytes<R: Serialize>(records: impl IntoIterator<Item = R>) -> Result<Vec<u8>> {
@@ -122,22 +131,33 @@ fn path_csv(path: &NeedlePath) -> Result<Vec<u8>> {
 }
 
 fn joints_csv(tracking: &Tracking) -> Result<Vec<u8>> {
-    csv_bytes(tracking.records.iter().enumerate().map(|(index, r)| JointsAtTarget {
-        index,
-        kind: r.kind.as_str(),
-        q1: r.q[0],
-        q2: r.q[1],
-        q3: r.q[2],
-        q4: r.q[3],
-        q5: r.q[4],
-        q6: r.q[5],
-        target_x: r.target.x,
-        target_y: r.target.y,
-        target_z: r.target.z,
-        tip_x: r.tip.x,
-        tip_y: r.tip.y,
-        tip_z: r.tip.z,
-        distance_m: r.distance,
+    csv_bytes(tracking.records.iter().enumerate().map(|(index, r)| {
+        let q = |j: usize| r.pose.map(|p| p.q[j]);
+        let is_cut = r.kind == "cut";
+        JointsRow {
+            index,
+            time_s: r.time_s,
+            kind: r.kind,
+            cut_target: r.target,
+            feasible: is_cut.then_some(r.reason.is_none()),
+            reason: r.reason.map(|reason| reason.to_string()),
+            branch: r.branch,
+            q1: q(0),
+            q2: q(1),
+            q3: q(2),
+            q4: q(3),
+            q5: q(4),
+            q6: q(5),
+            q7: r.pose.map(|p| p.table),
+            target_x: r.goal.map(|(p, _)| p.x),
+            target_y: r.goal.map(|(p, _)| p.y),
+            target_z: r.goal.map(|(p, _)| p.z),
+            tip_x: r.tip.map(|p| p.x),
+            tip_y: r.tip.map(|p| p.y),
+            tip_z: r.tip.map(|p| p.z),
+            distance_m: r.distance,
+            orientation_error_deg: r.orientation_error_deg,
+        }
     }))
 }
 

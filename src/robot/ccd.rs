@@ -3,12 +3,16 @@
 //! (both projected on the plane normal to the axis; the angle is the atan2 of the two projections),
 //! then clamped to its range. With a needle direction the wrist joints aim the needle and the arm
 //! joints place the wrist centre where the tip lands once the needle is aimed; position-only sweeps
-//! finish, so the tip position wins wherever the joint ranges forbid the orientation.
+//! finish. CCD is the thesis' tracker: in a plan it re-solves each planned target from the pose
+//! planned before it, and its answer is executed only where the feasibility test passes it.
 
 use super::collision::Collider;
 use super::dh::{Frames, Joints, JOINTS};
 use super::Robot;
 use nalgebra::{Point3, Vector3};
+
+/// Sweeps without a new best before the orientation phase gives up.
+const ORIENTATION_PATIENCE: usize = 8;
 
 /// Joint index of the wrist centre frame (origin where axes 4, 5 and 6 meet).
 const WRIST_FRAME: usize = 4;
@@ -210,20 +214,6 @@ pub fn solve(
             best = s;
         }
     }
-    // Position wins: where pushing the links out keeps the tip off a target that the arm can only
-    // reach by touching the object, finish without the push (the contact is counted as a collision
-    // by the tracker, not hidden as a tool-distance error).
-    if best.distance > opts.tol && collider.is_some() && opts.push_out {
-        // Position only, with the seed restarts: the needle direction may be what pinned a joint.
-        let mut s = solve(robot, &best.q, target, None, opts, None);
-        if s.distance < best.distance {
-            s.orientation_error_deg = direction
-                .and_then(|d| d.try_normalize(1e-12))
-                .map(|d| axis_error(&robot.chain.forward(&s.q).tool_axis(), &d).to_degrees());
-            sweeps += s.sweeps;
-            best = s;
-        }
-    }
     best.sweeps = sweeps;
     best
 }
@@ -247,7 +237,7 @@ fn solve_from(
         // Tip = wrist centre + (flange offset + tool)·needle for a spherical wrist.
         let reach = robot.chain.joints[JOINTS - 1].d + tool;
         let wrist_goal = target - dir * reach;
-        let mut previous = f64::INFINITY;
+        let (mut best, mut stalled) = (f64::INFINITY, 0);
         while sweeps < opts.max_sweeps {
             let frames = robot.chain.forward(&q);
             let distance = (frames.tool_tip(tool) - target).norm();
@@ -255,12 +245,18 @@ fn solve_from(
             if distance <= opts.tol && angle <= opts.orientation_tol {
                 break;
             }
-            // Both errors in metres of tip motion; stop when a sweep no longer helps.
+            // Both errors in metres of tip motion. The wrist and the arm undo a little of each
+            // other's work each sweep, so progress is not monotone: stop only after a few sweeps
+            // without a new best.
             let score = distance + angle * reach;
-            if score >= previous * (1.0 - 1e-9) {
-                break;
+            if score < best * (1.0 - 1e-9) {
+                (best, stalled) = (score, 0);
+            } else {
+                stalled += 1;
+                if stalled >= ORIENTATION_PATIENCE {
+                    break;
+                }
             }
-            previous = score;
             orientation_sweep(robot, &mut q, &frames, &dir, &wrist_goal, opts.damping);
             if let Some(c) = collider {
                 push_out(robot, &mut q, c, opts.push_margin);

@@ -371,6 +371,11 @@ impl Collider {
         Capsule { a: self.local_point(&capsule.a), b: self.local_point(&capsule.b), radius: capsule.radius }
     }
 
+    /// Radius about the centroid of a ball that holds the whole solid, metres.
+    pub(crate) fn bound(&self) -> f64 {
+        self.solid.bound
+    }
+
     /// Volume centroid, robot frame: the push-out moves link points away from it.
     pub fn centre(&self) -> Point3<f64> {
         self.robot_to_solid.inverse_transform_point(&self.solid.centre)

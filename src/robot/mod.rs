@@ -1,5 +1,6 @@
-//! The robot: a DH chain with forward kinematics, the ABB IRB 120 data, CCD inverse kinematics,
-//! collision checks against the object, motion timing, and tracking of a whole needle path.
+//! The robot: a DH chain with forward kinematics, the ABB IRB 120 data, closed-form and CCD
+//! inverse kinematics, exact collision checks against the object, feasibility of a pose, the plan
+//! of a feasible cut (with an optional turntable), motion timing, and the metrics of the motion.
 //!
 //! Everything is in the robot base frame (metres, z up, x forward). The tool is a straight needle
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
@@ -12,6 +13,7 @@ pub(crate) mod dh;
 pub mod feasibility;
 pub(crate) mod irb120;
 pub(crate) mod motion;
+pub(crate) mod plan;
 pub(crate) mod track;
 
 pub use analytic::{solve_needle, solve_pose, Branches};
@@ -24,7 +26,8 @@ pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasi
 pub use irb120::LinkCapsule;
 pub use irb120::IRB120;
 pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
-pub(crate) use track::{track_path, Tracking};
+pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TURNTABLE};
+pub(crate) use track::{track, IkMethod, MotionRecord, Tracking};
 
 use nalgebra::Point3;
 
@@ -96,21 +99,5 @@ impl Robot {
 impl Default for Robot {
     fn default() -> Self {
         Self::irb120(DEFAULT_TOOL_LENGTH)
-    }
-}
-
-/// Everything tracking needs besides the path and the object.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct RobotConfig {
-    pub(crate) robot: Robot,
-    pub(crate) ik: IkOptions,
-    /// Joint-space interpolation between targets is checked for collisions every this many radians
-    /// of the largest joint change (default 2°).
-    pub interpolation_step: f64,
-}
-
-impl Default for RobotConfig {
-    fn default() -> Self {
-        Self { robot: Robot::default(), ik: IkOptions::default(), interpolation_step: 2f64.to_radians() }
     }
 }

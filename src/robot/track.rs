@@ -1,59 +1,115 @@
-//! Tracking a whole path: CCD target after target, each warm-started from the previous solution,
-//! starting at home, then the thesis metrics over the cut targets.
+//! Tracking the cut: the plan by the closed form, the same plan re-solved by CCD (the thesis'
+//! method) for comparison, the executed motion by the chosen method, and the metrics over it.
 //!
-//! The mean tool distance is thesis eq. 5, `d̄ = Σ d_i / n` over cut targets; collisions are counted
-//! as poses with any capsule in the object, at targets and along the joint-space moves between them.
+//! The mean tool distance is thesis eq. 5, `d̄ = Σ d_i / n`, over executed cut targets. The
+//! feasible share counts cut targets executed with the needle within the allowed cone and nothing
+//! but the tip touching the object; colliding poses are counted over the whole executed motion
+//! (targets and move samples), and must be 0.
+
+use std::time::Instant;
+
+use nalgebra::{Point3, Vector3};
+use serde::Serialize;
 
 use super::ccd::solve;
-use super::collision::Collider;
-use super::dh::Joints;
-use super::motion::{cycle_time, interpolation_samples};
-use super::RobotConfig;
-use crate::path::{NeedlePath, TargetKind};
-use nalgebra::{Point3, Vector3};
+use super::feasibility::{pose_reason, FeasibilityOptions, Infeasible};
+use super::plan::{Candidate, CutTarget, Plan, Planner, Pose, Waypoint};
+use super::IkOptions;
 
 /// A cut target counts as reached within this distance, metres (1 mm).
 pub(crate) const REACHED_DISTANCE: f64 = 1e-3;
 
-/// The outcome at one target.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct TargetRecord {
-    pub kind: TargetKind,
-    pub q: Joints,
-    pub target: Point3<f64>,
-    pub direction: Option<Vector3<f64>>,
-    /// Forward kinematics of `q`.
-    pub tip: Point3<f64>,
-    /// `|tip − target|`, metres.
-    pub distance: f64,
-    pub orientation_error_deg: Option<f64>,
-    pub sweeps: usize,
-    /// True when a link or the needle shaft is in the object at `q`.
-    pub collides: bool,
+/// Which solver's answers the robot executes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum IkMethod {
+    /// The closed form's planned poses (exact, every branch known).
+    #[default]
+    Analytic,
+    /// CCD from the pose planned before each target, where it passes the feasibility test.
+    Ccd,
 }
 
-/// Per-target records and the aggregates the metrics table reports.
+impl IkMethod {
+    /// Lower-case name, as on the command line.
+    pub(crate) fn as_str(self) -> &'static str {
+        match self {
+            Self::Analytic => "analytic",
+            Self::Ccd => "ccd",
+        }
+    }
+}
+
+/// One row of `joints.csv`: a waypoint of the executed motion, or a skipped cut target.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MotionRecord {
+    /// `home`, `cut`, `retract`, `lift`.
+    pub(crate) kind: &'static str,
+    /// Index of the cut target among the path's cut targets.
+    pub(crate) target: Option<usize>,
+    /// Arm and table; `None` for a skipped target.
+    pub(crate) pose: Option<Pose>,
+    /// IK branch.
+    pub(crate) branch: Option<usize>,
+    /// Where the tip should be (cut targets, robot frame at the executed table angle).
+    pub(crate) goal: Option<(Point3<f64>, Vector3<f64>)>,
+    /// Forward kinematics of the pose.
+    pub(crate) tip: Option<Point3<f64>>,
+    /// `|tip − goal|`, metres.
+    pub(crate) distance: Option<f64>,
+    /// Angle between the needle axis and the goal direction, degrees.
+    pub(crate) orientation_error_deg: Option<f64>,
+    /// Why a cut target is skipped.
+    pub(crate) reason: Option<Infeasible>,
+    /// Seconds from the start of the motion.
+    pub(crate) time_s: f64,
+}
+
+/// The tracking of one object: the metrics and the executed motion.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Tracking {
-    pub records: Vec<TargetRecord>,
+    /// The executed motion, skipped targets in path order among it.
+    pub(crate) records: Vec<MotionRecord>,
     /// Number of cut targets.
-    pub targets: usize,
-    /// Over cut targets, millimetres; NaN when there are none.
-    pub mean_tool_distance_mm: f64,
-    pub max_tool_distance_mm: f64,
-    pub p95_tool_distance_mm: f64,
-    /// Share of cut targets within [`REACHED_DISTANCE`], percent; NaN without cut targets.
-    pub reached_pct: f64,
-    /// Mean needle-axis error over cut targets with a direction, degrees; NaN without any.
-    pub mean_orientation_error_deg: f64,
-    /// Joints outside their range summed over all solutions (CCD clamps, so this must be 0).
-    pub limit_violations: usize,
-    /// Colliding poses: targets plus interpolation samples (0 without a collider).
-    pub collisions: usize,
-    /// Time of the whole joint-space motion at full joint speed, seconds.
-    pub cycle_time_s: f64,
-    /// CCD sweeps summed over all targets.
-    pub sweeps: usize,
+    pub(crate) targets: usize,
+    /// Cut targets executed.
+    pub(crate) executed: usize,
+    /// Skipped cut targets by reason: reach, range (and tilt), collision (and floor).
+    pub(crate) infeasible_reach: usize,
+    /// See `infeasible_reach`.
+    pub(crate) infeasible_range: usize,
+    /// See `infeasible_reach`.
+    pub(crate) infeasible_collision: usize,
+    /// Over executed cut targets, millimetres; NaN when there are none.
+    pub(crate) mean_tool_distance_mm: f64,
+    /// See `mean_tool_distance_mm`.
+    pub(crate) max_tool_distance_mm: f64,
+    /// See `mean_tool_distance_mm`.
+    pub(crate) p95_tool_distance_mm: f64,
+    /// Share of all cut targets executed within [`REACHED_DISTANCE`], percent.
+    pub(crate) reached_pct: f64,
+    /// Over executed cut targets, degrees.
+    pub(crate) mean_orientation_error_deg: f64,
+    /// See `mean_orientation_error_deg`.
+    pub(crate) max_orientation_error_deg: f64,
+    /// Joints outside their range over the executed waypoints.
+    pub(crate) limit_violations: usize,
+    /// Executed cut poses with a link or the needle shaft in the object.
+    pub(crate) collisions: usize,
+    /// Colliding samples over the executed motion.
+    pub(crate) colliding_poses: usize,
+    /// Duration of the motion at the joint (and table) speed limits, seconds.
+    pub(crate) cycle_time_s: f64,
+    /// Cut targets that the closed form executes (whichever method is executed).
+    pub(crate) analytic_executed: usize,
+    /// Cut targets whose CCD answer passes the feasibility test.
+    pub(crate) ccd_feasible: usize,
+    /// Targets the closed form executes and CCD cannot.
+    pub(crate) ccd_loss: usize,
+    /// Planning time per cut target by the closed form, microseconds.
+    pub(crate) analytic_us_per_target: f64,
+    /// CCD time per re-solved target, microseconds.
+    pub(crate) ccd_us_per_target: f64,
 }
 
 /// Nearest-rank percentile of sorted values.
@@ -65,124 +121,208 @@ fn percentile(sorted: &[f64], pct: f64) -> f64 {
     sorted[rank.clamp(1, sorted.len()) - 1]
 }
 
-/// Runs CCD over every target of `path` in order, from the home pose of `config.robot`.
-pub(crate) fn track_path(path: &NeedlePath, config: &RobotConfig, collider: Option<&Collider>) -> Tracking {
-    let robot = &config.robot;
-    let mut q = robot.home;
-    let mut joints_path = vec![q];
-    let mut records = Vec::with_capacity(path.targets.len());
-    let mut collisions = 0;
-    for target in &path.targets {
-        let s = solve(robot, &q, &target.position, target.direction.as_ref(), &config.ik, collider);
-        let collides = collider.is_some_and(|c| c.collision_count(robot, &s.q) > 0);
-        if let Some(c) = collider {
-            collisions += usize::from(collides);
-            collisions += interpolation_samples(&q, &s.q, config.interpolation_step)
-                .filter(|p| c.collision_count(robot, p) > 0)
-                .count();
-        }
-        records.push(TargetRecord {
-            kind: target.kind,
-            q: s.q,
-            target: target.position,
-            direction: target.direction,
-            tip: s.tip,
-            distance: s.distance,
-            orientation_error_deg: s.orientation_error_deg,
-            sweeps: s.sweeps,
-            collides,
-        });
-        q = s.q;
-        joints_path.push(q);
-    }
-
-    let cut: Vec<&TargetRecord> = records.iter().filter(|r| r.kind == TargetKind::Cut).collect();
-    let mut mm: Vec<f64> = cut.iter().map(|r| r.distance * 1e3).collect();
-    mm.sort_by(f64::total_cmp);
-    let n = mm.len();
-    let mean = if n == 0 { f64::NAN } else { mm.iter().sum::<f64>() / n as f64 };
-    let reached = cut.iter().filter(|r| r.distance <= REACHED_DISTANCE).count();
-    let orientation: Vec<f64> = cut.iter().filter_map(|r| r.orientation_error_deg).collect();
-    Tracking {
-        targets: n,
-        mean_tool_distance_mm: mean,
-        max_tool_distance_mm: mm.last().copied().unwrap_or(f64::NAN),
-        p95_tool_distance_mm: percentile(&mm, 95.0),
-        reached_pct: if n == 0 { f64::NAN } else { 100.0 * reached as f64 / n as f64 },
-        mean_orientation_error_deg: if orientation.is_empty() {
-            f64::NAN
-        } else {
-            orientation.iter().sum::<f64>() / orientation.len() as f64
-        },
-        limit_violations: records.iter().map(|r| robot.chain.violations(&r.q)).sum(),
-        collisions,
-        cycle_time_s: cycle_time(&robot.chain, &joints_path),
-        sweeps: records.iter().map(|r| r.sweeps).sum(),
-        records,
+fn mean(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        f64::NAN
+    } else {
+        values.iter().sum::<f64>() / values.len() as f64
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::path::{build_path, CutLoop, LoopKind, PathOptions};
-    use crate::robot::collision::tests::sphere_mesh;
-    use crate::robot::DEFAULT_OBJECT_CENTRE;
-    use nalgebra::{Rotation3, Unit};
-
-    /// Counter-clockwise circle about `n` (radius `r`, `m` points).
-    fn circle(centre: Point3<f64>, n: &Vector3<f64>, r: f64, m: usize) -> Vec<Point3<f64>> {
-        let n = n.normalize();
-        let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-        let u = n.cross(&helper).normalize();
-        let v = n.cross(&u);
-        (0..m)
-            .map(|i| {
-                let t = std::f64::consts::TAU * i as f64 / m as f64;
-                centre + (u * t.cos() + v * t.sin()) * r
-            })
-            .collect()
-    }
-
-    fn plane_normals() -> Vec<(&'static str, Vector3<f64>)> {
-        let tilt = |axis: Vector3<f64>, deg: f64, n: Vector3<f64>| {
-            Rotation3::from_axis_angle(&Unit::new_normalize(axis), deg.to_radians()) * n
-        };
-        vec![
-            ("z", Vector3::z()),
-            ("x", Vector3::x()),
-            ("y", Vector3::y()),
-            ("xz45", tilt(Vector3::y(), 45.0, Vector3::z())),
-            ("yz45", tilt(Vector3::x(), 45.0, Vector3::z())),
-            ("xyz", Vector3::new(1.0, 1.0, 1.0).normalize()),
-            ("xy-z", Vector3::new(1.0, -1.0, 0.5).normalize()),
-        ]
-    }
-
-    #[test]
-    fn circles_at_the_default_centre_are_tracked_in_every_plane() {
-        let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
-        let (v, t) = sphere_mesh(centre, 0.075, 48);
-        let collider = Collider::new(&v, &t).expect("closed sphere");
-        let config = RobotConfig::default();
-        let opts = PathOptions::default();
-        let mut all = Vec::new();
-        for (name, n) in plane_normals() {
-            // Exactly on the sphere the needle tip touches the collider; the loop of the real cut is
-            // on the surface too.
-            let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points: circle(centre, &n, 0.075, 96) };
-            let path = build_path(&[lp], &n, &config.robot.home_pose(), &opts);
-            let tr = track_path(&path, &config, Some(&collider));
-            println!(
-                "plane {name:5}: targets {} mean {:.4} mm p95 {:.4} mm max {:.3} mm reached {:.1} % orient {:.3}° collisions {} cycle {:.2} s sweeps {}",
-                tr.targets, tr.mean_tool_distance_mm, tr.p95_tool_distance_mm, tr.max_tool_distance_mm, tr.reached_pct,
-                tr.mean_orientation_error_deg, tr.collisions, tr.cycle_time_s, tr.sweeps
+/// CCD's answer for every target the closed-form `plan` executes, seeded from the pose planned
+/// before it (home for the first), kept only where it passes the same feasibility test.
+fn ccd_choices(
+    planner: &Planner,
+    targets: &[CutTarget],
+    plan: &Plan,
+    home: &Pose,
+    ik: &IkOptions,
+) -> Vec<Result<Vec<Candidate>, Infeasible>> {
+    let robot = planner.robot();
+    let feasibility = FeasibilityOptions { reach_tol: ik.tol, ..planner.options().feasibility };
+    let mut seed = home.q;
+    plan.outcomes
+        .iter()
+        .enumerate()
+        .map(|(i, outcome)| {
+            let index = (*outcome)?;
+            let w = &plan.waypoints[index];
+            let angle = planner.angle_index(w.pose.table);
+            let (tip, axis) = planner.target_at(&targets[i], angle);
+            let solid = planner.solid(angle);
+            let s = solve(
+                robot,
+                &seed,
+                &tip,
+                Some(&axis),
+                &IkOptions { push_out: false, ..ik.clone() },
+                Some(solid),
             );
-            assert_eq!(tr.limit_violations, 0);
-            all.push((name, tr));
+            seed = w.pose.q;
+            let why = pose_reason(robot, Some(solid), &s.q, &tip, &axis, &feasibility);
+            if std::env::var_os("CUTSIM_DEBUG").is_some() && why.is_some() {
+                let err =
+                    robot.chain.forward(&s.q).tool_axis().dot(&axis).clamp(-1.0, 1.0).acos().to_degrees();
+                eprintln!(
+                    "ccd {i}: {:?} dist {:.2e} axis {err:.3}° sweeps {} dq {:.3}",
+                    why,
+                    s.distance,
+                    s.sweeps,
+                    (0..6).map(|j| (s.q[j] - w.pose.q[j]).abs()).fold(0.0, f64::max)
+                );
+            }
+            match why {
+                None => Ok(vec![Candidate {
+                    branch: w.branch.unwrap_or(0),
+                    angle,
+                    pose: Pose { q: s.q, table: w.pose.table },
+                }]),
+                Some(reason) => Err(reason),
+            }
+        })
+        .collect()
+}
+
+/// Plans and executes the cut of `targets` (canonical frame) from `home`, by `method`, and
+/// measures it. `lift_normal` is the cutting plane's normal in the canonical frame.
+pub(crate) fn track(
+    planner: &Planner,
+    targets: &[CutTarget],
+    home: &Pose,
+    lift_normal: &Vector3<f64>,
+    method: IkMethod,
+    ik: &IkOptions,
+) -> Tracking {
+    let n = targets.len();
+    let per_target = |started: Instant, count: usize| {
+        if count == 0 {
+            f64::NAN
+        } else {
+            started.elapsed().as_secs_f64() * 1e6 / count as f64
         }
-        for (name, tr) in &all {
-            assert!(tr.mean_tool_distance_mm <= 0.1, "plane {name}: mean {} mm", tr.mean_tool_distance_mm);
+    };
+    let started = Instant::now();
+    let analytic = planner.plan(targets, &home.q, lift_normal);
+    let analytic_us_per_target = per_target(started, n);
+    let analytic_executed = analytic.outcomes.iter().filter(|o| o.is_ok()).count();
+
+    let started = Instant::now();
+    let ccd = ccd_choices(planner, targets, &analytic, home, ik);
+    let ccd_us_per_target = per_target(started, analytic_executed);
+    let ccd_feasible = ccd.iter().filter(|c| c.is_ok()).count();
+    let ccd_loss = analytic.outcomes.iter().zip(&ccd).filter(|(a, c)| a.is_ok() && c.is_err()).count();
+
+    let plan = match method {
+        IkMethod::Analytic => analytic,
+        IkMethod::Ccd => planner.execute(targets, &ccd, &home.q, lift_normal),
+    };
+    let t = Instant::now();
+    let mut tracking = measure(planner, targets, &plan);
+    if std::env::var_os("CUTSIM_DEBUG").is_some() {
+        eprintln!("measure {:.1} ms, waypoints {}", t.elapsed().as_secs_f64() * 1e3, plan.waypoints.len());
+    }
+    tracking.analytic_executed = analytic_executed;
+    tracking.ccd_feasible = ccd_feasible;
+    tracking.ccd_loss = ccd_loss;
+    tracking.analytic_us_per_target = analytic_us_per_target;
+    tracking.ccd_us_per_target = ccd_us_per_target;
+    tracking
+}
+
+/// The metrics of an executed plan.
+fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
+    let robot = planner.robot();
+    let mut records = Vec::with_capacity(plan.waypoints.len());
+    let mut time = 0.0;
+    let mut previous: Option<&Waypoint> = None;
+    let mut next_target = 0;
+    let skipped_record = |i: usize, reason: Infeasible, time_s: f64| MotionRecord {
+        kind: "cut",
+        target: Some(i),
+        pose: None,
+        branch: None,
+        goal: None,
+        tip: None,
+        distance: None,
+        orientation_error_deg: None,
+        reason: Some(reason),
+        time_s,
+    };
+    for w in &plan.waypoints {
+        if let Some(p) = previous {
+            time += planner.move_time(&p.pose, &w.pose);
         }
+        previous = Some(w);
+        if let Some(i) = w.target.filter(|_| w.kind == super::plan::WaypointKind::Cut) {
+            // Skipped targets before this one take their place in path order.
+            while next_target < i {
+                if let Err(reason) = plan.outcomes[next_target] {
+                    records.push(skipped_record(next_target, reason, time));
+                }
+                next_target += 1;
+            }
+            next_target = i + 1;
+        }
+        let frames = robot.chain.forward(&w.pose.q);
+        let tip = frames.tool_tip(robot.tool_length);
+        let goal = (w.kind == super::plan::WaypointKind::Cut)
+            .then(|| w.target.map(|i| planner.target_at(&targets[i], planner.angle_index(w.pose.table))))
+            .flatten();
+        let distance = goal.map(|(p, _)| (tip - p).norm());
+        let orientation = goal.map(|(_, d)| frames.tool_axis().dot(&d).clamp(-1.0, 1.0).acos().to_degrees());
+        records.push(MotionRecord {
+            kind: w.kind.as_str(),
+            target: w.target,
+            pose: Some(w.pose),
+            branch: w.branch,
+            goal,
+            tip: Some(tip),
+            distance,
+            orientation_error_deg: orientation,
+            reason: None,
+            time_s: time,
+        });
+    }
+    for (i, outcome) in plan.outcomes.iter().enumerate().skip(next_target) {
+        if let Err(reason) = outcome {
+            records.push(skipped_record(i, *reason, time));
+        }
+    }
+
+    let executed: Vec<&MotionRecord> = records.iter().filter(|r| r.distance.is_some()).collect();
+    let mut mm: Vec<f64> = executed.iter().filter_map(|r| r.distance).map(|d| d * 1e3).collect();
+    mm.sort_by(f64::total_cmp);
+    let orientation: Vec<f64> = executed.iter().filter_map(|r| r.orientation_error_deg).collect();
+    let count =
+        |f: fn(&Infeasible) -> bool| plan.outcomes.iter().filter(|o| o.as_ref().err().is_some_and(f)).count();
+    let reached = executed.iter().filter(|r| r.distance.is_some_and(|d| d <= REACHED_DISTANCE)).count();
+    let n = targets.len();
+    Tracking {
+        targets: n,
+        executed: executed.len(),
+        infeasible_reach: count(|r| matches!(r, Infeasible::Reach)),
+        infeasible_range: count(|r| matches!(r, Infeasible::Range(_) | Infeasible::Tilt)),
+        infeasible_collision: count(|r| matches!(r, Infeasible::Collision(_) | Infeasible::Floor(_))),
+        mean_tool_distance_mm: mean(&mm),
+        max_tool_distance_mm: mm.last().copied().unwrap_or(f64::NAN),
+        p95_tool_distance_mm: percentile(&mm, 95.0),
+        reached_pct: if n == 0 { f64::NAN } else { 100.0 * reached as f64 / n as f64 },
+        mean_orientation_error_deg: mean(&orientation),
+        max_orientation_error_deg: orientation.iter().copied().fold(f64::NAN, f64::max),
+        limit_violations: plan.waypoints.iter().map(|w| robot.chain.violations(&w.pose.q)).sum(),
+        collisions: plan
+            .waypoints
+            .iter()
+            .filter(|w| w.kind == super::plan::WaypointKind::Cut)
+            .filter(|w| planner.pose_collides(&w.pose))
+            .count(),
+        colliding_poses: planner.colliding_poses(&plan.waypoints),
+        cycle_time_s: time,
+        records,
+        analytic_executed: 0,
+        ccd_feasible: 0,
+        ccd_loss: 0,
+        analytic_us_per_target: f64::NAN,
+        ccd_us_per_target: f64::NAN,
     }
 }

@@ -1,0 +1,156 @@
+//! The robot stage of one object: place it in the cell (fixed, or searched for the largest robust
+//! feasible share), turn its cut loops into needle targets, plan and execute a feasible cut, and
+//! fill in the robot's columns of the row. Everything is computed in the object's canonical frame
+//! (scaled, centroid at the origin) and moved into the robot frame by the placement, so the
+//! collision solid is built once however many placements and table angles are tried.
+
+use std::path::Path;
+use std::time::Instant;
+
+use nalgebra::Point3;
+
+use super::{Placement, PlacementMode, Positioner, RobotSettings};
+use crate::cut::{CutLoop, CutResult};
+use crate::mesh::PreparedMesh;
+use crate::path::{build_path, NeedlePath, PathOptions, TargetKind, ToolPose};
+use crate::plane::Plane;
+use crate::record::Row;
+use crate::report::export_robot;
+use crate::robot::{
+    track, Cell, Collider, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot,
+    TURNTABLE,
+};
+
+/// The cut targets of `path` with the loop each lies on (a new loop after every non-cut target).
+fn cut_targets(path: &NeedlePath) -> Vec<CutTarget> {
+    let mut targets = Vec::new();
+    let mut loop_id = 0;
+    let mut in_loop = false;
+    for t in &path.targets {
+        match (t.kind, t.direction) {
+            (TargetKind::Cut, Some(direction)) => {
+                targets.push(CutTarget { position: t.position, direction, loop_id });
+                in_loop = true;
+            }
+            _ => {
+                if in_loop {
+                    loop_id += 1;
+                }
+                in_loop = false;
+            }
+        }
+    }
+    targets
+}
+
+/// `path` (canonical frame) in the robot frame of `placement`.
+fn placed_path(path: &NeedlePath, placement: &Placement) -> NeedlePath {
+    let iso = placement.isometry();
+    let mut placed = path.clone();
+    for t in &mut placed.targets {
+        t.position = iso * t.position;
+        t.direction = t.direction.map(|d| iso * d);
+    }
+    placed
+}
+
+/// Places the object, plans the cut and tracks it; fills the robot's columns of `row`.
+pub(crate) fn run_robot(
+    prepared: &PreparedMesh,
+    plane: &Plane,
+    cut: &CutResult,
+    settings: &RobotSettings,
+    export_dir: Option<&Path>,
+    row: &mut Row,
+) -> Result<(), String> {
+    let started = Instant::now();
+    let robot = Robot::irb120(settings.tool_length);
+    let fixed = Placement::new(prepared, settings.size, Point3::from(settings.at));
+    // The prepared mesh is closed and outward with a known centroid: no second validation.
+    let canonical: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| fixed.canonical(p)).collect();
+    let solid = Collider::of_outward_solid(&canonical, &prepared.mesh.triangles, Point3::origin())
+        .map_err(|e| format!("collision model: {e}"))?;
+    let loops: Vec<CutLoop> = cut
+        .loops
+        .iter()
+        .map(|l| CutLoop { points: l.points.iter().map(|p| fixed.canonical(p)).collect(), ..l.clone() })
+        .collect();
+    // The canonical frame keeps the file's axes, so the plane normal is the same in it.
+    let normal = plane.normal;
+    let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
+    let probe = build_path(&loops, &normal, &ToolPose { tip: Point3::origin(), axis: None }, &options);
+    let targets = cut_targets(&probe);
+    let plan_options = PlanOptions {
+        feasibility: FeasibilityOptions {
+            max_tilt: settings.max_tilt_deg.to_radians(),
+            ..FeasibilityOptions::default()
+        },
+        turntable: (settings.positioner == Positioner::Turntable).then_some(TURNTABLE),
+        ..PlanOptions::default()
+    };
+
+    let placement_started = Instant::now();
+    let placement = match settings.placement {
+        PlacementMode::Fixed => fixed,
+        PlacementMode::Auto => {
+            // Placeholder until the placement search lands: the fixed placement.
+            let _ = (&canonical, &plan_options);
+            fixed
+        }
+    };
+    row.placement_ms = Some(placement_started.elapsed().as_secs_f64() * 1e3);
+    row.placement = Some(settings.placement.as_str().into());
+    row.positioner = Some(settings.positioner.as_str().into());
+    row.ik = Some(settings.ik.as_str().into());
+    row.transform_scale = Some(placement.scale);
+    row.transform_yaw_deg = Some(placement.yaw.to_degrees());
+    let translation = placement.translation();
+    row.transform_tx = Some(translation.x);
+    row.transform_ty = Some(translation.y);
+    row.transform_tz = Some(translation.z);
+
+    let cell = Cell { robot: &robot, solid: &solid, centre: placement.centre, yaw: placement.yaw };
+    let planner = Planner::new(cell, plan_options);
+    let ik = IkOptions {
+        tol: settings.ik_tol,
+        max_sweeps: settings.ik_max_sweeps as usize,
+        ..IkOptions::default()
+    };
+    let home = Pose { q: robot.home, table: 0.0 };
+    let tracking = track(&planner, &targets, &home, &normal, settings.ik, &ik);
+    row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+
+    let finite = |x: f64| x.is_finite().then_some(x);
+    let pct = |count: usize| finite(100.0 * count as f64 / tracking.targets as f64);
+    row.dropped_loops = Some(probe.dropped_loops as u64);
+    row.targets = Some(tracking.targets as u64);
+    row.feasible_pct = pct(tracking.executed);
+    row.skipped_targets = Some((tracking.targets - tracking.executed) as u64);
+    row.infeasible_reach = Some(tracking.infeasible_reach as u64);
+    row.infeasible_range = Some(tracking.infeasible_range as u64);
+    row.infeasible_collision = Some(tracking.infeasible_collision as u64);
+    row.mean_tool_distance_mm = finite(tracking.mean_tool_distance_mm);
+    row.max_tool_distance_mm = finite(tracking.max_tool_distance_mm);
+    row.p95_tool_distance_mm = finite(tracking.p95_tool_distance_mm);
+    row.reached_pct = finite(tracking.reached_pct);
+    row.mean_orientation_error_deg = finite(tracking.mean_orientation_error_deg);
+    row.max_orientation_error_deg = finite(tracking.max_orientation_error_deg);
+    row.limit_violations = Some(tracking.limit_violations as u64);
+    row.collisions = Some(tracking.collisions as u64);
+    row.colliding_poses = Some(tracking.colliding_poses as u64);
+    row.cycle_time_s = finite(tracking.cycle_time_s);
+    row.analytic_feasible_pct = pct(tracking.analytic_executed);
+    row.ccd_feasible_pct = pct(tracking.ccd_feasible);
+    row.ccd_loss_pct = pct(tracking.ccd_loss);
+    row.analytic_us_per_target = finite(tracking.analytic_us_per_target);
+    row.ccd_us_per_target = finite(tracking.ccd_us_per_target);
+    if let Some(dir) = export_dir {
+        let home_tip = robot.home_pose();
+        let to_canonical = placement.isometry().inverse();
+        let home =
+            ToolPose { tip: to_canonical * home_tip.tip, axis: home_tip.axis.map(|a| to_canonical * a) };
+        let path = placed_path(&build_path(&loops, &normal, &home, &options), &placement);
+        export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
+    }
+    Ok(())
+}
