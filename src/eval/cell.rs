@@ -142,8 +142,8 @@ pub(crate) fn run_robot(
     row.analytic_feasible_pct = pct(tracking.analytic_executed);
     row.ccd_feasible_pct = pct(tracking.ccd_feasible);
     row.ccd_loss_pct = pct(tracking.ccd_loss);
-    row.analytic_us_per_target = finite(tracking.analytic_us_per_target);
-    row.ccd_us_per_target = finite(tracking.ccd_us_per_target);
+    row.analytic_per_target_ms = finite(tracking.analytic_per_target_ms);
+    row.ccd_per_target_ms = finite(tracking.ccd_per_target_ms);
     if let Some(dir) = export_dir {
         let home_tip = robot.home_pose();
         let to_canonical = placement.isometry().inverse();

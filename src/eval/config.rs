@@ -71,7 +71,7 @@ pub(crate) struct RobotSettings {
 /// How the object is placed in front of the robot.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum PlacementMode {
+pub(crate) enum PlacementMode {
     /// The centroid at `at`, not turned.
     Fixed,
     /// The centre and yaw with the largest robust feasible share.
@@ -81,7 +81,7 @@ pub enum PlacementMode {
 
 impl PlacementMode {
     /// Lower-case name, as on the command line.
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             Self::Fixed => "fixed",
             Self::Auto => "auto",
@@ -92,7 +92,7 @@ impl PlacementMode {
 /// What holds the object.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Positioner {
+pub(crate) enum Positioner {
     /// A fixed table.
     #[default]
     None,
@@ -102,7 +102,7 @@ pub enum Positioner {
 
 /// Default largest needle tilt from the into-material direction, degrees: 0, the exact direction
 /// (within 0.1°).
-pub const DEFAULT_MAX_TILT_DEG: f64 = 0.0;
+pub(crate) const DEFAULT_MAX_TILT_DEG: f64 = 0.0;
 
 /// Default seed of the seeded searches and shapes.
 pub(crate) const DEFAULT_SEED: u64 = 1;
@@ -146,7 +146,7 @@ impl RobotSettings {
 
 impl Positioner {
     /// Lower-case name, as on the command line.
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             Self::None => "none",
             Self::Turntable => "turntable",

@@ -4,15 +4,10 @@
 use std::path::Path;
 use std::time::Instant;
 
-use nalgebra::Point3;
-
-use super::{EvalConfig, Placement, RobotSettings};
-use crate::cut::{cut_mesh, CutLoop, CutResult, LoopKind};
+use super::EvalConfig;
+use crate::cut::{cut_mesh, LoopKind};
 use crate::mesh;
-use crate::mesh::PreparedMesh;
-use crate::path::{build_path, PathOptions};
 use crate::plane::find_halving_plane;
-use crate::plane::Plane;
 use crate::record::{without_negative_zeros, Row};
 use crate::report::export_cut;
 

@@ -99,8 +99,8 @@ pub(crate) struct Row {
     pub analytic_feasible_pct: Option<f64>,
     pub ccd_feasible_pct: Option<f64>,
     pub ccd_loss_pct: Option<f64>,
-    pub analytic_us_per_target: Option<f64>,
-    pub ccd_us_per_target: Option<f64>,
+    pub analytic_per_target_ms: Option<f64>,
+    pub ccd_per_target_ms: Option<f64>,
     pub placement_ms: Option<f64>,
     pub ik_ms: Option<f64>,
 

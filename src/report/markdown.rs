@@ -80,10 +80,12 @@ const RESULT_COLUMNS: &[(&str, &str)] = &[
     ("cap_area", "cap area"),
     ("max_tool_distance_mm", "max distance [mm]"),
     ("p95_tool_distance_mm", "p95 distance [mm]"),
-    ("reached_pct", "reached [%]"),
-    ("mean_orientation_error_deg", "orientation error [°]"),
+    ("feasible_pct", "feasible [%]"),
+    ("skipped_targets", "skipped"),
+    ("max_orientation_error_deg", "max orientation error [°]"),
     ("limit_violations", "limit violations"),
-    ("collisions", "collisions"),
+    ("colliding_poses", "colliding poses"),
+    ("ccd_feasible_pct", "CCD feasible [%]"),
     ("cycle_time_s", "cycle time [s]"),
 ];
 

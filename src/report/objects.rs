@@ -165,31 +165,21 @@ fn joints_csv(tracking: &Tracking) -> Result<Vec<u8>> {
 mod tests {
     use super::*;
     use crate::path::{build_path, CutLoop, LoopKind, PathOptions, TargetKind};
-    use crate::robot::{track_path, Joints, Robot, RobotConfig, DEFAULT_OBJECT_CENTRE};
+    use crate::robot::track::tests::tracked_sphere;
+    use crate::robot::{Joints, Robot};
     use nalgebra::{Point3, Vector3};
-
-    fn circle(centre: Point3<f64>, r: f64, m: usize) -> Vec<Point3<f64>> {
-        (0..m)
-            .map(|i| {
-                let t = std::f64::consts::TAU * i as f64 / m as f64;
-                centre + Vector3::new(t.cos() * r, 0.0, t.sin() * r)
-            })
-            .collect()
-    }
-
-    fn tracked_circle() -> (NeedlePath, Tracking) {
-        let robot = Robot::default();
-        let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
-        let n = Vector3::y();
-        let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points: circle(centre, 0.05, 24) };
-        let path = build_path(&[lp], &n, &robot.home_pose(), &PathOptions::default());
-        let tracking = track_path(&path, &RobotConfig::default(), None);
-        (path, tracking)
-    }
 
     #[test]
     fn path_csv_has_a_row_per_target_and_empty_cells_without_direction() {
-        let (mut path, _) = tracked_circle();
+        let robot = Robot::default();
+        let points = (0..24)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / 24.0;
+                Point3::new(0.3 + 0.05 * t.cos(), 0.0, 0.3 + 0.05 * t.sin())
+            })
+            .collect();
+        let lp = CutLoop { kind: LoopKind::Outer, solid: 0, points };
+        let mut path = build_path(&[lp], &Vector3::y(), &robot.home_pose(), &PathOptions::default());
         path.targets[0].direction = None;
         let text = String::from_utf8(path_csv(&path).unwrap()).unwrap();
         assert_eq!(text.lines().count(), path.targets.len() + 1);
@@ -200,21 +190,35 @@ mod tests {
 
     #[test]
     fn joints_csv_tips_are_forward_kinematics_of_the_written_joints() {
-        let (path, tracking) = tracked_circle();
+        let (targets, tracking) = tracked_sphere();
         let text = String::from_utf8(joints_csv(&tracking).unwrap()).unwrap();
-        assert!(text.starts_with(
-            "index,kind,q1,q2,q3,q4,q5,q6,target_x,target_y,target_z,tip_x,tip_y,tip_z,distance_m\n"
-        ));
-        let robot = Robot::default();
-        for line in text.lines().skip(1) {
-            let f: Vec<&str> = line.split(',').collect();
-            let num = |i: usize| f[i].parse::<f64>().expect("number");
-            let q: Joints = std::array::from_fn(|i| num(2 + i));
-            let tip = robot.tip(&q);
-            let target = Point3::new(num(8), num(9), num(10));
-            assert_eq!([tip.x, tip.y, tip.z], [num(11), num(12), num(13)]);
-            assert_eq!((tip - target).norm(), num(14));
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
+        let headers = reader.headers().unwrap().clone();
+        let col = |name: &str| headers.iter().position(|h| h == name).unwrap_or_else(|| panic!("no {name}"));
+        for name in ["time_s", "feasible", "reason", "branch", "q7", "orientation_error_deg"] {
+            col(name);
         }
-        assert_eq!(text.lines().count(), path.targets.len() + 1);
+        let robot = Robot::default();
+        let (mut cut, mut skipped, mut last_time) = (0, 0, 0.0);
+        for record in reader.records().map(Result::unwrap) {
+            let num = |name: &str| record[col(name)].parse::<f64>().unwrap_or(f64::NAN);
+            let time = num("time_s");
+            assert!(time >= last_time, "time runs backwards");
+            last_time = time;
+            if &record[col("feasible")] == "false" {
+                skipped += 1;
+                assert!(!record[col("reason")].is_empty());
+                continue;
+            }
+            let q: Joints = std::array::from_fn(|i| num(&format!("q{}", i + 1)));
+            let tip = robot.tip(&q);
+            assert_eq!([tip.x, tip.y, tip.z], [num("tip_x"), num("tip_y"), num("tip_z")]);
+            if &record[col("kind")] == "cut" {
+                cut += 1;
+                assert!(num("distance_m") < 1e-9 && num("orientation_error_deg") < 0.1);
+            }
+        }
+        assert_eq!(cut, tracking.executed);
+        assert_eq!(cut + skipped, targets.len());
     }
 }

@@ -732,11 +732,6 @@ impl<'a> Planner<'a> {
         plan
     }
 
-    /// The table angles tried, radians.
-    pub(crate) fn angles(&self) -> &[f64] {
-        &self.angles
-    }
-
     /// The placed solid at table angle index `angle`.
     pub(crate) fn solid(&self, angle: usize) -> &Collider {
         &self.solids[angle]

@@ -106,10 +106,10 @@ pub(crate) struct Tracking {
     pub(crate) ccd_feasible: usize,
     /// Targets the closed form executes and CCD cannot.
     pub(crate) ccd_loss: usize,
-    /// Planning time per cut target by the closed form, microseconds.
-    pub(crate) analytic_us_per_target: f64,
-    /// CCD time per re-solved target, microseconds.
-    pub(crate) ccd_us_per_target: f64,
+    /// Planning time per cut target by the closed form, milliseconds.
+    pub(crate) analytic_per_target_ms: f64,
+    /// CCD time per re-solved target, milliseconds.
+    pub(crate) ccd_per_target_ms: f64,
 }
 
 /// Nearest-rank percentile of sorted values.
@@ -198,17 +198,17 @@ pub(crate) fn track(
         if count == 0 {
             f64::NAN
         } else {
-            started.elapsed().as_secs_f64() * 1e6 / count as f64
+            started.elapsed().as_secs_f64() * 1e3 / count as f64
         }
     };
     let started = Instant::now();
     let analytic = planner.plan(targets, &home.q, lift_normal);
-    let analytic_us_per_target = per_target(started, n);
+    let analytic_per_target_ms = per_target(started, n);
     let analytic_executed = analytic.outcomes.iter().filter(|o| o.is_ok()).count();
 
     let started = Instant::now();
     let ccd = ccd_choices(planner, targets, &analytic, home, ik);
-    let ccd_us_per_target = per_target(started, analytic_executed);
+    let ccd_per_target_ms = per_target(started, analytic_executed);
     let ccd_feasible = ccd.iter().filter(|c| c.is_ok()).count();
     let ccd_loss = analytic.outcomes.iter().zip(&ccd).filter(|(a, c)| a.is_ok() && c.is_err()).count();
 
@@ -224,8 +224,8 @@ pub(crate) fn track(
     tracking.analytic_executed = analytic_executed;
     tracking.ccd_feasible = ccd_feasible;
     tracking.ccd_loss = ccd_loss;
-    tracking.analytic_us_per_target = analytic_us_per_target;
-    tracking.ccd_us_per_target = ccd_us_per_target;
+    tracking.analytic_per_target_ms = analytic_per_target_ms;
+    tracking.ccd_per_target_ms = ccd_per_target_ms;
     tracking
 }
 
@@ -322,7 +322,149 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
         analytic_executed: 0,
         ccd_feasible: 0,
         ccd_loss: 0,
-        analytic_us_per_target: f64::NAN,
-        ccd_us_per_target: f64::NAN,
+        analytic_per_target_ms: f64::NAN,
+        ccd_per_target_ms: f64::NAN,
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::robot::collision::tests::{box_mesh, sphere_mesh};
+    use crate::robot::plan::{Cell, PlanOptions, WaypointKind};
+    use crate::robot::{Collider, Robot, HOME};
+
+    /// A vertical circle of `m` targets on a sphere of radius `r` about the canonical origin, the
+    /// needle pointing at the centre.
+    fn circle_targets(r: f64, m: usize) -> Vec<CutTarget> {
+        (0..=m)
+            .map(|i| {
+                let t = std::f64::consts::TAU * (i % m) as f64 / m as f64;
+                let p = Point3::new(r * t.cos(), 0.0, r * t.sin());
+                CutTarget { position: p, direction: -p.coords.normalize(), loop_id: 0 }
+            })
+            .collect()
+    }
+
+    /// A 0.15 m sphere at (0.35, 0.1, 0.25), cut around a vertical circle, tracked by the plan.
+    pub(crate) fn tracked_sphere() -> (Vec<CutTarget>, Tracking) {
+        let (v, t) = sphere_mesh(Point3::origin(), 0.075, 32);
+        let solid = Collider::new(&v, &t).expect("closed sphere");
+        let robot = Robot::default();
+        let cell = Cell { robot: &robot, solid: &solid, centre: Point3::new(0.35, 0.1, 0.25), yaw: 0.0 };
+        let planner = Planner::new(cell, PlanOptions::default());
+        let targets = circle_targets(0.075, 96);
+        let home = Pose { q: HOME, table: 0.0 };
+        let tracking =
+            track(&planner, &targets, &home, &Vector3::y(), IkMethod::Analytic, &IkOptions::default());
+        (targets, tracking)
+    }
+
+    #[test]
+    fn the_executed_cut_is_exact_and_touches_nothing() {
+        let (targets, tr) = tracked_sphere();
+        assert_eq!(tr.targets, targets.len());
+        assert!(tr.executed > 0, "nothing executed");
+        assert_eq!(tr.colliding_poses, 0);
+        assert_eq!(tr.collisions, 0);
+        assert_eq!(tr.limit_violations, 0);
+        assert!(tr.max_tool_distance_mm < 1e-6, "{} mm", tr.max_tool_distance_mm);
+        assert!(tr.max_orientation_error_deg < 0.1, "{}°", tr.max_orientation_error_deg);
+        assert_eq!(
+            tr.executed + tr.infeasible_reach + tr.infeasible_range + tr.infeasible_collision,
+            tr.targets
+        );
+        assert!(
+            tr.ccd_loss * 50 <= tr.analytic_executed,
+            "CCD loses {} of {}",
+            tr.ccd_loss,
+            tr.analytic_executed
+        );
+    }
+
+    #[test]
+    fn the_branch_choice_stays_continuous_around_a_circle() {
+        let (_, tr) = tracked_sphere();
+        let cuts: Vec<&MotionRecord> =
+            tr.records.iter().filter(|r| r.kind == "cut" && r.pose.is_some()).collect();
+        let mut continuous = 0;
+        for w in cuts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if b.target != a.target.map(|t| t + 1) {
+                continue; // a reconnect
+            }
+            continuous += 1;
+            assert_eq!(a.branch, b.branch, "branch switch between adjacent targets {:?}", b.target);
+            let (qa, qb) = (a.pose.unwrap().q, b.pose.unwrap().q);
+            let step = (0..6).map(|j| (qa[j] - qb[j]).abs()).fold(0.0, f64::max);
+            assert!(step < 0.3, "joint jump of {step} rad at target {:?}", b.target);
+        }
+        assert!(continuous >= 10, "only {continuous} continuous steps");
+    }
+
+    fn cube_planner<'a>(robot: &'a Robot, solid: &'a Collider) -> Planner<'a> {
+        Planner::new(
+            Cell { robot, solid, centre: Point3::new(0.3, 0.0, 0.3), yaw: 0.0 },
+            PlanOptions::default(),
+        )
+    }
+
+    #[test]
+    fn the_cube_bottom_with_the_needle_up_is_infeasible_for_a_reason() {
+        let (v, t) = box_mesh(Point3::origin(), Vector3::repeat(0.075));
+        let solid = Collider::new(&v, &t).expect("closed cube");
+        let robot = Robot::default();
+        let planner = cube_planner(&robot, &solid);
+        for x in [-0.05, 0.0, 0.05] {
+            let target =
+                CutTarget { position: Point3::new(x, 0.0, -0.075), direction: Vector3::z(), loop_id: 0 };
+            let reason = planner.candidates(&target).expect_err("no pose reaches under the cube");
+            // The arm can reach under it only through the cube or the floor, or past its ranges.
+            assert!(
+                matches!(reason, Infeasible::Collision(_) | Infeasible::Floor(_) | Infeasible::Range(_)),
+                "{reason}"
+            );
+        }
+        // The top face from above is feasible.
+        let top = CutTarget { position: Point3::new(0.0, 0.0, 0.075), direction: -Vector3::z(), loop_id: 0 };
+        assert!(planner.candidates(&top).is_ok());
+    }
+
+    #[test]
+    fn a_move_through_the_object_is_caught_between_clear_poses() {
+        let (v, t) = box_mesh(Point3::origin(), Vector3::repeat(0.075));
+        let solid = Collider::new(&v, &t).expect("closed cube");
+        let robot = Robot::default();
+        let planner = cube_planner(&robot, &solid);
+        // Two clear poses on either side of the cube, needle level, tips 2 cm off its faces.
+        let near = |y: f64| {
+            let target = CutTarget {
+                position: Point3::new(0.0, y, 0.0),
+                direction: Vector3::new(0.0, -y.signum(), 0.0),
+                loop_id: 0,
+            };
+            let c = planner.candidates(&target).expect("a side of the cube is reachable");
+            c[0].pose
+        };
+        let (a, b) = (near(0.095), near(-0.095));
+        assert!(!planner.pose_collides(&a) && !planner.pose_collides(&b));
+        let hit = planner.sweep(&a, &b).expect("the straight joint move crosses the cube");
+        assert!(matches!(hit, Infeasible::Collision(_)), "{hit}");
+        assert!(
+            planner.colliding_poses(&[
+                crate::robot::plan::Waypoint {
+                    pose: a,
+                    kind: WaypointKind::Retract,
+                    target: None,
+                    branch: None
+                },
+                crate::robot::plan::Waypoint {
+                    pose: b,
+                    kind: WaypointKind::Retract,
+                    target: None,
+                    branch: None
+                },
+            ]) > 0
+        );
     }
 }
