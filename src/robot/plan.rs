@@ -8,7 +8,10 @@
 //! feasible pose, or without a clear way in and out, is skipped with one reason. Nothing is ever
 //! reached by driving through the object or by giving up the direction.
 
+use std::cell::RefCell;
+
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rustc_hash::FxHashMap;
 
 use super::analytic::{solve_needle, BRANCHES};
 use super::collision::Collider;
@@ -182,6 +185,8 @@ pub(crate) struct Candidate {
     pub(crate) branch: usize,
     /// Index into the table angles.
     pub(crate) angle: usize,
+    /// Needle direction, canonical frame: the target's, or one tilted inside the allowed cone.
+    pub(crate) direction: Vector3<f64>,
     /// The pose.
     pub(crate) pose: Pose,
 }
@@ -193,6 +198,8 @@ pub(crate) struct Planner<'a> {
     angles: Vec<f64>,
     solids: Vec<Collider>,
     radii: Joints,
+    /// Collision answers by joints and table angle (bit patterns), see [`Planner::check`].
+    memo: RefCell<FxHashMap<([u64; 6], u64), Option<Infeasible>>>,
 }
 
 /// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
@@ -225,6 +232,9 @@ fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
 /// nearest others. More rarely help and each costs swept moves.
 const FALLBACK_CANDIDATES: usize = 3;
 
+/// Azimuths per ring of tilted needle directions tried inside the allowed cone.
+const CONE_AZIMUTHS: usize = 8;
+
 /// The reason that says the most about a target none of whose poses works: a collision means
 /// reach and range were fine for that pose, so it wins over a range, which wins over reach.
 fn most_telling(reasons: impl IntoIterator<Item = Infeasible>) -> Infeasible {
@@ -242,7 +252,7 @@ impl<'a> Planner<'a> {
         let angles = options.turntable.map_or_else(|| vec![0.0], |t| t.angles());
         let solids = angles.iter().map(|&a| cell.solid.placed(&cell.isometry(a))).collect();
         let radii = sweep_radii(cell.robot);
-        Self { cell, options, angles, solids, radii }
+        Self { cell, options, angles, solids, radii, memo: RefCell::default() }
     }
 
     /// The arm.
@@ -257,8 +267,7 @@ impl<'a> Planner<'a> {
 
     /// True when a link or the needle shaft touches the object (or the floor) at `pose`.
     pub(crate) fn pose_collides(&self, pose: &Pose) -> bool {
-        let frames = self.robot().chain.forward(&pose.q);
-        collision_reason(self.robot(), Some(self.solid_at(pose.table)), &frames, 0.0).is_some()
+        self.check(&pose.q, pose.table).is_some()
     }
 
     /// `target` at table angle index `angle`: tip and direction in the robot frame.
@@ -285,26 +294,60 @@ impl<'a> Planner<'a> {
         }
     }
 
-    /// Every feasible pose of `target`, or the most telling reason why there is none.
+    /// Every feasible pose of `target` with the exact needle direction; only when there is none,
+    /// those with the needle tilted inside the allowed cone (half and all of `max_tilt`, 8
+    /// azimuths each). Or the most telling reason why there is none at all.
     pub(crate) fn candidates(&self, target: &CutTarget) -> Result<Vec<Candidate>, Infeasible> {
-        let mut found = Vec::new();
         let mut reasons = Vec::new();
-        for angle in 0..self.angles.len() {
-            let (tip, axis) = self.target_at(target, angle);
-            for branch in 0..BRANCHES {
-                match self.pose(&tip, &axis, branch, angle) {
-                    Ok(q) => {
-                        found.push(Candidate { branch, angle, pose: Pose { q, table: self.angles[angle] } })
-                    }
-                    Err(reason) => reasons.push(reason),
-                }
+        let tilt = self.options.feasibility.max_tilt;
+        // Rings of directions: the exact one, then half the cone, then all of it.
+        let mut rings = vec![vec![target.direction]];
+        if tilt > 0.0 {
+            let d = target.direction;
+            let helper = if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            let u = d.cross(&helper).normalize();
+            let v = d.cross(&u);
+            for theta in [tilt / 2.0, tilt] {
+                rings.push(
+                    (0..CONE_AZIMUTHS)
+                        .map(|k| {
+                            let phi = std::f64::consts::TAU * k as f64 / CONE_AZIMUTHS as f64;
+                            d * theta.cos() + (u * phi.cos() + v * phi.sin()) * theta.sin()
+                        })
+                        .collect(),
+                );
             }
         }
-        if found.is_empty() {
-            Err(most_telling(reasons))
-        } else {
-            Ok(found)
+        for ring in &rings {
+            let mut found = Vec::new();
+            for direction in ring {
+                for angle in 0..self.angles.len() {
+                    let (tip, axis) = self.aim_at(target, direction, angle);
+                    for branch in 0..BRANCHES {
+                        match self.pose(&tip, &axis, branch, angle) {
+                            Ok(q) => found.push(Candidate {
+                                branch,
+                                angle,
+                                direction: *direction,
+                                pose: Pose { q, table: self.angles[angle] },
+                            }),
+                            Err(reason) => reasons.push(reason),
+                        }
+                    }
+                }
+            }
+            if !found.is_empty() {
+                return Ok(found);
+            }
         }
+        Err(most_telling(reasons))
+    }
+
+    /// Tip and needle axis, robot frame at table angle index `angle`, for `target` approached
+    /// along `direction` (canonical frame).
+    fn aim_at(&self, target: &CutTarget, direction: &Vector3<f64>, angle: usize) -> (Point3<f64>, Vector3<f64>) {
+        let iso = self.cell.isometry(self.angles[angle]);
+        (iso * target.position, iso * direction)
     }
 
     /// Motion time between two poses: the arm's slowest joint, or the table.
@@ -314,77 +357,71 @@ impl<'a> Planner<'a> {
         arm.max(table)
     }
 
-    fn solid_at(&self, table: f64) -> &Collider {
-        &self.solids[self.angle_index(table)]
+    /// Whether the arm at `q` touches the object with the table at `table` (or the floor), with
+    /// the first reason. Every answer is kept: the sweeps of a plan ask for the same samples
+    /// again (fallback candidates, the final count), and a check near the surface costs tens of
+    /// microseconds.
+    fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
+        let key = (q.map(f64::to_bits), table.to_bits());
+        if let Some(&known) = self.memo.borrow().get(&key) {
+            return known;
+        }
+        let robot = self.robot();
+        let frames = robot.chain.forward(q);
+        let answer = match self.angles.iter().position(|&a| a == table) {
+            Some(i) => collision_reason(robot, Some(&self.solids[i]), &frames, 0.0),
+            None => {
+                let solid = self.cell.solid.placed(&self.cell.isometry(table));
+                collision_reason(robot, Some(&solid), &frames, 0.0)
+            }
+        };
+        self.memo.borrow_mut().insert(key, answer);
+        answer
     }
 
-    /// The first colliding sample of the move `a → b`, checked so that no robot point (arm moves)
-    /// or object point (table turns, the arm holding still) moves more than `max_step` between checks.
-    pub(crate) fn sweep(&self, a: &Pose, b: &Pose) -> Option<Infeasible> {
-        let robot = self.robot();
-        if a.table != b.table {
-            if a.q != b.q {
-                // The table only turns while the arm holds; a plan never asks for both at once.
-                return Some(Infeasible::Collision("table"));
-            }
-            let frames = robot.chain.forward(&a.q);
-            let radius = self.cell.solid.bound();
-            let n = (((b.table - a.table).abs() * radius / self.options.max_step).ceil() as usize).max(1);
-            return (0..=n).find_map(|k| {
-                let t = a.table + (b.table - a.table) * k as f64 / n as f64;
-                let solid = self.cell.solid.placed(&self.cell.isometry(t));
-                collision_reason(robot, Some(&solid), &frames, 0.0)
-            });
-        }
-        let solid = self.solid_at(a.table);
-        let n = sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step);
-        // Every sample is checked, coarse to fine: a move that hits usually hits in its middle,
-        // so a hit is found after a few samples instead of after half of them.
-        coarse_to_fine(n).find_map(|k| {
+    /// The samples of the move `a → b`: no robot point (arm moves) or object point (table turns,
+    /// the arm holding still) moves more than `max_step` between two of them. Coarse to fine: a
+    /// move that hits usually hits in its middle, so a search finds it after a few samples.
+    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
+        let (a, b) = (*a, *b);
+        let turn = a.table != b.table;
+        let n = if turn {
+            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize).max(1)
+        } else {
+            sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
+        };
+        coarse_to_fine(n).map(move |k| {
             let t = k as f64 / n as f64;
-            let q: Joints = std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t);
-            collision_reason(robot, Some(solid), &robot.chain.forward(&q), 0.0)
+            if turn {
+                (a.q, a.table + (b.table - a.table) * t)
+            } else {
+                (std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), a.table)
+            }
         })
     }
 
-    /// Colliding samples over the whole motion, checked as [`Planner::sweep`] does but counting
-    /// every sample: the figure that must be 0.
-    pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
-        let robot = self.robot();
-        let mut count = 0;
-        for w in waypoints.windows(2) {
-            let (a, b) = (&w[0].pose, &w[1].pose);
-            if a.table != b.table {
-                let frames = robot.chain.forward(&a.q);
-                let n = (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil()
-                    as usize)
-                    .max(1);
-                count += (0..=n)
-                    .filter(|&k| {
-                        let t = a.table + (b.table - a.table) * k as f64 / n as f64;
-                        let solid = self.cell.solid.placed(&self.cell.isometry(t));
-                        collision_reason(robot, Some(&solid), &frames, 0.0).is_some()
-                    })
-                    .count();
-                continue;
-            }
-            let solid = self.solid_at(a.table);
-            let n = sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step);
-            count += (0..=n)
-                .filter(|&k| {
-                    let t = k as f64 / n as f64;
-                    let q: Joints = std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t);
-                    collision_reason(robot, Some(solid), &robot.chain.forward(&q), 0.0).is_some()
-                })
-                .count();
+    /// The first colliding sample found on the move `a → b`, or `None` when every sample is clear.
+    pub(crate) fn sweep(&self, a: &Pose, b: &Pose) -> Option<Infeasible> {
+        if a.table != b.table && a.q != b.q {
+            // The table only turns while the arm holds; a plan never asks for both at once.
+            return Some(Infeasible::Collision("table"));
         }
-        count
+        self.samples(a, b).find_map(|(q, table)| self.check(&q, table))
+    }
+
+    /// Colliding samples over the whole motion, every sample of every move counted: the figure
+    /// that must be 0.
+    pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
+        waypoints
+            .windows(2)
+            .map(|w| self.samples(&w[0].pose, &w[1].pose).filter(|(q, table)| self.check(q, *table).is_some()).count())
+            .sum()
     }
 
     /// The feasible pose of the same branch on the needle axis `distance` behind the tip, and
     /// that the move between the two is clear.
     fn retract(&self, target: &CutTarget, c: &Candidate) -> Result<Pose, Infeasible> {
-        let (tip, axis) = self.target_at(target, c.angle);
+        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
         let mut first = None;
         // The full clearance, else a third of it: near a joint limit the shorter way out may exist.
         for distance in [self.options.clearance, self.options.clearance / 3.0] {
@@ -404,7 +441,7 @@ impl<'a> Planner<'a> {
 
     /// A pose lifted from `from` (a retract pose of `target`) by `lift` along `direction`.
     fn lifted(&self, target: &CutTarget, c: &Candidate, direction: &Vector3<f64>) -> Option<Pose> {
-        let (tip, axis) = self.target_at(target, c.angle);
+        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
         let up = tip - axis * self.options.clearance + direction * self.options.lift;
         let q = self.pose(&up, &axis, c.branch, c.angle).ok()?;
         Some(Pose { q, table: c.pose.table })
@@ -730,6 +767,11 @@ impl<'a> Planner<'a> {
             );
         }
         plan
+    }
+
+    /// A robot-frame direction at table angle index `angle` in the canonical frame.
+    pub(crate) fn cell_direction(&self, axis: &Vector3<f64>, angle: usize) -> Vector3<f64> {
+        self.cell.isometry(self.angles[angle]).inverse_transform_vector(axis)
     }
 
     /// The placed solid at table angle index `angle`.

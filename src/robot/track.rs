@@ -148,7 +148,9 @@ fn ccd_choices(
             let index = (*outcome)?;
             let w = &plan.waypoints[index];
             let angle = planner.angle_index(w.pose.table);
-            let (tip, axis) = planner.target_at(&targets[i], angle);
+            // The planned needle axis: the target's direction, or a tilt inside the cone.
+            let tip = planner.target_at(&targets[i], angle).0;
+            let axis = robot.chain.forward(&w.pose.q).tool_axis();
             let solid = planner.solid(angle);
             let s = solve(
                 robot,
@@ -175,6 +177,7 @@ fn ccd_choices(
                 None => Ok(vec![Candidate {
                     branch: w.branch.unwrap_or(0),
                     angle,
+                    direction: planner.cell_direction(&axis, angle),
                     pose: Pose { q: s.q, table: w.pose.table },
                 }]),
                 Some(reason) => Err(reason),
