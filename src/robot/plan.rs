@@ -345,7 +345,12 @@ impl<'a> Planner<'a> {
 
     /// Tip and needle axis, robot frame at table angle index `angle`, for `target` approached
     /// along `direction` (canonical frame).
-    fn aim_at(&self, target: &CutTarget, direction: &Vector3<f64>, angle: usize) -> (Point3<f64>, Vector3<f64>) {
+    fn aim_at(
+        &self,
+        target: &CutTarget,
+        direction: &Vector3<f64>,
+        angle: usize,
+    ) -> (Point3<f64>, Vector3<f64>) {
         let iso = self.cell.isometry(self.angles[angle]);
         (iso * target.position, iso * direction)
     }
@@ -386,7 +391,8 @@ impl<'a> Planner<'a> {
         let (a, b) = (*a, *b);
         let turn = a.table != b.table;
         let n = if turn {
-            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize).max(1)
+            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize)
+                .max(1)
         } else {
             sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
         };
@@ -414,7 +420,11 @@ impl<'a> Planner<'a> {
     pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
         waypoints
             .windows(2)
-            .map(|w| self.samples(&w[0].pose, &w[1].pose).filter(|(q, table)| self.check(q, *table).is_some()).count())
+            .map(|w| {
+                self.samples(&w[0].pose, &w[1].pose)
+                    .filter(|(q, table)| self.check(q, *table).is_some())
+                    .count()
+            })
             .sum()
     }
 
