@@ -399,6 +399,13 @@ impl Collider {
         self.solid.capsule_touches(&self.local_capsule(capsule))
     }
 
+    /// What the field alone proves: `Some(touches)`, or `None` for a capsule within the field's
+    /// error of the surface, which only [`Collider::capsule_touches`] can settle. Lets a caller
+    /// with many poses to choose from try the exact tests only where no pose is settled.
+    pub(crate) fn capsule_touches_by_field(&self, capsule: &Capsule) -> Option<bool> {
+        self.solid.touches_by_field(&self.local_capsule(capsule))
+    }
+
     /// The exact test alone, without the field: the distance from the axis to the mesh surface
     /// against the radius (a best-first descent of the mesh tree that stops at the nearest
     /// triangle; an intersection test would visit every triangle near a fat capsule), and a
@@ -429,6 +436,18 @@ impl Solid {
         }
         let least = self.field.min_along(&capsule.a, &capsule.b, capsule.radius);
         (least < capsule.radius).then_some(capsule.radius - least)
+    }
+
+    fn touches_by_field(&self, capsule: &Capsule) -> Option<bool> {
+        let nearest = capsule.nearest_segment_point(&self.centre);
+        if (nearest - self.centre).norm() > self.bound + capsule.radius {
+            return Some(false);
+        }
+        match self.field.classify(&capsule.a, &capsule.b, capsule.radius) {
+            Proximity::Clear => Some(false),
+            Proximity::Touching => Some(true),
+            Proximity::Near(..) => None,
+        }
     }
 
     fn capsule_touches(&self, capsule: &Capsule) -> bool {

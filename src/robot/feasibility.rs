@@ -6,8 +6,8 @@
 //! moves more than a given step apart between. On the 0.15 m bunny (`benches/ik.rs`) all 8 poses
 //! of a target with their reasons cost about 10 µs, the collision check of one feasible pose 7 µs.
 
-use super::analytic::{first_out_of_range, solve_needle, BRANCHES};
-use super::collision::{Capsule, Collider};
+use super::analytic::{first_out_of_range, solve_needle, Branches, BRANCHES};
+use super::collision::{Capsule, Collider, PosedCapsule};
 use super::dh::{Frames, Joints, JOINTS};
 use super::Robot;
 use nalgebra::{Point3, Vector3};
@@ -67,6 +67,21 @@ fn part_name(robot: &Robot, link: usize) -> &'static str {
     robot.capsules.get(link).map_or(NEEDLE, |c| c.name)
 }
 
+/// The first part (from the base outwards, then the needle) that reaches below the floor, capsule
+/// radii grown by `inflate`. The base (frame 0) stands on the floor and is not checked.
+fn floor_reason(robot: &Robot, posed: &[PosedCapsule], frames: &Frames, inflate: f64) -> Option<Infeasible> {
+    for c in posed {
+        let z = c.capsule.a.z.min(c.capsule.b.z) - c.capsule.radius - inflate;
+        if c.frame > 0 && z < 0.0 {
+            return Some(Infeasible::Floor(part_name(robot, c.link)));
+        }
+    }
+    if frames.tool_tip(robot.tool_length).z < 0.0 {
+        return Some(Infeasible::Floor(NEEDLE));
+    }
+    None
+}
+
 /// Floor and object checks of the posed robot, capsule radii grown by `inflate` (metres). The base
 /// (frame 0) stands on the floor and is only checked against the object. Floor first for every
 /// part, then collisions, both from the base outwards, then the needle.
@@ -78,20 +93,39 @@ pub fn collision_reason(
 ) -> Option<Infeasible> {
     let mut posed: Vec<_> = robot.posed_capsules(frames, true).collect();
     posed.sort_by_key(|c| c.frame);
-    for c in &posed {
-        let z = c.capsule.a.z.min(c.capsule.b.z) - c.capsule.radius - inflate;
-        if c.frame > 0 && z < 0.0 {
-            return Some(Infeasible::Floor(part_name(robot, c.link)));
-        }
-    }
-    if frames.tool_tip(robot.tool_length).z < 0.0 {
-        return Some(Infeasible::Floor(NEEDLE));
+    if let Some(reason) = floor_reason(robot, &posed, frames, inflate) {
+        return Some(reason);
     }
     let collider = collider?;
     posed.iter().find_map(|c| {
         let grown = Capsule { radius: c.capsule.radius + inflate, ..c.capsule };
         collider.capsule_touches(&grown).then(|| Infeasible::Collision(part_name(robot, c.link)))
     })
+}
+
+/// Reach, range and tilt of pose `q` for the target (tip at `tip`, needle along `axis`): the
+/// pose's frames when it passes them, else the first failure.
+fn kinematic_check(
+    robot: &Robot,
+    q: &Joints,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    opts: &FeasibilityOptions,
+) -> Result<Frames, Infeasible> {
+    let frames = robot.chain.forward(q);
+    let miss = (frames.tool_tip(robot.tool_length) - tip).norm();
+    if miss.is_nan() || miss > opts.reach_tol {
+        return Err(Infeasible::Reach);
+    }
+    if let Some(j) = first_out_of_range(&robot.chain, q) {
+        return Err(Infeasible::Range(j));
+    }
+    let Some(desired) = axis.try_normalize(1e-12) else { return Err(Infeasible::Tilt) };
+    let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
+    if tilt.is_nan() || tilt > opts.max_tilt.max(MIN_TILT) {
+        return Err(Infeasible::Tilt);
+    }
+    Ok(frames)
 }
 
 /// The first reason pose `q` cannot serve the target (tip at `tip`, needle along `axis`), or
@@ -104,20 +138,10 @@ pub fn pose_reason(
     axis: &Vector3<f64>,
     opts: &FeasibilityOptions,
 ) -> Option<Infeasible> {
-    let frames = robot.chain.forward(q);
-    let miss = (frames.tool_tip(robot.tool_length) - tip).norm();
-    if miss.is_nan() || miss > opts.reach_tol {
-        return Some(Infeasible::Reach);
+    match kinematic_check(robot, q, tip, axis, opts) {
+        Ok(frames) => collision_reason(robot, collider, &frames, 0.0),
+        Err(reason) => Some(reason),
     }
-    if let Some(j) = first_out_of_range(&robot.chain, q) {
-        return Some(Infeasible::Range(j));
-    }
-    let Some(desired) = axis.try_normalize(1e-12) else { return Some(Infeasible::Tilt) };
-    let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
-    if tilt.is_nan() || tilt > opts.max_tilt.max(MIN_TILT) {
-        return Some(Infeasible::Tilt);
-    }
-    collision_reason(robot, collider, &frames, 0.0)
 }
 
 /// Every pose of a needle target by branch (numbering of [`super::analytic`]), each either
@@ -135,6 +159,106 @@ pub fn target_poses(
         let q = b.ok_or(Infeasible::Reach)?;
         pose_reason(robot, collider, &q, tip, axis, opts).map_or(Ok(q), Err)
     })
+}
+
+/// Like [`any_feasible_pose`], but only what the distance field settles: a pose with a capsule
+/// within the field's error of the surface counts as touching. So the answer is "feasible with a
+/// margin of about a field cell (under 1 % of the object's size)": never feasible when the exact
+/// test says otherwise, and several times cheaper where links pass close to the object.
+pub fn settled_feasible_pose(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    aims: &[Vector3<f64>],
+    opts: &FeasibilityOptions,
+    first: usize,
+) -> Option<(usize, Joints)> {
+    first_feasible_pose(robot, collider, tip, axis, aims, opts, first, SETTLED_EXACT_RADIUS)
+}
+
+/// A feasible pose of a needle target (tip at `tip`, desired needle direction `axis`), if it has
+/// one, and its index `aim · 8 + branch`. The needle is aimed along each of `aims` in turn (only
+/// along `axis` when empty; aims off `axis` serve a tilt cone), every branch of each, q6 near 0
+/// (the roll about the needle moves no capsule). Candidates are tried from index `first` on,
+/// cyclically: starting where the previous target of a path succeeded usually ends the search at
+/// once. The answer to "is any pose feasible" is exact and independent of `first`; to get it
+/// cheaply the collision checks go in two passes: the distance field settles most capsules, and
+/// the exact mesh test runs only for poses the field left open, and only when no pose was
+/// settled feasible by the field alone.
+pub fn any_feasible_pose(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    aims: &[Vector3<f64>],
+    opts: &FeasibilityOptions,
+    first: usize,
+) -> Option<(usize, Joints)> {
+    first_feasible_pose(robot, collider, tip, axis, aims, opts, first, f64::INFINITY)
+}
+
+/// Capsules up to this radius (the needle and the flange, metres) get the exact test in
+/// [`settled_feasible_pose`]: the needle runs close to the surface by design.
+const SETTLED_EXACT_RADIUS: f64 = 0.03;
+
+/// [`any_feasible_pose`] (every capsule the field leaves open gets the exact test) or
+/// [`settled_feasible_pose`] (only those up to `exact_radius`; larger open ones count as touching).
+#[allow(clippy::too_many_arguments)]
+fn first_feasible_pose(
+    robot: &Robot,
+    collider: Option<&Collider>,
+    tip: &Point3<f64>,
+    axis: &Vector3<f64>,
+    aims: &[Vector3<f64>],
+    opts: &FeasibilityOptions,
+    first: usize,
+    exact_radius: f64,
+) -> Option<(usize, Joints)> {
+    let aims = if aims.is_empty() { std::slice::from_ref(axis) } else { aims };
+    let count = aims.len() * BRANCHES;
+    let mut solved: Vec<Option<Branches>> = vec![None; aims.len()];
+    let mut open: Vec<(usize, Joints, Vec<Capsule>)> = Vec::new();
+    for k in 0..count {
+        let index = (first + k) % count;
+        let (aim, branch) = (index / BRANCHES, index % BRANCHES);
+        let branches = solved[aim]
+            .get_or_insert_with(|| solve_needle(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
+        let Some(q) = branches[branch] else { continue };
+        let Ok(frames) = kinematic_check(robot, &q, tip, axis, opts) else { continue };
+        let posed: Vec<PosedCapsule> = robot.posed_capsules(&frames, true).collect();
+        if floor_reason(robot, &posed, &frames, 0.0).is_some() {
+            continue;
+        }
+        let Some(collider) = collider else { return Some((index, q)) };
+        let mut near = Vec::new();
+        let mut touches = false;
+        for c in &posed {
+            match collider.capsule_touches_by_field(&c.capsule) {
+                Some(true) => {
+                    touches = true;
+                    break;
+                }
+                Some(false) => {}
+                None if c.capsule.radius <= exact_radius => near.push(c.capsule),
+                None => {
+                    touches = true;
+                    break;
+                }
+            }
+        }
+        if touches {
+            continue;
+        }
+        if near.is_empty() {
+            return Some((index, q));
+        }
+        open.push((index, q, near));
+    }
+    let collider = collider?;
+    open.into_iter()
+        .find(|(_, _, near)| near.iter().all(|c| !collider.capsule_touches(c)))
+        .map(|(index, q, _)| (index, q))
 }
 
 /// For each joint, a bound on the distance of any point it moves (link capsules, needle shaft and
@@ -243,6 +367,32 @@ mod tests {
         let deep = tip - Vector3::z() * 0.05;
         let poses = target_poses(&robot, Some(&c), &deep, &-Vector3::z(), 0.0, &Default::default());
         assert_eq!(poses[0], Err(Infeasible::Collision(NEEDLE)));
+    }
+
+    #[test]
+    fn any_feasible_pose_agrees_with_the_branches_and_the_settled_check_never_exceeds_it() {
+        let robot = Robot::default();
+        let c = cube();
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let (mut some, mut settled) = (0, 0);
+        for _ in 0..300 {
+            let tip = Point3::new(rng.range(0.2, 0.4), rng.range(-0.1, 0.1), rng.range(0.2, 0.4));
+            let axis = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+            let opts = FeasibilityOptions::default();
+            let poses = target_poses(&robot, Some(&c), &tip, &axis, 0.0, &opts);
+            let first = (rng.next_u64() % 8) as usize;
+            let any = any_feasible_pose(&robot, Some(&c), &tip, &axis, &[], &opts, first);
+            assert_eq!(any.is_some(), poses.iter().any(Result::is_ok), "{tip} {axis}");
+            if let Some((b, q)) = any {
+                assert_eq!(poses[b], Ok(q));
+                some += 1;
+            }
+            if let Some((b, q)) = settled_feasible_pose(&robot, Some(&c), &tip, &axis, &[], &opts, first) {
+                assert_eq!(poses[b], Ok(q));
+                settled += 1;
+            }
+        }
+        assert!(some > 0 && settled <= some, "{settled} settled of {some}");
     }
 
     #[test]
