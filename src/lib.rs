@@ -31,3 +31,4 @@ mod text;
 
 pub use cli::Cli;
 pub use commands::run;
+pub use eval::{placement, Placement};

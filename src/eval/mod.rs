@@ -4,9 +4,10 @@
 mod batch;
 mod config;
 mod object;
+pub mod placement;
 mod scene;
 
 pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
 pub(crate) use config::{EvalConfig, RobotSettings, DEFAULT_SEED, DEFAULT_SIZE};
 pub(crate) use object::evaluate_object;
-pub(crate) use scene::Placement;
+pub use scene::Placement;

@@ -121,7 +121,8 @@ fn run_robot(
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
     let path = build_path(&loops, &plane.normal, &robot_config.robot.home_pose(), &options);
     // The prepared mesh is closed and outward with a known centroid: no second validation.
-    let canonical: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| placement.canonical(p)).collect();
+    let canonical: Vec<Point3<f64>> =
+        prepared.mesh.positions.iter().map(|p| placement.canonical(p)).collect();
     let collider = Collider::of_outward_solid(&canonical, &prepared.mesh.triangles, Point3::origin())
         .map_err(|e| format!("collision model: {e}"))?
         .placed(&placement.isometry());

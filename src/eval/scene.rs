@@ -11,20 +11,20 @@ use crate::mesh::PreparedMesh;
 
 /// The file → robot transform of one placement.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Placement {
+pub struct Placement {
     /// Metres per file unit.
-    pub(crate) scale: f64,
+    pub scale: f64,
     /// Volume centroid, file coordinates.
-    pub(crate) centroid: Point3<f64>,
+    pub centroid: Point3<f64>,
     /// Turn about the vertical through the centroid, radians.
-    pub(crate) yaw: f64,
+    pub yaw: f64,
     /// Where the centroid goes, robot frame, metres.
-    pub(crate) centre: Point3<f64>,
+    pub centre: Point3<f64>,
 }
 
 impl Placement {
     /// Scales the object's largest box edge to `size` and puts its centroid at `centre`, unturned.
-    pub(crate) fn new(prepared: &PreparedMesh, size: f64, centre: Point3<f64>) -> Self {
+    pub fn new(prepared: &PreparedMesh, size: f64, centre: Point3<f64>) -> Self {
         let (lo, hi) = bounding_box(&prepared.mesh.positions);
         let extent = (hi - lo).max();
         let scale = if extent > 0.0 { size / extent } else { 1.0 };
@@ -32,17 +32,17 @@ impl Placement {
     }
 
     /// The same scale, at another centre and yaw.
-    pub(crate) fn moved(&self, centre: Point3<f64>, yaw: f64) -> Self {
+    pub fn moved(&self, centre: Point3<f64>, yaw: f64) -> Self {
         Self { centre, yaw, ..*self }
     }
 
     /// A file point in the canonical frame (scaled, centroid at the origin).
-    pub(crate) fn canonical(&self, p: &Point3<f64>) -> Point3<f64> {
+    pub fn canonical(&self, p: &Point3<f64>) -> Point3<f64> {
         Point3::from((p - self.centroid) * self.scale)
     }
 
     /// Canonical frame → robot frame.
-    pub(crate) fn isometry(&self) -> Isometry3<f64> {
+    pub fn isometry(&self) -> Isometry3<f64> {
         Isometry3::from_parts(
             Translation3::from(self.centre.coords),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.yaw),
@@ -50,12 +50,12 @@ impl Placement {
     }
 
     /// A file point in the robot frame.
-    pub(crate) fn apply(&self, p: &Point3<f64>) -> Point3<f64> {
+    pub fn apply(&self, p: &Point3<f64>) -> Point3<f64> {
         self.isometry() * self.canonical(p)
     }
 
     /// `translation` of `x_robot = Rz(yaw)·(scale·x_file) + translation`.
-    pub(crate) fn translation(&self) -> Vector3<f64> {
+    pub fn translation(&self) -> Vector3<f64> {
         self.apply(&Point3::origin()).coords
     }
 }
@@ -67,7 +67,12 @@ mod tests {
 
     #[test]
     fn the_row_transform_reproduces_every_point() {
-        let placement = Placement { scale: 0.5, centroid: Point3::new(1.0, 2.0, 3.0), yaw: 0.3, centre: Point3::new(0.3, 0.0, 0.3) };
+        let placement = Placement {
+            scale: 0.5,
+            centroid: Point3::new(1.0, 2.0, 3.0),
+            yaw: 0.3,
+            centre: Point3::new(0.3, 0.0, 0.3),
+        };
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw);
         for p in [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 2.0, 3.0), Point3::new(-4.0, 5.5, 0.25)] {
             let by_row = rz * (p.coords * placement.scale) + placement.translation();

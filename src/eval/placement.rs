@@ -1,0 +1,804 @@
+//! Where to put the object so the robot can cut most of it. The cut targets are rigid with the
+//! object, so a candidate placement (centre, yaw) only moves them and the one canonical solid
+//! ([`Collider::placed`]) and asks the closed-form IK whether any pose of each target is feasible.
+//! A coarse lattice on every k-th target finds the promising regions, a pattern search on all
+//! targets climbs them, and the answer is the most robust placement near the best share: the one
+//! whose worst share within ±25 mm and ±15° is highest. A turntable ORs each target over its angles.
+
+use std::cmp::Ordering;
+use std::f64::consts::TAU;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+use rustc_hash::{FxHashMap, FxHashSet};
+
+use super::Placement;
+use crate::cut::CutResult;
+use crate::mesh::PreparedMesh;
+use crate::path::{build_path, PathOptions, TargetKind, ToolPose};
+use crate::robot::feasibility::{any_feasible_pose, settled_feasible_pose, MIN_TILT};
+use crate::robot::{max_tip_reach, Collider, FeasibilityOptions, Robot, DEFAULT_OBJECT_CENTRE, SHOULDER};
+
+/// A cut target: tip position and needle direction (unit, into the material).
+pub type NeedleTarget = (Point3<f64>, Vector3<f64>);
+
+/// Radius of the robot's base housing about the waist axis, metres (the base capsule).
+pub const BASE_RADIUS: f64 = 0.10;
+
+/// The object as the search sees it: its solid in the canonical frame (centroid at the origin,
+/// scaled, file axes) and the two numbers the constraints need.
+#[derive(Debug, Clone)]
+pub struct SearchObject {
+    /// Scale and centroid; the search fills in centre and yaw.
+    pub base: Placement,
+    /// The solid, canonical frame.
+    pub collider: Collider,
+    /// Radius of a ball about the canonical origin that holds every vertex, metres.
+    pub radius: f64,
+    /// Lowest canonical z of a vertex, metres (yaw turns about z, so it holds for every yaw).
+    pub min_z: f64,
+}
+
+impl SearchObject {
+    /// From the solid and the vertices it was built from, both in the canonical frame of `base`.
+    pub fn new(base: Placement, collider: Collider, vertices: &[Point3<f64>]) -> Self {
+        let radius = vertices.iter().map(|p| p.coords.norm()).fold(0.0, f64::max);
+        let min_z = vertices.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        Self { base, collider, radius, min_z: if min_z.is_finite() { min_z } else { 0.0 } }
+    }
+
+    /// From a prepared (closed, outward) mesh, scaled and centred as `base` says.
+    pub fn from_prepared(prepared: &PreparedMesh, base: Placement) -> Result<Self, String> {
+        let vertices: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| base.canonical(p)).collect();
+        let collider = Collider::of_outward_solid(&vertices, &prepared.mesh.triangles, Point3::origin())
+            .map_err(|e| format!("collision model: {e}"))?;
+        Ok(Self::new(base, collider, &vertices))
+    }
+}
+
+/// The cut targets of `cut` (file frame, halving plane normal `normal`) in the canonical frame of
+/// `base`, resampled at `spacing` as the pipeline's path does. The start of each loop is repeated
+/// at its end, as the path visits it.
+pub fn canonical_targets(
+    base: &Placement,
+    cut: &CutResult,
+    normal: &Vector3<f64>,
+    spacing: f64,
+) -> Vec<NeedleTarget> {
+    let loops: Vec<_> = cut
+        .loops
+        .iter()
+        .map(|l| crate::cut::CutLoop {
+            points: l.points.iter().map(|p| base.canonical(p)).collect(),
+            ..l.clone()
+        })
+        .collect();
+    // Home only shapes the non-cut targets.
+    let home = ToolPose { tip: Point3::origin(), axis: None };
+    let path = build_path(&loops, normal, &home, &PathOptions { spacing, ..PathOptions::default() });
+    path.targets
+        .iter()
+        .filter(|t| t.kind == TargetKind::Cut)
+        .filter_map(|t| Some((t.position, t.direction?)))
+        .collect()
+}
+
+/// Settings of the search. The lattice is `step` in x, y, z (z counted up from the lowest centre
+/// the floor allows) and `yaw_step` in yaw; every other lattice quantity is in lattice steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacementOptions {
+    /// What counts as a feasible pose.
+    pub feasibility: FeasibilityOptions,
+    /// Centre lattice step, metres (default 12.5 mm).
+    pub step: f64,
+    /// Yaw lattice step, radians (default 7.5°; rounded so a whole turn is a whole number of steps).
+    pub yaw_step: f64,
+    /// The coarse pass uses every this many lattice steps (default 4: 50 mm, 30°).
+    pub coarse: i32,
+    /// The coarse pass checks every k-th target, k chosen so at most this many (default 40).
+    pub coarse_targets: usize,
+    /// Best coarse cells, one per neighbourhood, that the pattern search starts from (default 6).
+    pub starts: usize,
+    /// Placements within this many percentage points of the best share are candidates (default 3).
+    pub tolerance_pct: f64,
+    /// Half-width of the robustness neighbourhood in lattice steps (default 2: ±25 mm, ±15°).
+    pub robust_steps: i32,
+    /// Candidates whose neighbourhoods are evaluated at most, best share first (default 12).
+    pub max_candidates: usize,
+    /// Horizontal gap kept between the object's bounding ball and the base housing, metres
+    /// (default 0).
+    pub base_clearance: f64,
+}
+
+impl Default for PlacementOptions {
+    fn default() -> Self {
+        Self {
+            feasibility: FeasibilityOptions::default(),
+            step: 0.0125,
+            yaw_step: 7.5f64.to_radians(),
+            coarse: 4,
+            coarse_targets: 40,
+            starts: 6,
+            tolerance_pct: 3.0,
+            robust_steps: 2,
+            max_candidates: 12,
+            base_clearance: 0.0,
+        }
+    }
+}
+
+/// The chosen placement and what it scores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacementChoice {
+    /// Scale and centroid of the object, centre and yaw found (yaw 0 on a turntable).
+    pub placement: Placement,
+    /// Targets feasible there (on a turntable: at some table angle).
+    pub feasible: usize,
+    /// Targets in all.
+    pub targets: usize,
+    /// `feasible / targets` in % (100 without targets).
+    pub share_pct: f64,
+    /// Least share in its robustness neighbourhood, %.
+    pub worst_pct: f64,
+    /// Best share of any placement the search evaluated on all targets, %.
+    pub best_pct: f64,
+    /// Placements evaluated on all targets.
+    pub candidates_evaluated: usize,
+    /// Placements evaluated on the coarse subsample.
+    pub coarse_evaluated: usize,
+}
+
+/// Lattice point: x, y, z-above-the-floor-limit in `step`s, yaw in `yaw_step`s (wrapped).
+type Key = [i32; 4];
+
+/// Counts feasible targets at lattice points; immutable, so it runs on any thread.
+struct Evaluator<'a> {
+    robot: &'a Robot,
+    object: &'a SearchObject,
+    targets: &'a [NeedleTarget],
+    opts: &'a PlacementOptions,
+    /// Table angles tried per target; `[0]` without a turntable.
+    angles: Vec<f64>,
+    turntable: bool,
+    /// Exact collision tests, or only what the distance field settles (the search's own counts).
+    exact: bool,
+    /// Rings of needle aims in the tilt cone (empty: the exact direction only).
+    cone: Vec<(f64, usize)>,
+    yaw_divisions: i32,
+    /// Lowest centre z: the object's lowest point on the floor.
+    z_floor: f64,
+}
+
+impl Evaluator<'_> {
+    fn normalised(&self, [i, j, k, w]: Key) -> Key {
+        [i, j, k, if self.turntable { 0 } else { w.rem_euclid(self.yaw_divisions) }]
+    }
+
+    fn pose(&self, [i, j, k, w]: Key) -> (Point3<f64>, f64) {
+        let s = self.opts.step;
+        let centre = Point3::new(i as f64 * s, j as f64 * s, self.z_floor + k as f64 * s);
+        (centre, w as f64 * TAU / self.yaw_divisions as f64)
+    }
+
+    /// The constraints: above the floor (`k ≥ 0`), the whole bounding ball within the needle's
+    /// reach from the shoulder, and the ball's horizontal distance from the waist axis at least
+    /// the base radius plus the clearance (the base is a vertical cylinder; a ball that clears it
+    /// sideways clears it at every height).
+    fn admissible(&self, key: Key) -> bool {
+        let (c, _) = self.pose(key);
+        let r = self.object.radius;
+        key[2] >= 0
+            && (c - SHOULDER).norm() + r <= max_tip_reach(self.robot.tool_length)
+            && c.x.hypot(c.y) >= r + BASE_RADIUS + self.opts.base_clearance
+    }
+
+    /// Feasible targets among `subset` (indices) at `key`: a target counts when some table angle
+    /// has a feasible pose. The angle and branch that served the previous target are tried first
+    /// (neighbouring targets usually share them); that changes the cost, not the count.
+    fn count(&self, key: Key, subset: &[usize]) -> u32 {
+        let (centre, yaw) = self.pose(key);
+        self.count_pose(centre, yaw, subset)
+    }
+
+    /// [`Evaluator::count`] at any centre and yaw.
+    fn count_pose(&self, centre: Point3<f64>, yaw: f64, subset: &[usize]) -> u32 {
+        let frames: Vec<(Isometry3<f64>, Collider)> = self
+            .angles
+            .iter()
+            .map(|a| {
+                let iso = isometry(centre, yaw + a);
+                (iso, self.object.collider.placed(&iso))
+            })
+            .collect();
+        // The index of the angle and of the aim and branch that served the previous target.
+        let (mut angle, mut pose) = (0, 0);
+        let mut aims = Vec::with_capacity(self.cone.len());
+        let mut feasible = 0;
+        for &t in subset {
+            let (p, d) = &self.targets[t];
+            for step in 0..frames.len() {
+                let a = (angle + step) % frames.len();
+                let (iso, collider) = &frames[a];
+                let axis = iso * d;
+                aims.clear();
+                aims.extend(cone_aims(d, &self.cone).map(|v| iso * v));
+                let check = if self.exact { any_feasible_pose } else { settled_feasible_pose };
+                let found =
+                    check(self.robot, Some(collider), &(iso * p), &axis, &aims, &self.opts.feasibility, pose);
+                if let Some((index, _)) = found {
+                    (angle, pose) = (a, index);
+                    feasible += 1;
+                    break;
+                }
+            }
+        }
+        feasible
+    }
+
+    /// Tie-break when shares are equal and no cost decides: smallest yaw, then the centre nearest
+    /// the default object centre, then the key.
+    fn preference(&self, a: Key, b: Key) -> Ordering {
+        let yaw = |k: Key| {
+            let w = k[3].rem_euclid(self.yaw_divisions);
+            w.min(self.yaw_divisions - w)
+        };
+        let dist = |k: Key| (self.pose(k).0 - Point3::from(DEFAULT_OBJECT_CENTRE)).norm();
+        yaw(a).cmp(&yaw(b)).then(dist(a).total_cmp(&dist(b))).then(a.cmp(&b))
+    }
+}
+
+/// Tilts (radians) of the needle aims tried in a cone of half-angle `max_tilt`, and how many aims
+/// go round each ring: the exact direction first, then rings at half and the full allowance.
+fn cone_rings(max_tilt: f64) -> Vec<(f64, usize)> {
+    if max_tilt <= MIN_TILT {
+        return Vec::new();
+    }
+    // A hair inside the cone, so rounding of the solved needle never fails the tilt check.
+    let edge = max_tilt * (1.0 - 1e-9);
+    vec![(0.0, 1), (edge / 2.0, CONE_AZIMUTHS), (edge, CONE_AZIMUTHS)]
+}
+
+/// Aims round each ring of the tilt cone.
+const CONE_AZIMUTHS: usize = 8;
+
+/// The aims of `rings` about the direction `d` (empty rings: no aims, the exact direction only).
+fn cone_aims<'a>(d: &'a Vector3<f64>, rings: &'a [(f64, usize)]) -> impl Iterator<Item = Vector3<f64>> + 'a {
+    let d = d.normalize();
+    let u = d.cross(&if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).normalize();
+    let v = d.cross(&u);
+    rings.iter().flat_map(move |&(tilt, count)| {
+        (0..count).map(move |k| {
+            let phi = TAU * k as f64 / count as f64;
+            d * tilt.cos() + (u * phi.cos() + v * phi.sin()) * tilt.sin()
+        })
+    })
+}
+
+/// Canonical → robot frame for a centroid at `centre` turned by `yaw` (as [`Placement::isometry`]).
+fn isometry(centre: Point3<f64>, yaw: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(centre.coords),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    )
+}
+
+/// How many of a target subset (indices) are feasible at a lattice point; `Sync`, so lattice
+/// points are counted in parallel.
+type Counter<'a> = dyn Fn(Key, &[usize]) -> u32 + Sync + 'a;
+
+/// Memoised counts on one target subset.
+struct Memo<'a> {
+    subset: Vec<usize>,
+    counts: FxHashMap<Key, u32>,
+    count: &'a Counter<'a>,
+}
+
+impl<'a> Memo<'a> {
+    fn new(subset: Vec<usize>, count: &'a Counter<'a>) -> Self {
+        Self { subset, counts: FxHashMap::default(), count }
+    }
+
+    /// Counts at `keys` (normalised, admissible), evaluating the new ones in parallel. The order
+    /// of evaluation does not change any count, and results are stored in key order.
+    fn counts(&mut self, keys: &[Key]) -> Vec<u32> {
+        let mut seen = FxHashSet::default();
+        let missing: Vec<Key> =
+            keys.iter().copied().filter(|k| !self.counts.contains_key(k) && seen.insert(*k)).collect();
+        let (count, subset) = (self.count, &self.subset);
+        let found: Vec<u32> = missing.par_iter().map(|&k| count(k, subset)).collect();
+        self.counts.extend(missing.into_iter().zip(found));
+        keys.iter().map(|k| self.counts[k]).collect()
+    }
+}
+
+/// Rounds of the pattern search at most (each moves every start by one step or halves its step).
+const MAX_ROUNDS: usize = 64;
+
+/// Neighbourhood points evaluated between two checks of whether a candidate already lost.
+const HOOD_CHUNK: usize = 16;
+
+/// Searches centre and yaw (centre only with `table_angles`: the table turns the object, so a
+/// target counts when it is feasible at some table angle) for the placement that lets the most
+/// cut targets be cut:
+///
+/// 1. every lattice point of the coarse grid (`coarse` steps apart, on the rays ahead and to the
+///    sides of the robot, see `coarse_lattice`) that meets the constraints is scored on every
+///    k-th target;
+/// 2. from the best coarse points, no two in one coarse cell, a pattern search on all targets
+///    moves to the best of the ±s neighbours along each axis while that improves, halving s
+///    from `coarse / 2` down to one step;
+/// 3. every placement scored on all targets within `tolerance_pct` of the best is a candidate,
+///    and the winner has the highest worst share over its neighbourhood (the lattice points at
+///    0 and ±`robust_steps` in each coordinate; a neighbour below the floor rests on it, one that
+///    breaks another constraint is left out), then the lowest `cost`, then the higher share, then the
+///    smaller yaw and the centre nearer [`DEFAULT_OBJECT_CENTRE`].
+///
+/// Deterministic: every count is a pure function of its placement and ties are broken by total
+/// orders. `None` when no lattice placement meets the constraints.
+pub fn search_placement(
+    robot: &Robot,
+    object: &SearchObject,
+    targets: &[NeedleTarget],
+    opts: &PlacementOptions,
+    table_angles: Option<&[f64]>,
+    cost: Option<&dyn Fn(&Placement) -> f64>,
+) -> Option<PlacementChoice> {
+    let eval = Evaluator {
+        robot,
+        object,
+        targets,
+        opts,
+        angles: table_angles.map_or(vec![0.0], <[f64]>::to_vec),
+        turntable: table_angles.is_some(),
+        exact: false,
+        cone: cone_rings(opts.feasibility.max_tilt),
+        yaw_divisions: ((TAU / opts.yaw_step).round() as i32).max(1),
+        z_floor: -object.min_z,
+    };
+    let count = |k: Key, subset: &[usize]| eval.count(k, subset);
+    let mut choice = search_with(&eval, &count, targets.len(), cost)?;
+    // The share reported is exact; the search compared settled counts, which never exceed it.
+    let exact = Evaluator { exact: true, angles: eval.angles.clone(), cone: eval.cone.clone(), ..eval };
+    let all: Vec<usize> = (0..targets.len()).collect();
+    let p = choice.placement;
+    choice.feasible = exact.count_pose(p.centre, p.yaw, &all) as usize;
+    choice.share_pct = pct(choice.feasible as u32, targets.len());
+    Some(choice)
+}
+
+/// `count` of `n` in % (100 without targets).
+fn pct(count: u32, n: usize) -> f64 {
+    if n == 0 {
+        100.0
+    } else {
+        100.0 * count as f64 / n as f64
+    }
+}
+
+/// The search on any counter (the real one, or a synthetic landscape in the tests).
+fn search_with(
+    eval: &Evaluator<'_>,
+    count: &Counter<'_>,
+    n: usize,
+    cost: Option<&dyn Fn(&Placement) -> f64>,
+) -> Option<PlacementChoice> {
+    let opts = eval.opts;
+    let co = opts.coarse.max(1);
+    let coarse_keys = eval.coarse_lattice();
+    if coarse_keys.is_empty() {
+        return None;
+    }
+    let stride = n.div_ceil(opts.coarse_targets.max(1)).max(1);
+    let mut coarse = Memo::new((0..n).step_by(stride).collect(), count);
+    let coarse_counts = coarse.counts(&coarse_keys);
+    let mut order: Vec<usize> = (0..coarse_keys.len()).collect();
+    order.sort_by(|&a, &b| {
+        coarse_counts[b].cmp(&coarse_counts[a]).then(eval.preference(coarse_keys[a], coarse_keys[b]))
+    });
+    let mut starts: Vec<Key> = Vec::new();
+    for k in order.into_iter().map(|i| coarse_keys[i]) {
+        if starts.len() >= opts.starts.max(1) {
+            break;
+        }
+        if starts.iter().all(|&s| !eval.within(s, k, co)) {
+            starts.push(k);
+        }
+    }
+
+    let mut full = Memo::new((0..n).collect(), count);
+    full.counts(&starts);
+    let mut points: Vec<(Key, i32)> = starts.iter().map(|&k| (k, (co / 2).max(1))).collect();
+    for _ in 0..MAX_ROUNDS {
+        let active: Vec<usize> = (0..points.len()).filter(|&p| points[p].1 > 0).collect();
+        if active.is_empty() {
+            break;
+        }
+        let hoods: Vec<Vec<Key>> =
+            active.iter().map(|&p| eval.axis_neighbours(points[p].0, points[p].1)).collect();
+        full.counts(&hoods.concat());
+        for (&p, hood) in active.iter().zip(&hoods) {
+            let here = full.counts[&points[p].0];
+            let best = hood
+                .iter()
+                .copied()
+                .min_by(|&a, &b| full.counts[&b].cmp(&full.counts[&a]).then(eval.preference(a, b)));
+            match best {
+                Some(b) if full.counts[&b] > here => points[p].0 = b,
+                _ => points[p].1 /= 2,
+            }
+        }
+    }
+
+    let best = full.counts.values().copied().max().unwrap_or(0);
+    let threshold = best as f64 - opts.tolerance_pct / 100.0 * n as f64;
+    let mut candidates: Vec<(Key, u32)> =
+        full.counts.iter().filter(|(_, &c)| c as f64 >= threshold - 1e-9).map(|(&k, &c)| (k, c)).collect();
+    candidates.sort_by(|a, b| b.1.cmp(&a.1).then(eval.preference(a.0, b.0)));
+    candidates.truncate(opts.max_candidates.max(1));
+
+    let mut best_worst: Option<u32> = None;
+    let mut scored: Vec<(Key, u32, u32)> = Vec::new();
+    let loses = |worst: u32, bar: Option<u32>| bar.is_some_and(|b| worst < b);
+    for (key, here) in candidates {
+        // The worst share cannot exceed the share itself, and candidates come best share first.
+        if loses(here, best_worst) {
+            break;
+        }
+        let hood = eval.neighbourhood(key, opts.robust_steps);
+        let mut worst = here;
+        for chunk in hood.chunks(HOOD_CHUNK) {
+            worst = full.counts(chunk).into_iter().fold(worst, u32::min);
+            if loses(worst, best_worst) {
+                break;
+            }
+        }
+        if !loses(worst, best_worst) {
+            best_worst = Some(best_worst.map_or(worst, |b| b.max(worst)));
+            scored.push((key, here, worst));
+        }
+    }
+    let bar = best_worst?;
+    let placement = |k: Key| {
+        let (centre, yaw) = eval.pose(k);
+        eval.object.base.moved(centre, yaw)
+    };
+    // `scored` is in candidate order (share, then preference): the first of equal costs wins.
+    let ties = scored.iter().filter(|s| s.2 == bar);
+    let (key, here, worst) = match cost {
+        Some(cost) => *ties.min_by(|a, b| cost(&placement(a.0)).total_cmp(&cost(&placement(b.0))))?,
+        None => *ties.into_iter().next()?,
+    };
+    let pct = |c: u32| pct(c, n);
+    Some(PlacementChoice {
+        placement: placement(key),
+        feasible: here as usize,
+        targets: n,
+        share_pct: pct(here),
+        worst_pct: pct(worst),
+        best_pct: pct(best),
+        candidates_evaluated: full.counts.len(),
+        coarse_evaluated: coarse.counts.len(),
+    })
+}
+
+impl Evaluator<'_> {
+    /// Number of lattice coordinates searched: x, y, z and, without a turntable, yaw.
+    fn dims(&self) -> usize {
+        if self.turntable {
+            3
+        } else {
+            4
+        }
+    }
+
+    /// Admissible points of the coarse grid on three rays from the waist axis: straight ahead
+    /// (+x) and to either side (±y), every `coarse` steps out, up and in yaw, in key order.
+    /// Turning the object and its centre together about the waist axis changes nothing for the
+    /// arm but q1, so the rays stand for every direction: ahead, where the shoulder cannot turn
+    /// back over the object (q1 would leave ±165°), and beside the robot, where it can.
+    fn coarse_lattice(&self) -> Vec<Key> {
+        let co = self.opts.coarse.max(1);
+        let cell = self.opts.step * co as f64;
+        let reach = max_tip_reach(self.robot.tool_length);
+        let out = (reach / cell).floor() as i32;
+        let up = ((SHOULDER.z + reach - self.z_floor) / cell).floor() as i32;
+        let yaws: Vec<i32> =
+            if self.turntable { vec![0] } else { (0..self.yaw_divisions).step_by(co as usize).collect() };
+        let mut keys = Vec::new();
+        for (di, dj) in [(1, 0), (0, -1), (0, 1)] {
+            for m in 1..=out {
+                for k in (0..=up).map(|u| u * co) {
+                    let (i, j) = (di * m * co, dj * m * co);
+                    keys.extend(yaws.iter().map(|&w| [i, j, k, w]).filter(|&key| self.admissible(key)));
+                }
+            }
+        }
+        keys.sort_unstable();
+        keys
+    }
+
+    /// True when `b` lies within `r` steps of `a` in every searched coordinate (yaw cyclically).
+    fn within(&self, a: Key, b: Key, r: i32) -> bool {
+        let w = (a[3] - b[3]).rem_euclid(self.yaw_divisions);
+        (0..3).all(|d| (a[d] - b[d]).abs() <= r) && (self.turntable || w.min(self.yaw_divisions - w) <= r)
+    }
+
+    /// The admissible points `s` steps from `key` along one coordinate, in a fixed order.
+    fn axis_neighbours(&self, key: Key, s: i32) -> Vec<Key> {
+        let mut out = Vec::new();
+        for d in 0..self.dims() {
+            for sign in [-1, 1] {
+                let mut k = key;
+                k[d] += sign * s;
+                let k = self.normalised(k);
+                if k != key && self.admissible(k) {
+                    out.push(k);
+                }
+            }
+        }
+        out
+    }
+
+    /// The lattice points at 0 and ±`r` from `key` in every searched coordinate, `key` itself
+    /// left out: z is clamped to the floor, points that break another constraint are left out.
+    fn neighbourhood(&self, key: Key, r: i32) -> Vec<Key> {
+        let dims = self.dims();
+        let mut out = Vec::new();
+        for code in 0..3usize.pow(dims as u32) {
+            let mut k = key;
+            let mut rest = code;
+            for coord in k.iter_mut().take(dims) {
+                *coord += (rest % 3) as i32 * r - r;
+                rest /= 3;
+            }
+            k[2] = k[2].max(0);
+            let k = self.normalised(k);
+            if k != key && self.admissible(k) && !out.contains(&k) {
+                out.push(k);
+            }
+        }
+        out
+    }
+}
+
+/// Feasible targets at `placement` (its scale and centroid must be `object.base`'s); with
+/// `table_angles` a target counts when it is feasible at some table angle added to the yaw.
+pub fn feasible_count(
+    robot: &Robot,
+    object: &SearchObject,
+    targets: &[NeedleTarget],
+    placement: &Placement,
+    feasibility: &FeasibilityOptions,
+    table_angles: Option<&[f64]>,
+) -> usize {
+    let opts = PlacementOptions { feasibility: *feasibility, ..PlacementOptions::default() };
+    let eval = Evaluator {
+        robot,
+        object,
+        targets,
+        opts: &opts,
+        angles: table_angles.map_or(vec![0.0], <[f64]>::to_vec),
+        turntable: table_angles.is_some(),
+        exact: true,
+        cone: cone_rings(opts.feasibility.max_tilt),
+        yaw_divisions: 1,
+        z_floor: 0.0,
+    };
+    let all: Vec<usize> = (0..targets.len()).collect();
+    eval.count_pose(placement.centre, placement.yaw, &all) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
+    use crate::path::DEFAULT_SPACING;
+    use crate::plane::{find_halving_plane, PlaneMethod};
+    use std::time::Instant;
+
+    /// A shipped object at 0.15 m with the targets of its volume-halving cut.
+    fn shipped(name: &str) -> (SearchObject, Vec<NeedleTarget>) {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("objects").join(format!("{name}.obj"));
+        let prepared = crate::mesh::load(&path).expect("shipped objects load");
+        let search = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 1);
+        let cut = cut_mesh(&prepared, &search.plane, DEFAULT_ON_PLANE_EPSILON).expect("cuts");
+        let base = Placement::new(&prepared, 0.15, Point3::from(DEFAULT_OBJECT_CENTRE));
+        let targets = canonical_targets(&base, &cut, &search.plane.normal, DEFAULT_SPACING);
+        (SearchObject::from_prepared(&prepared, base).expect("solid"), targets)
+    }
+
+    const SHIPPED: [&str; 7] =
+        ["uv_sphere", "cube", "bunny", "torus_r3", "teapot", "banana", "hollow_sphere_t0_1"];
+
+    #[test]
+    #[ignore = "measurement: prints the chosen shares of the shipped objects in three modes"]
+    fn shares_of_the_shipped_objects() {
+        let robot = Robot::default();
+        let table: Vec<f64> = (-12..12).map(|k| (k as f64 * 15.0).to_radians()).collect();
+        let modes: [(&str, PlacementOptions, Option<&[f64]>); 3] = [
+            ("auto", PlacementOptions::default(), None),
+            (
+                "tilt20",
+                PlacementOptions {
+                    feasibility: FeasibilityOptions { max_tilt: 20f64.to_radians(), ..Default::default() },
+                    ..Default::default()
+                },
+                None,
+            ),
+            ("turntable", PlacementOptions::default(), Some(&table)),
+        ];
+        // `PLACEMENT_OBJECTS=bunny,teapot` measures a few only.
+        let only = std::env::var("PLACEMENT_OBJECTS").unwrap_or_default();
+        let objects: Vec<_> = SHIPPED
+            .iter()
+            .filter(|n| only.is_empty() || only.split(',').any(|o| o == **n))
+            .map(|n| (n, shipped(n)))
+            .collect();
+        let mode_filter = std::env::var("PLACEMENT_MODES").unwrap_or_default();
+        for (mode, opts, angles) in
+            modes.iter().filter(|m| mode_filter.is_empty() || mode_filter.contains(m.0))
+        {
+            let (mut feasible, mut total) = (0, 0);
+            for (name, (object, targets)) in &objects {
+                let started = Instant::now();
+                let choice =
+                    search_placement(&robot, object, targets, opts, *angles, None).expect("placeable");
+                let ms = started.elapsed().as_secs_f64() * 1e3;
+                let fixed = feasible_count(&robot, object, targets, &object.base, &opts.feasibility, None);
+                println!(
+                    "{mode:9} {name:20} n={:4} share {:5.1} % worst {:5.1} % best {:5.1} % (default {:5.1} %) \
+                     at ({:.3}, {:.3}, {:.3}) yaw {:5.1}° | {} full + {} coarse evaluations, {ms:.0} ms",
+                    choice.targets,
+                    choice.share_pct,
+                    choice.worst_pct,
+                    choice.best_pct,
+                    100.0 * fixed as f64 / targets.len() as f64,
+                    choice.placement.centre.x,
+                    choice.placement.centre.y,
+                    choice.placement.centre.z,
+                    choice.placement.yaw.to_degrees(),
+                    choice.candidates_evaluated,
+                    choice.coarse_evaluated,
+                );
+                feasible += choice.feasible;
+                total += choice.targets;
+            }
+            println!(
+                "{mode:9} pooled {:.1} % ({feasible} of {total})",
+                100.0 * feasible as f64 / total as f64
+            );
+        }
+    }
+
+    /// Every 15° of a full turn.
+    fn table() -> Vec<f64> {
+        (-12..12).map(|k| (k as f64 * 15.0).to_radians()).collect()
+    }
+
+    fn assert_admissible(robot: &Robot, object: &SearchObject, choice: &PlacementChoice) {
+        let c = choice.placement.centre;
+        let reach = max_tip_reach(robot.tool_length);
+        assert!((c - SHOULDER).norm() + object.radius <= reach + 1e-12, "out of reach: {c}");
+        assert!(c.z + object.min_z >= -1e-12, "below the floor: {c}");
+        assert!(c.x.hypot(c.y) >= object.radius + BASE_RADIUS - 1e-12, "inside the base: {c}");
+        assert_eq!(choice.placement.scale, object.base.scale);
+        assert!(choice.share_pct >= 0.0 && choice.share_pct <= 100.0);
+        assert!(choice.worst_pct <= choice.share_pct + 1e-9, "{choice:?}");
+    }
+
+    #[test]
+    fn the_choice_meets_the_constraints_and_beats_the_default_placement() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("cube");
+        let opts = PlacementOptions::default();
+        let choice = search_placement(&robot, &object, &targets, &opts, None, None).expect("placeable");
+        assert_admissible(&robot, &object, &choice);
+        let at_default = feasible_count(&robot, &object, &targets, &object.base, &opts.feasibility, None);
+        assert!(choice.feasible > at_default, "{choice:?} vs {at_default}");
+        // The reported count is the exact one at the reported placement.
+        let exact = feasible_count(&robot, &object, &targets, &choice.placement, &opts.feasibility, None);
+        assert_eq!(choice.feasible, exact);
+        assert!(choice.candidates_evaluated > 0 && choice.coarse_evaluated > 0);
+    }
+
+    #[test]
+    fn the_search_is_deterministic() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("cube");
+        let opts = PlacementOptions::default();
+        let once = search_placement(&robot, &object, &targets, &opts, None, None);
+        let twice = search_placement(&robot, &object, &targets, &opts, None, None);
+        assert_eq!(once, twice);
+        // Nor does the thread count change it.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
+        let single = pool.install(|| search_placement(&robot, &object, &targets, &opts, None, None));
+        assert_eq!(once, single);
+    }
+
+    #[test]
+    fn the_robust_choice_prefers_a_plateau_to_a_spike() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("cube");
+        let opts = PlacementOptions::default();
+        let eval = Evaluator {
+            robot: &robot,
+            object: &object,
+            targets: &targets,
+            opts: &opts,
+            angles: vec![0.0],
+            turntable: false,
+            exact: false,
+            cone: Vec::new(),
+            yaw_divisions: 48,
+            z_floor: -object.min_z,
+        };
+        // A spike of 100 % at one coarse point ahead, a plateau of 98 % (within the 3 points)
+        // 8 steps wide to the side, 50 % everywhere else.
+        let spike: Key = [24, 0, 16, 0];
+        let plateau: Key = [0, 24, 16, 0];
+        let share = |k: Key| -> f64 {
+            let w = k[3].rem_euclid(48).min(48 - k[3].rem_euclid(48));
+            if k == spike {
+                100.0
+            } else if (0..3).all(|d| (k[d] - plateau[d]).abs() <= 8) && w <= 8 {
+                98.0
+            } else {
+                50.0
+            }
+        };
+        let count = |k: Key, subset: &[usize]| (share(k) * subset.len() as f64 / 100.0).round() as u32;
+        let choice = search_with(&eval, &count, 100, None).expect("a choice");
+        assert_eq!(choice.best_pct, 100.0, "the spike is found: {choice:?}");
+        assert_eq!((choice.share_pct, choice.worst_pct), (98.0, 98.0), "{choice:?}");
+        // A cost breaks the tie between the plateau's points: the one nearest a given point.
+        let goal = Point3::new(0.02, 0.31, 0.0);
+        let cost = |p: &Placement| (p.centre.xy() - goal.xy()).norm();
+        let costed = search_with(&eval, &count, 100, Some(&cost)).expect("a choice");
+        assert_eq!(costed.worst_pct, 98.0);
+        assert!(cost(&costed.placement) <= cost(&choice.placement), "{costed:?}");
+    }
+
+    #[test]
+    fn a_turntable_cuts_at_least_what_any_of_its_angles_cuts() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("cube");
+        let opts = PlacementOptions::default();
+        let angles = table();
+        let choice =
+            search_placement(&robot, &object, &targets, &opts, Some(&angles), None).expect("placeable");
+        assert_admissible(&robot, &object, &choice);
+        assert_eq!(choice.placement.yaw, 0.0);
+        let best_fixed = angles
+            .iter()
+            .map(|&a| {
+                let fixed = choice.placement.moved(choice.placement.centre, a);
+                feasible_count(&robot, &object, &targets, &fixed, &opts.feasibility, None)
+            })
+            .max()
+            .expect("angles");
+        assert!(choice.feasible >= best_fixed, "{choice:?} vs {best_fixed}");
+    }
+
+    #[test]
+    fn a_tilt_cone_only_adds_targets() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("cube");
+        let plain = FeasibilityOptions::default();
+        let cone = FeasibilityOptions { max_tilt: 20f64.to_radians(), ..plain };
+        let straight = feasible_count(&robot, &object, &targets, &object.base, &plain, None);
+        let tilted = feasible_count(&robot, &object, &targets, &object.base, &cone, None);
+        assert!(tilted > straight, "{tilted} vs {straight}");
+    }
+
+    #[test]
+    fn no_placement_fits_an_object_beyond_reach() {
+        let robot = Robot::default();
+        let (mut object, targets) = shipped("cube");
+        object.radius = 1.0;
+        assert_eq!(
+            search_placement(&robot, &object, &targets, &PlacementOptions::default(), None, None),
+            None
+        );
+    }
+}
