@@ -136,11 +136,12 @@ pub struct PlacementChoice {
     pub feasible: usize,
     /// Targets in all.
     pub targets: usize,
-    /// `feasible / targets` in % (100 without targets).
+    /// `feasible / targets` in % (100 without targets), exact.
     pub share_pct: f64,
-    /// Least share in its robustness neighbourhood, %.
+    /// Least share in its robustness neighbourhood, %, from the search's settled counts (large
+    /// links within about a field cell of the object count as touching): a lower bound.
     pub worst_pct: f64,
-    /// Best share of any placement the search evaluated on all targets, %.
+    /// Best settled share of any placement the search evaluated on all targets, %.
     pub best_pct: f64,
     /// Placements evaluated on all targets.
     pub candidates_evaluated: usize,
