@@ -47,12 +47,13 @@ fn check_passes_a_real_run_and_fails_a_doctored_one() {
     let dir = tempfile::tempdir().expect("temp dir");
     eval_into(dir.path(), "2");
     let metrics = dir.path().join("metrics.json");
-    let ok = cutsim()
-        .args(["check"])
-        .arg(&metrics)
-        .args(["--thresholds", "thresholds.toml"])
-        .output()
-        .expect("runs");
+    // The shipped gate without its per-object tables, which name objects this run leaves out.
+    let shipped = std::fs::read_to_string("thresholds.toml").expect("thresholds.toml");
+    let default_only = shipped.split("\n[objects.").next().expect("a [default] table");
+    let thresholds = dir.path().join("thresholds.toml");
+    std::fs::write(&thresholds, default_only).expect("write");
+    let ok =
+        cutsim().args(["check"]).arg(&metrics).arg("--thresholds").arg(&thresholds).output().expect("runs");
     assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
 
     let mut json: Value =
@@ -62,12 +63,8 @@ fn check_passes_a_real_run_and_fails_a_doctored_one() {
     json["objects"][2]["error"] = Value::from("doctored");
     let doctored = dir.path().join("doctored.json");
     std::fs::write(&doctored, serde_json::to_string(&json).expect("json")).expect("write");
-    let bad = cutsim()
-        .args(["check"])
-        .arg(&doctored)
-        .args(["--thresholds", "thresholds.toml"])
-        .output()
-        .expect("runs");
+    let bad =
+        cutsim().args(["check"]).arg(&doctored).arg("--thresholds").arg(&thresholds).output().expect("runs");
     assert_eq!(bad.status.code(), Some(1));
     let report = String::from_utf8_lossy(&bad.stderr);
     let failures: Vec<&str> = report.lines().filter(|l| l.starts_with("FAIL")).collect();
@@ -79,7 +76,9 @@ fn check_passes_a_real_run_and_fails_a_doctored_one() {
     let baseline = cutsim()
         .args(["check"])
         .arg(&doctored)
-        .args(["--thresholds", "thresholds.toml", "--baseline"])
+        .arg("--thresholds")
+        .arg(&thresholds)
+        .arg("--baseline")
         .arg(&metrics)
         .output()
         .expect("runs");

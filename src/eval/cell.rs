@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use nalgebra::Point3;
 
+use super::placement::{search_placement, NeedleTarget, PlacementOptions, SearchObject};
 use super::{Placement, PlacementMode, Positioner, RobotSettings};
 use crate::cut::{CutLoop, CutResult};
 use crate::mesh::PreparedMesh;
@@ -93,9 +94,26 @@ pub(crate) fn run_robot(
     let placement = match settings.placement {
         PlacementMode::Fixed => fixed,
         PlacementMode::Auto => {
-            // Placeholder until the placement search lands: the fixed placement.
-            let _ = (&canonical, &plan_options);
-            fixed
+            let object = SearchObject::new(fixed, solid.clone(), &canonical);
+            let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
+            let search =
+                PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
+            let angles = plan_options.turntable.map(|t| t.angles());
+            match search_placement(&robot, &object, &needles, &search, angles.as_deref(), None) {
+                Some(choice) => {
+                    row.placement_share_pct = Some(choice.share_pct);
+                    row.placement_worst_pct = Some(choice.worst_pct);
+                    choice.placement
+                }
+                None => {
+                    row.warnings.push(format!(
+                        "no placement keeps the whole {} m object in reach, above the floor and clear of the base; \
+                         placed at --at",
+                        settings.size
+                    ));
+                    fixed
+                }
+            }
         }
     };
     row.placement_ms = Some(placement_started.elapsed().as_secs_f64() * 1e3);

@@ -5,6 +5,7 @@ mod batch;
 mod cell;
 mod config;
 mod object;
+pub mod placement;
 mod scene;
 
 pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
@@ -12,4 +13,4 @@ pub(crate) use config::{
     EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
 };
 pub(crate) use object::evaluate_object;
-pub(crate) use scene::Placement;
+pub use scene::Placement;

@@ -19,8 +19,8 @@ const WRIST_FRAME: usize = 4;
 
 /// Default tip-to-target distance at which CCD stops, metres (0.01 mm).
 pub(crate) const DEFAULT_IK_TOL: f64 = 1e-5;
-/// Default sweeps per target at most.
-pub(crate) const DEFAULT_IK_MAX_SWEEPS: u64 = 200;
+/// Default sweeps per target at most (see [`IkOptions::max_sweeps`]).
+pub(crate) const DEFAULT_IK_MAX_SWEEPS: u64 = 1000;
 
 /// CCD settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,9 +29,9 @@ pub struct IkOptions {
     pub tol: f64,
     /// Needle-axis error at which the orientation counts as reached, radians (default 1e-4 ≈ 0.006°).
     pub orientation_tol: f64,
-    /// Maximum number of sweeps per target, both phases together (default 200). Warm-started
-    /// tracking along a path needs a handful; the budget bounds the time of an unreachable target
-    /// to about 40 µs while leaving room for jumps such as home → first approach.
+    /// Maximum number of sweeps per target, both phases together (default 1000). Warm-started
+    /// tracking along a path needs a handful; near the edge of reach (nearly stretched arm) CCD
+    /// converges slowly, and 200 sweeps lost 2.6 % of the planned targets against 0.6 % with 1000.
     pub max_sweeps: usize,
     /// Fraction of each joint's CCD angle that is applied (1 = plain CCD). Values below 1 damp the
     /// zig-zag of joints that fight each other, at the price of slower progress.
@@ -174,7 +174,7 @@ fn push_out(robot: &Robot, q: &mut Joints, collider: &Collider, margin: f64) -> 
 
 /// Seed pose `k` for restarts: a Halton sequence (bases 2, 3, 5, 7, 11) over the ranges of joints
 /// 1–5, so seeds are spread evenly and identical on every run; joint 6 keeps its value.
-fn restart_seed(robot: &Robot, k: usize, keep: &Joints) -> Joints {
+pub(crate) fn restart_seed(robot: &Robot, k: usize, keep: &Joints) -> Joints {
     const BASES: [usize; 5] = [2, 3, 5, 7, 11];
     let mut q = *keep;
     for (j, &base) in BASES.iter().enumerate() {

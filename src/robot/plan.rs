@@ -14,6 +14,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rustc_hash::FxHashMap;
 
 use super::analytic::{solve_needle, BRANCHES};
+use super::ccd::restart_seed;
 use super::collision::Collider;
 use super::dh::{JointRange, Joints};
 use super::feasibility::{
@@ -191,6 +192,12 @@ pub(crate) struct Candidate {
     pub(crate) pose: Pose,
 }
 
+/// A sample by the bit patterns of its joints and table angle.
+type SampleKey = ([u64; 6], u64);
+
+/// Least cost of a plan ending at a candidate, and the (target, candidate) it came from.
+type Step = (f64, Option<(usize, usize)>);
+
 /// Everything the planner reuses: placed solids per table angle and the sweep radii.
 pub(crate) struct Planner<'a> {
     cell: Cell<'a>,
@@ -199,7 +206,7 @@ pub(crate) struct Planner<'a> {
     solids: Vec<Collider>,
     radii: Joints,
     /// Collision answers by joints and table angle (bit patterns), see [`Planner::check`].
-    memo: RefCell<FxHashMap<([u64; 6], u64), Option<Infeasible>>>,
+    memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
 }
 
 /// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
@@ -231,6 +238,9 @@ fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
 /// Candidates tried per target when the programme's pick finds no way in: the pick and the
 /// nearest others. More rarely help and each costs swept moves.
 const FALLBACK_CANDIDATES: usize = 3;
+
+/// Staging poses tried between two arm configurations when no simpler route is clear.
+const STAGING_POSES: usize = 24;
 
 /// Azimuths per ring of tilted needle directions tried inside the allowed cone.
 const CONE_AZIMUTHS: usize = 8;
@@ -462,7 +472,7 @@ impl<'a> Planner<'a> {
     /// plus [`PlanOptions::reconnect_cost`]. `candidates[i]` belongs to the loop's `i`-th target.
     pub(crate) fn choose(&self, candidates: &[Option<Vec<Candidate>>]) -> Vec<Option<Candidate>> {
         // best[i][k]: least cost of a plan ending at candidate k of target i, with its predecessor.
-        let mut best: Vec<Vec<(f64, Option<(usize, usize)>)>> = Vec::with_capacity(candidates.len());
+        let mut best: Vec<Vec<Step>> = Vec::with_capacity(candidates.len());
         let mut last: Option<usize> = None;
         for (i, cands) in candidates.iter().enumerate() {
             let Some(cands) = cands else {
@@ -560,6 +570,34 @@ impl<'a> Planner<'a> {
         over_home.push(*to);
         tries.push(over_home);
         for stops in tries {
+            let steps = route(&stops);
+            if self.chain_hit(from, &steps).is_none() {
+                return Ok(steps);
+            }
+        }
+        // A change of arm configuration can sweep the arm through the object whichever way it
+        // starts: try one staging pose in between, from a fixed spread over the joint space.
+        let (start, end) = (up_from.unwrap_or(*from), up_to.unwrap_or(*to));
+        for k in 0..STAGING_POSES {
+            let q = restart_seed(self.robot(), k, &from.pose.q);
+            let stage = Waypoint {
+                pose: Pose { q, table: from.pose.table },
+                kind: WaypointKind::Lift,
+                target: None,
+                branch: None,
+            };
+            if self.pose_collides(&stage.pose) {
+                continue;
+            }
+            let mut stops = Vec::new();
+            if start.pose != from.pose {
+                stops.push(start);
+            }
+            stops.push(stage);
+            if end.pose != to.pose {
+                stops.push(end);
+            }
+            stops.push(*to);
             let steps = route(&stops);
             if self.chain_hit(from, &steps).is_none() {
                 return Ok(steps);
@@ -711,6 +749,10 @@ impl<'a> Planner<'a> {
                 }
             }
             if let Some(reason) = first_reason {
+                if std::env::var_os("CUTSIM_DEBUG").is_some() {
+                    let r = options.first().map(|c| self.retract(target, c).err());
+                    eprintln!("skip {i}: {reason} (retract {r:?}, inside {})", !run.is_empty());
+                }
                 outcomes[i] = Err(reason);
             }
         }
