@@ -81,14 +81,23 @@ fn every_command_creates_its_out_folder_and_summarises_on_stderr() {
     assert!(cut.stdout.is_empty());
     assert!(stderr_of(&cut).contains("1 loop (0 holes)"), "{}", stderr_of(&cut));
 
+    let thresholds = dir.path().join("gate.toml");
+    std::fs::write(&thresholds, "[default]\nstatus = \"ok\"\n").expect("write");
     let check = cutsim()
         .arg("check")
         .arg(results.join("metrics.json"))
-        .args(["--thresholds", "thresholds.toml"])
+        .arg("--thresholds")
+        .arg(&thresholds)
         .output()
         .expect("runs");
+    assert!(check.status.success(), "{}", stderr_of(&check));
     assert!(check.stdout.is_empty());
-    assert!(stderr_of(&check).contains("check"), "{}", stderr_of(&check));
+    assert!(
+        stderr_of(&check).contains("check passed: all 1 check hold")
+            || stderr_of(&check).contains("check passed"),
+        "{}",
+        stderr_of(&check)
+    );
 }
 
 #[test]

@@ -98,7 +98,10 @@ impl fmt::Display for CheckReport {
             writeln!(f, "FAIL {failure}")?;
         }
         if self.passed() {
-            write!(f, "check passed: all {} checks hold", self.checked)
+            match self.checked {
+                1 => write!(f, "check passed: 1 check holds"),
+                n => write!(f, "check passed: all {n} checks hold"),
+            }
         } else {
             let mut objects: Vec<&str> = self.failures.iter().map(|x| x.object.as_str()).collect();
             objects.sort_unstable();
