@@ -92,12 +92,7 @@ fn every_command_creates_its_out_folder_and_summarises_on_stderr() {
         .expect("runs");
     assert!(check.status.success(), "{}", stderr_of(&check));
     assert!(check.stdout.is_empty());
-    assert!(
-        stderr_of(&check).contains("check passed: all 1 check hold")
-            || stderr_of(&check).contains("check passed"),
-        "{}",
-        stderr_of(&check)
-    );
+    assert!(stderr_of(&check).contains("check passed: 1 check holds"), "{}", stderr_of(&check));
 }
 
 #[test]
