@@ -460,11 +460,22 @@ impl<'a> Planner<'a> {
     }
 
     /// A pose lifted from `from` (a retract pose of `target`) by `lift` along `direction`.
+    /// The first of these away from the object with a feasible pose and a clear move from the
+    /// retract pose: lifted by `lift` along `direction`, straight up, or further back along the
+    /// needle.
     fn lifted(&self, target: &CutTarget, c: &Candidate, direction: &Vector3<f64>) -> Option<Pose> {
         let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
-        let up = tip - axis * self.options.clearance + direction * self.options.lift;
-        let q = self.pose(&up, &axis, c.branch, c.angle).ok()?;
-        Some(Pose { q, table: c.pose.table })
+        let out = tip - axis * self.options.clearance;
+        let lift = self.options.lift;
+        let retract = self.pose(&out, &axis, c.branch, c.angle).ok().map(|q| Pose { q, table: c.pose.table });
+        [direction * lift, Vector3::z() * lift, -axis * lift].iter().find_map(|away| {
+            let q = self.pose(&(out + away), &axis, c.branch, c.angle).ok()?;
+            let pose = Pose { q, table: c.pose.table };
+            match retract {
+                Some(r) if self.sweep(&r, &pose).is_some() => None,
+                _ => Some(pose),
+            }
+        })
     }
 
     /// Branch and angle per target of one loop by dynamic programming: least motion time, a
@@ -749,10 +760,6 @@ impl<'a> Planner<'a> {
                 }
             }
             if let Some(reason) = first_reason {
-                if std::env::var_os("CUTSIM_DEBUG").is_some() {
-                    let r = options.first().map(|c| self.retract(target, c).err());
-                    eprintln!("skip {i}: {reason} (retract {r:?}, inside {})", !run.is_empty());
-                }
                 outcomes[i] = Err(reason);
             }
         }
@@ -778,11 +785,6 @@ impl<'a> Planner<'a> {
     pub(crate) fn plan(&self, targets: &[CutTarget], home: &Joints, lift_normal: &Vector3<f64>) -> Plan {
         let found: Vec<Result<Vec<Candidate>, Infeasible>> =
             targets.iter().map(|t| self.candidates(t)).collect();
-        let debug = std::env::var_os("CUTSIM_DEBUG").is_some();
-        let t0 = std::time::Instant::now();
-        if debug {
-            eprintln!("candidates: {} of {}", found.iter().filter(|f| f.is_ok()).count(), targets.len());
-        }
         let mut chosen: Vec<Result<Vec<Candidate>, Infeasible>> = Vec::with_capacity(targets.len());
         let mut start = 0;
         while start < targets.len() {
@@ -809,16 +811,7 @@ impl<'a> Planner<'a> {
             }
             start = end;
         }
-        let t1 = std::time::Instant::now();
-        let plan = self.execute(targets, &chosen, home, lift_normal);
-        if debug {
-            eprintln!(
-                "choose {:.1} ms execute {:.1} ms",
-                (t1 - t0).as_secs_f64() * 1e3,
-                t1.elapsed().as_secs_f64() * 1e3
-            );
-        }
-        plan
+        self.execute(targets, &chosen, home, lift_normal)
     }
 
     /// A robot-frame direction at table angle index `angle` in the canonical frame.

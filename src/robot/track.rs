@@ -161,19 +161,7 @@ fn ccd_choices(
                 Some(solid),
             );
             seed = w.pose.q;
-            let why = pose_reason(robot, Some(solid), &s.q, &tip, &axis, &feasibility);
-            if std::env::var_os("CUTSIM_DEBUG").is_some() && why.is_some() {
-                let err =
-                    robot.chain.forward(&s.q).tool_axis().dot(&axis).clamp(-1.0, 1.0).acos().to_degrees();
-                eprintln!(
-                    "ccd {i}: {:?} dist {:.2e} axis {err:.3}° sweeps {} dq {:.3}",
-                    why,
-                    s.distance,
-                    s.sweeps,
-                    (0..6).map(|j| (s.q[j] - w.pose.q[j]).abs()).fold(0.0, f64::max)
-                );
-            }
-            match why {
+            match pose_reason(robot, Some(solid), &s.q, &tip, &axis, &feasibility) {
                 None => Ok(vec![Candidate {
                     branch: w.branch.unwrap_or(0),
                     angle,
@@ -219,11 +207,7 @@ pub(crate) fn track(
         IkMethod::Analytic => analytic,
         IkMethod::Ccd => planner.execute(targets, &ccd, &home.q, lift_normal),
     };
-    let t = Instant::now();
     let mut tracking = measure(planner, targets, &plan);
-    if std::env::var_os("CUTSIM_DEBUG").is_some() {
-        eprintln!("measure {:.1} ms, waypoints {}", t.elapsed().as_secs_f64() * 1e3, plan.waypoints.len());
-    }
     tracking.analytic_executed = analytic_executed;
     tracking.ccd_feasible = ccd_feasible;
     tracking.ccd_loss = ccd_loss;
