@@ -10,6 +10,7 @@ pub(crate) mod analytic;
 pub(crate) mod ccd;
 pub(crate) mod collision;
 pub(crate) mod dh;
+mod distance_field;
 pub mod feasibility;
 pub(crate) mod irb120;
 pub(crate) mod motion;

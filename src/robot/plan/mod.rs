@@ -8,18 +8,18 @@
 //! feasible pose, or without a clear way in and out, is skipped with one reason. Nothing is ever
 //! reached by driving through the object or by giving up the direction.
 
+mod execute;
+mod sweep;
+
 use std::cell::RefCell;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rustc_hash::FxHashMap;
 
 use super::analytic::{solve_needle, BRANCHES};
-use super::ccd::restart_seed;
 use super::collision::Collider;
 use super::dh::{JointRange, Joints};
-use super::feasibility::{
-    collision_reason, pose_reason, sweep_intervals, sweep_radii, FeasibilityOptions, Infeasible,
-};
+use super::feasibility::{pose_reason, sweep_radii, FeasibilityOptions, Infeasible};
 use super::motion::segment_time;
 use super::Robot;
 
@@ -209,39 +209,6 @@ pub(crate) struct Planner<'a> {
     memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
 }
 
-/// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
-/// index comes exactly once.
-fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
-    let mut seen = vec![false; n + 1];
-    let mut order = Vec::with_capacity(n + 1);
-    let mut push = |k: usize, order: &mut Vec<usize>| {
-        if !seen[k] {
-            seen[k] = true;
-            order.push(k);
-        }
-    };
-    push(0, &mut order);
-    push(n, &mut order);
-    let mut step = n.next_power_of_two();
-    while step > 1 {
-        let half = step / 2;
-        let mut k = half;
-        while k < n {
-            push(k, &mut order);
-            k += step;
-        }
-        step = half;
-    }
-    order.into_iter()
-}
-
-/// Candidates tried per target when the programme's pick finds no way in: the pick and the
-/// nearest others. More rarely help and each costs swept moves.
-const FALLBACK_CANDIDATES: usize = 3;
-
-/// Staging poses tried between two arm configurations when no simpler route is clear.
-const STAGING_POSES: usize = 24;
-
 /// Azimuths per ring of tilted needle directions tried inside the allowed cone.
 const CONE_AZIMUTHS: usize = 8;
 
@@ -273,11 +240,6 @@ impl<'a> Planner<'a> {
     /// Index of table angle `table` among [`Planner::angles`] (0 if it is not one of them).
     pub(crate) fn angle_index(&self, table: f64) -> usize {
         self.angles.iter().position(|&a| a == table).unwrap_or(0)
-    }
-
-    /// True when a link or the needle shaft touches the object (or the floor) at `pose`.
-    pub(crate) fn pose_collides(&self, pose: &Pose) -> bool {
-        self.check(&pose.q, pose.table).is_some()
     }
 
     /// `target` at table angle index `angle`: tip and direction in the robot frame.
@@ -372,112 +334,6 @@ impl<'a> Planner<'a> {
         arm.max(table)
     }
 
-    /// Whether the arm at `q` touches the object with the table at `table` (or the floor), with
-    /// the first reason. Every answer is kept: the sweeps of a plan ask for the same samples
-    /// again (fallback candidates, the final count), and a check near the surface costs tens of
-    /// microseconds.
-    fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
-        let key = (q.map(f64::to_bits), table.to_bits());
-        if let Some(&known) = self.memo.borrow().get(&key) {
-            return known;
-        }
-        let robot = self.robot();
-        let frames = robot.chain.forward(q);
-        let answer = match self.angles.iter().position(|&a| a == table) {
-            Some(i) => collision_reason(robot, Some(&self.solids[i]), &frames, 0.0),
-            None => {
-                let solid = self.cell.solid.placed(&self.cell.isometry(table));
-                collision_reason(robot, Some(&solid), &frames, 0.0)
-            }
-        };
-        self.memo.borrow_mut().insert(key, answer);
-        answer
-    }
-
-    /// The samples of the move `a → b`: no robot point (arm moves) or object point (table turns,
-    /// the arm holding still) moves more than `max_step` between two of them. Coarse to fine: a
-    /// move that hits usually hits in its middle, so a search finds it after a few samples.
-    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
-        let (a, b) = (*a, *b);
-        let turn = a.table != b.table;
-        let n = if turn {
-            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize)
-                .max(1)
-        } else {
-            sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
-        };
-        coarse_to_fine(n).map(move |k| {
-            let t = k as f64 / n as f64;
-            if turn {
-                (a.q, a.table + (b.table - a.table) * t)
-            } else {
-                (std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), a.table)
-            }
-        })
-    }
-
-    /// The first colliding sample found on the move `a → b`, or `None` when every sample is clear.
-    pub(crate) fn sweep(&self, a: &Pose, b: &Pose) -> Option<Infeasible> {
-        if a.table != b.table && a.q != b.q {
-            // The table only turns while the arm holds; a plan never asks for both at once.
-            return Some(Infeasible::Collision("table"));
-        }
-        self.samples(a, b).find_map(|(q, table)| self.check(&q, table))
-    }
-
-    /// Colliding samples over the whole motion, every sample of every move counted: the figure
-    /// that must be 0.
-    pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
-        waypoints
-            .windows(2)
-            .map(|w| {
-                self.samples(&w[0].pose, &w[1].pose)
-                    .filter(|(q, table)| self.check(q, *table).is_some())
-                    .count()
-            })
-            .sum()
-    }
-
-    /// The feasible pose of the same branch on the needle axis `distance` behind the tip, and
-    /// that the move between the two is clear.
-    fn retract(&self, target: &CutTarget, c: &Candidate) -> Result<Pose, Infeasible> {
-        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
-        let mut first = None;
-        // The full clearance, else a third of it: near a joint limit the shorter way out may exist.
-        for distance in [self.options.clearance, self.options.clearance / 3.0] {
-            let attempt = self.pose(&(tip - axis * distance), &axis, c.branch, c.angle).and_then(|q| {
-                let pose = Pose { q, table: c.pose.table };
-                self.sweep(&c.pose, &pose).map_or(Ok(pose), Err)
-            });
-            match attempt {
-                Ok(pose) => return Ok(pose),
-                Err(reason) => {
-                    first.get_or_insert(reason);
-                }
-            }
-        }
-        Err(first.unwrap_or(Infeasible::Reach))
-    }
-
-    /// A pose lifted from `from` (a retract pose of `target`) by `lift` along `direction`.
-    /// The first of these away from the object with a feasible pose and a clear move from the
-    /// retract pose: lifted by `lift` along `direction`, straight up, or further back along the
-    /// needle.
-    fn lifted(&self, target: &CutTarget, c: &Candidate, direction: &Vector3<f64>) -> Option<Pose> {
-        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
-        let out = tip - axis * self.options.clearance;
-        let lift = self.options.lift;
-        let retract = self.pose(&out, &axis, c.branch, c.angle).ok().map(|q| Pose { q, table: c.pose.table });
-        [direction * lift, Vector3::z() * lift, -axis * lift].iter().find_map(|away| {
-            let q = self.pose(&(out + away), &axis, c.branch, c.angle).ok()?;
-            let pose = Pose { q, table: c.pose.table };
-            match retract {
-                Some(r) if self.sweep(&r, &pose).is_some() => None,
-                _ => Some(pose),
-            }
-        })
-    }
-
     /// Branch and angle per target of one loop by dynamic programming: least motion time, a
     /// reconnect (a gap of skipped targets, or a change of branch or angle) costing its travel
     /// plus [`PlanOptions::reconnect_cost`]. `candidates[i]` belongs to the loop's `i`-th target.
@@ -528,259 +384,6 @@ impl<'a> Planner<'a> {
         chosen
     }
 
-    /// Moves from `from` (outside the object) to `to` (outside): directly, else over the lifted
-    /// poses, else over home; the waypoints after `from`, or the first hit of the direct move.
-    fn travel(
-        &self,
-        from: &Waypoint,
-        from_lift: Option<Pose>,
-        to: &Waypoint,
-        to_lift: Option<Pose>,
-        home: &Joints,
-    ) -> Result<Vec<Waypoint>, Infeasible> {
-        // The table turns only while the arm holds still.
-        let hold = |w: &Waypoint, table: f64| Waypoint { pose: Pose { table, ..w.pose }, ..*w };
-        let route = |stops: &[Waypoint]| -> Vec<Waypoint> {
-            let mut out: Vec<Waypoint> = Vec::new();
-            let mut at = *from;
-            for w in stops {
-                if w.pose.table != at.pose.table {
-                    let held = hold(&at, w.pose.table);
-                    out.push(held);
-                    at = held;
-                }
-                if w.pose != at.pose {
-                    out.push(*w);
-                }
-                at = *w;
-            }
-            out
-        };
-        let direct = route(&[*to]);
-        let first_hit = self.chain_hit(from, &direct);
-        if first_hit.is_none() {
-            return Ok(direct);
-        }
-        let lift = |pose: Option<Pose>, w: &Waypoint| {
-            pose.map(|p| Waypoint { pose: p, kind: WaypointKind::Lift, ..*w })
-        };
-        let (up_from, up_to) = (lift(from_lift, from), lift(to_lift, to));
-        let home_stop = Waypoint {
-            pose: Pose { q: *home, table: from.pose.table },
-            kind: WaypointKind::Home,
-            target: None,
-            branch: None,
-        };
-        let mut tries: Vec<Vec<Waypoint>> = Vec::new();
-        if let (Some(a), Some(b)) = (up_from, up_to) {
-            tries.push(vec![a, b, *to]);
-        }
-        let mut over_home: Vec<Waypoint> = up_from.into_iter().collect();
-        over_home.push(home_stop);
-        over_home.extend(up_to);
-        over_home.push(*to);
-        tries.push(over_home);
-        for stops in tries {
-            let steps = route(&stops);
-            if self.chain_hit(from, &steps).is_none() {
-                return Ok(steps);
-            }
-        }
-        // A change of arm configuration can sweep the arm through the object whichever way it
-        // starts: try one staging pose in between, from a fixed spread over the joint space.
-        let (start, end) = (up_from.unwrap_or(*from), up_to.unwrap_or(*to));
-        for k in 0..STAGING_POSES {
-            let q = restart_seed(self.robot(), k, &from.pose.q);
-            let stage = Waypoint {
-                pose: Pose { q, table: from.pose.table },
-                kind: WaypointKind::Lift,
-                target: None,
-                branch: None,
-            };
-            if self.pose_collides(&stage.pose) {
-                continue;
-            }
-            let mut stops = Vec::new();
-            if start.pose != from.pose {
-                stops.push(start);
-            }
-            stops.push(stage);
-            if end.pose != to.pose {
-                stops.push(end);
-            }
-            stops.push(*to);
-            let steps = route(&stops);
-            if self.chain_hit(from, &steps).is_none() {
-                return Ok(steps);
-            }
-        }
-        Err(first_hit.unwrap_or(Infeasible::Reach))
-    }
-
-    /// The first hit along `from → steps[0] → steps[1] …`.
-    fn chain_hit(&self, from: &Waypoint, steps: &[Waypoint]) -> Option<Infeasible> {
-        let mut at = from.pose;
-        for w in steps {
-            if let Some(hit) = self.sweep(&at, &w.pose) {
-                return Some(hit);
-            }
-            at = w.pose;
-        }
-        None
-    }
-
-    /// The way out of the material at the end of a continuous `run` of cut poses (each with its
-    /// waypoint index): back along the cut to the last pose whose retract is clear, then out. The
-    /// first pose of a run was entered by a plunge, so its way out always exists.
-    fn exit(&self, targets: &[CutTarget], run: &[(usize, Candidate)], entry: &Waypoint) -> Vec<Waypoint> {
-        let mut back = Vec::new();
-        for (k, &(i, c)) in run.iter().enumerate().rev() {
-            if k == 0 {
-                back.push(*entry);
-                return back;
-            }
-            if let Ok(out) = self.retract(&targets[i], &c) {
-                back.push(Waypoint {
-                    pose: out,
-                    kind: WaypointKind::Retract,
-                    target: Some(i),
-                    branch: Some(c.branch),
-                });
-                return back;
-            }
-            // Back along the slit already cut, to the pose before.
-            let (j, pc) = run[k - 1];
-            back.push(Waypoint {
-                pose: pc.pose,
-                kind: WaypointKind::Back,
-                target: Some(j),
-                branch: Some(pc.branch),
-            });
-        }
-        back.push(*entry);
-        back
-    }
-
-    /// The whole plan for `targets` (in path order, loops contiguous), from `home` back to it.
-    /// `lift_normal` is the cutting plane's normal in the canonical frame. `chosen` holds the pose
-    /// to execute per target (from [`Planner::choose`], or CCD's answers), or why it is skipped.
-    pub(crate) fn execute(
-        &self,
-        targets: &[CutTarget],
-        chosen: &[Result<Vec<Candidate>, Infeasible>],
-        home: &Joints,
-        lift_normal: &Vector3<f64>,
-    ) -> Plan {
-        let home_waypoint = Waypoint {
-            pose: Pose { q: *home, table: 0.0 },
-            kind: WaypointKind::Home,
-            target: None,
-            branch: None,
-        };
-        let mut waypoints = vec![home_waypoint];
-        let mut outcomes: Vec<Result<usize, Infeasible>> = vec![Err(Infeasible::Reach); targets.len()];
-        let lift_dir = |angle: usize| -> Vector3<f64> {
-            let n = self.cell.isometry(self.angles[angle]) * lift_normal;
-            // Up and along the normal: over the object's top for every cut plane.
-            (n + Vector3::z()).try_normalize(1e-9).unwrap_or_else(Vector3::z)
-        };
-        // The continuous run of cut poses the needle is in, and the retract pose it entered by.
-        let mut run: Vec<(usize, Candidate)> = Vec::new();
-        let mut entry: Option<Waypoint> = None;
-        for (i, choice) in chosen.iter().enumerate() {
-            let options = match choice {
-                Ok(options) if !options.is_empty() => options,
-                Ok(_) => continue,
-                Err(reason) => {
-                    outcomes[i] = Err(*reason);
-                    continue;
-                }
-            };
-            let target = &targets[i];
-            let cut_of = |c: &Candidate| Waypoint {
-                pose: c.pose,
-                kind: WaypointKind::Cut,
-                target: Some(i),
-                branch: Some(c.branch),
-            };
-            // On along the cut, when a candidate continues the run.
-            if let Some(&(j, pc)) = run.last() {
-                let adjacent = j + 1 == i && targets[j].loop_id == target.loop_id;
-                let next = options
-                    .iter()
-                    .filter(|c| adjacent && pc.branch == c.branch && pc.angle == c.angle)
-                    .find(|c| self.sweep(&pc.pose, &c.pose).is_none());
-                if let Some(c) = next {
-                    outcomes[i] = Ok(waypoints.len());
-                    waypoints.push(cut_of(c));
-                    run.push((i, *c));
-                    continue;
-                }
-            }
-            // Reconnect: out of the material (if in it), travel outside, plunge.
-            let (way_out, from_lift) = match (run.last(), entry) {
-                (Some(&(j, pc)), Some(entry)) => {
-                    let out = self.exit(targets, &run, &entry);
-                    let last = out.last().copied().unwrap_or(entry);
-                    let (k, kc) = last
-                        .target
-                        .map_or((j, pc), |t| run.iter().copied().find(|(r, _)| *r == t).unwrap_or((j, pc)));
-                    (out, self.lifted(&targets[k], &kc, &lift_dir(kc.angle)))
-                }
-                _ => (Vec::new(), Some(waypoints.last().expect("home is first").pose)),
-            };
-            let from = way_out.last().copied().unwrap_or(*waypoints.last().expect("home is first"));
-            let mut first_reason = None;
-            for c in options.iter().take(FALLBACK_CANDIDATES) {
-                let attempt = self.retract(target, c).and_then(|p| {
-                    let plunge_from = Waypoint {
-                        pose: p,
-                        kind: WaypointKind::Retract,
-                        target: Some(i),
-                        branch: Some(c.branch),
-                    };
-                    let to_lift = self.lifted(target, c, &lift_dir(c.angle));
-                    self.travel(&from, from_lift, &plunge_from, to_lift, home)
-                        .map(|route| (plunge_from, route))
-                });
-                match attempt {
-                    Ok((plunge_from, route)) => {
-                        waypoints.extend(way_out.iter().copied());
-                        waypoints.extend(route);
-                        outcomes[i] = Ok(waypoints.len());
-                        waypoints.push(cut_of(c));
-                        run = vec![(i, *c)];
-                        entry = Some(plunge_from);
-                        first_reason = None;
-                        break;
-                    }
-                    Err(reason) => {
-                        first_reason.get_or_insert(reason);
-                    }
-                }
-            }
-            if let Some(reason) = first_reason {
-                outcomes[i] = Err(reason);
-            }
-        }
-        // Out and home.
-        if let (Some(&(j, pc)), Some(entry)) = (run.last(), entry) {
-            let out = self.exit(targets, &run, &entry);
-            let last = out.last().copied().unwrap_or(entry);
-            let (k, kc) = last
-                .target
-                .map_or((j, pc), |t| run.iter().copied().find(|(r, _)| *r == t).unwrap_or((j, pc)));
-            waypoints.extend(out);
-            let from = *waypoints.last().expect("home is first");
-            let home_end = Waypoint { pose: Pose { q: *home, table: from.pose.table }, ..home_waypoint };
-            let from_lift = self.lifted(&targets[k], &kc, &lift_dir(kc.angle));
-            if let Ok(route) = self.travel(&from, from_lift, &home_end, Some(home_end.pose), home) {
-                waypoints.extend(route);
-            }
-        }
-        Plan { waypoints, outcomes }
-    }
-
     /// The plan by the closed form: candidates, dynamic programming per loop, execution.
     pub(crate) fn plan(&self, targets: &[CutTarget], home: &Joints, lift_normal: &Vector3<f64>) -> Plan {
         let found: Vec<Result<Vec<Candidate>, Infeasible>> =
@@ -827,20 +430,5 @@ impl<'a> Planner<'a> {
     /// Feasibility options of this plan.
     pub(crate) fn options(&self) -> &PlanOptions {
         &self.options
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn coarse_to_fine_visits_every_sample_once() {
-        for n in [1, 2, 3, 7, 8, 100, 1023] {
-            let mut order: Vec<usize> = coarse_to_fine(n).collect();
-            assert_eq!(&order[..2], &[0, n]);
-            order.sort_unstable();
-            assert_eq!(order, (0..=n).collect::<Vec<_>>(), "n = {n}");
-        }
     }
 }

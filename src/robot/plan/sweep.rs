@@ -1,0 +1,122 @@
+//! Swept checks: a move is sampled so that no robot point (arm moves) or object point (table
+//! turns, the arm holding still) moves more than `max_step` between two checks, every sample is
+//! checked (coarse to fine, so a hit is found early), and every answer is kept, since a plan
+//! asks for the same samples again (fallback candidates, the final count of colliding poses).
+
+use super::{Planner, Pose, Waypoint};
+use crate::robot::dh::Joints;
+use crate::robot::feasibility::{collision_reason, sweep_intervals, Infeasible};
+
+/// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
+/// index comes exactly once.
+fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
+    let mut seen = vec![false; n + 1];
+    let mut order = Vec::with_capacity(n + 1);
+    let mut push = |k: usize, order: &mut Vec<usize>| {
+        if !seen[k] {
+            seen[k] = true;
+            order.push(k);
+        }
+    };
+    push(0, &mut order);
+    push(n, &mut order);
+    let mut step = n.next_power_of_two();
+    while step > 1 {
+        let half = step / 2;
+        let mut k = half;
+        while k < n {
+            push(k, &mut order);
+            k += step;
+        }
+        step = half;
+    }
+    order.into_iter()
+}
+
+impl Planner<'_> {
+    /// Whether the arm at `q` touches the object with the table at `table` (or the floor), with
+    /// the first reason. Every answer is kept: the sweeps of a plan ask for the same samples
+    /// again (fallback candidates, the final count), and a check near the surface costs tens of
+    /// microseconds.
+    fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
+        let key = (q.map(f64::to_bits), table.to_bits());
+        if let Some(&known) = self.memo.borrow().get(&key) {
+            return known;
+        }
+        let robot = self.robot();
+        let frames = robot.chain.forward(q);
+        let answer = match self.angles.iter().position(|&a| a == table) {
+            Some(i) => collision_reason(robot, Some(&self.solids[i]), &frames, 0.0),
+            None => {
+                let solid = self.cell.solid.placed(&self.cell.isometry(table));
+                collision_reason(robot, Some(&solid), &frames, 0.0)
+            }
+        };
+        self.memo.borrow_mut().insert(key, answer);
+        answer
+    }
+
+    /// The samples of the move `a → b`: no robot point (arm moves) or object point (table turns,
+    /// the arm holding still) moves more than `max_step` between two of them. Coarse to fine: a
+    /// move that hits usually hits in its middle, so a search finds it after a few samples.
+    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
+        let (a, b) = (*a, *b);
+        let turn = a.table != b.table;
+        let n = if turn {
+            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize)
+                .max(1)
+        } else {
+            sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
+        };
+        coarse_to_fine(n).map(move |k| {
+            let t = k as f64 / n as f64;
+            if turn {
+                (a.q, a.table + (b.table - a.table) * t)
+            } else {
+                (std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), a.table)
+            }
+        })
+    }
+
+    /// The first colliding sample found on the move `a → b`, or `None` when every sample is clear.
+    pub(crate) fn sweep(&self, a: &Pose, b: &Pose) -> Option<Infeasible> {
+        if a.table != b.table && a.q != b.q {
+            // The table only turns while the arm holds; a plan never asks for both at once.
+            return Some(Infeasible::Collision("table"));
+        }
+        self.samples(a, b).find_map(|(q, table)| self.check(&q, table))
+    }
+
+    /// Colliding samples over the whole motion, every sample of every move counted: the figure
+    /// that must be 0.
+    pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
+        waypoints
+            .windows(2)
+            .map(|w| {
+                self.samples(&w[0].pose, &w[1].pose)
+                    .filter(|(q, table)| self.check(q, *table).is_some())
+                    .count()
+            })
+            .sum()
+    }
+
+    /// True when a link or the needle shaft touches the object (or the floor) at `pose`.
+    pub(crate) fn pose_collides(&self, pose: &Pose) -> bool {
+        self.check(&pose.q, pose.table).is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coarse_to_fine_visits_every_sample_once() {
+        for n in [1, 2, 3, 7, 8, 100, 1023] {
+            let mut order: Vec<usize> = coarse_to_fine(n).collect();
+            assert_eq!(&order[..2], &[0, n]);
+            order.sort_unstable();
+            assert_eq!(order, (0..=n).collect::<Vec<_>>(), "n = {n}");
+        }
+    }
+}
