@@ -10,7 +10,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::{NeedleTarget, PlacementOptions, SearchObject, BASE_RADIUS};
 use crate::robot::feasibility::{any_feasible_pose, settled_feasible_pose, MIN_TILT};
-use crate::robot::{max_tip_reach, Collider, FeasibilityOptions, Robot, DEFAULT_OBJECT_CENTRE, SHOULDER};
+use crate::robot::{max_tip_reach, Collider, Robot, DEFAULT_OBJECT_CENTRE, SHOULDER};
 
 /// Lattice point: x, y, z-above-the-floor-limit in `step`s, yaw in `yaw_step`s (wrapped).
 pub(super) type Key = [i32; 4];
@@ -133,7 +133,10 @@ pub(super) fn cone_rings(max_tilt: f64) -> Vec<(f64, usize)> {
 pub(super) const CONE_AZIMUTHS: usize = 8;
 
 /// The aims of `rings` about the direction `d` (empty rings: no aims, the exact direction only).
-pub(super) fn cone_aims<'a>(d: &'a Vector3<f64>, rings: &'a [(f64, usize)]) -> impl Iterator<Item = Vector3<f64>> + 'a {
+pub(super) fn cone_aims<'a>(
+    d: &'a Vector3<f64>,
+    rings: &'a [(f64, usize)],
+) -> impl Iterator<Item = Vector3<f64>> + 'a {
     let d = d.normalize();
     let u = d.cross(&if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).normalize();
     let v = d.cross(&u);
@@ -181,7 +184,6 @@ impl<'a> Memo<'a> {
         keys.iter().map(|k| self.counts[k]).collect()
     }
 }
-
 
 impl Evaluator<'_> {
     /// Number of lattice coordinates searched: x, y, z and, without a turntable, yaw.

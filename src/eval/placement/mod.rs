@@ -5,22 +5,18 @@
 //! targets climbs them, and the answer is the most robust placement near the best share: the one
 //! whose worst share within ±25 mm and ±15° is highest. A turntable ORs each target over its angles.
 
-use std::cmp::Ordering;
 use std::f64::consts::TAU;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use rayon::prelude::*;
-use rustc_hash::{FxHashMap, FxHashSet};
+use nalgebra::{Point3, Vector3};
 
 mod lattice;
 
-use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
 use super::Placement;
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, PathOptions, TargetKind, ToolPose};
-use crate::robot::feasibility::{any_feasible_pose, settled_feasible_pose, MIN_TILT};
-use crate::robot::{max_tip_reach, Collider, FeasibilityOptions, Robot, DEFAULT_OBJECT_CENTRE, SHOULDER};
+use crate::robot::{Collider, FeasibilityOptions, Robot};
+use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
 
 /// A cut target: tip position and needle direction (unit, into the material).
 pub type NeedleTarget = (Point3<f64>, Vector3<f64>);
@@ -355,6 +351,7 @@ mod tests {
     use crate::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
     use crate::path::DEFAULT_SPACING;
     use crate::plane::{find_halving_plane, PlaneMethod};
+    use crate::robot::{max_tip_reach, DEFAULT_OBJECT_CENTRE, SHOULDER};
     use std::time::Instant;
 
     /// A shipped object at 0.15 m with the targets of its volume-halving cut.
