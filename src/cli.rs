@@ -236,7 +236,7 @@ impl fmt::Display for Xyz {
 
 #[derive(Debug, Args)]
 pub(crate) struct RobotArgs {
-    /// Skip the robot stage (placement, needle path, CCD); only load, plane and cut.
+    /// Skip the robot stage (placement, needle path, plan and tracking); only load, plane and cut.
     #[arg(long)]
     pub(crate) no_robot: bool,
 
@@ -244,9 +244,9 @@ pub(crate) struct RobotArgs {
     #[arg(long, default_value_t = DEFAULT_SIZE, value_parser = positive)]
     pub(crate) size: f64,
 
-    /// Where the object's volume centroid goes in the robot base frame, metres (x forward, z up).
-    /// The default puts a 0.15 m object in front of the IRB 120 at mid height, where the needle
-    /// reaches every side of it.
+    /// With --placement fixed: where the object's volume centroid goes in the robot base frame,
+    /// metres (x forward, z up); the default is in front of the IRB 120 at mid height. Also the
+    /// fallback when no searched placement meets the constraints.
     #[arg(long, value_name = "X,Y,Z", default_value_t = Xyz(DEFAULT_OBJECT_CENTRE))]
     pub(crate) at: Xyz,
 
