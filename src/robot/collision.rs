@@ -10,9 +10,10 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::PointQuery;
 use std::sync::Arc;
 
-use parry3d_f64::shape::{Segment, TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
 use super::distance_field::{DistanceField, Proximity};
+use super::segment_mesh::TriangleGrid;
 use thiserror::Error;
 
 /// Why a mesh cannot serve as a collision solid.
@@ -76,8 +77,10 @@ pub struct Collider {
 #[derive(Debug)]
 struct Solid {
     field: DistanceField,
-    /// The oriented mesh itself, for exact tests near the surface.
+    /// The oriented mesh itself, for the point-in-solid test.
     mesh: TriMesh,
+    /// The triangles binned for the exact segment–surface distance.
+    grid: TriangleGrid,
     centre: Point3<f64>,
     /// Radius of a ball about `centre` that holds every vertex: a cheap first rejection.
     bound: f64,
@@ -132,7 +135,8 @@ impl Collider {
         let mesh = TriMesh::with_flags(vertices.to_vec(), triangles.to_vec(), TriMeshFlags::ORIENTED)
             .map_err(|e| CollisionError::Rejected { reason: e.to_string() })?;
         let field = DistanceField::new(&mesh, vertices, triangles);
-        let solid = Solid { field, mesh, centre, bound };
+        let grid = TriangleGrid::new(vertices, triangles);
+        let solid = Solid { field, mesh, grid, centre, bound };
         Ok(Self { solid: Arc::new(solid), robot_to_solid: Isometry3::identity() })
     }
 
@@ -257,11 +261,8 @@ impl Solid {
     }
 
     fn touches_mesh(&self, capsule: &Capsule, may_be_inside: bool) -> bool {
-        let axis = Segment::new(capsule.a, capsule.b);
-        let identity = Isometry3::identity();
-        // Segment against a composite shape is always supported; treat a refusal as contact.
-        let distance = parry3d_f64::query::distance(&identity, &axis, &identity, &self.mesh).unwrap_or(0.0);
-        distance <= capsule.radius || (may_be_inside && self.mesh.contains_local_point(&capsule.a))
+        self.grid.within(&capsule.a, &capsule.b, capsule.radius)
+            || (may_be_inside && self.mesh.contains_local_point(&capsule.a))
     }
 }
 

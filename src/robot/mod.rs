@@ -11,6 +11,7 @@ pub(crate) mod ccd;
 pub(crate) mod collision;
 pub(crate) mod dh;
 mod distance_field;
+mod segment_mesh;
 pub mod feasibility;
 pub(crate) mod irb120;
 pub(crate) mod motion;
