@@ -11,11 +11,11 @@ pub(crate) mod ccd;
 pub(crate) mod collision;
 pub(crate) mod dh;
 mod distance_field;
-mod segment_mesh;
 pub mod feasibility;
 pub(crate) mod irb120;
 pub(crate) mod motion;
 pub(crate) mod plan;
+mod segment_mesh;
 pub(crate) mod track;
 
 pub use analytic::{solve_needle, solve_pose, Branches};

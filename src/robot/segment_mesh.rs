@@ -31,7 +31,8 @@ impl TriangleGrid {
         let (lo, hi) = crate::mesh::volume::bounding_box(vertices);
         let cell = ((hi - lo).max() / GRID_CELLS).max(1e-12);
         let dims = [0, 1, 2].map(|i| (((hi[i] - lo[i]) / cell).floor() as usize + 1).max(1));
-        let corners: Vec<[Point3<f64>; 3]> = triangles.iter().map(|t| t.map(|i| vertices[i as usize])).collect();
+        let corners: Vec<[Point3<f64>; 3]> =
+            triangles.iter().map(|t| t.map(|i| vertices[i as usize])).collect();
         let boxes = corners.iter().map(bounds).collect();
         let grid = Self {
             origin: lo,
@@ -43,7 +44,8 @@ impl TriangleGrid {
             first_cell: Vec::new(),
             boxes,
         };
-        let ranges: Vec<([usize; 3], [usize; 3])> = grid.boxes.iter().map(|b| grid.box_cells(b, 0.0)).collect();
+        let ranges: Vec<([usize; 3], [usize; 3])> =
+            grid.boxes.iter().map(|b| grid.box_cells(b, 0.0)).collect();
         let index = |[i, j, k]: [usize; 3]| (k * dims[1] + j) * dims[0] + i;
         let mut counts = vec![0u32; dims[0] * dims[1] * dims[2] + 1];
         for (lo, hi) in &ranges {
@@ -70,10 +72,7 @@ impl TriangleGrid {
             let c = ((x - self.origin[i]) / self.cell).floor();
             (c.max(0.0) as usize).min(self.dims[i] - 1)
         };
-        (
-            [0, 1, 2].map(|i| cell_of(lo[i] - grow, i)),
-            [0, 1, 2].map(|i| cell_of(hi[i] + grow, i)),
-        )
+        ([0, 1, 2].map(|i| cell_of(lo[i] - grow, i)), [0, 1, 2].map(|i| cell_of(hi[i] + grow, i)))
     }
 
     /// True when some point of the segment `a → b` lies within `r` of a triangle.
@@ -155,7 +154,13 @@ fn segment_triangle_distance_squared(
 }
 
 /// The segment crosses the triangle's plane at a point inside the triangle.
-fn segment_pierces_triangle(p0: &Point3<f64>, p1: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> bool {
+fn segment_pierces_triangle(
+    p0: &Point3<f64>,
+    p1: &Point3<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    c: &Point3<f64>,
+) -> bool {
     let n = (b - a).cross(&(c - a));
     let (d0, d1) = (n.dot(&(p0 - a)), n.dot(&(p1 - a)));
     if d0 * d1 > 0.0 || d0 == d1 {
@@ -168,7 +173,12 @@ fn segment_pierces_triangle(p0: &Point3<f64>, p1: &Point3<f64>, a: &Point3<f64>,
 }
 
 /// Squared distance from `p` to the triangle `a b c` (Ericson's closest point by Voronoi regions).
-fn point_triangle_distance_squared(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> f64 {
+fn point_triangle_distance_squared(
+    p: &Point3<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    c: &Point3<f64>,
+) -> f64 {
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
     let closest: Point3<f64> = if d1 <= 0.0 && d2 <= 0.0 {
@@ -200,7 +210,12 @@ fn point_triangle_distance_squared(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<
 }
 
 /// Squared distance between the segments `p1 → q1` and `p2 → q2` (Ericson §5.1.9).
-fn segment_segment_distance_squared(p1: &Point3<f64>, q1: &Point3<f64>, p2: &Point3<f64>, q2: &Point3<f64>) -> f64 {
+fn segment_segment_distance_squared(
+    p1: &Point3<f64>,
+    q1: &Point3<f64>,
+    p2: &Point3<f64>,
+    q2: &Point3<f64>,
+) -> f64 {
     let (d1, d2): (Vector3<f64>, Vector3<f64>) = (q1 - p1, q2 - p2);
     let r = p1 - p2;
     let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
@@ -246,11 +261,22 @@ mod tests {
         let mut rng = crate::rng::SplitMix64::new(11);
         let (mut near, mut checked) = (0, 0);
         for _ in 0..4000 {
-            let mut p = || Point3::new(0.1 + rng.range(-0.12, 0.12), -0.2 + rng.range(-0.12, 0.12), 0.3 + rng.range(-0.12, 0.12));
+            let mut p = || {
+                Point3::new(
+                    0.1 + rng.range(-0.12, 0.12),
+                    -0.2 + rng.range(-0.12, 0.12),
+                    0.3 + rng.range(-0.12, 0.12),
+                )
+            };
             let (a, b) = (p(), p());
             let r = rng.range(0.0, 0.03);
-            let d = parry3d_f64::query::distance(&Isometry::identity(), &Segment::new(a, b), &Isometry::identity(), &mesh)
-                .expect("supported");
+            let d = parry3d_f64::query::distance(
+                &Isometry::identity(),
+                &Segment::new(a, b),
+                &Isometry::identity(),
+                &mesh,
+            )
+            .expect("supported");
             if (d - r).abs() < 1e-9 {
                 continue; // a tie decided by rounding either way
             }
@@ -265,12 +291,30 @@ mod tests {
     fn closed_forms_on_known_cases() {
         let (a, b, c) = (Point3::origin(), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0));
         // Above the interior, above a vertex, beside an edge.
-        assert!((point_triangle_distance_squared(&Point3::new(0.2, 0.2, 0.5), &a, &b, &c) - 0.25).abs() < 1e-15);
-        assert!((point_triangle_distance_squared(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c) - 2.0).abs() < 1e-15);
-        assert!((point_triangle_distance_squared(&Point3::new(0.5, -2.0, 0.0), &a, &b, &c) - 4.0).abs() < 1e-15);
+        assert!(
+            (point_triangle_distance_squared(&Point3::new(0.2, 0.2, 0.5), &a, &b, &c) - 0.25).abs() < 1e-15
+        );
+        assert!(
+            (point_triangle_distance_squared(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c) - 2.0).abs() < 1e-15
+        );
+        assert!(
+            (point_triangle_distance_squared(&Point3::new(0.5, -2.0, 0.0), &a, &b, &c) - 4.0).abs() < 1e-15
+        );
         // A segment through the interior pierces it; one parallel above does not.
-        assert!(segment_pierces_triangle(&Point3::new(0.2, 0.2, -1.0), &Point3::new(0.2, 0.2, 1.0), &a, &b, &c));
-        let d = segment_triangle_distance_squared(&Point3::new(0.1, 0.1, 0.3), &Point3::new(0.3, 0.1, 0.3), &a, &b, &c);
+        assert!(segment_pierces_triangle(
+            &Point3::new(0.2, 0.2, -1.0),
+            &Point3::new(0.2, 0.2, 1.0),
+            &a,
+            &b,
+            &c
+        ));
+        let d = segment_triangle_distance_squared(
+            &Point3::new(0.1, 0.1, 0.3),
+            &Point3::new(0.3, 0.1, 0.3),
+            &a,
+            &b,
+            &c,
+        );
         assert!((d - 0.09).abs() < 1e-15);
         // Crossed segments at height 1 apart.
         let d = segment_segment_distance_squared(
