@@ -5,7 +5,7 @@
 //! order and keeps every intermediate frame, because CCD needs each joint's axis and collision
 //! checks need each link's pose.
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Number of revolute joints of the arm.
@@ -91,9 +91,13 @@ pub struct DhJoint {
 impl DhJoint {
     /// `Rz(q + offset)·Tz(d)·Tx(a)·Rx(α)` as one isometry.
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
-        let (s, c) = (q + self.offset).sin_cos();
-        let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q + self.offset)
-            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha);
+        // Rz(θ)·Rx(α) as one quaternion from the half angles: (cos θ/2 + k sin θ/2)(cos α/2 +
+        // i sin α/2). sin θ and cos θ follow from the half angle, so a joint costs two sin_cos
+        // calls instead of three (forward kinematics is the planner's innermost loop).
+        let (sh, ch) = ((q + self.offset) * 0.5).sin_cos();
+        let (sa, ca) = (self.alpha * 0.5).sin_cos();
+        let rotation = UnitQuaternion::new_unchecked(Quaternion::new(ch * ca, ch * sa, sh * sa, sh * ca));
+        let (s, c) = (2.0 * sh * ch, ch * ch - sh * sh);
         // Tz(d)·Tx(a) expressed after Rz: x has turned by θ, z has not.
         let translation = Translation3::new(self.a * c, self.a * s, self.d);
         Isometry3::from_parts(translation, rotation)
