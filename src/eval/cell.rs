@@ -23,7 +23,7 @@ use crate::robot::{
 };
 
 /// The cut targets of `path` with the loop each lies on (a new loop after every non-cut target).
-fn cut_targets(path: &NeedlePath) -> Vec<CutTarget> {
+pub(super) fn cut_targets(path: &NeedlePath) -> Vec<CutTarget> {
     let mut targets = Vec::new();
     let mut loop_id = 0;
     let mut in_loop = false;
@@ -67,15 +67,9 @@ pub(crate) fn run_robot(
     let started = Instant::now();
     let robot = Robot::irb120(settings.tool_length);
     let fixed = Placement::new(prepared, settings.size, Point3::from(settings.at));
-    // The prepared mesh is closed and outward with a known centroid: no second validation.
-    let canonical: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| fixed.canonical(p)).collect();
-    let solid = Collider::of_outward_solid(&canonical, &prepared.mesh.triangles, Point3::origin())
-        .map_err(|e| format!("collision model: {e}"))?;
-    let loops: Vec<CutLoop> = cut
-        .loops
-        .iter()
-        .map(|l| CutLoop { points: l.points.iter().map(|p| fixed.canonical(p)).collect(), ..l.clone() })
-        .collect();
+    let object = SearchObject::from_prepared(prepared, fixed)?;
+    let solid = &object.collider;
+    let loops = fixed.canonical_loops(&cut.loops);
     // The canonical frame keeps the file's axes, so the plane normal is the same in it.
     let normal = plane.normal;
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
@@ -94,7 +88,6 @@ pub(crate) fn run_robot(
     let placement = match settings.placement {
         PlacementMode::Fixed => fixed,
         PlacementMode::Auto => {
-            let object = SearchObject::new(fixed, solid.clone(), &canonical);
             let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
             let search =
                 PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
@@ -127,7 +120,7 @@ pub(crate) fn run_robot(
     row.transform_ty = Some(translation.y);
     row.transform_tz = Some(translation.z);
 
-    let cell = Cell { robot: &robot, solid: &solid, centre: placement.centre, yaw: placement.yaw };
+    let cell = Cell { robot: &robot, solid, centre: placement.centre, yaw: placement.yaw };
     let planner = Planner::new(cell, plan_options);
     let ik = IkOptions {
         tol: settings.ik_tol,

@@ -6,6 +6,7 @@
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+use crate::cut::CutLoop;
 use crate::mesh::volume::bounding_box;
 use crate::mesh::PreparedMesh;
 
@@ -39,6 +40,14 @@ impl Placement {
     /// A file point in the canonical frame (scaled, centroid at the origin).
     pub fn canonical(&self, p: &Point3<f64>) -> Point3<f64> {
         Point3::from((p - self.centroid) * self.scale)
+    }
+
+    /// The cut loops of the file in the canonical frame.
+    pub(crate) fn canonical_loops(&self, loops: &[CutLoop]) -> Vec<CutLoop> {
+        loops
+            .iter()
+            .map(|l| CutLoop { points: l.points.iter().map(|p| self.canonical(p)).collect(), ..l.clone() })
+            .collect()
     }
 
     /// Canonical frame → robot frame.

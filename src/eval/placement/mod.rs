@@ -64,22 +64,11 @@ pub fn canonical_targets(
     normal: &Vector3<f64>,
     spacing: f64,
 ) -> Vec<NeedleTarget> {
-    let loops: Vec<_> = cut
-        .loops
-        .iter()
-        .map(|l| crate::cut::CutLoop {
-            points: l.points.iter().map(|p| base.canonical(p)).collect(),
-            ..l.clone()
-        })
-        .collect();
     // Home only shapes the non-cut targets.
     let home = ToolPose { tip: Point3::origin(), axis: None };
-    let path = build_path(&loops, normal, &home, &PathOptions { spacing, ..PathOptions::default() });
-    path.targets
-        .iter()
-        .filter(|t| t.kind == TargetKind::Cut)
-        .filter_map(|t| Some((t.position, t.direction?)))
-        .collect()
+    let options = PathOptions { spacing, ..PathOptions::default() };
+    let path = build_path(&base.canonical_loops(&cut.loops), normal, &home, &options);
+    super::cell::cut_targets(&path).into_iter().map(|t| (t.position, t.direction)).collect()
 }
 
 /// Settings of the search. The lattice is `step` in x, y, z (z counted up from the lowest centre
