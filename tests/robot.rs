@@ -28,8 +28,9 @@ fn num(csv: &Csv, row: &[String], name: &str) -> f64 {
     get(csv, row, name).parse().unwrap_or_else(|_| panic!("{name} is not a number"))
 }
 
-#[test]
-fn every_executed_cut_target_passes_an_independent_forward_kinematics() {
+/// `eval --placement fixed --export` of `objects` into a fresh folder: the folder (metrics) and
+/// the export folder inside it.
+fn evaluated(objects: &[&str]) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().expect("temp dir");
     let export = dir.path().join("export");
     let output = cutsim()
@@ -37,11 +38,16 @@ fn every_executed_cut_target_passes_an_independent_forward_kinematics() {
         .arg(dir.path())
         .arg("--export")
         .arg(&export)
-        .arg(object("cube.obj"))
-        .arg(object("bunny.obj"))
+        .args(objects.iter().map(|o| object(o)))
         .output()
         .expect("cutsim runs");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    (dir, export)
+}
+
+#[test]
+fn every_executed_cut_target_passes_an_independent_forward_kinematics() {
+    let (_dir, export) = evaluated(&["cube.obj", "bunny.obj"]);
     let opw = OPWKinematics::new(Parameters::irb120_3_58());
     let tool = 0.15;
     for name in ["cube", "bunny"] {
@@ -81,17 +87,7 @@ fn every_executed_cut_target_passes_an_independent_forward_kinematics() {
 
 #[test]
 fn skipped_targets_carry_their_reason() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let export = dir.path().join("export");
-    let output = cutsim()
-        .args(["eval", "--placement", "fixed", "--out"])
-        .arg(dir.path())
-        .arg("--export")
-        .arg(&export)
-        .arg(object("cube.obj"))
-        .output()
-        .expect("cutsim runs");
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let (dir, export) = evaluated(&["cube.obj"]);
     let joints = read_csv(&export.join("cube.joints.csv"));
     let rows = common::rows(dir.path());
     let cube = common::row(&rows, "cube");

@@ -11,15 +11,14 @@ use nalgebra::Point3;
 
 use super::placement::{search_placement, NeedleTarget, PlacementOptions, SearchObject};
 use super::{Placement, PlacementMode, Positioner, RobotSettings};
-use crate::cut::{CutLoop, CutResult};
+use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, NeedlePath, PathOptions, TargetKind, ToolPose};
 use crate::plane::Plane;
 use crate::record::Row;
 use crate::report::export_robot;
 use crate::robot::{
-    track, Cell, Collider, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot,
-    TURNTABLE,
+    track, Cell, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TURNTABLE,
 };
 
 /// The cut targets of `path` with the loop each lies on (a new loop after every non-cut target).

@@ -7,7 +7,7 @@
 //! of a target with their reasons cost about 10 µs, the collision check of one feasible pose 7 µs.
 
 use super::analytic::{first_out_of_range, solve_needle, Branches, BRANCHES};
-use super::collision::{Capsule, Collider, PosedCapsule};
+use super::collision::{Capsule, Collider};
 use super::dh::{Frames, Joints, JOINTS};
 use super::Robot;
 use nalgebra::{Point3, Vector3};
@@ -69,8 +69,8 @@ fn part_name(robot: &Robot, link: usize) -> &'static str {
 
 /// The first part (from the base outwards, then the needle) that reaches below the floor, capsule
 /// radii grown by `inflate`. The base (frame 0) stands on the floor and is not checked.
-fn floor_reason(robot: &Robot, posed: &[PosedCapsule], frames: &Frames, inflate: f64) -> Option<Infeasible> {
-    for c in posed {
+fn floor_reason(robot: &Robot, frames: &Frames, inflate: f64) -> Option<Infeasible> {
+    for c in robot.posed_capsules(frames, true) {
         let z = c.capsule.a.z.min(c.capsule.b.z) - c.capsule.radius - inflate;
         if c.frame > 0 && z < 0.0 {
             return Some(Infeasible::Floor(part_name(robot, c.link)));
@@ -91,13 +91,13 @@ pub fn collision_reason(
     frames: &Frames,
     inflate: f64,
 ) -> Option<Infeasible> {
-    let mut posed: Vec<_> = robot.posed_capsules(frames, true).collect();
-    posed.sort_by_key(|c| c.frame);
-    if let Some(reason) = floor_reason(robot, &posed, frames, inflate) {
+    // The robot's capsules run from the base outwards and the needle comes last (see
+    // `Robot::irb120`), so the first part found is the innermost; nothing is collected per check.
+    if let Some(reason) = floor_reason(robot, frames, inflate) {
         return Some(reason);
     }
     let collider = collider?;
-    posed.iter().find_map(|c| {
+    robot.posed_capsules(frames, true).find_map(|c| {
         let grown = Capsule { radius: c.capsule.radius + inflate, ..c.capsule };
         collider.capsule_touches(&grown).then(|| Infeasible::Collision(part_name(robot, c.link)))
     })
@@ -226,14 +226,13 @@ fn first_feasible_pose(
             .get_or_insert_with(|| solve_needle(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
         let Some(q) = branches[branch] else { continue };
         let Ok(frames) = kinematic_check(robot, &q, tip, axis, opts) else { continue };
-        let posed: Vec<PosedCapsule> = robot.posed_capsules(&frames, true).collect();
-        if floor_reason(robot, &posed, &frames, 0.0).is_some() {
+        if floor_reason(robot, &frames, 0.0).is_some() {
             continue;
         }
         let Some(collider) = collider else { return Some((index, q)) };
         let mut near = Vec::new();
         let mut touches = false;
-        for c in &posed {
+        for c in robot.posed_capsules(&frames, true) {
             match collider.capsule_touches_by_field(&c.capsule) {
                 Some(true) => {
                     touches = true;

@@ -70,7 +70,12 @@ impl Robot {
         Self {
             chain: IRB120,
             tool_length,
-            capsules: IRB120_CAPSULES.to_vec(),
+            // Base outwards: collision checks report the first touching part in this order.
+            capsules: {
+                let mut capsules = IRB120_CAPSULES.to_vec();
+                capsules.sort_by_key(|c| c.frame);
+                capsules
+            },
             needle_radius: 0.001,
             needle_clearance: 0.01,
             home: HOME,

@@ -14,7 +14,7 @@ mod lattice;
 use super::Placement;
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
-use crate::path::{build_path, PathOptions, TargetKind, ToolPose};
+use crate::path::{build_path, PathOptions, ToolPose};
 use crate::robot::{Collider, FeasibilityOptions, Robot};
 use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
 
