@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use nalgebra::Point3;
 
-use super::placement::{search_placement, NeedleTarget, PlacementOptions, SearchObject};
+use super::placement::{rank_placements, NeedleTarget, PlacementChoice, PlacementOptions, SearchObject};
 use super::{Placement, PlacementMode, Positioner, RobotSettings};
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
@@ -18,7 +18,8 @@ use crate::plane::Plane;
 use crate::record::Row;
 use crate::report::export_robot;
 use crate::robot::{
-    track, Cell, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TURNTABLE,
+    track, Cell, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TimedPlan,
+    TURNTABLE,
 };
 
 /// The cut targets of `path` with the loop each lies on (a new loop after every non-cut target).
@@ -54,6 +55,35 @@ fn placed_path(path: &NeedlePath, placement: &Placement) -> NeedlePath {
     placed
 }
 
+/// Executed share (of all targets, %) at which a placement's plan is taken without planning the
+/// next-ranked ones: within this of the share the search found feasible there.
+const PLAN_SHORTFALL_PCT: f64 = 2.0;
+
+/// Of the `ranked` placements (most robust first), the first whose plan executes all but
+/// [`PLAN_SHORTFALL_PCT`] of what the search found feasible there; failing that, the one whose
+/// plan executes the most (the more robust of equals). Plans are made lazily, most robust first,
+/// so an object whose first plan executes is planned once.
+fn executed_best<P>(
+    ranked: &[PlacementChoice],
+    plan_at: impl Fn(&Placement) -> (P, TimedPlan),
+) -> Option<(PlacementChoice, P, TimedPlan)> {
+    let executed = |plan: &TimedPlan| plan.plan.outcomes.iter().filter(|o| o.is_ok()).count();
+    let mut best: Option<(PlacementChoice, P, TimedPlan)> = None;
+    for choice in ranked {
+        let (planner, plan) = plan_at(&choice.placement);
+        let done = executed(&plan);
+        let short = 100.0 * (choice.feasible as f64 - done as f64);
+        let enough = short <= PLAN_SHORTFALL_PCT * choice.targets as f64;
+        if best.as_ref().is_none_or(|b| done > executed(&b.2)) {
+            best = Some((*choice, planner, plan));
+        }
+        if enough {
+            break;
+        }
+    }
+    best
+}
+
 /// Places the object, plans the cut and tracks it; fills the robot's columns of `row`.
 pub(crate) fn run_robot(
     prepared: &PreparedMesh,
@@ -84,18 +114,29 @@ pub(crate) fn run_robot(
     };
 
     let placement_started = Instant::now();
-    let placement = match settings.placement {
-        PlacementMode::Fixed => fixed,
+    let home = Pose { q: robot.home, table: 0.0 };
+    let plan_at = |placement: &Placement| {
+        let cell = Cell { robot: &robot, solid, centre: placement.centre, yaw: placement.yaw };
+        let planner = Planner::new(cell, plan_options.clone());
+        let plan = planner.timed_plan(&targets, &home.q, &normal);
+        (planner, plan)
+    };
+    let (placement, planner, plan) = match settings.placement {
+        PlacementMode::Fixed => {
+            let (planner, plan) = plan_at(&fixed);
+            (fixed, planner, plan)
+        }
         PlacementMode::Auto => {
             let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
             let search =
                 PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
             let angles = plan_options.turntable.map(|t| t.angles());
-            match search_placement(&robot, &object, &needles, &search, angles.as_deref(), None) {
-                Some(choice) => {
+            let ranked = rank_placements(&robot, &object, &needles, &search, angles.as_deref(), None);
+            match executed_best(&ranked, plan_at) {
+                Some((choice, planner, plan)) => {
                     row.placement_share_pct = Some(choice.share_pct);
                     row.placement_worst_pct = Some(choice.worst_pct);
-                    choice.placement
+                    (choice.placement, planner, plan)
                 }
                 None => {
                     row.warnings.push(format!(
@@ -103,12 +144,14 @@ pub(crate) fn run_robot(
                          placed at --at",
                         settings.size
                     ));
-                    fixed
+                    let (planner, plan) = plan_at(&fixed);
+                    (fixed, planner, plan)
                 }
             }
         }
     };
-    row.placement_ms = Some(placement_started.elapsed().as_secs_f64() * 1e3);
+    // The placement's time is its search; the plan of the chosen one is the IK's.
+    row.placement_ms = Some((placement_started.elapsed().as_secs_f64() * 1e3 - plan.ms).max(0.0));
     row.placement = Some(settings.placement.as_str().into());
     row.positioner = Some(settings.positioner.as_str().into());
     row.ik = Some(settings.ik.as_str().into());
@@ -119,15 +162,12 @@ pub(crate) fn run_robot(
     row.transform_ty = Some(translation.y);
     row.transform_tz = Some(translation.z);
 
-    let cell = Cell { robot: &robot, solid, centre: placement.centre, yaw: placement.yaw };
-    let planner = Planner::new(cell, plan_options);
     let ik = IkOptions {
         tol: settings.ik_tol,
         max_sweeps: settings.ik_max_sweeps as usize,
         ..IkOptions::default()
     };
-    let home = Pose { q: robot.home, table: 0.0 };
-    let tracking = track(&planner, &targets, &home, &normal, settings.ik, &ik);
+    let tracking = track(&planner, &targets, plan, &home, &normal, settings.ik, &ik);
     row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
 
     let finite = |x: f64| x.is_finite().then_some(x);
@@ -163,4 +203,69 @@ pub(crate) fn run_robot(
         export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::plan::Plan;
+    use crate::robot::Infeasible;
+
+    /// A ranked choice at x = `x` with `feasible` of 100 targets, and a plan executing `executed`.
+    fn choice(x: f64, feasible: usize) -> PlacementChoice {
+        let base =
+            Placement { scale: 1.0, centroid: Point3::origin(), centre: Point3::new(x, 0.0, 0.3), yaw: 0.0 };
+        PlacementChoice {
+            placement: base,
+            feasible,
+            targets: 100,
+            share_pct: feasible as f64,
+            worst_pct: feasible as f64,
+            best_pct: feasible as f64,
+            candidates_evaluated: 1,
+            coarse_evaluated: 1,
+        }
+    }
+
+    fn plan_executing(executed: usize) -> TimedPlan {
+        let outcomes = (0..100).map(|i| if i < executed { Ok(i) } else { Err(Infeasible::Reach) }).collect();
+        TimedPlan { plan: Plan { waypoints: Vec::new(), outcomes }, ms: 1.0 }
+    }
+
+    #[test]
+    fn a_placement_whose_plan_falls_short_is_passed_over() {
+        let ranked = [choice(0.30, 99), choice(0.31, 97), choice(0.32, 97)];
+        let executes = |p: &Placement| {
+            if p.centre.x < 0.305 {
+                56
+            } else if p.centre.x < 0.315 {
+                94
+            } else {
+                90
+            }
+        };
+        let planned = std::cell::Cell::new(0);
+        let plan_at = |p: &Placement| {
+            planned.set(planned.get() + 1);
+            ((), plan_executing(executes(p)))
+        };
+        let (chosen, (), plan) = executed_best(&ranked, plan_at).expect("a choice");
+        assert_eq!(chosen.placement.centre.x, 0.31);
+        assert_eq!(plan.plan.outcomes.iter().filter(|o| o.is_ok()).count(), 94);
+        assert_eq!(planned.get(), 3, "no plan was good enough to stop early");
+    }
+
+    #[test]
+    fn a_plan_that_executes_what_the_search_found_is_planned_once() {
+        let ranked = [choice(0.30, 99), choice(0.31, 97)];
+        let planned = std::cell::Cell::new(0);
+        let plan_at = |_: &Placement| {
+            planned.set(planned.get() + 1);
+            ((), plan_executing(98))
+        };
+        let (chosen, (), _) = executed_best(&ranked, plan_at).expect("a choice");
+        assert_eq!(chosen.placement.centre.x, 0.30);
+        assert_eq!(planned.get(), 1);
+        assert!(executed_best(&[], |_: &Placement| ((), plan_executing(0))).is_none());
+    }
 }

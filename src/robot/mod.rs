@@ -28,7 +28,7 @@ pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasi
 pub use irb120::LinkCapsule;
 pub use irb120::IRB120;
 pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
-pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TURNTABLE};
+pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TimedPlan, TURNTABLE};
 pub(crate) use track::{track, IkMethod, Tracking};
 
 use nalgebra::Point3;

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::ccd::solve;
 use super::feasibility::{pose_reason, FeasibilityOptions, Infeasible};
-use super::plan::{Candidate, CutTarget, Plan, Planner, Pose, Waypoint};
+use super::plan::{Candidate, CutTarget, Plan, Planner, Pose, TimedPlan, Waypoint};
 use super::IkOptions;
 
 /// A cut target counts as reached within this distance, metres (1 mm).
@@ -174,17 +174,18 @@ fn ccd_choices(
         .collect()
 }
 
-/// Plans and executes the cut of `targets` (canonical frame) from `home`, by `method`, and
-/// measures it. `lift_normal` is the cutting plane's normal in the canonical frame.
+/// Executes the cut of `targets` (canonical frame) from `home` by `method`, given the closed-form
+/// plan `analytic` that `planner` made of them, and measures it. `lift_normal` is the cutting
+/// plane's normal in the canonical frame.
 pub(crate) fn track(
     planner: &Planner,
     targets: &[CutTarget],
+    analytic: TimedPlan,
     home: &Pose,
     lift_normal: &Vector3<f64>,
     method: IkMethod,
     ik: &IkOptions,
 ) -> Tracking {
-    let n = targets.len();
     let per_target = |started: Instant, count: usize| {
         if count == 0 {
             f64::NAN
@@ -192,9 +193,9 @@ pub(crate) fn track(
             started.elapsed().as_secs_f64() * 1e3 / count as f64
         }
     };
-    let started = Instant::now();
-    let analytic = planner.plan(targets, &home.q, lift_normal);
-    let analytic_per_target_ms = per_target(started, n);
+    let analytic_per_target_ms =
+        if targets.is_empty() { f64::NAN } else { analytic.ms / targets.len() as f64 };
+    let analytic = analytic.plan;
     let analytic_executed = analytic.outcomes.iter().filter(|o| o.is_ok()).count();
 
     let started = Instant::now();
@@ -342,8 +343,15 @@ pub(crate) mod tests {
         let planner = Planner::new(cell, PlanOptions::default());
         let targets = circle_targets(0.075, 96);
         let home = Pose { q: HOME, table: 0.0 };
-        let tracking =
-            track(&planner, &targets, &home, &Vector3::y(), IkMethod::Analytic, &IkOptions::default());
+        let tracking = track(
+            &planner,
+            &targets,
+            planner.timed_plan(&targets, &home.q, &Vector3::y()),
+            &home,
+            &Vector3::y(),
+            IkMethod::Analytic,
+            &IkOptions::default(),
+        );
         (targets, tracking)
     }
 

@@ -93,6 +93,11 @@ pub struct PlacementOptions {
     pub robust_steps: i32,
     /// Candidates whose neighbourhoods are evaluated at most, best share first (default 12).
     pub max_candidates: usize,
+    /// Candidates whose worst share is within this many percentage points of the most robust
+    /// one's are ranked too (default 2): a target feasible alone may still have no clear way in
+    /// or out, so the plan of the most robust placement can execute fewer targets than one
+    /// nearly as robust. [`rank_placements`] returns them, most robust first.
+    pub robust_tolerance_pct: f64,
     /// Horizontal gap kept between the object's bounding ball and the base housing, metres
     /// (default 0).
     pub base_clearance: f64,
@@ -110,6 +115,7 @@ impl Default for PlacementOptions {
             tolerance_pct: 3.0,
             robust_steps: 2,
             max_candidates: 12,
+            robust_tolerance_pct: 2.0,
             base_clearance: 0.0,
         }
     }
@@ -169,6 +175,20 @@ pub fn search_placement(
     table_angles: Option<&[f64]>,
     cost: Option<&dyn Fn(&Placement) -> f64>,
 ) -> Option<PlacementChoice> {
+    rank_placements(robot, object, targets, opts, table_angles, cost).into_iter().next()
+}
+
+/// The placements [`search_placement`] chooses between: its choice first, then every candidate
+/// whose worst share is within [`PlacementOptions::robust_tolerance_pct`] of it, by worst share,
+/// then cost, then share and preference. Empty when no lattice placement meets the constraints.
+pub fn rank_placements(
+    robot: &Robot,
+    object: &SearchObject,
+    targets: &[NeedleTarget],
+    opts: &PlacementOptions,
+    table_angles: Option<&[f64]>,
+    cost: Option<&dyn Fn(&Placement) -> f64>,
+) -> Vec<PlacementChoice> {
     let eval = Evaluator {
         robot,
         object,
@@ -182,14 +202,16 @@ pub fn search_placement(
         z_floor: -object.min_z,
     };
     let count = |k: Key, subset: &[usize]| eval.count(k, subset);
-    let mut choice = search_with(&eval, &count, targets.len(), cost)?;
+    let mut ranked = search_with(&eval, &count, targets.len(), cost);
     // The share reported is exact; the search compared settled counts, which never exceed it.
     let exact = Evaluator { exact: true, angles: eval.angles.clone(), cone: eval.cone.clone(), ..eval };
     let all: Vec<usize> = (0..targets.len()).collect();
-    let p = choice.placement;
-    choice.feasible = exact.count_pose(p.centre, p.yaw, &all) as usize;
-    choice.share_pct = pct(choice.feasible as u32, targets.len());
-    Some(choice)
+    for choice in &mut ranked {
+        let p = choice.placement;
+        choice.feasible = exact.count_pose(p.centre, p.yaw, &all) as usize;
+        choice.share_pct = pct(choice.feasible as u32, targets.len());
+    }
+    ranked
 }
 
 /// `count` of `n` in % (100 without targets).
@@ -207,12 +229,12 @@ fn search_with(
     count: &Counter<'_>,
     n: usize,
     cost: Option<&dyn Fn(&Placement) -> f64>,
-) -> Option<PlacementChoice> {
+) -> Vec<PlacementChoice> {
     let opts = eval.opts;
     let co = opts.coarse.max(1);
     let coarse_keys = eval.coarse_lattice();
     if coarse_keys.is_empty() {
-        return None;
+        return Vec::new();
     }
     let stride = n.div_ceil(opts.coarse_targets.max(1)).max(1);
     let mut coarse = Memo::new((0..n).step_by(stride).collect(), count);
@@ -264,7 +286,8 @@ fn search_with(
 
     let mut best_worst: Option<u32> = None;
     let mut scored: Vec<(Key, u32, u32)> = Vec::new();
-    let loses = |worst: u32, bar: Option<u32>| bar.is_some_and(|b| worst < b);
+    let slack = opts.robust_tolerance_pct.max(0.0) / 100.0 * n as f64;
+    let loses = |worst: u32, bar: Option<u32>| bar.is_some_and(|b| (worst as f64) < b as f64 - slack - 1e-9);
     for (key, here) in candidates {
         // The worst share cannot exceed the share itself, and candidates come best share first.
         if loses(here, best_worst) {
@@ -283,28 +306,34 @@ fn search_with(
             scored.push((key, here, worst));
         }
     }
-    let bar = best_worst?;
+    let Some(bar) = best_worst else { return Vec::new() };
     let placement = |k: Key| {
         let (centre, yaw) = eval.pose(k);
         eval.object.base.moved(centre, yaw)
     };
-    // `scored` is in candidate order (share, then preference): the first of equal costs wins.
-    let ties = scored.iter().filter(|s| s.2 == bar);
-    let (key, here, worst) = match cost {
-        Some(cost) => *ties.min_by(|a, b| cost(&placement(a.0)).total_cmp(&cost(&placement(b.0))))?,
-        None => *ties.into_iter().next()?,
-    };
+    scored.retain(|s| !loses(s.2, Some(bar)));
+    let costs: Vec<f64> = scored.iter().map(|s| cost.map_or(0.0, |c| c(&placement(s.0)))).collect();
+    // `scored` is in candidate order (share, then preference): a stable sort keeps it among equal
+    // worst shares and costs.
+    let mut order: Vec<usize> = (0..scored.len()).collect();
+    order.sort_by(|&a, &b| scored[b].2.cmp(&scored[a].2).then(costs[a].total_cmp(&costs[b])));
     let pct = |c: u32| pct(c, n);
-    Some(PlacementChoice {
-        placement: placement(key),
-        feasible: here as usize,
-        targets: n,
-        share_pct: pct(here),
-        worst_pct: pct(worst),
-        best_pct: pct(best),
-        candidates_evaluated: full.counts.len(),
-        coarse_evaluated: coarse.counts.len(),
-    })
+    order
+        .into_iter()
+        .map(|i| {
+            let (key, here, worst) = scored[i];
+            PlacementChoice {
+                placement: placement(key),
+                feasible: here as usize,
+                targets: n,
+                share_pct: pct(here),
+                worst_pct: pct(worst),
+                best_pct: pct(best),
+                candidates_evaluated: full.counts.len(),
+                coarse_evaluated: coarse.counts.len(),
+            }
+        })
+        .collect()
 }
 
 /// Feasible targets at `placement` (its scale and centroid must be `object.base`'s); with
@@ -495,15 +524,21 @@ mod tests {
             }
         };
         let count = |k: Key, subset: &[usize]| (share(k) * subset.len() as f64 / 100.0).round() as u32;
-        let choice = search_with(&eval, &count, 100, None).expect("a choice");
+        let choice = search_with(&eval, &count, 100, None).into_iter().next().expect("a choice");
         assert_eq!(choice.best_pct, 100.0, "the spike is found: {choice:?}");
         assert_eq!((choice.share_pct, choice.worst_pct), (98.0, 98.0), "{choice:?}");
         // A cost breaks the tie between the plateau's points: the one nearest a given point.
         let goal = Point3::new(0.02, 0.31, 0.0);
         let cost = |p: &Placement| (p.centre.xy() - goal.xy()).norm();
-        let costed = search_with(&eval, &count, 100, Some(&cost)).expect("a choice");
+        let costed = search_with(&eval, &count, 100, Some(&cost)).into_iter().next().expect("a choice");
         assert_eq!(costed.worst_pct, 98.0);
         assert!(cost(&costed.placement) <= cost(&choice.placement), "{costed:?}");
+        // The ranking behind the choice: most robust first, none far less robust (the spike,
+        // whose neighbourhood is at 50 %, is not among them).
+        let ranked = search_with(&eval, &count, 100, None);
+        assert_eq!(ranked[0], choice);
+        assert!(ranked.windows(2).all(|w| w[0].worst_pct >= w[1].worst_pct), "{ranked:?}");
+        assert!(ranked.iter().all(|c| c.worst_pct >= 98.0 - opts.robust_tolerance_pct), "{ranked:?}");
     }
 
     #[test]

@@ -179,6 +179,15 @@ pub(crate) struct Plan {
     pub(crate) outcomes: Vec<Result<usize, Infeasible>>,
 }
 
+/// A plan and the wall time it took to make, milliseconds.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TimedPlan {
+    /// The plan.
+    pub(crate) plan: Plan,
+    /// Planning time, milliseconds.
+    pub(crate) ms: f64,
+}
+
 /// A feasible pose of one target: branch, table angle index and pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Candidate {
@@ -415,6 +424,18 @@ impl<'a> Planner<'a> {
             start = end;
         }
         self.execute(targets, &chosen, home, lift_normal)
+    }
+
+    /// [`Planner::plan`], timed.
+    pub(crate) fn timed_plan(
+        &self,
+        targets: &[CutTarget],
+        home: &Joints,
+        lift_normal: &Vector3<f64>,
+    ) -> TimedPlan {
+        let started = std::time::Instant::now();
+        let plan = self.plan(targets, home, lift_normal);
+        TimedPlan { plan, ms: started.elapsed().as_secs_f64() * 1e3 }
     }
 
     /// A robot-frame direction at table angle index `angle` in the canonical frame.
