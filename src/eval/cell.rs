@@ -57,7 +57,7 @@ fn placed_path(path: &NeedlePath, placement: &Placement) -> NeedlePath {
 
 /// Executed share (of all targets, %) at which a placement's plan is taken without planning the
 /// next-ranked ones: within this of the share the search found feasible there.
-const PLAN_SHORTFALL_PCT: f64 = 2.0;
+const PLAN_SHORTFALL_PCT: f64 = 10.0;
 
 /// Of the `ranked` placements (most robust first), the first whose plan executes all but
 /// [`PLAN_SHORTFALL_PCT`] of what the search found feasible there; failing that, the one whose
@@ -235,24 +235,33 @@ mod tests {
     #[test]
     fn a_placement_whose_plan_falls_short_is_passed_over() {
         let ranked = [choice(0.30, 99), choice(0.31, 97), choice(0.32, 97)];
-        let executes = |p: &Placement| {
-            if p.centre.x < 0.305 {
+        let planned = std::cell::Cell::new(0);
+        let run = |executes: &dyn Fn(f64) -> usize| {
+            planned.set(0);
+            let plan_at = |p: &Placement| {
+                planned.set(planned.get() + 1);
+                ((), plan_executing(executes(p.centre.x)))
+            };
+            let (chosen, (), plan) = executed_best(&ranked, plan_at).expect("a choice");
+            (chosen.placement.centre.x, plan.plan.outcomes.iter().filter(|o| o.is_ok()).count())
+        };
+        // The first falls 43 points short, the second executes within 10 points: it is taken
+        // without planning the third.
+        let first_short = |x: f64| if x < 0.305 { 56 } else { 94 };
+        assert_eq!(run(&first_short), (0.31, 94));
+        assert_eq!(planned.get(), 2);
+        // None is good enough: every one is planned and the one executing most wins.
+        let all_short = |x: f64| {
+            if x < 0.305 {
                 56
-            } else if p.centre.x < 0.315 {
-                94
+            } else if x < 0.315 {
+                70
             } else {
-                90
+                80
             }
         };
-        let planned = std::cell::Cell::new(0);
-        let plan_at = |p: &Placement| {
-            planned.set(planned.get() + 1);
-            ((), plan_executing(executes(p)))
-        };
-        let (chosen, (), plan) = executed_best(&ranked, plan_at).expect("a choice");
-        assert_eq!(chosen.placement.centre.x, 0.31);
-        assert_eq!(plan.plan.outcomes.iter().filter(|o| o.is_ok()).count(), 94);
-        assert_eq!(planned.get(), 3, "no plan was good enough to stop early");
+        assert_eq!(run(&all_short), (0.32, 80));
+        assert_eq!(planned.get(), 3);
     }
 
     #[test]
