@@ -8,9 +8,10 @@ use std::str::FromStr;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::check::{CheckOptions, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
+use crate::check::{CheckOptions, ReportFormat, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
 use crate::eval::{
-    EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
+    EvalConfig, PlacementMode, Positioner, RobotSettings, Shard, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED,
+    DEFAULT_SIZE,
 };
 use crate::generate::DEFAULT_RESOLUTION;
 use crate::path::DEFAULT_SPACING;
@@ -51,6 +52,9 @@ pub(crate) enum Command {
     Report(ReportArgs),
     /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
     Check(CheckArgs),
+    /// Merge the results folders of the shards of one batch (`eval --shard I/N`) into one, with
+    /// the tables a single run over all inputs writes.
+    Merge(MergeArgs),
     /// Print a shell completion script to stdout, e.g. `cutsim completions bash > ~/.local/share/bash-completion/completions/cutsim`.
     Completions(CompletionsArgs),
     /// Print the man page (roff) to stdout, e.g. `cutsim man | man -l -`, or write one page per
@@ -156,6 +160,22 @@ pub(crate) struct CheckArgs {
     /// Allowed slowdown factor for --timings.
     #[arg(long, default_value_t = DEFAULT_TIMING_RATIO)]
     pub(crate) timing_ratio: f64,
+
+    /// Accept a thresholds file with no checks, and a run with no objects (both are errors
+    /// otherwise: a gate that checks nothing passes everything).
+    #[arg(long)]
+    pub(crate) allow_empty: bool,
+
+    /// Judge a run that did not finish (`"complete": false`: killed, still running, or merged
+    /// with --allow-missing) instead of failing it.
+    #[arg(long)]
+    pub(crate) allow_incomplete: bool,
+
+    /// text: failures and a verdict on stderr. json: the same as one JSON object on stdout.
+    /// junit: JUnit XML on stdout (one test case per object, one failure per failed check), as
+    /// GitLab and Jenkins read it; the verdict line still goes to stderr.
+    #[arg(long, default_value_t = ReportFormat::Text, value_parser = parse_named::<ReportFormat>)]
+    pub(crate) format: ReportFormat,
 }
 
 impl CheckArgs {
@@ -163,8 +183,26 @@ impl CheckArgs {
         CheckOptions {
             tolerance_pct: self.tolerance,
             timing_ratio: self.timings.then_some(self.timing_ratio),
+            allow_empty: self.allow_empty,
+            allow_incomplete: self.allow_incomplete,
         }
     }
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct MergeArgs {
+    /// The results folders of the shards (or their metrics.json files).
+    #[arg(required = true)]
+    pub(crate) shards: Vec<PathBuf>,
+
+    /// Directory (created if missing) for the merged metrics.csv, metrics.jsonl, metrics.json,
+    /// report.md and plane_time.svg.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+
+    /// Merge even when some shards of the batch are not given; the result is marked incomplete.
+    #[arg(long)]
+    pub(crate) allow_missing: bool,
 }
 
 #[derive(Debug, Args)]
@@ -195,10 +233,21 @@ pub(crate) struct EvalArgs {
     #[arg(long, short = 'j', value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub(crate) jobs: Option<u64>,
 
-    /// Directory (created if missing) for metrics.csv, metrics.json, report.md and plane_time.svg,
-    /// rewritten after every finished object.
+    /// Directory (created if missing) for metrics.jsonl and metrics.csv (a line appended per
+    /// finished object), metrics.json, report.md and plane_time.svg (rewritten every few seconds
+    /// and at the end, when all files are written in input order). One eval at a time per folder.
     #[arg(long, default_value = "results")]
     pub(crate) out: PathBuf,
+
+    /// Reuse the rows of the earlier run in --out whose status is ok and whose input (path,
+    /// size, SHA-256) and config are unchanged; evaluate the rest.
+    #[arg(long)]
+    pub(crate) resume: bool,
+
+    /// Evaluate only part I of N (0 <= I < N) of the inputs, chosen by a stable hash of each
+    /// input's path; `cutsim merge` joins the parts' folders.
+    #[arg(long, value_name = "I/N", value_parser = parse_named::<Shard>)]
+    pub(crate) shard: Option<Shard>,
 
     /// Also write per object into DIR (created if missing): the two closed halves
     /// (<object>.above.obj, .below.obj, file coordinates), the cut loops (.loops.csv), the needle
@@ -456,6 +505,9 @@ mod tests {
             &["eval", "--placement", "best"],
             &["eval", "--max-tilt", "91"],
             &["eval", "-q", "-v"],
+            &["eval", "--shard", "3/3"],
+            &["merge", "a"],
+            &["check", "m.json", "--thresholds", "t.toml", "--format", "xml"],
         ] {
             let argv = std::iter::once("cutsim").chain(args.iter().copied());
             assert!(Cli::try_parse_from(argv).is_err(), "{args:?}");

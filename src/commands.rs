@@ -10,12 +10,15 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::CommandFactory;
 
+use crate::check::ReportFormat;
 use crate::cli::{
-    CheckArgs, Cli, Command, CompletionsArgs, CutArgs, EvalArgs, GenerateArgs, ManArgs, ReportArgs, Verbosity,
+    CheckArgs, Cli, Command, CompletionsArgs, CutArgs, EvalArgs, GenerateArgs, ManArgs, MergeArgs,
+    ReportArgs, Verbosity,
 };
-use crate::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions};
-use crate::record::{Row, RunRecord, Status};
+use crate::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions, Resume};
+use crate::record::{merge_runs, now_utc, read_run, Row, RunRecord, Status};
 use crate::report::markdown::format_significant;
+use crate::report::{FolderLock, RunOutput};
 use crate::text::plural;
 use crate::{generate, report};
 
@@ -30,6 +33,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Generate(args) => generate(&args),
         Command::Report(args) => report_command(&args),
         Command::Check(args) => check(&args),
+        Command::Merge(args) => merge(&args),
         Command::Completions(args) => completions(&args),
         Command::Man(args) => man(&args),
     }
@@ -97,8 +101,41 @@ fn check(args: &CheckArgs) -> Result<ExitCode> {
         args.baseline.as_deref(),
         &args.options(),
     )?;
-    eprintln!("{outcome}");
+    let verdict = outcome.to_string();
+    match args.format {
+        ReportFormat::Text => eprintln!("{verdict}"),
+        ReportFormat::Json => {
+            std::io::stdout().lock().write_all(crate::check::to_json(&outcome).as_bytes())?
+        }
+        ReportFormat::Junit => {
+            std::io::stdout().lock().write_all(crate::check::to_junit(&outcome).as_bytes())?;
+            eprintln!("{}", verdict.lines().last().unwrap_or_default());
+        }
+    }
     Ok(if outcome.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn merge(args: &MergeArgs) -> Result<ExitCode> {
+    let mut shards = Vec::with_capacity(args.shards.len());
+    for dir in &args.shards {
+        let metrics = if dir.is_dir() { dir.join(report::Format::Json.file_name()) } else { dir.clone() };
+        let run = read_run(&metrics)?;
+        shards.push((dir.clone(), run));
+    }
+    let merged = merge_runs(&shards, args.allow_missing)?;
+    let lock = FolderLock::acquire(&args.out)?;
+    report::remove_stale_temporaries(lock.dir());
+    report::write_all(&merged, lock.dir())?;
+    let failed = merged.objects.iter().filter(|r| r.status == Status::Error).count();
+    eprintln!(
+        "merged {} ({} failed) from {}{}; results in {}",
+        plural(merged.objects.len(), "object"),
+        failed,
+        plural(shards.len(), "shard"),
+        if merged.complete { "" } else { ", some missing: marked incomplete" },
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 fn completions(args: &CompletionsArgs) -> Result<ExitCode> {
@@ -139,23 +176,41 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
             list_paths(&args.inputs())
         );
     }
-    let out_dir = args.out.clone();
-    create_out_dir(&out_dir)?;
-    let save = |record: &RunRecord| report::write_all(record, &out_dir);
+    let (inputs, shard) = match args.shard {
+        Some(shard) => {
+            let (mine, record) = shard.select(inputs);
+            (mine, Some(record))
+        }
+        None => (inputs, None),
+    };
+    let config_json = serde_json::to_value(&config).context("cannot record the configuration")?;
+    let lock = FolderLock::acquire(&args.out)?;
+    let resume = if args.resume { Resume::load(lock.dir(), &config_json)? } else { Resume::default() };
+    if let Some(note) = &resume.note {
+        eprintln!("resume: {note}");
+    }
+    let mut run = RunRecord::new(config_json, Vec::new());
+    run.started = Some(now_utc());
+    run.shard = shard;
+    let output = RunOutput::create(lock, &run)?;
     let verbosity = args.verbosity;
     let finished = |row: &Row| object_lines(row, verbosity);
+    let reuse = |input: &_, identity: Option<&_>| resume.reuse(input, identity);
     let options =
-        BatchOptions { jobs: args.jobs(), quiet: verbosity.quiet, save: &save, finished: &finished };
-    let record = run_batch(&inputs, &config, &options)?;
+        BatchOptions { jobs: args.jobs(), quiet: verbosity.quiet, reuse: &reuse, finished: &finished };
+    let outcome = run_batch(&inputs, &config, run, output, &options)?;
+    let record = outcome.record;
     let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();
     for row in &failed {
         eprintln!("error: {}", row.error);
     }
+    let reused = if outcome.reused > 0 { format!(", {} reused", outcome.reused) } else { String::new() };
+    let part = args.shard.map(|s| format!(" (shard {s})")).unwrap_or_default();
     eprintln!(
-        "evaluated {} ({} failed); results in {}",
+        "evaluated {}{part} ({} failed{reused}); results in {}",
         plural(record.objects.len(), "object"),
         failed.len(),
-        out_dir.display()
+        args.out.display()
     );
     Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
 }

@@ -67,7 +67,8 @@ pub(super) fn is_timing(metric: &str) -> bool {
 }
 
 /// Identity and free text: never compared against a baseline.
-const NOT_COMPARED: [&str; 5] = ["object", "file", "status", "error", "warnings"];
+const NOT_COMPARED: [&str; 7] =
+    ["object", "file", "input_bytes", "input_sha256", "status", "error", "warnings"];
 
 pub(super) fn compare_baseline(
     run: &RunRecord,

@@ -4,17 +4,26 @@
 //! than a tolerance, where "worse" has a direction per metric ([`baseline::DIRECTIONS`]) and changes below a
 //! per-metric floor never count, so round-off noise (1e-14 → 2e-14) is not a 100 % regression.
 //! Failed checks are the answer (exit 1); unreadable or malformed inputs are [`CheckError`]s (exit 2).
+//! The gate cannot be fooled by what checks nothing: a thresholds file without bounds, a run
+//! without objects, NaN bounds and another tool's JSON are errors, and a run that did not finish
+//! (`complete: false`) fails, unless the caller says it means it (`--allow-empty`,
+//! `--allow-incomplete`). [`format`] writes the verdict as text, JSON or JUnit XML.
 
 mod baseline;
 mod bounds;
+mod format;
 mod outcome;
 mod thresholds;
 
+use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub(crate) use baseline::{DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
+pub(crate) use format::{to_json, to_junit, ReportFormat};
 pub(crate) use outcome::CheckReport;
 pub(crate) use thresholds::{Thresholds, ThresholdsError};
+
+use outcome::FailureKind;
 
 use crate::record::{ReadRunError, RunRecord};
 
@@ -24,12 +33,22 @@ pub(crate) struct CheckOptions {
     /// Allowed worsening against the baseline, in percent of the baseline value.
     pub tolerance_pct: f64,
     /// `Some(r)`: a timing fails when it exceeds `r ×` the baseline's. `None`: timings ignored.
+    /// Only meaningful when the baseline was written on the same machine.
     pub timing_ratio: Option<f64>,
+    /// Accept thresholds that bound nothing and runs without objects.
+    pub allow_empty: bool,
+    /// Judge a run with `complete: false` instead of failing it.
+    pub allow_incomplete: bool,
 }
 
 impl Default for CheckOptions {
     fn default() -> Self {
-        Self { tolerance_pct: DEFAULT_TOLERANCE_PCT, timing_ratio: None }
+        Self {
+            tolerance_pct: DEFAULT_TOLERANCE_PCT,
+            timing_ratio: None,
+            allow_empty: false,
+            allow_incomplete: false,
+        }
     }
 }
 
@@ -58,10 +77,27 @@ pub(crate) enum CheckError {
     Read { path: PathBuf, message: String },
     #[error("{} is not a cutsim metrics.json: {message}", path.display())]
     Metrics { path: PathBuf, message: String },
-    #[error("{}: {problem}", path.display())]
-    Thresholds { path: PathBuf, problem: ThresholdsError },
+    #[error("{}: {problem}", Site(path, *line))]
+    Thresholds { path: PathBuf, line: Option<usize>, problem: ThresholdsError },
     #[error("{message}")]
     BadOption { message: String },
+    /// Another tool's JSON, or a newer cutsim's.
+    #[error("{0}")]
+    Foreign(String),
+    #[error("{}: {message}; pass --allow-empty if that is meant", path.display())]
+    Empty { path: PathBuf, message: String },
+}
+
+/// `file:line`, or `file` when the line is not known.
+struct Site<'a>(&'a Path, Option<usize>);
+
+impl fmt::Display for Site<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.1 {
+            Some(line) => write!(f, "{}:{line}", self.0.display()),
+            None => write!(f, "{}", self.0.display()),
+        }
+    }
 }
 
 fn read(path: &Path) -> Result<String, CheckError> {
@@ -74,6 +110,7 @@ pub(crate) fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
     crate::record::read_run(path).map_err(|e| match e {
         ReadRunError::Read { path, message } => CheckError::Read { path, message },
         ReadRunError::NotARun { path, message } => CheckError::Metrics { path, message },
+        foreign @ ReadRunError::Foreign { .. } => CheckError::Foreign(foreign.to_string()),
     })
 }
 
@@ -86,11 +123,34 @@ pub(crate) fn check_files(
 ) -> Result<CheckReport, CheckError> {
     options.validate()?;
     let run = load_run(metrics)?;
-    let limits = Thresholds::load(thresholds)?;
+    let (limits, lines) = Thresholds::load(thresholds)?;
+    if !options.allow_empty && limits.is_empty() {
+        let message = "no bounds: a gate that checks nothing passes everything".to_string();
+        return Err(CheckError::Empty { path: thresholds.to_path_buf(), message });
+    }
+    if !options.allow_empty && run.objects.is_empty() {
+        let message = "the run has no objects, so no threshold is checked".to_string();
+        return Err(CheckError::Empty { path: metrics.to_path_buf(), message });
+    }
     let old = baseline.map(load_run).transpose()?;
-    check_run(&run, &limits, old.as_ref(), options)
-        .map_err(|problem| CheckError::Thresholds { path: thresholds.to_path_buf(), problem })
+    let mut report = check_run(&run, &limits, old.as_ref(), options).map_err(|problem| {
+        CheckError::Thresholds { path: thresholds.to_path_buf(), line: lines.of_error(&problem), problem }
+    })?;
+    if !run.complete && !options.allow_incomplete {
+        report.checked += 1;
+        report.fail(
+            RUN,
+            "complete",
+            "false",
+            "= true: the run was killed or is still going; finish it with `cutsim eval --resume`, or pass --allow-incomplete",
+            FailureKind::Incomplete,
+        );
+    }
+    Ok(report)
 }
+
+/// The object name of failures about the whole run rather than one object.
+pub(crate) const RUN: &str = "(run)";
 
 /// Checks `run` against `thresholds` and, if given, `baseline`. Failures come in run order,
 /// per object in `Row` field order, then objects that only the baseline has.
@@ -106,7 +166,10 @@ pub(crate) fn check_run(
         let present: Vec<&str> = run.objects.iter().map(|r| r.object.as_str()).collect();
         return Err(ThresholdsError::UnknownObject { object: object.clone(), present: present.join(", ") });
     }
-    let mut report = CheckReport::default();
+    let mut report = CheckReport {
+        objects: run.objects.iter().map(|r| r.object.clone()).collect(),
+        ..CheckReport::default()
+    };
     for row in &run.objects {
         bounds::check_bounds(row, &thresholds.for_object(&row.object), &mut report);
     }
@@ -144,16 +207,16 @@ pub(crate) mod tests {
     }
 
     pub(super) fn run() -> RunRecord {
-        RunRecord {
-            tool: "cutsim".into(),
-            version: "0.1.0".into(),
-            config: Value::Null,
-            objects: vec![
+        let mut run = RunRecord::new(
+            Value::Null,
+            vec![
                 row("cube", 12, 0.0, 0.02),
                 row("bunny", 17_582, 3e-12, 0.08),
                 row("teapot", 8_160, 1e-13, 0.3),
             ],
-        }
+        );
+        run.complete = true;
+        run
     }
 
     pub(super) const THRESHOLDS: &str = r#"
@@ -270,7 +333,70 @@ pub(crate) mod tests {
 
     #[test]
     fn bad_options_are_errors() {
-        let bad = CheckOptions { tolerance_pct: -1.0, timing_ratio: None };
+        let bad = CheckOptions { tolerance_pct: -1.0, ..CheckOptions::default() };
         assert!(matches!(bad.validate(), Err(CheckError::BadOption { .. })));
+    }
+
+    /// `check_files` on `run` written to a file and `thresholds` as the thresholds file.
+    fn check_texts(
+        run: &RunRecord,
+        thresholds: &str,
+        options: &CheckOptions,
+    ) -> Result<CheckReport, CheckError> {
+        let dir = tempfile::tempdir().unwrap();
+        let metrics = dir.path().join("metrics.json");
+        let limits = dir.path().join("thresholds.toml");
+        std::fs::write(&metrics, serde_json::to_string(run).unwrap()).unwrap();
+        std::fs::write(&limits, thresholds).unwrap();
+        check_files(&metrics, &limits, None, options)
+    }
+
+    #[test]
+    fn an_incomplete_run_fails_unless_allowed() {
+        let mut killed = run();
+        killed.complete = false;
+        let report = check_texts(&killed, THRESHOLDS, &CheckOptions::default()).unwrap();
+        assert!(!report.passed());
+        assert_eq!(report.failures.len(), 1);
+        assert_eq!(report.failures[0].kind, FailureKind::Incomplete);
+        let allowed = CheckOptions { allow_incomplete: true, ..CheckOptions::default() };
+        assert!(check_texts(&killed, THRESHOLDS, &allowed).unwrap().passed());
+        assert!(check_texts(&run(), THRESHOLDS, &CheckOptions::default()).unwrap().passed());
+    }
+
+    #[test]
+    fn empty_gates_and_empty_runs_are_errors_unless_allowed() {
+        let allowed = CheckOptions { allow_empty: true, ..CheckOptions::default() };
+        for text in ["", "# only a comment\n", "[default]\n"] {
+            let err = check_texts(&run(), text, &CheckOptions::default()).unwrap_err();
+            assert!(matches!(err, CheckError::Empty { .. }), "{text:?}: {err:?}");
+            assert!(err.to_string().contains("--allow-empty"), "{err}");
+            assert!(check_texts(&run(), text, &allowed).unwrap().passed());
+        }
+        let mut empty = run();
+        empty.objects.clear();
+        let gate = "[default]\nstatus = \"ok\"\n";
+        let err = check_texts(&empty, gate, &CheckOptions::default()).unwrap_err();
+        assert!(err.to_string().contains("no objects"), "{err}");
+        assert!(check_texts(&empty, gate, &allowed).unwrap().passed());
+    }
+
+    #[test]
+    fn nan_bounds_no_longer_pass_a_bad_run_and_the_error_names_the_line() {
+        let mut bad = run();
+        bad.objects[0].re_v_pct = Some(5.0);
+        let err =
+            check_texts(&bad, "[default]\nstatus = \"ok\"\nre_v_pct.max = nan\n", &CheckOptions::default())
+                .unwrap_err();
+        let message = err.to_string();
+        assert!(message.contains("thresholds.toml:3: `re_v_pct` in [default]"), "{message}");
+    }
+
+    #[test]
+    fn another_tools_json_is_refused() {
+        let mut foreign = run();
+        foreign.tool = "trimesh-bench".into();
+        let err = check_texts(&foreign, THRESHOLDS, &CheckOptions::default()).unwrap_err();
+        assert!(err.to_string().contains("`trimesh-bench`, not by cutsim"), "{err}");
     }
 }

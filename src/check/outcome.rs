@@ -24,6 +24,8 @@ pub(crate) enum FailureKind {
     ObjectMissing,
     /// In this run, not in the baseline.
     ObjectNotInBaseline,
+    /// The run did not finish.
+    Incomplete,
 }
 
 impl fmt::Display for FailureKind {
@@ -39,6 +41,7 @@ impl fmt::Display for FailureKind {
             FailureKind::TimingRegressed => "slower",
             FailureKind::ObjectMissing => "object missing",
             FailureKind::ObjectNotInBaseline => "object not in baseline",
+            FailureKind::Incomplete => "incomplete run",
         })
     }
 }
@@ -65,6 +68,8 @@ pub(crate) struct CheckReport {
     pub failures: Vec<Failure>,
     /// Number of individual comparisons made (bounds, baseline metrics, object presence).
     pub checked: usize,
+    /// The run's objects, in run order: the test cases of a JUnit report.
+    pub objects: Vec<String>,
 }
 
 impl CheckReport {

@@ -86,10 +86,22 @@ impl Thresholds {
         Ok(thresholds)
     }
 
-    /// Reads and parses a thresholds file; errors name it.
-    pub(crate) fn load(path: &Path) -> Result<Self, CheckError> {
+    /// Reads and parses a thresholds file; errors name it and the line. Also returns where each
+    /// key is, for errors found later ([`check_run`](super::check_run)'s unknown objects).
+    pub(crate) fn load(path: &Path) -> Result<(Self, KeyLines), CheckError> {
         let text = read(path)?;
-        Self::parse(&text).map_err(|problem| CheckError::Thresholds { path: path.to_path_buf(), problem })
+        let lines = KeyLines::of(&text);
+        let thresholds = Self::parse(&text).map_err(|problem| CheckError::Thresholds {
+            path: path.to_path_buf(),
+            line: lines.of_error(&problem),
+            problem,
+        })?;
+        Ok((thresholds, lines))
+    }
+
+    /// True when the file bounds nothing at all.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.default.is_empty() && self.objects.values().all(BTreeMap::is_empty)
     }
 
     /// The bounds that apply to `object`: the default, overridden by its own table.
@@ -100,6 +112,51 @@ impl Thresholds {
             bounds.insert(metric.clone(), merged);
         }
         bounds
+    }
+}
+
+/// The line of every key of a thresholds file, from the TOML parser's spans: `("", "default")`
+/// for a table, `("default", "re_v_pct")` for a metric, `("objects", "cube")` for an object's
+/// table and `("objects.cube", "re_v_pct")` for its metrics.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct KeyLines(BTreeMap<(String, String), usize>);
+
+impl KeyLines {
+    /// The key lines of `text`; empty when it is not valid TOML (its syntax error has a line).
+    pub(crate) fn of(text: &str) -> Self {
+        use toml::de::{DeTable, DeValue};
+        let mut lines = BTreeMap::new();
+        let Ok(root) = DeTable::parse(text) else { return Self(lines) };
+        let line_at = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
+        let mut add = |table: &str, key: &toml::Spanned<toml::de::DeString>| {
+            lines.entry((table.to_string(), key.get_ref().to_string())).or_insert(line_at(key.span().start));
+        };
+        for (name, value) in root.get_ref().iter() {
+            add("", name);
+            let DeValue::Table(entries) = value.get_ref() else { continue };
+            for (key, inner) in entries.iter() {
+                add(name.get_ref(), key);
+                if name.get_ref() == "objects" {
+                    if let DeValue::Table(metrics) = inner.get_ref() {
+                        let table = format!("objects.{}", key.get_ref());
+                        metrics.iter().for_each(|(metric, _)| add(&table, metric));
+                    }
+                }
+            }
+        }
+        Self(lines)
+    }
+
+    /// The line that `error` is about, when it is about one key.
+    pub(crate) fn of_error(&self, error: &ThresholdsError) -> Option<usize> {
+        let (table, key) = match error {
+            ThresholdsError::Syntax { .. } => return None,
+            ThresholdsError::UnknownTable { key } => ("", key.as_str()),
+            ThresholdsError::UnknownMetric { table, key, .. }
+            | ThresholdsError::BadBound { table, key, .. } => (table.as_str(), key.as_str()),
+            ThresholdsError::UnknownObject { object, .. } => ("objects", object.as_str()),
+        };
+        self.0.get(&(table.to_string(), key.to_string())).copied()
     }
 }
 
@@ -133,7 +190,11 @@ fn parse_bounds(
                 for (limit, number) in limits {
                     let number = match number {
                         toml::Value::Integer(i) => *i as f64,
-                        toml::Value::Float(x) => *x,
+                        toml::Value::Float(x) if x.is_finite() => *x,
+                        // Every comparison with NaN is false, so `max = nan` would pass anything.
+                        toml::Value::Float(x) => {
+                            return Err(bad(format!("`{limit}` must be a finite number, got {x}")))
+                        }
                         other => {
                             return Err(bad(format!("`{limit}` must be a number, got {}", other.type_str())))
                         }
@@ -221,7 +282,7 @@ mod tests {
         assert!(valid.contains("re_v_pct") && valid.contains("mean_tool_distance_mm"));
         assert!(err
             .to_string()
-            .starts_with("unknown metric `re_v` in [default]; valid metrics: object, file, status"));
+            .starts_with("unknown metric `re_v` in [default]; valid metrics: object, file, input_bytes, input_sha256, status"));
 
         let err = Thresholds::parse("[objects.cube]\nvolume_ratio = 1\n").unwrap_err();
         assert!(matches!(err, ThresholdsError::UnknownMetric { ref table, .. } if table == "objects.cube"));
@@ -243,5 +304,37 @@ mod tests {
             assert!(err.to_string().contains(needle), "{text}: {err}");
         }
         assert!(Thresholds::parse("[default]\nclosed = true\nloops = 1\nplane_method = \"exact\"").is_ok());
+    }
+
+    #[test]
+    fn nan_and_infinite_bounds_are_errors() {
+        for text in [
+            "[default]\nre_v_pct.max = nan",
+            "[default]\nre_v_pct.min = -inf",
+            "[objects.a]\nloops.max = inf",
+        ] {
+            let err = Thresholds::parse(text).unwrap_err();
+            assert!(err.to_string().contains("must be a finite number"), "{text}: {err}");
+        }
+    }
+
+    #[test]
+    fn errors_know_their_line() {
+        let text = "# gate\n[default]\nstatus = \"ok\"\nre_v_pct.max = nan\n\n[objects.cube]\nloops = 1\nvolume_ratio.max = 2\n";
+        let lines = KeyLines::of(text);
+        assert_eq!(lines.of_error(&Thresholds::parse(text).unwrap_err()), Some(4));
+        let unknown = Thresholds::parse(&text.replace("nan", "1")).unwrap_err();
+        assert!(matches!(unknown, ThresholdsError::UnknownMetric { .. }), "{unknown:?}");
+        assert_eq!(lines.of_error(&unknown), Some(8));
+        let object = ThresholdsError::UnknownObject { object: "cube".into(), present: String::new() };
+        assert_eq!(lines.of_error(&object), Some(6));
+        assert_eq!(lines.of_error(&ThresholdsError::UnknownTable { key: "default".into() }), Some(2));
+    }
+
+    #[test]
+    fn a_file_of_comments_bounds_nothing() {
+        assert!(Thresholds::parse("# nothing yet\n").unwrap().is_empty());
+        assert!(Thresholds::parse("[default]\n[objects.cube]\n").unwrap().is_empty());
+        assert!(!Thresholds::parse("[objects.cube]\nloops = 1").unwrap().is_empty());
     }
 }

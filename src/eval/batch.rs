@@ -1,6 +1,7 @@
 //! A batch of objects: evaluated in parallel on a rayon pool of `--jobs` threads, with a progress
-//! bar, and the outputs rewritten after every finished object (rows in input order, whatever the
-//! thread count) so that a crash late in a long batch loses nothing.
+//! bar. Each finished row goes to the results folder at once ([`RunOutput`]: appended, constant
+//! cost per object), so a crash loses only the objects in flight; the final record has the rows
+//! in input order, whatever the thread count.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -10,8 +11,10 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+use super::identity::{identify, InputIdentity};
 use super::{evaluate_object, EvalConfig};
-use crate::record::{Row, RunRecord};
+use crate::record::{now_utc, Row, RunRecord};
+use crate::report::RunOutput;
 
 /// One input file and the object name it gets in the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -56,44 +59,78 @@ pub(crate) fn object_name(path: &Path) -> String {
     path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned())
 }
 
-/// How the batch reports progress and where it saves what it has so far.
+/// How the batch reports progress and which earlier rows it may reuse.
 pub(crate) struct BatchOptions<'a> {
     pub jobs: usize,
     pub quiet: bool,
-    /// Called with the record so far after every finished object (in input order).
-    pub save: &'a (dyn Fn(&RunRecord) -> Result<()> + Sync),
+    /// An earlier row that stands for evaluating `input` again (`--resume`), given the input's
+    /// size and hash (`None` when it cannot be read).
+    pub reuse: &'a (dyn Fn(&Input, Option<&InputIdentity>) -> Option<Row> + Sync),
     /// Lines to show on stderr, above the progress bar, for each finished object.
     pub finished: &'a (dyn Fn(&Row) -> Vec<String> + Sync),
 }
 
-/// Evaluates every input and returns the complete record.
-pub(crate) fn run_batch(inputs: &[Input], config: &EvalConfig, options: &BatchOptions) -> Result<RunRecord> {
+/// What a batch did.
+pub(crate) struct BatchOutcome {
+    /// The final record, `complete`, rows in input order.
+    pub record: RunRecord,
+    /// How many rows were reused from an earlier run rather than evaluated.
+    pub reused: usize,
+}
+
+/// Evaluates every input into `output`, whose record so far is `run` (config, start time, shard;
+/// no rows), and finishes the folder with the complete record. A write error stops the batch:
+/// the rows written up to then stay in the journal.
+pub(crate) fn run_batch(
+    inputs: &[Input],
+    config: &EvalConfig,
+    run: RunRecord,
+    output: RunOutput,
+    options: &BatchOptions,
+) -> Result<BatchOutcome> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs)
         .build()
         .context("cannot start the worker threads")?;
     let progress = progress_bar(inputs.len() as u64, options.quiet);
-    let done: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; inputs.len()]);
-    let config_json = serde_json::to_value(config).context("cannot record the configuration")?;
-    let record_of =
-        |rows: &[Option<Row>]| RunRecord::new(config_json.clone(), rows.iter().flatten().cloned().collect());
+    let state = Mutex::new((vec![None::<Row>; inputs.len()], output, 0usize));
+    let in_order = |rows: &[Option<Row>]| rows.iter().flatten().cloned().collect::<Vec<Row>>();
     pool.install(|| {
         inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
-            let row = evaluate_object(&input.path, &input.object, config);
+            let identity = identify(&input.path).ok();
+            let reused = (options.reuse)(input, identity.as_ref());
+            let was_reused = reused.is_some();
+            let row = reused.unwrap_or_else(|| {
+                let mut row = evaluate_object(&input.path, &input.object, config);
+                row.input_bytes = identity.as_ref().map(|id| id.bytes);
+                row.input_sha256 = identity.map(|id| id.sha256);
+                row
+            });
             let lines = (options.finished)(&row);
             if !lines.is_empty() {
                 progress.suspend(|| lines.iter().for_each(|line| eprintln!("{line}")));
             }
             progress.set_message(input.object.clone());
             progress.inc(1);
-            let mut rows = done.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+            let mut guard = state.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+            let (rows, output, reused) = &mut *guard;
+            output.append(&row)?;
             rows[i] = Some(row);
-            (options.save)(&record_of(&rows))
+            *reused += usize::from(was_reused);
+            if output.snapshot_due() {
+                output.snapshot(&run.with_objects(in_order(rows)))?;
+            }
+            Ok(())
         })
     })?;
     progress.finish_and_clear();
-    let rows = done.into_inner().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
-    Ok(record_of(&rows))
+    let (rows, output, reused) =
+        state.into_inner().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+    let mut record = run.with_objects(in_order(&rows));
+    record.complete = true;
+    record.finished = Some(now_utc());
+    output.finish(&record)?;
+    Ok(BatchOutcome { record, reused })
 }
 
 fn progress_bar(len: u64, quiet: bool) -> ProgressBar {

@@ -1,16 +1,23 @@
 //! Running the pipeline: [`evaluate_object`] turns one file into one [`Row`]; [`run_batch`] does
-//! that for many files in parallel and keeps the outputs up to date as objects finish.
+//! that for many files in parallel and keeps the outputs up to date as objects finish, reusing
+//! finished rows with `--resume` ([`Resume`]) and taking one part of the inputs with `--shard`
+//! ([`Shard`]).
 
 mod batch;
 mod cell;
 mod config;
+mod identity;
 mod object;
 pub mod placement;
+mod resume;
 mod scene;
+mod shard;
 
 pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
 pub(crate) use config::{
     EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
 };
 pub(crate) use object::evaluate_object;
+pub(crate) use resume::Resume;
 pub use scene::Placement;
+pub(crate) use shard::Shard;

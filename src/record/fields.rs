@@ -80,7 +80,7 @@ mod tests {
     #[test]
     fn names_follow_the_declaration_order() {
         let names = row_field_names();
-        assert_eq!(&names[..5], ["object", "file", "status", "error", "warnings"]);
+        assert_eq!(&names[..4], ["object", "file", "input_bytes", "input_sha256"]);
         assert_eq!(names.last().map(String::as_str), Some("total_ms"));
         assert!(names.iter().any(|n| n == "re_v_pct"));
     }

@@ -24,6 +24,10 @@ pub(crate) struct Row {
     pub object: String,
     /// The path as given on the command line.
     pub file: String,
+    /// The input file's size in bytes and its SHA-256 (lowercase hex); `None` when it could not
+    /// be read. `--resume` reuses a row only when both still match.
+    pub input_bytes: Option<u64>,
+    pub input_sha256: Option<String>,
     pub status: Status,
     /// Why the object failed; empty when `status` is `ok`.
     pub error: String,

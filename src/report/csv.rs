@@ -8,8 +8,8 @@
 use serde_json::Value;
 
 use super::Exporter;
-use crate::record::RunRecord;
 use crate::record::{row_field_names, row_fields};
+use crate::record::{Row, RunRecord};
 
 pub(crate) struct CsvExporter;
 
@@ -18,13 +18,27 @@ pub(crate) const EMPTY_TEXT: &str = "-";
 
 impl Exporter for CsvExporter {
     fn serialize(&self, run: &RunRecord) -> anyhow::Result<Vec<u8>> {
-        let mut writer = ::csv::Writer::from_writer(Vec::new());
-        writer.write_record(row_field_names())?;
+        let mut bytes = header_line()?;
         for row in &run.objects {
-            writer.write_record(row_fields(row).iter().map(|(_, value)| cell(value)))?;
+            bytes.extend(row_line(row)?);
         }
-        Ok(writer.into_inner()?)
+        Ok(bytes)
     }
+}
+
+/// The header line, newline included.
+pub(crate) fn header_line() -> anyhow::Result<Vec<u8>> {
+    let mut writer = ::csv::Writer::from_writer(Vec::new());
+    writer.write_record(row_field_names())?;
+    Ok(writer.into_inner()?)
+}
+
+/// One row's line, newline included, as the whole-run file has it: appending these to a header
+/// gives the same bytes as [`CsvExporter`].
+pub(crate) fn row_line(row: &Row) -> anyhow::Result<Vec<u8>> {
+    let mut writer = ::csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+    writer.write_record(row_fields(row).iter().map(|(_, value)| cell(value)))?;
+    Ok(writer.into_inner()?)
 }
 
 /// One CSV cell for one field value.
@@ -58,7 +72,7 @@ mod tests {
     fn header_is_the_row_fields_in_order() {
         let text = exported();
         let header = text.lines().next().unwrap();
-        assert!(header.starts_with("object,file,status,error,warnings,triangles,vertices,"));
+        assert!(header.starts_with("object,file,input_bytes,input_sha256,status,error,warnings,triangles,"));
         assert!(header.ends_with(",ik_ms,load_ms,total_ms"));
     }
 

@@ -256,12 +256,7 @@ mod tests {
 
     #[test]
     fn empty_run_snapshot() {
-        let run = RunRecord {
-            tool: "cutsim".into(),
-            version: "0.1.0".into(),
-            config: Value::Null,
-            objects: Vec::new(),
-        };
+        let run = RunRecord::new(Value::Null, Vec::new());
         insta::assert_snapshot!(render(&run));
     }
 

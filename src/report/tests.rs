@@ -93,18 +93,16 @@ pub(crate) fn sample_run() -> RunRecord {
     broken.fail("vertex 3 has a NaN coordinate | line 5");
     broken.load_ms = Some(0.01);
 
-    RunRecord {
-        tool: "cutsim".to_string(),
-        version: "0.1.0".to_string(),
-        config: serde_json::json!({
+    RunRecord::new(
+        serde_json::json!({
             "plane": "exact",
             "size_m": 0.2,
             "centre_m": [0.4, 0.0, 0.2],
             "robot": { "tool_length_m": 0.1, "tolerance_mm": 0.1, "max_iterations": 50 },
             "seed": 1
         }),
-        objects: vec![cube, bunny, teapot, knot, broken],
-    }
+        vec![cube, bunny, teapot, knot, broken],
+    )
 }
 
 mod write_and_read {

@@ -1,0 +1,66 @@
+//! `--resume`: finish a batch that was killed (or extend one) without evaluating again what is
+//! already done. A previous row is reused when it is `ok`, its input's path, size and SHA-256
+//! are unchanged, and the previous run had the same config; every other input is evaluated.
+//! The rows come from the journal (`metrics.jsonl`), which a killed run leaves whole up to its
+//! last finished object; the config from `metrics.json`, which every run writes before its first
+//! object. Reused rows keep their old timings; everything else is what a fresh run writes.
+
+use std::path::Path;
+
+use anyhow::Result;
+use rustc_hash::FxHashMap;
+use serde_json::Value;
+
+use super::batch::Input;
+use super::identity::InputIdentity;
+use crate::record::{read_journal, read_run, Row, Status};
+use crate::report::Format;
+
+/// The reusable rows of an earlier run in the same folder.
+#[derive(Debug, Default)]
+pub(crate) struct Resume {
+    rows: FxHashMap<String, Row>,
+    /// Why nothing can be reused, when that is so.
+    pub note: Option<String>,
+}
+
+impl Resume {
+    /// The reusable rows in `dir` for a run with `config`. No earlier run, or one with another
+    /// config, gives nothing to reuse and says why in `note`.
+    pub(crate) fn load(dir: &Path, config: &Value) -> Result<Self> {
+        let metrics = dir.join(Format::Json.file_name());
+        if !metrics.exists() {
+            return Ok(Self::nothing(format!("no earlier run in {}", dir.display())));
+        }
+        let previous = read_run(&metrics)?;
+        if &previous.config != config {
+            return Ok(Self::nothing(format!(
+                "the earlier run in {} had another config; evaluating every object",
+                dir.display()
+            )));
+        }
+        let journal = dir.join(Format::Jsonl.file_name());
+        let rows = match read_journal(&journal) {
+            Ok(rows) => rows,
+            // A run of a cutsim before the journal: its metrics.json has the rows.
+            Err(_) => previous.objects,
+        };
+        let rows =
+            rows.into_iter().filter(|r| r.status == Status::Ok).map(|r| (r.object.clone(), r)).collect();
+        Ok(Self { rows, note: None })
+    }
+
+    fn nothing(note: String) -> Self {
+        Self { rows: FxHashMap::default(), note: Some(note) }
+    }
+
+    /// The earlier row of `input`, if it can stand for a new evaluation.
+    pub(crate) fn reuse(&self, input: &Input, identity: Option<&InputIdentity>) -> Option<Row> {
+        let identity = identity?;
+        let row = self.rows.get(&input.object)?;
+        let same = row.file == input.path.display().to_string()
+            && row.input_bytes == Some(identity.bytes)
+            && row.input_sha256.as_deref() == Some(identity.sha256.as_str());
+        same.then(|| row.clone())
+    }
+}

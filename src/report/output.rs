@@ -1,0 +1,72 @@
+//! One run's results folder while the run goes on. Each finished row is appended to the journal
+//! (`metrics.jsonl`, `metrics.csv`: constant cost per object, in finish order); the whole-run
+//! files (`metrics.json` with `complete: false`, `report.md`, the plots) are rewritten at the
+//! start, then at most every [`SNAPSHOT_INTERVAL`] (longer when a rewrite itself is slow, so that
+//! rewriting stays a small share of the run however long it gets), and once at the end, when
+//! every file, the journal included, is written whole in input order. So the final files do not
+//! depend on `--jobs`, and a killed run leaves every finished row in the journal.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+
+use super::journal::Journal;
+use super::{remove_stale_temporaries, write_all, write_formats, FolderLock, Format};
+use crate::record::{Row, RunRecord};
+
+/// Shortest time between two rewrites of the whole-run files during a run.
+pub(crate) const SNAPSHOT_INTERVAL: Duration = Duration::from_secs(5);
+/// A rewrite waits at least this many times its own last duration, which bounds the time spent
+/// rewriting to about 1/20 of the run.
+const SNAPSHOT_SPACING_FACTOR: u32 = 20;
+
+/// The results folder of a running batch, locked for this process.
+pub(crate) struct RunOutput {
+    lock: FolderLock,
+    journal: Journal,
+    next_snapshot: Instant,
+}
+
+impl RunOutput {
+    /// Starts the folder of `lock` afresh: empty journal, and the whole-run files of `run` (no
+    /// rows yet, `complete: false`), so that the config is on disk before the first object.
+    pub(crate) fn create(lock: FolderLock, run: &RunRecord) -> Result<Self> {
+        remove_stale_temporaries(lock.dir());
+        let journal = Journal::create(lock.dir())?;
+        let mut output = Self { lock, journal, next_snapshot: Instant::now() };
+        output.snapshot(run)?;
+        Ok(output)
+    }
+
+    /// Appends a finished row to the journal.
+    pub(crate) fn append(&mut self, row: &Row) -> Result<()> {
+        self.journal.append(row)
+    }
+
+    /// Whether the whole-run files are due for a rewrite.
+    pub(crate) fn snapshot_due(&self) -> bool {
+        Instant::now() >= self.next_snapshot
+    }
+
+    /// Rewrites the whole-run files (not the journal) from `run`.
+    pub(crate) fn snapshot(&mut self, run: &RunRecord) -> Result<()> {
+        let started = Instant::now();
+        let whole: Vec<Format> = Format::ALL.into_iter().filter(|f| !f.is_appended()).collect();
+        write_formats(run, self.dir(), &whole)?;
+        let spacing = (started.elapsed() * SNAPSHOT_SPACING_FACTOR).max(SNAPSHOT_INTERVAL);
+        self.next_snapshot = Instant::now() + spacing;
+        Ok(())
+    }
+
+    /// Writes every file whole from the final `run`, `metrics.json` last, and unlocks.
+    pub(crate) fn finish(self, run: &RunRecord) -> Result<()> {
+        drop(self.journal);
+        write_all(run, self.lock.dir())
+    }
+
+    /// The results folder.
+    pub(crate) fn dir(&self) -> &Path {
+        self.lock.dir()
+    }
+}
