@@ -93,7 +93,9 @@ pub(crate) fn run_batch(
         .build()
         .context("cannot start the worker threads")?;
     let progress = progress_bar(inputs.len() as u64, options.quiet);
-    let state = Mutex::new((vec![None::<Row>; inputs.len()], output, 0usize));
+    // Rows by input position, the output, how many were reused, and whether rows have been
+    // appended in input order so far (the position after the last one appended, or None).
+    let state = Mutex::new((vec![None::<Row>; inputs.len()], output, 0usize, Some(0usize)));
     let in_order = |rows: &[Option<Row>]| rows.iter().flatten().cloned().collect::<Vec<Row>>();
     pool.install(|| {
         inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
@@ -113,8 +115,9 @@ pub(crate) fn run_batch(
             progress.set_message(input.object.clone());
             progress.inc(1);
             let mut guard = state.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
-            let (rows, output, reused) = &mut *guard;
+            let (rows, output, reused, next_in_order) = &mut *guard;
             output.append(&row)?;
+            *next_in_order = next_in_order.filter(|&next| next == i).map(|next| next + 1);
             rows[i] = Some(row);
             *reused += usize::from(was_reused);
             if output.snapshot_due() {
@@ -124,12 +127,12 @@ pub(crate) fn run_batch(
         })
     })?;
     progress.finish_and_clear();
-    let (rows, output, reused) =
+    let (rows, output, reused, next_in_order) =
         state.into_inner().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
     let mut record = run.with_objects(in_order(&rows));
     record.complete = true;
     record.finished = Some(now_utc());
-    output.finish(&record)?;
+    output.finish(&record, next_in_order.is_some())?;
     Ok(BatchOutcome { record, reused })
 }
 

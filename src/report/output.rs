@@ -59,10 +59,17 @@ impl RunOutput {
         Ok(())
     }
 
-    /// Writes every file whole from the final `run`, `metrics.json` last, and unlocks.
-    pub(crate) fn finish(self, run: &RunRecord) -> Result<()> {
+    /// Writes every file whole from the final `run`, `metrics.json` last, and unlocks. The
+    /// journal is rewritten only when its rows were appended out of input order: otherwise it
+    /// already holds the final bytes.
+    pub(crate) fn finish(self, run: &RunRecord, appended_in_order: bool) -> Result<()> {
         drop(self.journal);
-        write_all(run, self.lock.dir())
+        if appended_in_order {
+            let whole: Vec<Format> = Format::ALL.into_iter().filter(|f| !f.is_appended()).collect();
+            write_formats(run, self.lock.dir(), &whole)
+        } else {
+            write_all(run, self.lock.dir())
+        }
     }
 
     /// The results folder.
