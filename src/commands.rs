@@ -192,7 +192,7 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let mut run = RunRecord::new(config_json, Vec::new());
     run.started = Some(now_utc());
     run.shard = shard;
-    let output = RunOutput::create(lock, &run)?;
+    let output = RunOutput::create(lock, &run, resume.carried())?;
     let verbosity = args.verbosity;
     let finished = |row: &Row| object_lines(row, verbosity);
     let reuse = |input: &_, identity: Option<&_>| resume.reuse(input, identity);

@@ -116,7 +116,7 @@ pub(crate) fn run_batch(
             progress.inc(1);
             let mut guard = state.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
             let (rows, output, reused, next_in_order) = &mut *guard;
-            output.append(&row)?;
+            output.append(&row, was_reused)?;
             *next_in_order = next_in_order.filter(|&next| next == i).map(|next| next + 1);
             rows[i] = Some(row);
             *reused += usize::from(was_reused);

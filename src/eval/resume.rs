@@ -19,7 +19,9 @@ use crate::report::Format;
 /// The reusable rows of an earlier run in the same folder.
 #[derive(Debug, Default)]
 pub(crate) struct Resume {
-    rows: FxHashMap<String, Row>,
+    /// The earlier ok rows, one per object, in journal order.
+    carried: Vec<Row>,
+    by_object: FxHashMap<String, usize>,
     /// Why nothing can be reused, when that is so.
     pub note: Option<String>,
 }
@@ -45,19 +47,34 @@ impl Resume {
             // A run of a cutsim before the journal: its metrics.json has the rows.
             Err(_) => previous.objects,
         };
-        let rows =
-            rows.into_iter().filter(|r| r.status == Status::Ok).map(|r| (r.object.clone(), r)).collect();
-        Ok(Self { rows, note: None })
+        // Later lines win: a journal carried through an earlier resume may have an object twice.
+        let mut carried: Vec<Row> = Vec::new();
+        let mut by_object: FxHashMap<String, usize> = FxHashMap::default();
+        for row in rows.into_iter().filter(|r| r.status == Status::Ok) {
+            match by_object.get(&row.object) {
+                Some(&k) => carried[k] = row,
+                None => {
+                    by_object.insert(row.object.clone(), carried.len());
+                    carried.push(row);
+                }
+            }
+        }
+        Ok(Self { carried, by_object, note: None })
+    }
+
+    /// The earlier rows that may be reused, to keep in the new journal from its start.
+    pub(crate) fn carried(&self) -> &[Row] {
+        &self.carried
     }
 
     fn nothing(note: String) -> Self {
-        Self { rows: FxHashMap::default(), note: Some(note) }
+        Self { note: Some(note), ..Self::default() }
     }
 
     /// The earlier row of `input`, if it can stand for a new evaluation.
     pub(crate) fn reuse(&self, input: &Input, identity: Option<&InputIdentity>) -> Option<Row> {
         let identity = identity?;
-        let row = self.rows.get(&input.object)?;
+        let row = &self.carried[*self.by_object.get(&input.object)?];
         let same = row.file == input.path.display().to_string()
             && row.input_bytes == Some(identity.bytes)
             && row.input_sha256.as_deref() == Some(identity.sha256.as_str());

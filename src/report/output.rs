@@ -4,7 +4,9 @@
 //! start, then at most every [`SNAPSHOT_INTERVAL`] (longer when a rewrite itself is slow, so that
 //! rewriting stays a small share of the run however long it gets), and once at the end, when
 //! every file, the journal included, is written whole in input order. So the final files do not
-//! depend on `--jobs`, and a killed run leaves every finished row in the journal.
+//! depend on `--jobs`, and a killed run leaves every finished row in the journal. With
+//! `--resume` the journal starts with the earlier run's rows, and a row is reused from there; a
+//! reader of the journal mid-run takes the last line of an object as its row.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -26,21 +28,31 @@ pub(crate) struct RunOutput {
     lock: FolderLock,
     journal: Journal,
     next_snapshot: Instant,
+    /// The journal starts with an earlier run's rows (`--resume`).
+    carried: bool,
 }
 
 impl RunOutput {
-    /// Starts the folder of `lock` afresh: empty journal, and the whole-run files of `run` (no
-    /// rows yet, `complete: false`), so that the config is on disk before the first object.
-    pub(crate) fn create(lock: FolderLock, run: &RunRecord) -> Result<Self> {
+    /// Starts the folder of `lock` afresh: a journal holding only `carried` (the rows an earlier
+    /// run left for `--resume`, kept so that a resumed run that is killed again loses none of
+    /// them), and the whole-run files of `run` (no rows yet, `complete: false`), so that the
+    /// config is on disk before the first object.
+    pub(crate) fn create(lock: FolderLock, run: &RunRecord, carried: &[Row]) -> Result<Self> {
         remove_stale_temporaries(lock.dir());
-        let journal = Journal::create(lock.dir())?;
-        let mut output = Self { lock, journal, next_snapshot: Instant::now() };
+        let mut journal = Journal::create(lock.dir())?;
+        for row in carried {
+            journal.append(row)?;
+        }
+        let mut output = Self { lock, journal, next_snapshot: Instant::now(), carried: !carried.is_empty() };
         output.snapshot(run)?;
         Ok(output)
     }
 
-    /// Appends a finished row to the journal.
-    pub(crate) fn append(&mut self, row: &Row) -> Result<()> {
+    /// Appends a finished row to the journal; a row reused from the carried ones is there already.
+    pub(crate) fn append(&mut self, row: &Row, reused: bool) -> Result<()> {
+        if reused && self.carried {
+            return Ok(());
+        }
         self.journal.append(row)
     }
 
@@ -64,7 +76,7 @@ impl RunOutput {
     /// already holds the final bytes.
     pub(crate) fn finish(self, run: &RunRecord, appended_in_order: bool) -> Result<()> {
         drop(self.journal);
-        if appended_in_order {
+        if appended_in_order && !self.carried {
             let whole: Vec<Format> = Format::ALL.into_iter().filter(|f| !f.is_appended()).collect();
             write_formats(run, self.lock.dir(), &whole)
         } else {
@@ -75,5 +87,31 @@ impl RunOutput {
     /// The results folder.
     pub(crate) fn dir(&self) -> &Path {
         self.lock.dir()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::read_journal;
+    use crate::report::tests::sample_run;
+
+    #[test]
+    fn a_resumed_journal_keeps_the_carried_rows_and_appends_only_new_ones() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = sample_run();
+        let carried = &run.objects[..2];
+        let lock = FolderLock::acquire(dir.path()).unwrap();
+        let mut output = RunOutput::create(lock, &run.with_objects(Vec::new()), carried).unwrap();
+        let journal = dir.path().join(Format::Jsonl.file_name());
+        assert_eq!(read_journal(&journal).unwrap(), carried);
+        output.append(&run.objects[0], true).unwrap();
+        output.append(&run.objects[3], false).unwrap();
+        let rows = read_journal(&journal).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[2], run.objects[3]);
+        // Appended "in order", but after carried rows: the end still rewrites the journal whole.
+        output.finish(&run, true).unwrap();
+        assert_eq!(read_journal(&journal).unwrap(), run.objects);
     }
 }
