@@ -1,0 +1,117 @@
+//! One run's results folder while the run goes on. Each finished row is appended to the journal
+//! (`metrics.jsonl`, `metrics.csv`: constant cost per object, in finish order); the whole-run
+//! files (`metrics.json` with `complete: false`, `report.md`, the plots) are rewritten at the
+//! start, then at most every [`SNAPSHOT_INTERVAL`] (longer when a rewrite itself is slow, so that
+//! rewriting stays a small share of the run however long it gets), and once at the end, when
+//! every file, the journal included, is written whole in input order. So the final files do not
+//! depend on `--jobs`, and a killed run leaves every finished row in the journal. With
+//! `--resume` the journal starts with the earlier run's rows, and a row is reused from there; a
+//! reader of the journal mid-run takes the last line of an object as its row.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+
+use super::journal::Journal;
+use super::{remove_stale_temporaries, write_all, write_formats, FolderLock, Format};
+use crate::record::{Row, RunRecord};
+
+/// Shortest time between two rewrites of the whole-run files during a run.
+pub(crate) const SNAPSHOT_INTERVAL: Duration = Duration::from_secs(5);
+/// A rewrite waits at least this many times its own last duration, which bounds the time spent
+/// rewriting to about 1/20 of the run.
+const SNAPSHOT_SPACING_FACTOR: u32 = 20;
+
+/// The results folder of a running batch, locked for this process.
+pub(crate) struct RunOutput {
+    lock: FolderLock,
+    journal: Journal,
+    next_snapshot: Instant,
+    /// The journal starts with an earlier run's rows (`--resume`).
+    carried: bool,
+}
+
+impl RunOutput {
+    /// Starts the folder of `lock` afresh: a journal holding only `carried` (the rows an earlier
+    /// run left for `--resume`, kept so that a resumed run that is killed again loses none of
+    /// them), and the whole-run files of `run` (no rows yet, `complete: false`), so that the
+    /// config is on disk before the first object.
+    pub(crate) fn create(lock: FolderLock, run: &RunRecord, carried: &[Row]) -> Result<Self> {
+        remove_stale_temporaries(lock.dir());
+        let mut journal = Journal::create(lock.dir())?;
+        for row in carried {
+            journal.append(row)?;
+        }
+        let mut output = Self { lock, journal, next_snapshot: Instant::now(), carried: !carried.is_empty() };
+        output.snapshot(run)?;
+        Ok(output)
+    }
+
+    /// Appends a finished row to the journal; a row reused from the carried ones is there already.
+    pub(crate) fn append(&mut self, row: &Row, reused: bool) -> Result<()> {
+        if reused && self.carried {
+            return Ok(());
+        }
+        self.journal.append(row)
+    }
+
+    /// Whether the whole-run files are due for a rewrite.
+    pub(crate) fn snapshot_due(&self) -> bool {
+        Instant::now() >= self.next_snapshot
+    }
+
+    /// Rewrites the whole-run files (not the journal) from `run`.
+    pub(crate) fn snapshot(&mut self, run: &RunRecord) -> Result<()> {
+        let started = Instant::now();
+        let whole: Vec<Format> = Format::ALL.into_iter().filter(|f| !f.is_appended()).collect();
+        write_formats(run, self.dir(), &whole)?;
+        let spacing = (started.elapsed() * SNAPSHOT_SPACING_FACTOR).max(SNAPSHOT_INTERVAL);
+        self.next_snapshot = Instant::now() + spacing;
+        Ok(())
+    }
+
+    /// Writes every file whole from the final `run`, `metrics.json` last, and unlocks. The
+    /// journal is rewritten only when its rows were appended out of input order: otherwise it
+    /// already holds the final bytes.
+    pub(crate) fn finish(self, run: &RunRecord, appended_in_order: bool) -> Result<()> {
+        drop(self.journal);
+        if appended_in_order && !self.carried {
+            let whole: Vec<Format> = Format::ALL.into_iter().filter(|f| !f.is_appended()).collect();
+            write_formats(run, self.lock.dir(), &whole)
+        } else {
+            write_all(run, self.lock.dir())
+        }
+    }
+
+    /// The results folder.
+    pub(crate) fn dir(&self) -> &Path {
+        self.lock.dir()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::read_journal;
+    use crate::report::tests::sample_run;
+
+    #[test]
+    fn a_resumed_journal_keeps_the_carried_rows_and_appends_only_new_ones() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = sample_run();
+        let carried = &run.objects[..2];
+        let lock = FolderLock::acquire(dir.path()).unwrap();
+        let mut output = RunOutput::create(lock, &run.with_objects(Vec::new()), carried).unwrap();
+        let journal = dir.path().join(Format::Jsonl.file_name());
+        assert_eq!(read_journal(&journal).unwrap(), carried);
+        output.append(&run.objects[0], true).unwrap();
+        output.append(&run.objects[3], false).unwrap();
+        let rows = read_journal(&journal).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[2], run.objects[3]);
+        // Appended "in order", but after carried rows: the end still rewrites the journal whole.
+        output.finish(&run, true).unwrap();
+        assert_eq!(read_journal(&journal).unwrap(), run.objects);
+    }
+}
