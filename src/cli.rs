@@ -72,7 +72,7 @@ pub(crate) struct Verbosity {
 
 #[derive(Debug, Args)]
 pub(crate) struct CutArgs {
-    /// The OBJ mesh to cut.
+    /// The mesh to cut (OBJ, STL, PLY, OFF, glTF/GLB).
     pub(crate) mesh: PathBuf,
 
     #[command(flatten)]
@@ -184,8 +184,14 @@ pub(crate) struct ManArgs {
 
 #[derive(Debug, Args)]
 pub(crate) struct EvalArgs {
-    /// OBJ files or directories of them (their *.obj, sorted). Default: objects/
+    /// Mesh files (OBJ, STL, PLY, OFF, glTF/GLB, told apart by content) or directories, searched
+    /// recursively for those extensions in sorted order. Default: objects/
     pub(crate) paths: Vec<PathBuf>,
+
+    /// Refuse input files larger than this many MB before reading them.
+    #[arg(long, value_name = "MB", default_value_t = crate::mesh::DEFAULT_MAX_INPUT_MB,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) max_input_mb: u64,
 
     #[command(flatten)]
     pub(crate) plane: PlaneArgs,
@@ -367,6 +373,7 @@ impl EvalArgs {
             seed: self.plane.seed,
             robot: self.robot.settings()?,
             export_dir: self.export.clone(),
+            max_input_mb: self.max_input_mb,
             ..EvalConfig::default()
         })
     }

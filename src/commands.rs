@@ -135,7 +135,7 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let inputs = collect_inputs(&args.inputs())?;
     if inputs.is_empty() {
         anyhow::bail!(
-            "no .obj files in {}; give files or directories of OBJ meshes",
+            "no mesh files (.obj, .stl, .ply, .off, .gltf, .glb) in {}; give mesh files or directories of them",
             list_paths(&args.inputs())
         );
     }

@@ -202,3 +202,65 @@ fn generate_refuses_bad_requests_with_exit_code_2() {
     let cube = cutsim::mesh::load(&dir.path().join("cube.obj")).expect("a generated cube loads");
     assert_eq!((cube.mesh.triangles.len(), cube.closed, cube.mass.volume), (12, true, 1.0));
 }
+
+#[test]
+fn a_folder_of_datasets_formats_is_searched_recursively_with_names_from_the_path() {
+    use cutsim::mesh::formats::write;
+    let data = tempfile::tempdir().expect("a temp dir");
+    let cube = cutsim::mesh::read_mesh(&object("cube.obj"), 10).expect("the cube");
+    let write_to = |relative: &str, bytes: &[u8]| {
+        let path = data.path().join(relative);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    };
+    write_to("thingi/cube.STL", &write::binary_stl(&cube));
+    write_to("modelnet/chair/chair_0001.off", write::off(&cube).as_bytes());
+    write_to("scans/cube.ply", &write::ply(&cube, write::PlyEncoding::BinaryLittleEndian));
+    write_to("objaverse/cube.glb", &write::glb(&cube, None));
+    write_to("cube.obj", &std::fs::read(object("cube.obj")).unwrap());
+    write_to("notes.txt", b"not a mesh");
+    let fifo = data.path().join("pipe.obj");
+    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs").success());
+
+    let (output, rows, _dir) = eval(&[data.path().to_path_buf()], &["--no-robot"]);
+    let names: Vec<&str> = rows.iter().filter_map(|r| r["object"].as_str()).collect();
+    assert_eq!(
+        names,
+        ["cube", "modelnet__chair__chair_0001", "objaverse__cube", "pipe", "scans__cube", "thingi__cube"],
+        "sorted by relative path, every format, not the .txt"
+    );
+    for name in ["cube", "modelnet__chair__chair_0001", "objaverse__cube", "scans__cube", "thingi__cube"] {
+        assert_eq!(row(&rows, name)["status"], "ok", "{name}");
+        assert!((f(row(&rows, name), "volume") - 1.0).abs() < 1e-12, "{name}");
+    }
+    // The FIFO is refused without blocking the batch.
+    let pipe = row(&rows, "pipe")["error"].as_str().unwrap_or_default().to_string();
+    assert!(pipe.contains("pipe.obj: not a regular file (it is a FIFO"), "{pipe}");
+    assert_eq!(output.status.code(), Some(2));
+}
+
+#[test]
+fn the_input_cap_is_checked_before_reading_and_names_its_flag() {
+    let data = tempfile::tempdir().expect("a temp dir");
+    let big = data.path().join("padded.obj");
+    let mut bytes = std::fs::read(object("cube.obj")).unwrap();
+    bytes.extend(std::iter::repeat_n(b"# padding\n".as_slice(), 150_000).flatten());
+    std::fs::write(&big, &bytes).unwrap();
+    let (_, rows, _dir) = eval(std::slice::from_ref(&big), &["--no-robot", "--max-input-mb", "1"]);
+    let error = row(&rows, "padded")["error"].as_str().unwrap_or_default().to_string();
+    assert!(error.contains("over the input cap of 1 MB; raise it with --max-input-mb"), "{error}");
+    let (output, rows, _dir) = eval(&[big], &["--no-robot", "--max-input-mb", "2"]);
+    assert!(output.status.success());
+    assert_eq!(row(&rows, "padded")["status"], "ok");
+}
+
+#[test]
+fn an_stl_file_is_read_as_stl() {
+    let data = tempfile::tempdir().expect("a temp dir");
+    let path = data.path().join("cube.stl");
+    let cube = cutsim::mesh::read_mesh(&object("cube.obj"), 10).expect("the cube");
+    std::fs::write(&path, cutsim::mesh::formats::write::ascii_stl(&cube)).unwrap();
+    let (output, rows, _dir) = eval(&[path], &["--no-robot"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert_eq!(f(row(&rows, "cube"), "volume"), 1.0);
+}

@@ -20,40 +20,80 @@ pub(crate) struct Input {
     pub object: String,
 }
 
-/// Expands files and directories (their `*.obj`, sorted) into inputs with unique object names.
-/// A path that does not exist is kept, so that its row reports it.
+/// Expands files and directories into inputs with unique object names. A directory is searched
+/// recursively for every mesh extension cutsim reads (any case), in sorted order; symlinked
+/// directories are not followed (they could loop). A path that does not exist, or is not a
+/// regular file, is kept, so that its row says so.
+///
+/// A file given directly is named by its stem (`objects/bunny.obj` → `bunny`); a file found in a
+/// directory by its path relative to that directory, without the extension, with `__` between
+/// folders (`chairs/0001.off` → `chairs__0001`), so that names stay valid file names for
+/// `--export`. Characters that need quoting in CSV (`,`, `"`, control characters) become `_`.
+/// A name already taken gets `-2`, `-3`, … in input order.
 pub(crate) fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
-    let mut files = Vec::new();
+    let mut named: Vec<(PathBuf, String)> = Vec::new();
     for path in paths {
         if path.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
-                .with_context(|| format!("cannot list the directory {}", path.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")))
-                .collect();
+            let mut found = Vec::new();
+            find_meshes(path, &mut found)?;
             found.sort();
-            files.extend(found);
+            named.extend(found.into_iter().map(|file| {
+                let relative = file.strip_prefix(path).unwrap_or(&file).with_extension("");
+                let parts: Vec<String> =
+                    relative.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
+                let name = safe_name(&parts.join("__"));
+                (file, name)
+            }));
         } else {
-            files.push(path.clone());
+            named.push((path.clone(), object_name(path)));
         }
     }
-    let mut inputs: Vec<Input> = Vec::with_capacity(files.len());
-    for path in files {
-        let stem = object_name(&path);
+    let mut inputs: Vec<Input> = Vec::with_capacity(named.len());
+    let mut taken = rustc_hash::FxHashSet::default();
+    for (path, stem) in named {
         let mut object = stem.clone();
         let mut k = 2;
-        while inputs.iter().any(|i| i.object == object) {
+        while taken.contains(&object) {
             object = format!("{stem}-{k}");
             k += 1;
         }
+        taken.insert(object.clone());
         inputs.push(Input { path, object });
     }
     Ok(inputs)
 }
 
+/// Every file under `dir` with a mesh extension.
+fn find_meshes(dir: &Path, found: &mut Vec<PathBuf>) -> Result<()> {
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list the directory {}", dir.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot list the directory {}", dir.display()))?;
+        let path = entry.path();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if is_dir {
+            find_meshes(&path, found)?;
+        } else if is_mesh_extension(&path) {
+            found.push(path);
+        }
+    }
+    Ok(())
+}
+
+fn is_mesh_extension(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| crate::mesh::formats::EXTENSIONS.iter().any(|known| known.eq_ignore_ascii_case(e)))
+}
+
+/// `name` with the characters CSV would have to quote replaced by `_`.
+fn safe_name(name: &str) -> String {
+    name.chars().map(|c| if c == ',' || c == '"' || c.is_control() { '_' } else { c }).collect()
+}
+
 /// The object name a file gets: its stem (`bunny` for `objects/bunny.obj`).
 pub(crate) fn object_name(path: &Path) -> String {
-    path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned())
+    safe_name(&path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned()))
 }
 
 /// How the batch reports progress and where it saves what it has so far.

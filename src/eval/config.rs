@@ -28,6 +28,8 @@ pub(crate) struct EvalConfig {
     /// Where to write the per-object halves, loops, path and joints (`--export`).
     #[serde(skip)]
     pub export_dir: Option<PathBuf>,
+    /// Input files over this many MB are refused before they are read (`--max-input-mb`).
+    pub max_input_mb: u64,
 }
 
 impl Default for EvalConfig {
@@ -38,6 +40,7 @@ impl Default for EvalConfig {
             on_plane_epsilon: DEFAULT_ON_PLANE_EPSILON,
             robot: Some(RobotSettings::default()),
             export_dir: None,
+            max_input_mb: crate::mesh::DEFAULT_MAX_INPUT_MB,
         }
     }
 }

@@ -37,7 +37,9 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
 
 fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {
     let started = Instant::now();
-    let prepared = mesh::load(path).map_err(|e| e.to_string())?;
+    let raw = mesh::read_mesh(path, config.max_input_mb).map_err(|e| e.to_string())?;
+    let prepared = mesh::prepare(&raw).map_err(|e| e.to_string())?;
+    drop(raw);
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     row.triangles = Some(prepared.mesh.triangles.len() as u64);
     row.vertices = Some(prepared.mesh.positions.len() as u64);

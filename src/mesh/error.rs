@@ -13,11 +13,25 @@ pub enum MeshError {
     /// The operating system refused to read it.
     #[error("cannot read the file: {reason}")]
     Unreadable { reason: String },
-    /// It is not OBJ text.
-    #[error("not an OBJ file ({reason}); cutsim reads Wavefront OBJ text with 'v' and 'f' lines")]
+    /// Not a regular file: a directory, a FIFO, a socket or a device, which could block or never end.
+    #[error("not a regular file (it is a {kind}); give a mesh file, cutsim does not read pipes or devices")]
+    NotRegular { kind: &'static str },
+    /// Bigger than the input cap, refused before reading.
+    #[error("the file is {megabytes} MB, over the input cap of {limit} MB; raise it with --max-input-mb")]
+    TooLarge { megabytes: u64, limit: u64 },
+    /// Read as OBJ (nothing in it says another format), but it is not OBJ text.
+    #[error(
+        "not an OBJ file ({reason}); cutsim reads OBJ, STL, PLY, OFF and glTF/GLB, told apart by their content"
+    )]
     NotObj { reason: String },
+    /// A file of a known format that breaks that format's rules.
+    #[error("not a valid {format} file ({reason}); re-export it")]
+    Malformed { format: &'static str, reason: String },
+    /// A valid file that uses a feature cutsim does not read; the text says what to do.
+    #[error("{reason}")]
+    Unsupported { reason: String },
     /// Vertices but no faces.
-    #[error("the file has no faces (found {vertices} vertices); an OBJ mesh needs 'f' lines")]
+    #[error("the file has no faces (found {vertices} vertices); a solid needs faces ('f' lines in OBJ)")]
     NoFaces { vertices: usize },
     /// A NaN or infinite coordinate.
     #[error("vertex {vertex} has a non-finite coordinate ({x}, {y}, {z}); fix or remove it in the file")]

@@ -1,96 +1,132 @@
-//! Reading an OBJ file into a raw [`Mesh`]: positions and faces only, every object and group of
-//! the file merged into one index space, polygons fanned into triangles by `tobj`. Nothing is
+//! Reading a mesh file into a raw [`Mesh`]: refuse what is not a regular file or is over the size
+//! cap before a byte is read, read the bytes, tell the format from them, parse, and check what
+//! every format shares (faces exist, indices are in range, coordinates are finite). Nothing is
 //! repaired here; this only turns bytes into numbers or says why it cannot.
 
-use std::io::{BufReader, Cursor};
+use std::io::Read;
 use std::path::Path;
 
-use nalgebra::Point3;
-
+use super::formats::{detect, parse};
 use super::{Mesh, MeshError};
 
-/// Reads `path` as OBJ. Missing, unreadable, binary, empty and non-finite inputs are errors.
-pub(crate) fn read_obj(path: &Path) -> Result<Mesh, MeshError> {
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => MeshError::NotFound,
-        _ => MeshError::Unreadable { reason: e.to_string() },
-    })?;
-    parse_obj(&bytes)
+/// The default input cap, MB (`--max-input-mb`): far above any real mesh (a 1.3M-triangle OBJ is
+/// 53 MB), low enough that a mistaken multi-gigabyte file is refused instead of exhausting memory.
+pub const DEFAULT_MAX_INPUT_MB: u64 = 2048;
+
+/// Reads the mesh file at `path`, refusing files over `max_input_mb` megabytes (10⁶ bytes).
+pub fn read_mesh(path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
+    let bytes = read_capped(path, max_input_mb)?;
+    parse_bytes(&bytes, path)
 }
 
-/// Parses OBJ text held in memory.
-pub(crate) fn parse_obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
-    if bytes.contains(&0) {
-        return Err(MeshError::NotObj { reason: "it contains binary data".into() });
-    }
-    if std::str::from_utf8(bytes).is_err() {
-        return Err(MeshError::NotObj { reason: "it is not UTF-8 text".into() });
-    }
-    let options =
-        tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
-    let mut reader = BufReader::new(Cursor::new(bytes));
-    // Materials are irrelevant to geometry: refuse to open .mtl files.
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| match e {
-        tobj::LoadError::FaceVertexOutOfBounds => MeshError::IndexOutOfRange,
-        tobj::LoadError::ReadError => MeshError::Unreadable { reason: e.to_string() },
-        other => MeshError::NotObj { reason: other.to_string() },
-    })?;
+/// Parses bytes held in memory; `path` gives the extension (for content that does not settle the
+/// format) and the folder of a glTF's external buffers.
+pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
+    let mesh = parse(bytes, detect(bytes, path), path)?;
+    check_raw(&mesh)?;
+    Ok(mesh)
+}
 
-    let mut mesh = Mesh::default();
-    for model in &models {
-        let base = mesh.positions.len() as u64;
-        for p in model.mesh.positions.chunks_exact(3) {
-            mesh.positions.push(Point3::new(p[0], p[1], p[2]));
+fn read_capped(path: &Path, max_input_mb: u64) -> Result<Vec<u8>, MeshError> {
+    let io_error = |e: std::io::Error| match e.kind() {
+        std::io::ErrorKind::NotFound => MeshError::NotFound,
+        _ => MeshError::Unreadable { reason: e.to_string() },
+    };
+    // Metadata first: opening a FIFO would block until a writer comes, and a huge file should be
+    // refused before it is read.
+    let metadata = std::fs::metadata(path).map_err(io_error)?;
+    if !metadata.is_file() {
+        return Err(MeshError::NotRegular { kind: kind_of(&metadata.file_type()) });
+    }
+    let limit = max_input_mb.saturating_mul(1_000_000);
+    let too_large =
+        |bytes: u64| MeshError::TooLarge { megabytes: bytes.div_ceil(1_000_000), limit: max_input_mb };
+    if metadata.len() > limit {
+        return Err(too_large(metadata.len()));
+    }
+    let file = std::fs::File::open(path).map_err(io_error)?;
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(metadata.len() as usize).map_err(|_| too_large(metadata.len()))?;
+    // A file that grows while being read is still held to the cap.
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(io_error)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// What a file that is not regular is, for the message.
+fn kind_of(file_type: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if file_type.is_fifo() {
+            return "FIFO (named pipe)";
         }
-        for t in model.mesh.indices.chunks_exact(3) {
-            let index = |i: u32| -> Result<u32, MeshError> {
-                u32::try_from(base + u64::from(i)).map_err(|_| MeshError::IndexOutOfRange)
-            };
-            mesh.triangles.push([index(t[0])?, index(t[1])?, index(t[2])?]);
+        if file_type.is_socket() {
+            return "socket";
         }
+        if file_type.is_char_device() || file_type.is_block_device() {
+            return "device";
+        }
+    }
+    if file_type.is_dir() {
+        "directory"
+    } else {
+        "special file"
+    }
+}
+
+/// The checks every format shares: faces exist, every index names a vertex, every coordinate is
+/// finite (the first bad vertex is named, 1-based as in the file).
+fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
+    if mesh.triangles.is_empty() {
+        return Err(MeshError::NoFaces { vertices: mesh.positions.len() });
+    }
+    let n = mesh.positions.len() as u64;
+    if mesh.triangles.iter().flatten().any(|&i| u64::from(i) >= n) {
+        return Err(MeshError::IndexOutOfRange);
     }
     if let Some((i, p)) = mesh.positions.iter().enumerate().find(|(_, p)| !p.iter().all(|c| c.is_finite())) {
         return Err(MeshError::NonFinite { vertex: i + 1, x: p.x, y: p.y, z: p.z });
     }
-    if mesh.triangles.is_empty() {
-        let text = String::from_utf8_lossy(bytes);
-        let vertices = text.lines().filter(|l| l.trim_start().starts_with("v ")).count();
-        return Err(match vertices {
-            0 if text.trim().is_empty() => MeshError::NotObj { reason: "the file is empty".into() },
-            0 => MeshError::NotObj { reason: "it has no 'v' or 'f' lines".into() },
-            vertices => MeshError::NoFaces { vertices },
-        });
-    }
-    let n = mesh.positions.len() as u32;
-    if mesh.triangles.iter().flatten().any(|&i| i >= n) {
-        return Err(MeshError::IndexOutOfRange);
-    }
-    Ok(mesh)
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn polygons_are_fanned_and_groups_merged() {
-        let text = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng a\nf 1 2 3 4\ng b\nf 1/1 3/1 2/1\n";
-        let mesh = parse_obj(text).unwrap();
-        assert_eq!(mesh.triangles.len(), 3);
-        assert!(mesh.triangles.iter().flatten().all(|&i| (i as usize) < mesh.positions.len()));
+    fn obj(bytes: &[u8]) -> Result<Mesh, MeshError> {
+        parse_bytes(bytes, Path::new("test.obj"))
     }
 
     #[test]
     fn bad_inputs_have_their_own_errors() {
-        assert!(matches!(parse_obj(b"\x7fELF\x02\x01\x00\x00"), Err(MeshError::NotObj { .. })));
-        assert!(matches!(parse_obj(b"solid cube\nfacet normal 0 0 1\n"), Err(MeshError::NotObj { .. })));
-        assert!(matches!(parse_obj(b""), Err(MeshError::NotObj { .. })));
-        assert_eq!(parse_obj(b"v 0 0 0\nv 1 0 0\n"), Err(MeshError::NoFaces { vertices: 2 }));
-        assert_eq!(parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), Err(MeshError::IndexOutOfRange));
-        let nan = parse_obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+        assert!(matches!(obj(b"\x7fELF\x02\x01\x00\x00"), Err(MeshError::NotObj { .. })));
+        assert!(matches!(obj(b"solid cube\nfacet normal 0 0 1\n"), Err(MeshError::Malformed { .. })));
+        assert!(matches!(obj(b""), Err(MeshError::NotObj { .. })));
+        assert_eq!(obj(b"v 0 0 0\nv 1 0 0\n"), Err(MeshError::NoFaces { vertices: 2 }));
+        assert_eq!(obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), Err(MeshError::IndexOutOfRange));
+        let nan = obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
         assert!(matches!(nan, Err(MeshError::NonFinite { vertex: 2, .. })), "{nan:?}");
+    }
+
+    #[test]
+    fn missing_oversized_and_special_files_are_refused_before_reading() {
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(read_mesh(&dir.path().join("none.obj"), 10), Err(MeshError::NotFound));
+        assert_eq!(read_mesh(dir.path(), 10), Err(MeshError::NotRegular { kind: "directory" }));
+        let big = dir.path().join("big.obj");
+        std::fs::write(&big, vec![b'#'; 2_500_000]).unwrap();
+        assert_eq!(read_mesh(&big, 2), Err(MeshError::TooLarge { megabytes: 3, limit: 2 }));
+        assert!(matches!(read_mesh(&big, 3), Err(MeshError::NotObj { .. })));
+        #[cfg(unix)]
+        {
+            let fifo = dir.path().join("pipe.obj");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+            assert!(made.success());
+            assert_eq!(read_mesh(&fifo, 10), Err(MeshError::NotRegular { kind: "FIFO (named pipe)" }));
+        }
     }
 }

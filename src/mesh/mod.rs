@@ -1,9 +1,10 @@
-//! The triangle mesh and everything about it that does not depend on a plane: loading and saving
-//! OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
+//! The triangle mesh and everything about it that does not depend on a plane: reading OBJ, STL,
+//! PLY, OFF and glTF, saving OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
 
 use nalgebra::Point3;
 
 mod error;
+pub mod formats;
 pub(crate) mod load;
 pub(crate) mod obj;
 pub(crate) mod prepare;
@@ -16,6 +17,7 @@ pub(crate) mod weld;
 pub(crate) mod test_shapes;
 
 pub use error::MeshError;
+pub use load::{parse_bytes, read_mesh, DEFAULT_MAX_INPUT_MB};
 pub use obj::save_obj;
 pub use prepare::{load, prepare, PreparedMesh};
 pub use volume::bounding_box;

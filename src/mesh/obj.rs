@@ -1,6 +1,5 @@
-//! Wavefront OBJ in and out. Reading goes through `tobj` (positions and faces only, polygons
-//! triangulated as fans); writing is a plain `v`/`f` listing with full f64 precision, so a saved
-//! half loads back bit for bit.
+//! Writing Wavefront OBJ (reading is in `formats::obj`): a plain `v`/`f` listing with full f64
+//! precision, so a saved half loads back bit for bit.
 
 use std::io::{self, Write};
 use std::path::Path;

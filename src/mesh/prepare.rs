@@ -8,7 +8,7 @@ use super::repair::{fill_holes, orient_by_nesting};
 use super::topology::{analyse, orient_consistently};
 use super::volume::{mass_properties, MassProperties};
 use super::weld::{weld, NEAR_DUPLICATE_TOLERANCE};
-use super::{load::read_obj, Mesh, MeshError};
+use super::{load::read_mesh, load::DEFAULT_MAX_INPUT_MB, Mesh, MeshError};
 
 /// A closed, consistently oriented mesh and what it took to get there.
 #[derive(Debug, Clone)]
@@ -34,9 +34,9 @@ pub struct PreparedMesh {
     pub solid_of_shell: Vec<u32>,
 }
 
-/// Reads and prepares the OBJ file at `path`.
+/// Reads (any format, under the default input cap) and prepares the mesh file at `path`.
 pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
-    prepare(&read_obj(path)?)
+    prepare(&read_mesh(path, DEFAULT_MAX_INPUT_MB)?)
 }
 
 /// Prepares a raw mesh (see the module docs).

@@ -1,0 +1,181 @@
+//! glTF 2.0, as JSON (`.gltf` with external or embedded `data:` buffers) or binary (`.glb`),
+//! through the `gltf` crate (the maintained reader of the format; its accessor reader handles
+//! strides and sparse data). Every triangle primitive (triangles, strips, fans) of every mesh
+//! instance in the default scene (else the first one, else every root node) is read with its
+//! node's world transform applied, in f64; a mirroring transform flips the winding back so that
+//! the solid still faces out. Draco-compressed geometry and point or line primitives are refused
+//! with a message that says what to do.
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use base64::Engine;
+use gltf::mesh::Mode;
+use nalgebra::{Matrix4, Point3};
+
+use super::{malformed, Format};
+use crate::mesh::{Mesh, MeshError};
+
+const DRACO: &str = "KHR_draco_mesh_compression";
+
+/// Parses glTF JSON or GLB bytes; `path` locates external buffer files.
+pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
+    let gltf = match gltf::Gltf::from_slice(bytes) {
+        Ok(gltf) => gltf,
+        Err(error) => {
+            // An unvalidated look says whether it is Draco, which validation only calls
+            // an unsupported extension.
+            let uses_draco = gltf::Gltf::from_slice_without_validation(bytes)
+                .is_ok_and(|g| g.extensions_used().any(|e| e == DRACO));
+            return Err(if uses_draco { draco() } else { malformed(Format::Gltf, error.to_string()) });
+        }
+    };
+    if gltf.extensions_used().any(|e| e == DRACO) {
+        return Err(draco());
+    }
+    let buffers = gltf
+        .buffers()
+        .map(|buffer| {
+            let data = buffer_data(&buffer, gltf.blob.as_deref(), path)?;
+            if data.len() < buffer.length() {
+                return Err(malformed(
+                    Format::Gltf,
+                    format!(
+                        "buffer {} holds {} of its {} bytes",
+                        buffer.index(),
+                        data.len(),
+                        buffer.length()
+                    ),
+                ));
+            }
+            Ok(data)
+        })
+        .collect::<Result<Vec<Cow<[u8]>>, MeshError>>()?;
+
+    let nodes = gltf.nodes().count();
+    let roots: Vec<gltf::Node> = match gltf.default_scene().or_else(|| gltf.scenes().next()) {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let mut is_child = vec![false; nodes];
+            gltf.nodes().flat_map(|n| n.children()).for_each(|c| is_child[c.index()] = true);
+            gltf.nodes().filter(|n| !is_child[n.index()]).collect()
+        }
+    };
+    let mut mesh = Mesh::default();
+    let mut visited = vec![false; nodes];
+    let mut stack: Vec<(gltf::Node, Matrix4<f64>)> =
+        roots.into_iter().map(|n| (n, Matrix4::identity())).collect();
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut visited[node.index()], true) {
+            return Err(malformed(
+                Format::Gltf,
+                format!("node {} is reached twice: the nodes are not a tree", node.index()),
+            ));
+        }
+        let local = node.transform().matrix();
+        let world = parent * Matrix4::from_fn(|r, c| f64::from(local[c][r]));
+        if let Some(instance) = node.mesh() {
+            for primitive in instance.primitives() {
+                append_primitive(&mut mesh, &instance, &primitive, &world, &buffers)?;
+            }
+        }
+        stack.extend(node.children().map(|child| (child, world)));
+    }
+    Ok(mesh)
+}
+
+fn draco() -> MeshError {
+    MeshError::Unsupported {
+        reason: format!("the glTF geometry is Draco-compressed ({DRACO}), which cutsim does not decode; export it without Draco compression (e.g. gltf-transform copy IN OUT)"),
+    }
+}
+
+/// The bytes of one buffer: the GLB's binary chunk, a `data:` URI, or a file beside `path`.
+fn buffer_data<'a>(
+    buffer: &gltf::Buffer,
+    blob: Option<&'a [u8]>,
+    path: &Path,
+) -> Result<Cow<'a, [u8]>, MeshError> {
+    match buffer.source() {
+        gltf::buffer::Source::Bin => blob
+            .map(Cow::Borrowed)
+            .ok_or_else(|| malformed(Format::Gltf, "a buffer refers to a GLB binary chunk that is missing")),
+        gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+            let data = uri
+                .split_once(";base64,")
+                .map(|(_, d)| d)
+                .ok_or_else(|| malformed(Format::Gltf, "a data: URI buffer is not base64"))?;
+            base64::engine::general_purpose::STANDARD
+                .decode(data)
+                .map(Cow::Owned)
+                .map_err(|e| malformed(Format::Gltf, format!("a data: URI buffer is not base64 ({e})")))
+        }
+        gltf::buffer::Source::Uri(uri) => {
+            let file = path.parent().unwrap_or(Path::new(".")).join(uri);
+            std::fs::read(&file).map(Cow::Owned).map_err(|e| MeshError::Unreadable {
+                reason: format!("its buffer file {} cannot be read ({e})", file.display()),
+            })
+        }
+    }
+}
+
+fn append_primitive(
+    mesh: &mut Mesh,
+    instance: &gltf::Mesh,
+    primitive: &gltf::Primitive,
+    world: &Matrix4<f64>,
+    buffers: &[Cow<[u8]>],
+) -> Result<(), MeshError> {
+    let name = || {
+        let mesh_name =
+            instance.name().map_or_else(|| format!("mesh {}", instance.index()), |n| format!("mesh '{n}'"));
+        format!("{mesh_name}, primitive {}", primitive.index())
+    };
+    let mode = primitive.mode();
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        return Err(MeshError::Unsupported {
+            reason: format!(
+                "glTF {} draws {mode:?}, not triangles; points and lines bound no solid: remove that primitive or export the surface",
+                name()
+            ),
+        });
+    }
+    let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
+    let positions = reader
+        .read_positions()
+        .ok_or_else(|| malformed(Format::Gltf, format!("{} has no readable POSITION data", name())))?;
+    let first = mesh.positions.len();
+    mesh.positions.extend(
+        positions
+            .map(|[x, y, z]| world.transform_point(&Point3::new(f64::from(x), f64::from(y), f64::from(z)))),
+    );
+    let count = mesh.positions.len() - first;
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(indices) => indices.into_u32().collect(),
+        None => (0..count as u32).collect(),
+    };
+    if indices.iter().any(|&i| i as usize >= count) {
+        return Err(MeshError::IndexOutOfRange);
+    }
+    let mirrored = world.fixed_view::<3, 3>(0, 0).determinant() < 0.0;
+    let base = first as u32;
+    let mut push = |a: u32, b: u32, c: u32| {
+        let (b, c) = if mirrored { (c, b) } else { (b, c) };
+        mesh.triangles.push([base + a, base + b, base + c]);
+    };
+    match mode {
+        Mode::TriangleStrip => {
+            for i in 0..indices.len().saturating_sub(2) {
+                let (b, c) = if i % 2 == 0 { (i + 1, i + 2) } else { (i + 2, i + 1) };
+                push(indices[i], indices[b], indices[c]);
+            }
+        }
+        Mode::TriangleFan => {
+            for i in 1..indices.len().saturating_sub(1) {
+                push(indices[0], indices[i], indices[i + 1]);
+            }
+        }
+        _ => indices.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
+    }
+    Ok(())
+}

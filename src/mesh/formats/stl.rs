@@ -1,0 +1,120 @@
+//! STL, binary and ASCII. Binary STL is an 80-byte header, a little-endian u32 triangle count and
+//! 50 bytes per triangle (normal, three f32 corners, 2 attribute bytes); it is recognised by its
+//! exact size, since many binary headers begin with `solid` too. ASCII STL lists `vertex x y z`
+//! lines, three per `outer loop`. STL stores every corner of every triangle, so the mesh comes out
+//! as a soup (three vertices per triangle) for the welder to join; stored normals are ignored
+//! (the winding decides). Hand-written rather than through `stl_io`: that crate reads f32 into its
+//! own indexed mesh through a hash map, which costs more than this whole reader.
+
+use memchr::memmem;
+use nalgebra::Point3;
+use rayon::prelude::*;
+
+use super::text::{chunks, float, line_number, tokens};
+use super::{malformed, Format};
+use crate::mesh::{Mesh, MeshError};
+
+const HEADER: usize = 84;
+const RECORD: usize = 50;
+
+/// Whether `bytes` are exactly as long as the binary STL their count field declares.
+pub(crate) fn is_binary_stl(bytes: &[u8]) -> bool {
+    declared_triangles(bytes).is_some_and(|n| HEADER as u64 + RECORD as u64 * n == bytes.len() as u64)
+}
+
+fn declared_triangles(bytes: &[u8]) -> Option<u64> {
+    let count: [u8; 4] = bytes.get(80..84)?.try_into().ok()?;
+    Some(u64::from(u32::from_le_bytes(count)))
+}
+
+/// Parses binary or ASCII STL.
+pub(crate) fn parse_stl(bytes: &[u8]) -> Result<Mesh, MeshError> {
+    if is_binary_stl(bytes) {
+        return Ok(parse_binary(bytes));
+    }
+    let start = super::text::strip_bom(bytes).trim_ascii_start();
+    if start.starts_with(b"solid") && memmem::find(bytes, b"facet").is_some() {
+        return parse_ascii(bytes);
+    }
+    Err(match declared_triangles(bytes) {
+        Some(n) => malformed(
+            Format::Stl,
+            format!(
+                "a binary STL of {n} triangles has {} bytes, but this file has {}: it is truncated or not STL",
+                HEADER as u64 + RECORD as u64 * n,
+                bytes.len()
+            ),
+        ),
+        None => malformed(Format::Stl, "it is shorter than a binary STL header and not ASCII STL"),
+    })
+}
+
+fn parse_binary(bytes: &[u8]) -> Mesh {
+    let corner = |r: &[u8], at: usize| {
+        let f = |k: usize| f64::from(f32::from_le_bytes([r[k], r[k + 1], r[k + 2], r[k + 3]]));
+        Point3::new(f(at), f(at + 4), f(at + 8))
+    };
+    let positions: Vec<Point3<f64>> = bytes[HEADER..]
+        .par_chunks_exact(RECORD)
+        .flat_map_iter(|r| [corner(r, 12), corner(r, 24), corner(r, 36)])
+        .collect();
+    soup(positions)
+}
+
+/// Indexes a list of corners as consecutive triangles.
+fn soup(positions: Vec<Point3<f64>>) -> Mesh {
+    let triangles = (0..positions.len() as u32 / 3).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+    Mesh { positions, triangles }
+}
+
+/// The `vertex` lines of a chunk, and how many `outer loop`s it opens.
+struct Corners {
+    positions: Vec<Point3<f64>>,
+    loops: usize,
+}
+
+fn parse_ascii(bytes: &[u8]) -> Result<Mesh, MeshError> {
+    let parsed: Vec<Result<Corners, usize>> =
+        chunks(bytes).into_par_iter().map(|(offset, chunk)| ascii_chunk(chunk, offset)).collect();
+    let mut positions = Vec::new();
+    let mut loops = 0;
+    for piece in parsed {
+        let piece = piece.map_err(|offset| {
+            malformed(
+                Format::Stl,
+                format!("line {}: a 'vertex' needs three numbers", line_number(bytes, offset)),
+            )
+        })?;
+        positions.extend_from_slice(&piece.positions);
+        loops += piece.loops;
+    }
+    if positions.len() != 3 * loops {
+        return Err(malformed(
+            Format::Stl,
+            format!("{} vertices in {loops} facets; every facet's loop needs exactly 3", positions.len()),
+        ));
+    }
+    if loops == 0 {
+        return Err(malformed(Format::Stl, "it has 'solid' and 'facet' but no complete facet"));
+    }
+    Ok(soup(positions))
+}
+
+fn ascii_chunk(chunk: &[u8], offset: usize) -> Result<Corners, usize> {
+    let mut out = Corners { positions: Vec::with_capacity(chunk.len() / 90), loops: 0 };
+    for (at, line) in super::text::lines(chunk) {
+        let mut words = tokens(line);
+        match words.next() {
+            Some(b"vertex") => {
+                let mut xyz = [0.0; 3];
+                for c in &mut xyz {
+                    *c = words.next().and_then(float).ok_or(offset + at)?;
+                }
+                out.positions.push(Point3::from(xyz));
+            }
+            Some(b"outer") => out.loops += 1,
+            _ => {}
+        }
+    }
+    Ok(out)
+}

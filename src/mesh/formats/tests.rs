@@ -1,0 +1,228 @@
+//! Every format against the OBJ of the same mesh (same triangles, same volume), detection by
+//! content, and the quirks and refusals of each reader.
+
+use std::path::Path;
+
+use nalgebra::Point3;
+
+use super::write::{self, PlyEncoding};
+use super::{detect, Format};
+use crate::mesh::load::parse_bytes;
+use crate::mesh::obj::write_obj;
+use crate::mesh::test_shapes::cube;
+use crate::mesh::{prepare, Mesh, MeshError};
+
+/// The shipped bunny with its coordinates rounded to f32, so that STL and GLB hold it exactly.
+fn bunny_f32() -> Mesh {
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/objects/bunny.obj"));
+    let mut mesh = crate::mesh::read_mesh(path, 100).expect("the shipped bunny");
+    for p in &mut mesh.positions {
+        *p = p.map(|c| f64::from(c as f32));
+    }
+    mesh
+}
+
+fn obj_bytes(mesh: &Mesh) -> Vec<u8> {
+    let mut out = Vec::new();
+    write_obj(mesh, "round trip", &mut out).expect("writes to memory");
+    out
+}
+
+/// The corners of every triangle, in order: equal for a soup and an indexed mesh of the same
+/// surface.
+fn triangles(mesh: &Mesh) -> Vec<[Point3<f64>; 3]> {
+    (0..mesh.triangles.len()).map(|t| mesh.corners(t)).collect()
+}
+
+/// Reads `bytes` under a name that says nothing of the format, checks it is seen as `format`,
+/// and that it is the same surface and solid as the OBJ of `mesh`.
+fn assert_round_trip(mesh: &Mesh, bytes: &[u8], format: Format) {
+    let anonymous = Path::new("mesh.dat");
+    assert_eq!(detect(bytes, anonymous), format);
+    let read = parse_bytes(bytes, anonymous).unwrap_or_else(|e| panic!("{format:?}: {e}"));
+    let obj = parse_bytes(&obj_bytes(mesh), Path::new("mesh.obj")).expect("the OBJ reads");
+    assert_eq!(triangles(&read), triangles(&obj), "{format:?}");
+    let (a, b) = (prepare(&read).expect("a solid").mass.volume, prepare(&obj).expect("a solid").mass.volume);
+    assert!(((a - b) / b).abs() <= 1e-12, "{format:?}: {a} vs {b}");
+}
+
+#[test]
+fn every_format_reads_the_same_solid_as_the_obj() {
+    for mesh in [cube(), bunny_f32()] {
+        assert_round_trip(&mesh, &write::binary_stl(&mesh), Format::Stl);
+        assert_round_trip(&mesh, write::ascii_stl(&mesh).as_bytes(), Format::Stl);
+        assert_round_trip(&mesh, write::off(&mesh).as_bytes(), Format::Off);
+        for encoding in [PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian, PlyEncoding::BinaryBigEndian] {
+            assert_round_trip(&mesh, &write::ply(&mesh, encoding), Format::Ply);
+        }
+        assert_round_trip(&mesh, &write::glb(&mesh, None), Format::Gltf);
+    }
+}
+
+/// The JSON and binary chunks of a GLB.
+fn glb_parts(glb: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let json_length = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let json = serde_json::from_slice(&glb[20..20 + json_length]).unwrap();
+    (json, glb[20 + json_length + 8..].to_vec())
+}
+
+#[test]
+fn gltf_json_reads_embedded_and_external_buffers() {
+    use base64::Engine;
+    let mesh = bunny_f32();
+    let (mut json, bin) = glb_parts(&write::glb(&mesh, None));
+    let encoded = base64::engine::general_purpose::STANDARD.encode(&bin);
+    json["buffers"][0]["uri"] = format!("data:application/octet-stream;base64,{encoded}").into();
+    assert_round_trip(&mesh, json.to_string().as_bytes(), Format::Gltf);
+
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bunny.bin"), &bin).unwrap();
+    json["buffers"][0]["uri"] = "bunny.bin".into();
+    let read = parse_bytes(json.to_string().as_bytes(), &dir.path().join("bunny.gltf")).unwrap();
+    assert_eq!(triangles(&read), triangles(&mesh));
+}
+
+#[test]
+fn gltf_node_transforms_are_applied_and_mirrors_keep_the_solid_outward() {
+    // Scale 2 then move by (5, 0, 0): column-major as glTF stores it.
+    let scaled = [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 5.0, 0.0, 0.0, 1.0];
+    let p = prepare(&parse_bytes(&write::glb(&cube(), Some(scaled)), Path::new("a.glb")).unwrap()).unwrap();
+    assert!((p.mass.volume - 8.0).abs() < 1e-12 && !p.repaired);
+    assert!((p.mass.centroid.x - 6.0).abs() < 1e-12, "{:?}", p.mass.centroid);
+    let mirrored = [-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let p = prepare(&parse_bytes(&write::glb(&cube(), Some(mirrored)), Path::new("a.glb")).unwrap()).unwrap();
+    assert!((p.mass.volume - 1.0).abs() < 1e-12 && !p.repaired, "the winding was flipped back");
+}
+
+#[test]
+fn gltf_draco_and_line_primitives_are_refused_with_the_fix() {
+    let (mut json, _) = glb_parts(&write::glb(&cube(), None));
+    json["meshes"][0]["primitives"][0]["mode"] = 1.into();
+    let lines = parse_bytes(&glb_with(&json, &write::glb(&cube(), None)), Path::new("a.glb"));
+    assert!(
+        matches!(&lines, Err(MeshError::Unsupported { reason }) if reason.contains("Lines")),
+        "{lines:?}"
+    );
+
+    let (mut json, _) = glb_parts(&write::glb(&cube(), None));
+    json["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    json["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    json["meshes"][0]["primitives"][0]["extensions"] = serde_json::json!({ "KHR_draco_mesh_compression": { "bufferView": 0, "attributes": { "POSITION": 0 } } });
+    let draco = parse_bytes(&glb_with(&json, &write::glb(&cube(), None)), Path::new("a.glb"));
+    let message = draco.expect_err("Draco is refused").to_string();
+    assert!(message.contains("Draco-compressed") && message.contains("without Draco"), "{message}");
+}
+
+/// A GLB with the JSON chunk replaced.
+fn glb_with(json: &serde_json::Value, glb: &[u8]) -> Vec<u8> {
+    let (_, bin) = glb_parts(glb);
+    let mut text = json.to_string().into_bytes();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let total = 12 + 8 + text.len() + 8 + bin.len();
+    let mut out = b"glTF".to_vec();
+    for v in [2, total as u32, text.len() as u32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+fn volume(bytes: &[u8], name: &str) -> f64 {
+    let mesh = parse_bytes(bytes, Path::new(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    prepare(&mesh).expect("a solid").mass.volume
+}
+
+#[test]
+fn ply_as_scanners_write_it() {
+    // float coordinates among normals and colours, `vertex_index`, an extra element and an
+    // extra list on the faces, big-endian.
+    let mesh = cube();
+    let mut bytes = format!(
+        "ply\r\nformat binary_big_endian 1.0\r\ncomment scanner\r\nobj_info unit mm\r\nelement vertex {}\r\n\
+         property float nx\r\nproperty float32 x\r\nproperty float y\r\nproperty double z\r\nproperty uchar red\r\n\
+         element face {}\r\nproperty list uint8 int32 vertex_index\r\nproperty list uchar float texcoord\r\n\
+         element edge 1\r\nproperty int vertex1\r\nproperty int vertex2\r\nend_header\r\n",
+        mesh.positions.len(),
+        mesh.triangles.len()
+    )
+    .into_bytes();
+    for p in &mesh.positions {
+        bytes.extend_from_slice(&0f32.to_be_bytes());
+        bytes.extend_from_slice(&(p.x as f32).to_be_bytes());
+        bytes.extend_from_slice(&(p.y as f32).to_be_bytes());
+        bytes.extend_from_slice(&p.z.to_be_bytes());
+        bytes.push(200);
+    }
+    for t in &mesh.triangles {
+        bytes.push(3);
+        t.iter().for_each(|&i| bytes.extend_from_slice(&(i as i32).to_be_bytes()));
+        bytes.push(2);
+        bytes.extend_from_slice(&[0u8; 8]);
+    }
+    bytes.extend_from_slice(&[0u8; 8]);
+    assert!((volume(&bytes, "scan.ply") - 1.0).abs() < 1e-15);
+
+    // ASCII with integer coordinates and quads.
+    let quads =
+        "ply\nformat ascii 1.0\nelement vertex 8\nproperty short x\nproperty short y\nproperty short z\n\
+                 element face 6\nproperty list uchar uint vertex_indices\nend_header\n\
+                 0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
+                 4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+    assert!((volume(quads.as_bytes(), "quads.ply") - 1.0).abs() < 1e-15);
+
+    let truncated = &write::ply(&mesh, PlyEncoding::BinaryLittleEndian)[..300];
+    let error = parse_bytes(truncated, Path::new("cut.ply")).expect_err("truncated").to_string();
+    assert!(error.contains("not a valid PLY file") && error.contains("ends inside"), "{error}");
+}
+
+#[test]
+fn off_as_datasets_write_it() {
+    let mesh = cube();
+    let text = write::off(&mesh);
+    // ModelNet glues the counts to the keyword; others add comments and colours.
+    let glued = text.replacen("OFF\n", "OFF", 1);
+    assert!((volume(glued.as_bytes(), "chair_0001.off") - 1.0).abs() < 1e-15);
+    let coloured: String = text
+        .replacen("OFF\n", "COFF\n# from a dataset\n\n", 1)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i > 3 { format!("{l} 255 0 0 255\n") } else { format!("{l}\n") })
+        .collect();
+    assert!((volume(coloured.as_bytes(), "c.off") - 1.0).abs() < 1e-15);
+    let short = text.replacen("8 12 0", "9 12 0", 1);
+    let error = parse_bytes(short.as_bytes(), Path::new("s.off")).expect_err("too few vertices").to_string();
+    assert!(error.contains("declares 9 vertices"), "{error}");
+}
+
+#[test]
+fn stl_truncation_and_ascii_quirks() {
+    let mesh = cube();
+    let binary = write::binary_stl(&mesh);
+    assert!(binary.starts_with(b"solid"), "binary STLs often start with 'solid'");
+    let error = parse_bytes(&binary[..binary.len() - 7], Path::new("cut.stl")).expect_err("truncated");
+    assert!(error.to_string().contains("a binary STL of 12 triangles has 684 bytes"), "{error}");
+    // Two solids in one file, CRLF, upper-case exponents.
+    let text = write::ascii_stl(&mesh).replace('\n', "\r\n").replace("1.0", "1.0E+00");
+    let two = format!("{text}{}", write::ascii_stl(&Mesh::new(vec![], vec![])));
+    assert!((volume(two.as_bytes(), "two.stl") - 1.0).abs() < 1e-15);
+    assert!(matches!(
+        parse_bytes(b"solid x\nfacet normal 0 0 1\n", Path::new("a.stl")),
+        Err(MeshError::Malformed { .. })
+    ));
+}
+
+#[test]
+fn extensions_decide_only_what_content_does_not() {
+    let obj = obj_bytes(&cube());
+    assert_eq!(detect(&obj, Path::new("cube.stl")), Format::Stl, "an unrecognisable .stl is STL");
+    assert_eq!(detect(&obj, Path::new("cube.OBJ")), Format::Obj);
+    assert_eq!(detect(&obj, Path::new("cube")), Format::Obj);
+    assert_eq!(detect(&write::binary_stl(&cube()), Path::new("cube.obj")), Format::Stl);
+    assert_eq!(detect(write::off(&cube()).as_bytes(), Path::new("cube.PLY")), Format::Off);
+}

@@ -1,0 +1,175 @@
+//! Byte-level reading of the text formats (OBJ, OFF, ASCII PLY and STL). Files are bytes, not
+//! UTF-8: only numbers must be ASCII, so a Latin-1 comment or name never stops a load. Lines are
+//! found with `memchr`, tokens are runs of non-whitespace bytes, floats go through `fast-float2`
+//! (exact, round-trip correct, several times faster than `str::parse`). Big files are cut into
+//! chunks at line ends so that rayon can parse them in parallel; chunk boundaries depend on the
+//! bytes only, and results are joined in file order, so the output never depends on threads.
+
+use memchr::memchr;
+use rayon::prelude::*;
+
+/// Bytes per parallel chunk: big enough that per-chunk overhead vanishes, small enough that two
+/// cores share a 50 MB file evenly.
+pub(crate) const CHUNK_BYTES: usize = 1 << 20;
+
+/// The UTF-8 byte order mark some Windows exporters put first.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// `bytes` without a leading UTF-8 byte order mark.
+pub(crate) fn strip_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(BOM).unwrap_or(bytes)
+}
+
+/// Whitespace between tokens: ASCII space, tab, CR, vertical tab and form feed.
+pub(crate) fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
+}
+
+/// The lines of `bytes` (without their `\n`), each with its byte offset.
+pub(crate) fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
+    let mut start = 0;
+    std::iter::from_fn(move || {
+        if start >= bytes.len() {
+            return None;
+        }
+        let end = memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+        let line = (start, &bytes[start..end]);
+        start = end + 1;
+        Some(line)
+    })
+}
+
+/// The whitespace-separated tokens of one line.
+pub(crate) fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|&b| is_space(b)).filter(|t| !t.is_empty())
+}
+
+/// `(offset, chunk)` pieces of about [`CHUNK_BYTES`] that end at line ends and cover `bytes`.
+pub(crate) fn chunks(bytes: &[u8]) -> Vec<(usize, &[u8])> {
+    let mut pieces = Vec::with_capacity(bytes.len() / CHUNK_BYTES + 1);
+    let mut start = 0;
+    while start < bytes.len() {
+        let mut end = (start + CHUNK_BYTES).min(bytes.len());
+        if end < bytes.len() {
+            end = memchr(b'\n', &bytes[end..]).map_or(bytes.len(), |i| end + i + 1);
+        }
+        pieces.push((start, &bytes[start..end]));
+        start = end;
+    }
+    pieces
+}
+
+/// Whether a line holds content: something other than whitespace and a `#` comment.
+pub(crate) fn is_content(line: &[u8]) -> bool {
+    line.iter().find(|&&b| !is_space(b)).is_some_and(|&b| b != b'#')
+}
+
+/// Parses the content lines of `body` in parallel chunks. `parse_line(k, line, out)` gets each
+/// content line with its 0-based number `k` among the content lines of the whole body (so a
+/// format that counts its elements, like OFF or ASCII PLY, knows what each line is) and the
+/// chunk's output. A failing line gives its byte offset in `body` and the reason. The outputs
+/// come back in file order.
+pub(crate) fn parse_content_lines<T, F>(body: &[u8], parse_line: F) -> Result<Vec<T>, (usize, String)>
+where
+    T: Default + Send,
+    F: Fn(usize, &[u8], &mut T) -> Result<(), String> + Sync,
+{
+    let pieces = chunks(body);
+    let counts: Vec<usize> =
+        pieces.par_iter().map(|(_, chunk)| lines(chunk).filter(|(_, l)| is_content(l)).count()).collect();
+    let firsts: Vec<usize> = counts
+        .iter()
+        .scan(0, |seen, &n| {
+            let first = *seen;
+            *seen += n;
+            Some(first)
+        })
+        .collect();
+    let parsed: Vec<Result<T, (usize, String)>> = pieces
+        .into_par_iter()
+        .zip(firsts)
+        .map(|((offset, chunk), first)| {
+            let mut out = T::default();
+            let mut k = first;
+            for (at, line) in lines(chunk).filter(|(_, l)| is_content(l)) {
+                parse_line(k, line, &mut out).map_err(|reason| (offset + at, reason))?;
+                k += 1;
+            }
+            Ok(out)
+        })
+        .collect();
+    parsed.into_iter().collect()
+}
+
+/// The 1-based line number of byte `offset`.
+pub(crate) fn line_number(bytes: &[u8], offset: usize) -> usize {
+    memchr::memchr_iter(b'\n', &bytes[..offset.min(bytes.len())]).count() + 1
+}
+
+/// A float token, or `None` if it is not a number (`nan` and `inf` are numbers here; the
+/// loader reports them with their vertex number).
+pub(crate) fn float(token: &[u8]) -> Option<f64> {
+    fast_float2::parse::<f64, _>(token).ok()
+}
+
+/// A signed integer token (an optional sign and ASCII digits), or `None`.
+pub(crate) fn integer(token: &[u8]) -> Option<i64> {
+    let (negative, digits) = match token.first()? {
+        b'-' => (true, &token[1..]),
+        b'+' => (false, &token[1..]),
+        _ => (false, token),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut value: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        value = value.checked_mul(10)?.checked_add(i64::from(d - b'0'))?;
+    }
+    Some(if negative { -value } else { value })
+}
+
+/// A token for a message: lossy UTF-8, at most 40 characters.
+pub(crate) fn shown(token: &[u8]) -> String {
+    String::from_utf8_lossy(token).chars().take(40).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_end_at_line_ends_and_cover_everything() {
+        let text: Vec<u8> = (0..300_000).flat_map(|i| format!("v {i} 0 0\n").into_bytes()).collect();
+        let pieces = chunks(&text);
+        assert!(pieces.len() > 1);
+        assert_eq!(pieces.iter().map(|(_, c)| c.len()).sum::<usize>(), text.len());
+        assert!(pieces.iter().all(|(_, c)| c.ends_with(b"\n")));
+        assert!(pieces.windows(2).all(|w| w[0].0 + w[0].1.len() == w[1].0));
+    }
+
+    #[test]
+    fn numbers_are_parsed_exactly_and_junk_is_refused() {
+        assert_eq!(float(b"0.1"), Some(0.1));
+        assert_eq!(float(b"-1.5e-3"), Some(-1.5e-3));
+        assert_eq!(float(b"1e400"), Some(f64::INFINITY));
+        assert!(float(b"nan").is_some_and(f64::is_nan));
+        assert_eq!(float(b"1,5"), None);
+        assert_eq!(float(b"\xe9"), None);
+        assert_eq!(integer(b"-12"), Some(-12));
+        assert_eq!(integer(b"99999999999999999999"), None);
+        assert_eq!(integer(b"3a"), None);
+        assert_eq!(integer(b"-"), None);
+    }
+
+    #[test]
+    fn tokens_split_on_any_ascii_whitespace() {
+        let line = b"v\t1  2\r";
+        assert_eq!(tokens(line).collect::<Vec<_>>(), [&b"v"[..], b"1", b"2"]);
+        assert_eq!(line_number(b"a\nb\nc", 4), 3);
+        assert_eq!(strip_bom(b"\xEF\xBB\xBFv 1"), b"v 1");
+    }
+}
