@@ -13,7 +13,9 @@ trimesh.creation.icosphere(subdivisions=8) (1,310,720 triangles). Prints one JSO
                     `cutsim eval MESH --no-robot`, each run a fresh process,
   ratio             trimesh_load_ms / cutsim_load_ms,
   cutsim_peak_rss_mb and bytes_per_triangle: the largest resident set of those eval runs
-                    (the whole --no-robot pipeline: load, plane, cut), from wait4's rusage.
+                    (the whole --no-robot pipeline: load, plane, cut), from GNU time's %M
+                    (`apt-get install time`). Not from this process's wait4: a child forked from
+                    Python reports Python's own resident set until it execs.
 """
 import argparse
 import json
@@ -48,11 +50,11 @@ def main():
     cutsim_ms, peak_kb = [], 0
     for _ in range(args.reps):
         with tempfile.TemporaryDirectory() as out:
-            child = subprocess.Popen([args.cutsim, "eval", args.mesh, "--no-robot", "--quiet", "--out", out])
-            _, status, usage = os.wait4(child.pid, 0)
-            if status != 0:
-                raise SystemExit(f"cutsim failed with status {status}")
-            peak_kb = max(peak_kb, usage.ru_maxrss)
+            rss = os.path.join(out, "rss")
+            command = ["/usr/bin/time", "-f", "%M", "-o", rss, args.cutsim, "eval", args.mesh, "--no-robot"]
+            subprocess.run(command + ["--quiet", "--out", out], check=True, stderr=subprocess.DEVNULL)
+            with open(rss) as f:
+                peak_kb = max(peak_kb, int(f.read().split()[-1]))
             with open(os.path.join(out, "metrics.json")) as f:
                 row = json.load(f)["objects"][0]
             cutsim_ms.append(row["load_ms"])

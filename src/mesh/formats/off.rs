@@ -32,6 +32,8 @@ struct Part {
     positions: Vec<Point3<f64>>,
     triangles: Vec<[u32; 3]>,
     faces: usize,
+    /// The corners of the face being read (kept to reuse its allocation).
+    corners: Vec<u32>,
 }
 
 /// Parses OFF text.
@@ -82,10 +84,11 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
                 *c = float(token).ok_or_else(|| format!("'{}' is not a number", shown(token)))?;
             }
             part.positions.push(Point3::from(xyz));
-        } else if k < vertices + faces {
+        } else if k < vertices.saturating_add(faces) {
             part.faces += 1;
             let n = words.next().and_then(integer).ok_or("a face line must begin with its vertex count")?;
-            let mut corners = Vec::with_capacity(n.clamp(0, 16) as usize);
+            let Part { corners, triangles, .. } = part;
+            corners.clear();
             for _ in 0..n {
                 let index = words
                     .next()
@@ -94,7 +97,7 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
                 corners.push(u32::try_from(index).unwrap_or(u32::MAX));
             }
             for i in 1..corners.len().saturating_sub(1) {
-                part.triangles.push([corners[0], corners[i], corners[i + 1]]);
+                triangles.push([corners[0], corners[i], corners[i + 1]]);
             }
         }
         Ok(())

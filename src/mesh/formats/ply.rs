@@ -217,8 +217,8 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
     // Content line k belongs to the element whose cumulative range holds it.
     let ends: Vec<usize> = elements
         .iter()
-        .scan(0, |seen, e| {
-            *seen += e.count;
+        .scan(0usize, |seen, e| {
+            *seen = seen.saturating_add(e.count);
             Some(*seen)
         })
         .collect();
@@ -309,7 +309,7 @@ fn parse_binary(body: &[u8], elements: &[Element], layout: &Layout, big: bool) -
             .sum();
         if let Some(stride) = fixed {
             // Fixed-size rows: the vertices of nearly every file, read at their offsets.
-            let size = stride.checked_mul(element.count).filter(|&s| at + s <= body.len());
+            let size = stride.checked_mul(element.count).filter(|&s| s <= body.len() - at);
             let size = size.ok_or_else(|| truncated(&element.name))?;
             if e == layout.vertex {
                 let offsets = layout.xyz.map(|p| {
@@ -354,8 +354,9 @@ fn parse_binary(body: &[u8], elements: &[Element], layout: &Layout, big: bool) -
                         let n = count.read(bytes, big);
                         let n = if n >= 0.0 { n as usize } else { return Err(truncated(&element.name)) };
                         at += count.size();
-                        let size = n * item.size();
-                        let items = body.get(at..at + size).ok_or_else(|| truncated(&element.name))?;
+                        let size = n.checked_mul(item.size()).filter(|&s| s <= body.len() - at);
+                        let size = size.ok_or_else(|| truncated(&element.name))?;
+                        let items = &body[at..at + size];
                         if face_list == Some(p) {
                             corners.clear();
                             corners.extend(items.chunks_exact(item.size()).map(|b| index(item.read(b, big))));

@@ -50,14 +50,16 @@ pub(crate) fn parse_stl(bytes: &[u8]) -> Result<Mesh, MeshError> {
 }
 
 fn parse_binary(bytes: &[u8]) -> Mesh {
-    let corner = |r: &[u8], at: usize| {
-        let f = |k: usize| f64::from(f32::from_le_bytes([r[k], r[k + 1], r[k + 2], r[k + 3]]));
-        Point3::new(f(at), f(at + 4), f(at + 8))
-    };
-    let positions: Vec<Point3<f64>> = bytes[HEADER..]
-        .par_chunks_exact(RECORD)
-        .flat_map_iter(|r| [corner(r, 12), corner(r, 24), corner(r, 36)])
-        .collect();
+    let records = &bytes[HEADER..];
+    // Filled in place: collecting an iterator of unknown length would regrow a 100 MB vector.
+    let mut positions = vec![Point3::origin(); 3 * (records.len() / RECORD)];
+    positions.par_chunks_mut(3).zip(records.par_chunks_exact(RECORD)).for_each(|(corners, r)| {
+        for (k, corner) in corners.iter_mut().enumerate() {
+            let f = |at: usize| f64::from(f32::from_le_bytes([r[at], r[at + 1], r[at + 2], r[at + 3]]));
+            let at = 12 + 12 * k;
+            *corner = Point3::new(f(at), f(at + 4), f(at + 8));
+        }
+    });
     soup(positions)
 }
 

@@ -226,3 +226,27 @@ fn extensions_decide_only_what_content_does_not() {
     assert_eq!(detect(&write::binary_stl(&cube()), Path::new("cube.obj")), Format::Stl);
     assert_eq!(detect(write::off(&cube()).as_bytes(), Path::new("cube.PLY")), Format::Off);
 }
+
+#[test]
+fn hostile_headers_are_errors_not_panics_or_huge_allocations() {
+    let huge =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\nproperty double x\n\
+                property double y\nproperty double z\nend_header\n";
+    let cases: [(&[u8], &str); 7] = [
+        (huge.as_bytes(), "a.ply"),
+        (b"ply\nformat binary_big_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n\
+           element face 1\nproperty list uint int vertex_indices\nend_header\n\xff\xff\xff\xff", "b.ply"),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n", "c.ply"),
+        (b"OFF\n18446744073709551615 18446744073709551615 0\n1 2 3\n", "d.off"),
+        (b"glTF\x02\x00\x00\x00\xff\xff\xff\xff", "e.glb"),
+        (b"{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [{\"mesh\": 7}]}", "f.gltf"),
+        (b"\x00\x01", "g.stl"),
+    ];
+    for (bytes, name) in cases {
+        let error = parse_bytes(bytes, Path::new(name)).expect_err(name);
+        assert!(
+            matches!(error, MeshError::Malformed { .. } | MeshError::NoFaces { .. }),
+            "{name}: {error:?}"
+        );
+    }
+}
