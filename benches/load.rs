@@ -20,11 +20,14 @@ use cutsim::mesh::{self, Mesh};
 
 const CAP_MB: u64 = 100_000;
 
+/// Writes the bytes of one file.
+type Writer<'a> = &'a dyn Fn() -> Vec<u8>;
+
 /// The icosphere in every format, written once; `(label, path)` with OBJ first.
 fn inputs(mesh: &Mesh) -> Vec<(&'static str, PathBuf)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-inputs");
     std::fs::create_dir_all(&dir).expect("target/ is writable");
-    let files: [(&str, &str, &dyn Fn() -> Vec<u8>); 8] = [
+    let files: [(&str, &str, Writer); 8] = [
         ("obj", "icosphere_8.obj", &|| write::obj(mesh)),
         ("stl_binary", "icosphere_8.stl", &|| write::binary_stl(mesh)),
         ("stl_ascii", "icosphere_8_ascii.stl", &|| write::ascii_stl(mesh).into_bytes()),

@@ -38,7 +38,7 @@ fn latin1_comments_names_and_mtllib_are_tolerated() {
 
 #[test]
 fn bare_usemtl_and_mtllib_are_ignored() {
-    let file = cube_with(b"mtllib\nusemtl\n", CUBE_VERTICES, &format!("usemtl\n{CUBE_FACES}"));
+    let file = cube_with(b"mtllib\nusemtl\n", CUBE_VERTICES, format!("usemtl\n{CUBE_FACES}"));
     assert!((volume_of(&file) - 1.0).abs() < 1e-15);
 }
 
@@ -102,7 +102,7 @@ fn windows_line_ends_and_trailing_comments() {
     let file = cube_with(
         b"# exported\r\n",
         &CUBE_VERTICES.replace('\n', " # corner\r\n"),
-        &CUBE_FACES.replace('\n', "\r\n"),
+        CUBE_FACES.replace('\n', "\r\n"),
     );
     assert!((volume_of(&file) - 1.0).abs() < 1e-15);
 }

@@ -117,7 +117,7 @@ fn gltf_draco_and_line_primitives_are_refused_with_the_fix() {
 fn glb_with(json: &serde_json::Value, glb: &[u8]) -> Vec<u8> {
     let (_, bin) = glb_parts(glb);
     let mut text = json.to_string().into_bytes();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let total = 12 + 8 + text.len() + 8 + bin.len();

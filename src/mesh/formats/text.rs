@@ -90,10 +90,8 @@ where
         .zip(firsts)
         .map(|((offset, chunk), first)| {
             let mut out = T::default();
-            let mut k = first;
-            for (at, line) in lines(chunk).filter(|(_, l)| is_content(l)) {
+            for (k, (at, line)) in (first..).zip(lines(chunk).filter(|(_, l)| is_content(l))) {
                 parse_line(k, line, &mut out).map_err(|reason| (offset + at, reason))?;
-                k += 1;
             }
             Ok(out)
         })

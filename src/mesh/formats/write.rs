@@ -142,10 +142,10 @@ pub fn glb(mesh: &Mesh, matrix: Option<[f32; 16]>) -> Vec<u8> {
         ]
     });
     let mut json = json.to_string().into_bytes();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
