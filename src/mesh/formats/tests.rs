@@ -115,7 +115,11 @@ fn gltf_draco_and_line_primitives_are_refused_with_the_fix() {
 
 /// A GLB with the JSON chunk replaced.
 fn glb_with(json: &serde_json::Value, glb: &[u8]) -> Vec<u8> {
-    let (_, bin) = glb_parts(glb);
+    glb_from(json, &glb_parts(glb).1)
+}
+
+/// A GLB of these chunks.
+fn glb_from(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut text = json.to_string().into_bytes();
     while !text.len().is_multiple_of(4) {
         text.push(b' ');
@@ -129,8 +133,41 @@ fn glb_with(json: &serde_json::Value, glb: &[u8]) -> Vec<u8> {
     out.extend_from_slice(&text);
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
+    out.extend_from_slice(bin);
     out
+}
+
+#[test]
+fn gltf_child_transforms_compose_and_strips_are_triangles() {
+    // A parent moves by (1, 0, 0), its child scales by 2: the cube lands on [1, 3] in x.
+    let (mut json, bin) = glb_parts(&write::glb(&cube(), None));
+    json["nodes"] = serde_json::json!([{ "children": [1], "translation": [1.0, 0.0, 0.0] }, { "mesh": 0, "scale": [2.0, 2.0, 2.0] }]);
+    let p = prepare(&parse_bytes(&glb_from(&json, &bin), Path::new("a.glb")).unwrap()).unwrap();
+    assert!((p.mass.volume - 8.0).abs() < 1e-12 && (p.mass.centroid.x - 2.0).abs() < 1e-12);
+
+    // A tetrahedron as one strip of six indices: four triangles, every edge used twice.
+    let mut bin = Vec::new();
+    for c in [0f32, 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1.] {
+        bin.extend_from_slice(&c.to_le_bytes());
+    }
+    for i in [0u32, 1, 2, 3, 0, 1] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    json["nodes"] = serde_json::json!([{ "mesh": 0 }]);
+    json["meshes"][0]["primitives"][0]["mode"] = 5.into();
+    json["buffers"][0]["byteLength"] = 72.into();
+    json["bufferViews"] = serde_json::json!([
+        { "buffer": 0, "byteOffset": 0, "byteLength": 48 },
+        { "buffer": 0, "byteOffset": 48, "byteLength": 24 }
+    ]);
+    json["accessors"][0]["count"] = 4.into();
+    json["accessors"][0]["min"] = serde_json::json!([0.0, 0.0, 0.0]);
+    json["accessors"][0]["max"] = serde_json::json!([1.0, 1.0, 1.0]);
+    json["accessors"][1]["count"] = 6.into();
+    let mesh = parse_bytes(&glb_from(&json, &bin), Path::new("strip.glb")).unwrap();
+    assert_eq!(mesh.triangles.len(), 4);
+    let p = prepare(&mesh).unwrap();
+    assert!(p.closed && (p.mass.volume - 1.0 / 6.0).abs() < 1e-15, "{:?}", p.mass.volume);
 }
 
 fn volume(bytes: &[u8], name: &str) -> f64 {
