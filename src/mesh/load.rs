@@ -63,7 +63,7 @@ fn kind_of(file_type: &std::fs::FileType) -> &'static str {
     {
         use std::os::unix::fs::FileTypeExt;
         if file_type.is_fifo() {
-            return "FIFO (named pipe)";
+            return "FIFO";
         }
         if file_type.is_socket() {
             return "socket";
@@ -128,7 +128,7 @@ mod tests {
             let fifo = dir.path().join("pipe.obj");
             let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
             assert!(made.success());
-            assert_eq!(read_mesh(&fifo, 10), Err(MeshError::NotRegular { kind: "FIFO (named pipe)" }));
+            assert_eq!(read_mesh(&fifo, 10), Err(MeshError::NotRegular { kind: "FIFO" }));
         }
     }
 }
