@@ -76,7 +76,8 @@ pub struct CutResult {
     pub volume_above: f64,
     /// Volume of `below`, file units³.
     pub volume_below: f64,
-    /// Triangles of one cap (both halves get the same, mirrored).
+    /// Triangles of one cap (both halves get the same, mirrored); they are the last this many
+    /// triangles of each half, which is how the scene export gives the cut face its own material.
     pub cap_triangles: usize,
     /// Area of one cap, file units².
     pub cap_area: f64,

@@ -16,7 +16,7 @@ use crate::mesh::PreparedMesh;
 use crate::path::{build_path, NeedlePath, PathOptions, TargetKind, ToolPose};
 use crate::plane::Plane;
 use crate::record::Row;
-use crate::report::export_robot;
+use crate::report::{export_robot, export_scene, ObjectScene, SceneMotion};
 use crate::robot::{
     track, Cell, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TURNTABLE,
 };
@@ -161,6 +161,15 @@ pub(crate) fn run_robot(
             ToolPose { tip: to_canonical * home_tip.tip, axis: home_tip.axis.map(|a| to_canonical * a) };
         let path = placed_path(&build_path(&loops, &normal, &home, &options), &placement);
         export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
+        let motion = SceneMotion {
+            robot: &robot,
+            path: &path,
+            tracking: &tracking,
+            table_centre: (settings.positioner == Positioner::Turntable).then_some(placement.centre),
+        };
+        let scene =
+            ObjectScene { object: &row.object, cut, to_robot: &|p| placement.apply(p), motion: Some(motion) };
+        export_scene(dir, &scene).map_err(|e| format!("{e:#}"))?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use crate::cut::{cut_mesh, LoopKind};
 use crate::mesh;
 use crate::plane::find_halving_plane;
 use crate::record::{without_negative_zeros, Row};
-use crate::report::export_cut;
+use crate::report::{export_cut, export_scene, ObjectScene};
 
 /// Evaluates the object in `path` under the name `object`.
 pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
@@ -78,6 +78,10 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     }
     if let Some(settings) = &config.robot {
         super::cell::run_robot(&prepared, &search.plane, &cut, settings, config.export_dir.as_deref(), row)?;
+    } else if let Some(dir) = &config.export_dir {
+        // Without the robot there is no placement: the scene stays in file coordinates.
+        let scene = ObjectScene { object: &row.object, cut: &cut, to_robot: &|p| *p, motion: None };
+        export_scene(dir, &scene).map_err(|e| format!("{e:#}"))?;
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ pub(crate) mod json;
 pub(crate) mod markdown;
 mod objects;
 pub(crate) mod plot;
+mod scene;
 pub(crate) mod thesis;
 
 use std::fs;
@@ -19,6 +20,7 @@ use anyhow::Context;
 use crate::record::RunRecord;
 
 pub(crate) use objects::{export_cut, export_robot};
+pub(crate) use scene::{export_scene, ObjectScene, SceneMotion};
 
 /// Turns a run into the bytes of one output file.
 pub(crate) trait Exporter {

@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+pub(crate) mod tools;
+
 use assert_cmd::Command;
 use serde_json::Value;
 

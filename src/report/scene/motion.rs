@@ -1,0 +1,218 @@
+//! The robot of a scene and its motion: the DH chain as joint and link nodes with the collision
+//! capsules as geometry, the turntable as a node the object hangs on, and one glTF animation whose
+//! keys are the executed waypoints at their `time_s`. The motion between waypoints is linear in
+//! joint space, and a LINEAR rotation channel about one fixed axis is linear in the angle as long as
+//! a step turns less than 180° (slerp takes the short way), so longer moves get extra keys.
+
+use gltf_json::mesh::Mode;
+use gltf_json::{Animation, Index, Node};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+
+use super::glb::{node, GlbWriter, Part};
+use super::shapes::capsule;
+use super::{colours, quaternion, to_f32, ObjectScene, SceneMotion, NEEDLE_DRAWN_RADIUS};
+use crate::robot::dh::JOINTS;
+use crate::robot::track::MotionRecord;
+
+/// Largest turn of any axis between two animation keys, radians.
+const MAX_KEY_STEP: f64 = std::f64::consts::FRAC_PI_2;
+
+/// Half height of the drawn turntable axis, metres.
+const TABLE_AXIS_HALF: f64 = 0.12;
+
+/// One animation key: seconds, the six arm joints and the table angle (radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Key {
+    pub(super) time: f64,
+    pub(super) angles: [f64; JOINTS + 1],
+}
+
+/// The animation keys of the executed waypoints (skipped targets have no pose), with extra keys
+/// so that no axis turns more than [`MAX_KEY_STEP`] between two, and times strictly increasing
+/// in `f32` as glTF asks (a waypoint at the time of the one before adds no key).
+pub(super) fn motion_keys(records: &[MotionRecord]) -> Vec<Key> {
+    let mut keys: Vec<Key> = Vec::new();
+    for record in records {
+        let Some(pose) = record.pose else { continue };
+        let mut angles = [pose.table; JOINTS + 1];
+        angles[..JOINTS].copy_from_slice(&pose.q);
+        let next = Key { time: record.time_s, angles };
+        let Some(last) = keys.last().copied() else {
+            keys.push(next);
+            continue;
+        };
+        let turn = (0..=JOINTS).map(|j| (next.angles[j] - last.angles[j]).abs()).fold(0.0, f64::max);
+        let steps = (turn / MAX_KEY_STEP).ceil().max(1.0) as usize;
+        for s in 1..=steps {
+            let f = s as f64 / steps as f64;
+            let key = Key {
+                time: last.time + (next.time - last.time) * f,
+                angles: std::array::from_fn(|j| last.angles[j] + (next.angles[j] - last.angles[j]) * f),
+            };
+            if key.time as f32 > keys[keys.len() - 1].time as f32 {
+                keys.push(key);
+            }
+        }
+    }
+    keys
+}
+
+fn rz(angle: f64) -> [f32; 4] {
+    quaternion(&UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle))
+}
+
+/// Adds the arm under `frame`, hangs `object` on the turntable (or straight under `frame`), and
+/// adds the animation.
+pub(super) fn add_robot_and_animation(
+    gltf: &mut GlbWriter,
+    frame: Index<Node>,
+    object: Index<Node>,
+    motion: &SceneMotion,
+    scene: &ObjectScene,
+) -> anyhow::Result<()> {
+    let robot = motion.robot;
+    let keys = motion_keys(&motion.tracking.records);
+    let start = keys.first().map_or_else(
+        || {
+            let mut angles = [0.0; JOINTS + 1];
+            angles[..JOINTS].copy_from_slice(&robot.home);
+            angles
+        },
+        |k| k.angles,
+    );
+    let links = gltf.material("robot_links", colours::LINKS);
+    let add_capsules = |gltf: &mut GlbWriter, parent: Index<Node>, frame_index: usize| {
+        for c in robot.capsules.iter().filter(|c| c.frame == frame_index) {
+            let (points, indices) = capsule(&c.a, &c.b, c.radius);
+            let points: Vec<[f32; 3]> = points.iter().map(to_f32).collect();
+            let positions = gltf.positions(&points);
+            let part = Part {
+                positions,
+                indices: Some(gltf.indices(&indices)),
+                material: links,
+                mode: Mode::Triangles,
+            };
+            let mesh = gltf.mesh(c.name, vec![part]);
+            let link = gltf.node(node(c.name, Some(mesh), None, None));
+            gltf.adopt(parent, link);
+        }
+    };
+
+    let base = gltf.node(node("irb120", None, None, None));
+    gltf.adopt(frame, base);
+    add_capsules(gltf, base, 0);
+    let mut parent = base;
+    let mut joint_nodes = Vec::with_capacity(JOINTS);
+    for (j, dh) in robot.chain.joints.iter().enumerate() {
+        let joint = gltf.node(node(&format!("joint_{}", j + 1), None, None, Some(rz(start[j] + dh.offset))));
+        gltf.adopt(parent, joint);
+        let twist = quaternion(&UnitQuaternion::from_axis_angle(&Vector3::x_axis(), dh.alpha));
+        let link = gltf.node(node(
+            &format!("link_{}", j + 1),
+            None,
+            Some([dh.a as f32, 0.0, dh.d as f32]),
+            Some(twist),
+        ));
+        gltf.adopt(joint, link);
+        add_capsules(gltf, link, j + 1);
+        joint_nodes.push(joint);
+        parent = link;
+    }
+    let (points, indices) =
+        capsule(&Point3::origin(), &Point3::new(0.0, 0.0, robot.tool_length), NEEDLE_DRAWN_RADIUS);
+    let points: Vec<[f32; 3]> = points.iter().map(to_f32).collect();
+    let positions = gltf.positions(&points);
+    let material = gltf.material("needle", colours::NEEDLE);
+    let part = Part { positions, indices: Some(gltf.indices(&indices)), material, mode: Mode::Triangles };
+    let mesh = gltf.mesh("needle", vec![part]);
+    let needle = gltf.node(node("needle", Some(mesh), None, None));
+    gltf.adopt(parent, needle);
+
+    // The table turns the object about the vertical through `centre`: T(c)·Rz(table)·T(−c).
+    let table = motion.table_centre.map(|centre| {
+        let table = gltf.node(node("turntable", None, Some(to_f32(&centre)), Some(rz(start[JOINTS]))));
+        let on_table =
+            gltf.node(node("on_turntable", None, Some(to_f32(&Point3::from(-centre.coords))), None));
+        gltf.adopt(frame, table);
+        gltf.adopt(table, on_table);
+        gltf.adopt(on_table, object);
+        let axis = gltf.positions(&[[0.0, 0.0, -TABLE_AXIS_HALF as f32], [0.0, 0.0, TABLE_AXIS_HALF as f32]]);
+        let material = gltf.material("turntable_axis", colours::INSIDE_LOOPS);
+        let mesh = gltf.mesh(
+            "turntable_axis",
+            vec![Part { positions: axis, indices: None, material, mode: Mode::Lines }],
+        );
+        let axis_node = gltf.node(node("turntable_axis", Some(mesh), None, None));
+        gltf.adopt(table, axis_node);
+        table
+    });
+    if table.is_none() {
+        gltf.adopt(frame, object);
+    }
+
+    if keys.len() >= 2 {
+        let times: Vec<f32> = keys.iter().map(|k| k.time as f32).collect();
+        let times = gltf.times(&times);
+        let mut animation = Animation {
+            name: Some(format!("{} motion", scene.object)),
+            channels: Vec::new(),
+            samplers: Vec::new(),
+            extensions: None,
+            extras: Default::default(),
+        };
+        for (j, (joint, dh)) in joint_nodes.iter().zip(&robot.chain.joints).enumerate() {
+            let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[j] + dh.offset)).collect();
+            gltf.rotation_channel(&mut animation, *joint, times, &rotations);
+        }
+        if let Some(table) = table {
+            let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[JOINTS])).collect();
+            gltf.rotation_channel(&mut animation, table, times, &rotations);
+        }
+        gltf.animation(animation);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Pose;
+
+    fn record(time_s: f64, q1: f64, table: f64) -> MotionRecord {
+        MotionRecord {
+            kind: "cut",
+            target: None,
+            pose: Some(Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], table }),
+            branch: None,
+            goal: None,
+            tip: None,
+            distance: None,
+            orientation_error_deg: None,
+            reason: None,
+            time_s,
+        }
+    }
+
+    #[test]
+    fn long_turns_get_extra_keys_and_times_strictly_increase() {
+        let skipped = MotionRecord { pose: None, ..record(1.0, 9.0, 9.0) };
+        let records = [
+            record(0.0, 0.0, 0.0),
+            skipped,
+            record(1.0, 3.0, 0.0),
+            record(1.0, 3.0, 0.0),
+            record(2.0, 3.0, -2.0),
+        ];
+        let keys = motion_keys(&records);
+        // 3 rad of q1 in two steps of 1.5, then 2 rad of the table in two steps of 1.
+        let times: Vec<f64> = keys.iter().map(|k| k.time).collect();
+        assert_eq!(times, [0.0, 0.5, 1.0, 1.5, 2.0]);
+        assert_eq!(keys[1].angles[0], 1.5);
+        assert_eq!(keys[3].angles[JOINTS], -1.0);
+        for pair in keys.windows(2) {
+            let turn =
+                (0..=JOINTS).map(|j| (pair[1].angles[j] - pair[0].angles[j]).abs()).fold(0.0, f64::max);
+            assert!(turn <= MAX_KEY_STEP);
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! External tools that some tests drive: Khronos' glTF-Validator (npm) and Debian's Chromium.
+//! A missing tool is installed, not skipped: npm packages into a cache under the target
+//! directory, system packages with apt-get when the tests run as root. A tool that cannot be
+//! installed fails the test with what to install.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+/// The validator version the tests pin (the npm package has only pre-release 2.0 builds).
+const GLTF_VALIDATOR: &str = "gltf-validator@2.0.0-dev.3.10";
+
+/// Whether `program` runs (`program --version` exits 0).
+fn runs(program: &str) -> bool {
+    Command::new(program).arg("--version").output().is_ok_and(|o| o.status.success())
+}
+
+fn is_root() -> bool {
+    Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+/// Installs Debian `packages` with apt-get, as root only.
+pub(crate) fn apt_install(packages: &[&str], why: &str) {
+    assert!(
+        is_root(),
+        "{why}: install {} (apt-get install {}) or run the tests as root",
+        packages.join(", "),
+        packages.join(" ")
+    );
+    let update = Command::new("apt-get").arg("update").status().expect("apt-get runs");
+    assert!(update.success(), "apt-get update failed");
+    let install = Command::new("apt-get")
+        .args(["install", "-y", "--no-install-recommends"])
+        .args(packages)
+        .env("DEBIAN_FRONTEND", "noninteractive")
+        .status()
+        .expect("apt-get runs");
+    assert!(install.success(), "apt-get install {} failed", packages.join(" "));
+}
+
+/// Node.js and npm, installed when missing.
+pub(crate) fn ensure_node() {
+    if !(runs("node") && runs("npm")) {
+        apt_install(&["nodejs", "npm"], "the glTF validator needs Node.js");
+    }
+}
+
+/// The cache of npm packages for the tests: `target/tmp/npm` (kept between runs).
+fn npm_cache() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("npm")
+}
+
+/// `node_modules/<name>` of the npm `package` (`name@version`), installed into the cache if missing.
+pub(crate) fn npm_package(package: &str) -> PathBuf {
+    let name = package.rsplit_once('@').map_or(package, |(name, _)| name);
+    let dir = npm_cache();
+    let installed = dir.join("node_modules").join(name);
+    if !installed.join("package.json").exists() {
+        ensure_node();
+        std::fs::create_dir_all(&dir).unwrap();
+        let status = Command::new("npm")
+            .args(["install", "--no-save", "--no-audit", "--no-fund", "--prefix"])
+            .arg(&dir)
+            .arg(package)
+            .status()
+            .expect("npm runs");
+        assert!(status.success(), "npm install {package} failed");
+    }
+    installed
+}
+
+/// Khronos' glTF-Validator's report on `glb` (its JSON: `issues.numErrors`, `issues.messages`…).
+pub(crate) fn run_gltf_validator(glb: &Path) -> Value {
+    let validator = npm_package(GLTF_VALIDATOR);
+    let script = "const v = require(process.argv[1]); const fs = require('fs');\
+        v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])), {maxIssues: 50})\
+        .then(r => console.log(JSON.stringify(r)), e => { console.error(e); process.exit(1); });";
+    let output =
+        Command::new("node").arg("-e").arg(script).arg(&validator).arg(glb).output().expect("node runs");
+    assert!(output.status.success(), "the validator failed: {}", String::from_utf8_lossy(&output.stderr));
+    serde_json::from_slice(&output.stdout).expect("the validator prints JSON")
+}
+
+/// Debian's Chromium, installed when missing.
+pub(crate) fn chromium() -> PathBuf {
+    for candidate in ["/usr/bin/chromium", "/usr/bin/chromium-browser"] {
+        if Path::new(candidate).exists() {
+            return candidate.into();
+        }
+    }
+    apt_install(&["chromium"], "the browser test needs Chromium");
+    PathBuf::from("/usr/bin/chromium")
+}

@@ -1,0 +1,261 @@
+//! `<object>.glb` as a viewer reads it: Khronos' glTF-Validator accepts it with no errors, the node
+//! chain of the arm animated to each key puts the needle tip where `joints.csv` says, the
+//! turntable node carries the cut targets to where the arm met them, and the caps and the skipped
+//! targets are their own primitives.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use common::tools::run_gltf_validator;
+use common::{cutsim, f, object, row, rows};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use serde_json::Value;
+
+/// A parsed GLB: its JSON and its binary chunk.
+struct Scene {
+    json: Value,
+    bin: Vec<u8>,
+}
+
+impl Scene {
+    fn read(path: &Path) -> Self {
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let glb = gltf::binary::Glb::from_slice(&bytes).expect("a GLB container");
+        let json = serde_json::from_slice(&glb.json).expect("GLB JSON");
+        Self { json, bin: glb.bin.expect("a BIN chunk").into_owned() }
+    }
+
+    /// The floats (or u32 indices) of accessor `index`, flattened.
+    fn floats(&self, index: usize) -> Vec<f64> {
+        let accessor = &self.json["accessors"][index];
+        let view = &self.json["bufferViews"][accessor["bufferView"].as_u64().unwrap() as usize];
+        let start = view["byteOffset"].as_u64().unwrap_or(0) as usize
+            + accessor["byteOffset"].as_u64().unwrap_or(0) as usize;
+        let width = match accessor["type"].as_str().unwrap() {
+            "SCALAR" => 1,
+            "VEC3" => 3,
+            "VEC4" => 4,
+            other => panic!("unexpected accessor type {other}"),
+        };
+        let n = accessor["count"].as_u64().unwrap() as usize * width;
+        let word = |i: usize| <[u8; 4]>::try_from(&self.bin[start + 4 * i..start + 4 * i + 4]).unwrap();
+        match accessor["componentType"].as_u64().unwrap() {
+            5126 => (0..n).map(|i| f32::from_le_bytes(word(i)) as f64).collect(),
+            5125 => (0..n).map(|i| u32::from_le_bytes(word(i)) as f64).collect(),
+            other => panic!("unexpected component type {other}"),
+        }
+    }
+
+    fn node_index(&self, name: &str) -> usize {
+        self.json["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n["name"] == name)
+            .unwrap_or_else(|| panic!("no node {name}"))
+    }
+
+    fn child(&self, parent: usize, name: &str) -> usize {
+        let index = self.node_index(name);
+        let children = self.json["nodes"][parent]["children"].as_array().expect("children");
+        assert!(
+            children.iter().any(|c| c.as_u64() == Some(index as u64)),
+            "{name} is not under node {parent}"
+        );
+        index
+    }
+
+    /// A node's rest transform (translation and rotation; cutsim writes no scale or matrix).
+    fn local(&self, index: usize) -> Isometry3<f64> {
+        let node = &self.json["nodes"][index];
+        assert!(node.get("scale").is_none() && node.get("matrix").is_none());
+        let t = node["translation"]
+            .as_array()
+            .map_or([0.0; 3], |t| std::array::from_fn(|k| t[k].as_f64().unwrap()));
+        let r = node["rotation"]
+            .as_array()
+            .map_or([0.0, 0.0, 0.0, 1.0], |r| std::array::from_fn(|k| r[k].as_f64().unwrap()));
+        Isometry3::from_parts(Translation3::new(t[0], t[1], t[2]), rotation(r))
+    }
+
+    /// Per animated node: key times and `[x, y, z, w]` rotations.
+    fn channels(&self) -> BTreeMap<usize, (Vec<f64>, Vec<[f64; 4]>)> {
+        let animation = &self.json["animations"][0];
+        animation["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                assert_eq!(c["target"]["path"], "rotation");
+                let sampler = &animation["samplers"][c["sampler"].as_u64().unwrap() as usize];
+                assert_eq!(sampler["interpolation"].as_str().unwrap_or("LINEAR"), "LINEAR");
+                let times = self.floats(sampler["input"].as_u64().unwrap() as usize);
+                let q = self.floats(sampler["output"].as_u64().unwrap() as usize);
+                let q = q.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+                (c["target"]["node"].as_u64().unwrap() as usize, (times, q))
+            })
+            .collect()
+    }
+
+    /// Primitives by material name, over every mesh.
+    fn primitives_by_material(&self) -> Vec<(String, Value)> {
+        let materials = &self.json["materials"];
+        let mut out = Vec::new();
+        for mesh in self.json["meshes"].as_array().unwrap() {
+            for p in mesh["primitives"].as_array().unwrap() {
+                let name =
+                    materials[p["material"].as_u64().unwrap() as usize]["name"].as_str().unwrap().to_string();
+                out.push((name, p.clone()));
+            }
+        }
+        out
+    }
+}
+
+fn rotation(r: [f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(r[3], r[0], r[1], r[2]))
+}
+
+/// `joints.csv` as rows of named cells.
+fn joints(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).expect("joints.csv");
+    let headers = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| headers.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
+        .collect()
+}
+
+fn num(row: &BTreeMap<String, String>, key: &str) -> f64 {
+    row[key].parse().unwrap_or(f64::NAN)
+}
+
+fn export(dir: &Path, mesh: &str, extra: &[&str]) {
+    let out = dir.join("results");
+    cutsim()
+        .args(["eval", "-q", "--tool-length", "0.15", "--export"])
+        .arg(dir)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .arg(object(mesh))
+        .assert()
+        .success();
+}
+
+#[test]
+fn the_bunny_scene_passes_the_khronos_validator() {
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "bunny.obj", &[]);
+    let report = run_gltf_validator(&dir.path().join("bunny.glb"));
+    assert_eq!(report["issues"]["numErrors"], 0, "{report:#}");
+}
+
+#[test]
+fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "bunny.obj", &[]);
+    let scene = Scene::read(&dir.path().join("bunny.glb"));
+    let channels = scene.channels();
+    assert_eq!(channels.len(), 6, "one channel per arm joint, no turntable");
+
+    // The chain irb120 → joint_1 → link_1 → … → link_6 → needle.
+    let base = scene.child(scene.node_index("robot_frame"), "irb120");
+    let mut chain = Vec::new();
+    let mut parent = base;
+    for j in 1..=6 {
+        let joint = scene.child(parent, &format!("joint_{j}"));
+        let link = scene.child(joint, &format!("link_{j}"));
+        chain.push((joint, link));
+        parent = link;
+    }
+    scene.child(parent, "needle");
+    let times = &channels[&chain[0].0].0;
+
+    let rows = joints(&dir.path().join("bunny.joints.csv"));
+    let mut checked = 0;
+    for r in rows.iter().filter(|r| !r["q1"].is_empty()) {
+        let time = num(r, "time_s") as f32 as f64;
+        let Some(key) = times.iter().position(|&t| t == time) else { continue };
+        let mut pose = scene.local(base);
+        for (joint, link) in &chain {
+            let (_, rotations) = &channels[joint];
+            pose = pose
+                * Isometry3::from_parts(Translation3::identity(), rotation(rotations[key]))
+                * scene.local(*link);
+        }
+        let tip = pose * Point3::new(0.0, 0.0, 0.15);
+        let written = Point3::new(num(r, "tip_x"), num(r, "tip_y"), num(r, "tip_z"));
+        assert!((tip - written).norm() < 2e-5, "row {}: tip {tip} vs joints.csv {written}", r["index"]);
+        checked += 1;
+    }
+    let posed = rows.iter().filter(|r| !r["q1"].is_empty()).count();
+    assert!(checked * 10 >= posed * 9, "only {checked} of {posed} waypoints have a key");
+
+    let metrics = rows_of(dir.path());
+    let bunny = row(&metrics, "bunny");
+    let primitives = scene.primitives_by_material();
+    let count = |name: &str| -> Vec<u64> {
+        primitives
+            .iter()
+            .filter(|(m, _)| m == name)
+            .map(|(_, p)| {
+                scene.json["accessors"][p["indices"].as_u64().unwrap() as usize]["count"].as_u64().unwrap()
+            })
+            .collect()
+    };
+    let caps = f(bunny, "cap_triangles") as u64;
+    assert_eq!(count("cut_face"), [3 * caps, 3 * caps], "each half's cap is its own primitive");
+    assert_eq!(count("skipped_targets"), [f(bunny, "skipped_targets") as u64]);
+    assert!(primitives.iter().any(|(m, p)| m == "cut_loops" && p["mode"] == 1));
+    assert!(primitives.iter().any(|(m, p)| m == "needle_path" && p["mode"] == 3));
+    assert!(primitives.iter().any(|(m, p)| m == "skipped_targets" && p["mode"] == 0));
+}
+
+fn rows_of(dir: &Path) -> Vec<Value> {
+    rows(&dir.join("results"))
+}
+
+#[test]
+fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "cube.obj", &["--positioner", "turntable"]);
+    let glb = dir.path().join("cube.glb");
+    assert_eq!(run_gltf_validator(&glb)["issues"]["numErrors"], 0);
+    let scene = Scene::read(&glb);
+    let channels = scene.channels();
+    assert_eq!(channels.len(), 7, "six joints and the table");
+    let table = scene.child(scene.node_index("robot_frame"), "turntable");
+    let on_table = scene.child(table, "on_turntable");
+    scene.child(on_table, "cube");
+    let (times, rotations) = &channels[&table];
+
+    let mut path = csv::Reader::from_path(dir.path().join("cube.path.csv")).unwrap();
+    let cut_points: Vec<Point3<f64>> = path
+        .records()
+        .map(Result::unwrap)
+        .filter(|r| &r[1] == "cut")
+        .map(|r| Point3::new(r[2].parse().unwrap(), r[3].parse().unwrap(), r[4].parse().unwrap()))
+        .collect();
+    let mut checked = 0;
+    let mut turned = 0;
+    for r in joints(&dir.path().join("cube.joints.csv"))
+        .iter()
+        .filter(|r| r["kind"] == "cut" && r["feasible"] == "true")
+    {
+        let time = num(r, "time_s") as f32 as f64;
+        let Some(key) = times.iter().position(|&t| t == time) else { continue };
+        let k: usize = r["cut_target"].parse().unwrap();
+        let place = scene.local(table).translation
+            * Isometry3::from_parts(Translation3::identity(), rotation(rotations[key]))
+            * scene.local(on_table);
+        let at = place * cut_points[k];
+        let target = Point3::new(num(r, "target_x"), num(r, "target_y"), num(r, "target_z"));
+        assert!((at - target).norm() < 2e-5, "cut target {k}: {at} vs {target}");
+        checked += 1;
+        turned += usize::from(num(r, "q7").abs() > 1e-6);
+    }
+    assert!(checked > 0 && turned > 0, "{checked} targets checked, {turned} at a turned table");
+}
