@@ -86,7 +86,10 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
         let bytes = format.exporter().serialize(&record)?;
         report::write_replacing(&dir.join(format.file_name()), &bytes)?;
     }
-    eprintln!("wrote report.md and plane_time.svg to {}", dir.display());
+    // The scenes of the run's `--export` folder, when it is still there.
+    let export_dir = record.config["export_dir"].as_str().map(PathBuf::from);
+    report::html::write_report(&record, &dir, export_dir.as_deref())?;
+    eprintln!("wrote report.md, plane_time.svg and report.html to {}", dir.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -147,6 +150,8 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let options =
         BatchOptions { jobs: args.jobs(), quiet: verbosity.quiet, save: &save, finished: &finished };
     let record = run_batch(&inputs, &config, &options)?;
+    // Once, at the end: the page embeds every exported scene, too much to rewrite per object.
+    report::html::write_report(&record, &out_dir, config.export_dir.as_deref())?;
     let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();
     for row in &failed {
         eprintln!("error: {}", row.error);

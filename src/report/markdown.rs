@@ -67,7 +67,7 @@ pub(crate) fn render(run: &RunRecord) -> String {
 
 /// The results table's columns, in order: the `Row` field and its header. The first five are the
 /// thesis' Table 4.1; a new column is one line here. Text columns are left-aligned, numbers right.
-const RESULT_COLUMNS: &[(&str, &str)] = &[
+pub(crate) const RESULT_COLUMNS: &[(&str, &str)] = &[
     ("object", "object"),
     ("triangles", "triangles"),
     ("plane_ms", "plane time [ms]"),
@@ -90,7 +90,7 @@ const RESULT_COLUMNS: &[(&str, &str)] = &[
 ];
 
 /// Columns holding text, which the table aligns left.
-const TEXT_COLUMNS: [&str; 3] = ["object", "status", "plane_method"];
+pub(crate) const TEXT_COLUMNS: [&str; 3] = ["object", "status", "plane_method"];
 
 fn results_table(out: &mut String, rows: &[Row]) {
     let headers: Vec<&str> = RESULT_COLUMNS.iter().map(|(_, header)| *header).collect();

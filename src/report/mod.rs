@@ -5,6 +5,7 @@
 //! A new format is one file here plus one arm in [`Format`].
 
 pub(crate) mod csv;
+pub(crate) mod html;
 pub(crate) mod json;
 pub(crate) mod markdown;
 mod objects;

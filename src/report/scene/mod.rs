@@ -41,7 +41,7 @@ pub(crate) mod colours {
     /// Skipped (infeasible) cut targets.
     pub(crate) const SKIPPED: [f32; 4] = [0.90, 0.05, 0.05, 1.0];
     /// The robot's link capsules, see-through so the cut stays visible.
-    pub(crate) const LINKS: [f32; 4] = [0.80, 0.80, 0.78, 0.45];
+    pub(crate) const LINKS: [f32; 4] = [0.35, 0.40, 0.48, 0.5];
     /// The needle.
     pub(crate) const NEEDLE: [f32; 4] = [0.15, 0.15, 0.15, 1.0];
 }

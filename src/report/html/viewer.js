@@ -1,0 +1,409 @@
+// cutsim's scene viewer: draws the .glb scenes that report.html embeds, with WebGL 2 and nothing
+// else. It reads only what cutsim writes: float positions, u32 indices, base colours, node
+// translations and rotations, and LINEAR rotation channels. Triangles get flat normals from screen
+// derivatives (the halves carry no normals); the camera orbits the object by dragging, zooms with
+// the wheel; the slider scrubs the motion and "gap" pulls the halves apart along the cut's normal
+// (for viewing only) so the cut face shows. `?t=SECONDS` in the page's address starts the motion
+// there, and `&paused` holds it.
+"use strict";
+(function () {
+  const V = {
+    sub: (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]],
+    add: (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]],
+    scale: (a, s) => [a[0] * s, a[1] * s, a[2] * s],
+    cross: (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+    dot: (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2],
+    norm: (a) => Math.hypot(a[0], a[1], a[2]),
+    unit: (a) => V.scale(a, 1 / (V.norm(a) || 1)),
+  };
+  // Column-major 4×4 matrices, as WebGL takes them.
+  const M = {
+    mul(a, b) {
+      const o = new Float32Array(16);
+      for (let c = 0; c < 4; c++)
+        for (let r = 0; r < 4; r++) {
+          let s = 0;
+          for (let k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
+          o[c * 4 + r] = s;
+        }
+      return o;
+    },
+    trs(t, q) {
+      const [x, y, z, w] = q;
+      return new Float32Array([
+        1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w), 0,
+        2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w), 0,
+        2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y), 0,
+        t[0], t[1], t[2], 1,
+      ]);
+    },
+    point(m, p) {
+      return [0, 1, 2].map((r) => m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
+    },
+    perspective(fovy, aspect, near, far) {
+      const f = 1 / Math.tan(fovy / 2), d = near - far;
+      return new Float32Array([f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) / d, -1, 0, 0, (2 * far * near) / d, 0]);
+    },
+    lookAt(eye, target, up) {
+      const z = V.unit(V.sub(eye, target)), x = V.unit(V.cross(up, z)), y = V.cross(z, x);
+      return new Float32Array([x[0], y[0], z[0], 0, x[1], y[1], z[1], 0, x[2], y[2], z[2], 0,
+        -V.dot(x, eye), -V.dot(y, eye), -V.dot(z, eye), 1]);
+    },
+  };
+
+  function slerp(a, b, f) {
+    let d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    const s = d < 0 ? -1 : 1;
+    d = Math.abs(d);
+    if (d > 0.9995) {
+      const q = a.map((v, i) => v + (s * b[i] - v) * f);
+      const n = Math.hypot(...q);
+      return q.map((v) => v / n);
+    }
+    const th = Math.acos(d), sa = Math.sin((1 - f) * th) / Math.sin(th), sb = (s * Math.sin(f * th)) / Math.sin(th);
+    return a.map((v, i) => v * sa + b[i] * sb);
+  }
+
+  function parseGlb(bytes) {
+    const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    if (dv.getUint32(0, true) !== 0x46546c67) throw new Error("not a GLB file");
+    const jsonLength = dv.getUint32(12, true);
+    const json = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLength)));
+    const binStart = 20 + jsonLength;
+    const binLength = dv.getUint32(binStart, true);
+    // A copy, so typed arrays over it start 4-byte aligned.
+    const bin = bytes.slice(binStart + 8, binStart + 8 + binLength).buffer;
+    return { json, bin };
+  }
+
+  const COMPONENTS = { SCALAR: 1, VEC3: 3, VEC4: 4 };
+  function accessor(doc, index) {
+    const a = doc.json.accessors[index], view = doc.json.bufferViews[a.bufferView];
+    const offset = (view.byteOffset || 0) + (a.byteOffset || 0), n = a.count * COMPONENTS[a.type];
+    return a.componentType === 5125 ? new Uint32Array(doc.bin, offset, n) : new Float32Array(doc.bin, offset, n);
+  }
+
+  const VERTEX = `#version 300 es
+  uniform mat4 uView, uProjection, uModel;
+  in vec3 aPosition;
+  out vec3 vWorld;
+  void main() {
+    vec4 world = uModel * vec4(aPosition, 1.0);
+    vWorld = world.xyz;
+    gl_Position = uProjection * uView * world;
+    gl_PointSize = 7.0;
+  }`;
+  const FRAGMENT = `#version 300 es
+  precision highp float;
+  uniform vec4 uColour;
+  uniform vec3 uEye;
+  uniform bool uLit;
+  in vec3 vWorld;
+  out vec4 colour;
+  void main() {
+    vec3 c = uColour.rgb;
+    if (uLit) {
+      vec3 n = normalize(cross(dFdx(vWorld), dFdy(vWorld)));
+      vec3 toEye = normalize(uEye - vWorld);
+      float key = abs(dot(n, toEye));
+      float sky = 0.5 + 0.5 * n.y;
+      c *= 0.25 + 0.6 * key + 0.2 * sky;
+    }
+    colour = vec4(c, uColour.a);
+  }`;
+
+  function program(gl) {
+    const compile = (type, text) => {
+      const s = gl.createShader(type);
+      gl.shaderSource(s, text);
+      gl.compileShader(s);
+      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
+      return s;
+    };
+    const p = gl.createProgram();
+    gl.attachShader(p, compile(gl.VERTEX_SHADER, VERTEX));
+    gl.attachShader(p, compile(gl.FRAGMENT_SHADER, FRAGMENT));
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+    const u = (name) => gl.getUniformLocation(p, name);
+    return { p, view: u("uView"), projection: u("uProjection"), model: u("uModel"), colour: u("uColour"), eye: u("uEye"), lit: u("uLit") };
+  }
+
+  class Viewer {
+    constructor(figure, bytes) {
+      this.figure = figure;
+      this.doc = parseGlb(bytes);
+      this.canvas = figure.querySelector("canvas");
+      const gl = (this.gl = this.canvas.getContext("webgl2", { antialias: true }));
+      if (!gl) throw new Error("this browser has no WebGL 2");
+      this.shader = program(gl);
+      this.upload();
+      this.animation();
+      this.frameCamera();
+      this.controls();
+      // `report.html?t=4.5` starts every view 4.5 s into its motion (`&paused` holds it there).
+      const query = new URLSearchParams(location.search);
+      this.time = Math.min(Math.max(parseFloat(query.get("t")) || 0, 0), this.duration);
+      this.playing = !query.has("paused");
+      this.play.textContent = this.playing ? "pause" : "play";
+      this.last = null;
+      requestAnimationFrame((t) => this.tick(t));
+    }
+
+    upload() {
+      const gl = this.gl, doc = this.doc, json = doc.json;
+      const buffers = new Map();
+      const buffer = (index, target) => {
+        if (!buffers.has(index)) {
+          const b = gl.createBuffer();
+          gl.bindBuffer(target, b);
+          gl.bufferData(target, accessor(doc, index), gl.STATIC_DRAW);
+          buffers.set(index, b);
+        }
+        return buffers.get(index);
+      };
+      const modes = [gl.POINTS, gl.LINES, gl.LINE_LOOP, gl.LINE_STRIP, gl.TRIANGLES];
+      this.meshes = (json.meshes || []).map((mesh) =>
+        mesh.primitives.map((prim) => {
+          const vao = gl.createVertexArray();
+          gl.bindVertexArray(vao);
+          gl.bindBuffer(gl.ARRAY_BUFFER, buffer(prim.attributes.POSITION, gl.ARRAY_BUFFER));
+          gl.enableVertexAttribArray(0);
+          gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
+          let count = json.accessors[prim.attributes.POSITION].count;
+          if (prim.indices !== undefined) {
+            gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, buffer(prim.indices, gl.ELEMENT_ARRAY_BUFFER));
+            count = json.accessors[prim.indices].count;
+          }
+          gl.bindVertexArray(null);
+          const material = json.materials[prim.material];
+          const colour = material.pbrMetallicRoughness.baseColorFactor || [1, 1, 1, 1];
+          return { vao, count, indexed: prim.indices !== undefined, mode: modes[prim.mode ?? 4], colour, name: material.name };
+        })
+      );
+      const legend = this.figure.querySelector(".legend");
+      if (legend) {
+        const seen = new Set();
+        for (const m of json.materials) {
+          if (seen.has(m.name)) continue;
+          seen.add(m.name);
+          const c = m.pbrMetallicRoughness.baseColorFactor.slice(0, 3).map((v) => Math.round(v * 255));
+          const item = document.createElement("span");
+          item.innerHTML = `<i style="background:rgb(${c})"></i>${m.name.replace(/_/g, " ")}`;
+          legend.appendChild(item);
+        }
+      }
+    }
+
+    animation() {
+      const json = this.doc.json;
+      this.channels = new Map();
+      this.duration = 0;
+      const animation = (json.animations || [])[0];
+      if (!animation) return;
+      for (const c of animation.channels) {
+        const s = animation.samplers[c.sampler];
+        const times = accessor(this.doc, s.input), values = accessor(this.doc, s.output);
+        this.channels.set(c.target.node, { times, values });
+        this.duration = Math.max(this.duration, times[times.length - 1]);
+      }
+    }
+
+    rotationAt(node, time) {
+      const ch = this.channels.get(node);
+      if (!ch) return this.doc.json.nodes[node].rotation || [0, 0, 0, 1];
+      const t = ch.times, n = t.length, q = (i) => Array.from(ch.values.subarray(4 * i, 4 * i + 4));
+      if (time <= t[0]) return q(0);
+      if (time >= t[n - 1]) return q(n - 1);
+      let lo = 0, hi = n - 1;
+      while (hi - lo > 1) {
+        const mid = (lo + hi) >> 1;
+        if (t[mid] <= time) lo = mid;
+        else hi = mid;
+      }
+      return slerp(q(lo), q(hi), (time - t[lo]) / (t[hi] - t[lo]));
+    }
+
+    // World matrix of every node at `time`.
+    pose(time) {
+      const json = this.doc.json, world = new Array(json.nodes.length);
+      const visit = (i, parent) => {
+        const node = json.nodes[i];
+        world[i] = M.mul(parent, M.trs(node.translation || [0, 0, 0], this.rotationAt(i, time)));
+        for (const c of node.children || []) visit(c, world[i]);
+      };
+      const identity = M.trs([0, 0, 0], [0, 0, 0, 1]);
+      for (const r of json.scenes[json.scene || 0].nodes) visit(r, identity);
+      return world;
+    }
+
+    // Each half's direction of travel for the gap: away from its cap, world frame at time 0.
+    halfDirections(world) {
+      const json = this.doc.json, out = new Map();
+      json.nodes.forEach((node, i) => {
+        if (node.mesh === undefined) return;
+        json.meshes[node.mesh].primitives.forEach((prim) => {
+          if (json.materials[prim.material].name !== "cut_face") return;
+          const p = accessor(this.doc, prim.attributes.POSITION), idx = accessor(this.doc, prim.indices);
+          let n = [0, 0, 0];
+          for (let k = 0; k < idx.length; k += 3) {
+            const v = [0, 1, 2].map((j) => M.point(world[i], [p[3 * idx[k + j]], p[3 * idx[k + j] + 1], p[3 * idx[k + j] + 2]]));
+            n = V.add(n, V.cross(V.sub(v[1], v[0]), V.sub(v[2], v[0])));
+          }
+          out.set(i, V.scale(V.unit(n), -1));
+        });
+      });
+      return out;
+    }
+
+    frameCamera() {
+      const json = this.doc.json, world = this.pose(0);
+      this.directions = this.halfDirections(world);
+      let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+      for (const i of this.directions.keys()) {
+        const a = json.accessors[json.meshes[json.nodes[i].mesh].primitives[0].attributes.POSITION];
+        for (const corner of [a.min, a.max]) {
+          const p = M.point(world[i], corner);
+          lo = lo.map((v, k) => Math.min(v, p[k]));
+          hi = hi.map((v, k) => Math.max(v, p[k]));
+        }
+      }
+      const object = isFinite(lo[0]) ? V.scale(V.add(lo, hi), 0.5) : [0.3, 0.3, 0];
+      const size = isFinite(lo[0]) ? V.norm(V.sub(hi, lo)) : 0.2;
+      // Between the object and the arm's shoulder, so both are in view.
+      this.target = V.add(object, V.scale(V.sub([0, 0.29, 0], object), 0.45));
+      this.distance = Math.max(6 * size, 1.1);
+      this.yaw = 0.3;
+      this.pitch = 0.3;
+    }
+
+    controls() {
+      const f = this.figure;
+      this.play = f.querySelector(".play");
+      this.scrub = f.querySelector(".scrub");
+      this.clock = f.querySelector(".clock");
+      this.gap = f.querySelector(".gap");
+      this.scrub.max = this.duration;
+      this.scrub.step = this.duration / 2000 || 0.001;
+      this.play.addEventListener("click", () => {
+        this.playing = !this.playing;
+        this.play.textContent = this.playing ? "pause" : "play";
+      });
+      this.scrub.addEventListener("input", () => {
+        this.time = parseFloat(this.scrub.value);
+        this.playing = false;
+        this.play.textContent = "play";
+      });
+      let drag = null;
+      this.canvas.addEventListener("pointerdown", (e) => {
+        drag = [e.clientX, e.clientY];
+        this.canvas.setPointerCapture(e.pointerId);
+      });
+      this.canvas.addEventListener("pointerup", () => (drag = null));
+      this.canvas.addEventListener("pointermove", (e) => {
+        if (!drag) return;
+        this.yaw -= (e.clientX - drag[0]) * 0.01;
+        this.pitch = Math.max(-1.5, Math.min(1.5, this.pitch + (e.clientY - drag[1]) * 0.01));
+        drag = [e.clientX, e.clientY];
+      });
+      this.canvas.addEventListener("wheel", (e) => {
+        e.preventDefault();
+        this.distance *= Math.exp(e.deltaY * 0.001);
+      }, { passive: false });
+    }
+
+    tick(now) {
+      if (this.last !== null && this.playing && this.duration > 0) {
+        this.time = (this.time + (now - this.last) / 1000) % this.duration;
+        this.scrub.value = this.time;
+      }
+      this.last = now;
+      this.clock.textContent = `${this.time.toFixed(2)} / ${this.duration.toFixed(2)} s`;
+      this.draw();
+      requestAnimationFrame((t) => this.tick(t));
+    }
+
+    draw() {
+      const gl = this.gl, s = this.shader, json = this.doc.json, canvas = this.canvas;
+      const width = canvas.clientWidth * devicePixelRatio, height = canvas.clientHeight * devicePixelRatio;
+      if (canvas.width !== width || canvas.height !== height) [canvas.width, canvas.height] = [width, height];
+      gl.viewport(0, 0, canvas.width, canvas.height);
+      gl.clearColor(0.97, 0.97, 0.96, 1);
+      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+      gl.enable(gl.DEPTH_TEST);
+      gl.useProgram(s.p);
+      const eye = V.add(this.target, V.scale([Math.cos(this.pitch) * Math.sin(this.yaw), Math.sin(this.pitch), Math.cos(this.pitch) * Math.cos(this.yaw)], this.distance));
+      gl.uniformMatrix4fv(s.view, false, M.lookAt(eye, this.target, [0, 1, 0]));
+      gl.uniformMatrix4fv(s.projection, false, M.perspective(0.7, canvas.width / canvas.height, 0.01, 20));
+      gl.uniform3fv(s.eye, eye);
+      const world = this.pose(this.time), gap = parseFloat(this.gap.value) / 2;
+      const items = [];
+      json.nodes.forEach((node, i) => {
+        if (node.mesh === undefined) return;
+        let model = world[i];
+        const d = this.directions.get(i);
+        if (d && gap > 0) model = M.mul(M.trs(V.scale(d, gap), [0, 0, 0, 1]), model);
+        for (const prim of this.meshes[node.mesh]) items.push({ model, prim });
+      });
+      // Opaque first, then the see-through links without writing depth.
+      items.sort((a, b) => (a.prim.colour[3] < 1) - (b.prim.colour[3] < 1));
+      for (const { model, prim } of items) {
+        const blend = prim.colour[3] < 1;
+        if (blend) {
+          gl.enable(gl.BLEND);
+          gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+          gl.depthMask(false);
+        }
+        gl.uniformMatrix4fv(s.model, false, model);
+        gl.uniform4fv(s.colour, prim.colour);
+        gl.uniform1i(s.lit, prim.mode === gl.TRIANGLES ? 1 : 0);
+        gl.bindVertexArray(prim.vao);
+        if (prim.indexed) gl.drawElements(prim.mode, prim.count, gl.UNSIGNED_INT, 0);
+        else gl.drawArrays(prim.mode, 0, prim.count);
+        if (blend) {
+          gl.disable(gl.BLEND);
+          gl.depthMask(true);
+        }
+      }
+      gl.bindVertexArray(null);
+    }
+  }
+
+  function decode(base64) {
+    const text = atob(base64), bytes = new Uint8Array(text.length);
+    for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+    return bytes;
+  }
+
+  for (const figure of document.querySelectorAll("figure.scene")) {
+    const data = document.getElementById(figure.dataset.glb);
+    try {
+      new Viewer(figure, decode(data.textContent.trim()));
+    } catch (e) {
+      figure.querySelector(".clock").textContent = `cannot show this scene: ${e.message}`;
+      console.error(e);
+    }
+  }
+
+  // Sortable tables: a click on a header sorts by that column (numbers by value), again to reverse.
+  for (const table of document.querySelectorAll("table.sortable")) {
+    table.querySelectorAll("th").forEach((th, column) => {
+      th.addEventListener("click", () => {
+        const body = table.tBodies[0], rows = Array.from(body.rows);
+        const ascending = th.dataset.order !== "asc";
+        table.querySelectorAll("th").forEach((h) => delete h.dataset.order);
+        th.dataset.order = ascending ? "asc" : "desc";
+        const key = (row) => {
+          const cell = row.cells[column], v = cell.dataset.value;
+          return v !== undefined ? parseFloat(v) : cell.textContent;
+        };
+        rows.sort((a, b) => {
+          const x = key(a), y = key(b);
+          const order = typeof x === "number" && typeof y === "number" ? (isNaN(x) - isNaN(y)) || x - y : String(x).localeCompare(String(y));
+          return ascending ? order : -order;
+        });
+        rows.forEach((r) => body.appendChild(r));
+      });
+    });
+  }
+})();

@@ -1,0 +1,166 @@
+//! `report.html` in a real browser: Debian's Chromium, headless, WebGL through SwiftShader, loads
+//! the report of the exported bunny from `file://`. The page must log nothing to the console (only
+//! Chromium's own GPU notes are allowed), its 3D view must show the halves' colours, the views
+//! held at two times of the motion (`?t=3&paused`, `?t=7&paused`) must differ, and so must the
+//! view held at 3 s and the one playing from there (`--virtual-time-budget` runs the page clock).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::tools::chromium;
+use common::{cutsim, object};
+
+/// An RGB screenshot.
+struct Shot {
+    width: usize,
+    height: usize,
+    rgb: Vec<u8>,
+}
+
+impl Shot {
+    fn read(path: &Path) -> Self {
+        let file = std::io::Cursor::new(std::fs::read(path).expect("a screenshot"));
+        let mut decoder = png::Decoder::new(file);
+        decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = decoder.read_info().expect("a PNG");
+        let mut buffer = vec![0; reader.output_buffer_size().expect("a sane size")];
+        let info = reader.next_frame(&mut buffer).expect("PNG pixels");
+        let channels = info.color_type.samples();
+        let (width, height) = (info.width as usize, info.height as usize);
+        let rgb =
+            buffer[..width * height * channels].chunks(channels).flat_map(|p| [p[0], p[1], p[2]]).collect();
+        Self { width, height, rgb }
+    }
+
+    fn pixel(&self, x: usize, y: usize) -> [u8; 3] {
+        let i = 3 * (y * self.width + x);
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    /// The 3D view: the rows and columns in which the viewer's clear colour (247, 247, 245, ±1)
+    /// fills long runs (the colour also occurs in single pixels of anti-aliased text).
+    fn canvas(&self) -> Option<(usize, usize, usize, usize)> {
+        let clear = |[r, g, b]: [u8; 3]| r.abs_diff(247) <= 1 && g.abs_diff(247) <= 1 && b.abs_diff(245) <= 1;
+        let rows: Vec<usize> = (0..self.height)
+            .filter(|&y| (0..self.width).filter(|&x| clear(self.pixel(x, y))).count() > 300)
+            .collect();
+        let columns: Vec<usize> = (0..self.width)
+            .filter(|&x| rows.iter().filter(|&&y| clear(self.pixel(x, y))).count() > 200)
+            .collect();
+        Some((*columns.first()?, *rows.first()?, *columns.last()?, *rows.last()?))
+    }
+
+    /// Writes the pixels of `area` as a PNG (the README's picture is one of these).
+    fn write_crop(&self, area: (usize, usize, usize, usize), path: &Path) {
+        let (x0, y0, x1, y1) = area;
+        let rgb: Vec<u8> = (y0..=y1).flat_map(|y| (x0..=x1).flat_map(move |x| self.pixel(x, y))).collect();
+        let file = std::fs::File::create(path).expect("the artefact folder is writable");
+        let mut encoder =
+            png::Encoder::new(std::io::BufWriter::new(file), (x1 - x0 + 1) as u32, (y1 - y0 + 1) as u32);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.write_header().and_then(|mut w| w.write_image_data(&rgb)).expect("a PNG is written");
+    }
+
+    fn count(&self, area: (usize, usize, usize, usize), like: impl Fn([u8; 3]) -> bool) -> usize {
+        let (x0, y0, x1, y1) = area;
+        (y0..=y1)
+            .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| like(self.pixel(x, y)))
+            .count()
+    }
+}
+
+/// The half above the plane is blue (0.25, 0.50, 0.90) under any light: blue well above red and green.
+fn like_above([r, g, b]: [u8; 3]) -> bool {
+    let (r, g, b) = (r as f64, g as f64, b as f64);
+    b > 60.0 && b > 1.25 * g && g > 1.4 * r
+}
+
+/// The half below is orange (0.95, 0.60, 0.15): red over green over blue, in those proportions.
+fn like_below([r, g, b]: [u8; 3]) -> bool {
+    let (r, g, b) = (r as f64, g as f64, b as f64);
+    r > 60.0 && g > 0.45 * r && g < 0.8 * r && b < 0.35 * r
+}
+
+/// Chromium's screenshot of `page` after `budget_ms` of page time, and what it logged.
+fn screenshot(page: &str, budget_ms: u32, out: &Path) -> String {
+    let output = Command::new(chromium())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--use-gl=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--window-size=1280,2600",
+        ])
+        .arg(format!("--virtual-time-budget={budget_ms}"))
+        .arg(format!("--screenshot={}", out.display()))
+        .arg(page)
+        .output()
+        .expect("chromium runs");
+    assert!(out.exists(), "no screenshot: {}", String::from_utf8_lossy(&output.stderr));
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// Console lines that are not Chromium's own notes about the software GPU.
+fn console_problems(log: &str) -> Vec<String> {
+    log.lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .filter(|l| !l.contains("GL Driver Message"))
+        .map(str::to_string)
+        .collect()
+}
+
+/// Where the screenshots stay after the run, for a look when the test fails.
+fn artefacts() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
+    let dir = tempfile::tempdir().unwrap();
+    let (export, results) = (dir.path().join("export"), dir.path().join("results"));
+    cutsim()
+        .args(["eval", "-q", "--export"])
+        .arg(&export)
+        .arg("--out")
+        .arg(&results)
+        .arg(object("bunny.obj"))
+        .assert()
+        .success();
+    let page = results.join("report.html");
+    let out = artefacts();
+    // Held at 3 s and at 7 s of the motion, then playing from 3 s.
+    let shots =
+        [("?t=3&paused", "bunny-3s.png"), ("?t=7&paused", "bunny-7s.png"), ("?t=3", "bunny-playing.png")];
+    let mut log = String::new();
+    for (query, name) in shots {
+        log += &screenshot(&format!("file://{}{query}", page.display()), 3000, &out.join(name));
+    }
+    assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
+
+    let [at3, at7, playing] = shots.map(|(_, name)| Shot::read(&out.join(name)));
+    let view = at3.canvas().expect("the 3D view is on the screenshot");
+    let (x0, y0, x1, y1) = view;
+    assert!(x1 - x0 > 600 && y1 - y0 > 400, "the 3D view is only {view:?}");
+    let (above, below) = (at3.count(view, like_above), at3.count(view, like_below));
+    assert!(above > 300 && below > 300, "the halves hardly show: {above} blue and {below} orange pixels");
+    at3.write_crop(view, &out.join("bunny-view.png"));
+    let differing = |other: &Shot| {
+        (y0..=y1)
+            .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| at3.pixel(x, y) != other.pixel(x, y))
+            .count()
+    };
+    let (scrubbed, played) = (differing(&at7), differing(&playing));
+    assert!(scrubbed > 200, "the frames at 3 s and 7 s differ in only {scrubbed} pixels");
+    assert!(played > 200, "playing from 3 s changed only {played} pixels: the motion does not advance");
+}
