@@ -2,7 +2,10 @@
 //! Figure 4.3), one series per plane method in the run plus the thesis' 13 published points.
 //! On log–log axes a power law `t ∝ N^k` is a straight line of slope `k`, so the plot shows at a
 //! glance whether a method scales like O(N) (the blind search) or better (the BVH root finder).
-//! plotters' SVG backend writes text as `<text>` elements and needs no font library for that.
+//! Our objects are points only, each labelled with its name (and a hover `<title>`): a line through
+//! them in triangle order would zig-zag wherever objects share a triangle count. The thesis'
+//! series keeps its line, as in its figure. plotters' SVG backend writes text as `<text>` elements
+//! and needs no font library for that.
 
 use std::collections::BTreeMap;
 
@@ -36,19 +39,22 @@ impl Exporter for PlaneTimePlot {
     }
 }
 
-/// `(triangles, plane ms)` per plane method, each sorted by triangle count. Points that a log
-/// axis cannot show (zero or missing time) are left out.
-pub(crate) fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<(f64, f64)>> {
-    let mut series: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+/// One timed object: triangles, plane ms and its name.
+pub(crate) type TimedObject = (f64, f64, String);
+
+/// The timed objects per plane method, each sorted by triangle count, then name. Points that a
+/// log axis cannot show (zero or missing time) are left out.
+pub(crate) fn series_by_method(run: &RunRecord) -> BTreeMap<String, Vec<TimedObject>> {
+    let mut series: BTreeMap<String, Vec<TimedObject>> = BTreeMap::new();
     for row in &run.objects {
         if let (Some(method), Some(triangles), Some(ms)) = (&row.plane_method, row.triangles, row.plane_ms) {
             if triangles > 0 && ms > 0.0 && ms.is_finite() {
-                series.entry(method.clone()).or_default().push((triangles as f64, ms));
+                series.entry(method.clone()).or_default().push((triangles as f64, ms, row.object.clone()));
             }
         }
     }
     for points in series.values_mut() {
-        points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        points.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.2.cmp(&b.2)));
     }
     series
 }
@@ -58,8 +64,9 @@ pub(crate) fn render(run: &RunRecord) -> anyhow::Result<String> {
     let ours = series_by_method(run);
     let thesis: Vec<(f64, f64)> =
         THESIS_TABLE_4_1.iter().map(|row| (row.triangles as f64, row.plane_ms)).collect();
-    let all = ours.values().flatten().chain(&thesis);
-    let (x_range, y_range) = decade_ranges(all);
+    let all: Vec<(f64, f64)> =
+        ours.values().flatten().map(|p| (p.0, p.1)).chain(thesis.iter().copied()).collect();
+    let (x_range, y_range) = decade_ranges(all.iter());
 
     let mut svg = String::new();
     {
@@ -82,18 +89,20 @@ pub(crate) fn render(run: &RunRecord) -> anyhow::Result<String> {
             .y_label_formatter(&|y| tick_label(*y))
             .draw()?;
 
-        let mut draw = |name: &str, points: &[(f64, f64)], colour: RGBColor| {
-            chart
-                .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
-            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
-            anyhow::Ok(())
-        };
         for (i, (method, points)) in ours.iter().enumerate() {
-            draw(method, points, PALETTE[i % PALETTE.len()])?;
+            let colour = PALETTE[i % PALETTE.len()];
+            chart
+                .draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, colour.filled())))?
+                .label(method)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+            let font = ("sans-serif", 11).into_font().color(&colour);
+            chart.draw_series(points.iter().map(|p| Text::new(p.2.clone(), (p.0, p.1), font.clone())))?;
         }
-        draw(THESIS_SERIES, &thesis, THESIS_COLOUR)?;
+        chart
+            .draw_series(LineSeries::new(thesis.iter().copied(), THESIS_COLOUR.stroke_width(2)))?
+            .label(THESIS_SERIES)
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], THESIS_COLOUR.stroke_width(2)));
+        chart.draw_series(thesis.iter().map(|&p| Circle::new(p, 4, THESIS_COLOUR.filled())))?;
 
         chart
             .configure_series_labels()
@@ -104,7 +113,26 @@ pub(crate) fn render(run: &RunRecord) -> anyhow::Result<String> {
             .draw()?;
         root.present()?;
     }
-    Ok(svg)
+    // Hover labels: our points are the first circles drawn, in series order.
+    let labels = ours.values().flatten().map(|p| format!("{}: {} triangles, {} ms", p.2, p.0, p.1));
+    Ok(with_titles(&svg, labels))
+}
+
+/// `svg` with the `n`-th `<circle …/>` given the `n`-th label as its `<title>`.
+fn with_titles(svg: &str, labels: impl Iterator<Item = String>) -> String {
+    let mut out = String::with_capacity(svg.len());
+    let mut rest = svg;
+    for label in labels {
+        let Some(start) = rest.find("<circle") else { break };
+        let Some(end) = rest[start..].find("/>").map(|e| start + e) else { break };
+        out.push_str(&rest[..end]);
+        out.push_str("><title>");
+        out.push_str(&label.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;"));
+        out.push_str("</title></circle>");
+        rest = &rest[end + 2..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// `10`, `0.1`, `1000`: shortest form, no `10.0`.
@@ -158,18 +186,51 @@ mod tests {
             assert!(svg.contains(text), "no {text:?} in the SVG");
         }
         assert!(svg.contains("<text"));
-        // 13 thesis points, and one point per timed object of ours.
+        // 13 thesis points, one per timed object of ours and a legend mark per method.
         let circles = svg.matches("<circle").count();
-        assert_eq!(circles, 13 + 4);
+        assert_eq!(circles, 13 + 4 + 2);
+        assert_eq!(svg.matches("<title>").count(), 4, "each of our points has a hover label");
+        // Points only for ours: the one line through more than two points is the thesis' 13.
+        let long_lines: Vec<usize> = svg
+            .split("<polyline")
+            .skip(1)
+            .map(|line| {
+                line.split("points=\"")
+                    .nth(1)
+                    .unwrap_or("")
+                    .split('"')
+                    .next()
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .count()
+            })
+            .filter(|&points| points > 2)
+            .collect();
+        assert_eq!(long_lines, [13]);
     }
 
     #[test]
-    fn series_are_sorted_by_triangles() {
+    fn series_are_sorted_by_triangles_then_name() {
         let series = series_by_method(&sample_run());
         assert_eq!(series.keys().collect::<Vec<_>>(), ["box", "exact"]);
         let exact = &series["exact"];
-        assert!(exact.windows(2).all(|w| w[0].0 <= w[1].0));
+        assert!(exact.windows(2).all(|w| w[0].0 < w[1].0 || (w[0].0 == w[1].0 && w[0].2 <= w[1].2)));
         assert_eq!(exact.len(), 3);
+    }
+
+    #[test]
+    fn every_object_point_is_named_in_the_svg() {
+        let run = sample_run();
+        let svg = render(&run).unwrap();
+        for points in series_by_method(&run).values() {
+            for p in points {
+                assert!(
+                    svg.contains(&format!(">{}<", p.2)) || svg.contains(&format!("\n{}\n", p.2)),
+                    "no label {}",
+                    p.2
+                );
+            }
+        }
     }
 
     #[test]
