@@ -125,10 +125,15 @@ pub(crate) struct ReportArgs {
     /// The metrics.json of an `eval` run.
     pub(crate) metrics: PathBuf,
 
-    /// Directory (created if missing) for report.md and plane_time.svg. Default: beside the
-    /// metrics file.
+    /// Directory (created if missing) for report.md, plane_time.svg and report.html. Default:
+    /// beside the metrics file.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+
+    /// The run's `--export` folder: report.html embeds its `<object>.glb` scenes. Default: none,
+    /// so the page has no 3D views.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) scenes: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

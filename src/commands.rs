@@ -86,9 +86,7 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
         let bytes = format.exporter().serialize(&record)?;
         report::write_replacing(&dir.join(format.file_name()), &bytes)?;
     }
-    // The scenes of the run's `--export` folder, when it is still there.
-    let export_dir = record.config["export_dir"].as_str().map(PathBuf::from);
-    report::html::write_report(&record, &dir, export_dir.as_deref())?;
+    report::html::write_report(&record, &dir, args.scenes.as_deref())?;
     eprintln!("wrote report.md, plane_time.svg and report.html to {}", dir.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -259,3 +259,30 @@ fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
     }
     assert!(checked > 0 && turned > 0, "{checked} targets checked, {turned} at a turned table");
 }
+
+#[test]
+fn report_html_embeds_the_exported_scenes_from_eval_and_from_report() {
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "cube.obj", &[]);
+    let glb = std::fs::read(dir.path().join("cube.glb")).unwrap();
+    let embedded = base64::Engine::encode(&base64::engine::general_purpose::STANDARD, &glb);
+    let page = std::fs::read_to_string(dir.path().join("results/report.html")).unwrap();
+    assert!(page.contains(&embedded), "eval --export embeds cube.glb");
+
+    let again = dir.path().join("again");
+    let metrics = dir.path().join("results/metrics.json");
+    cutsim().arg("report").arg(&metrics).arg("--out").arg(&again).assert().success();
+    let page = std::fs::read_to_string(again.join("report.html")).unwrap();
+    assert!(!page.contains("<figure class=\"scene\""), "no scenes without --scenes");
+    cutsim()
+        .arg("report")
+        .arg(&metrics)
+        .arg("--out")
+        .arg(&again)
+        .arg("--scenes")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let page = std::fs::read_to_string(again.join("report.html")).unwrap();
+    assert!(page.contains(&embedded), "report --scenes embeds cube.glb");
+}
