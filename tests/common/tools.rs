@@ -31,7 +31,7 @@ pub(crate) fn apt_install(packages: &[&str], why: &str) {
     let update = Command::new("apt-get").arg("update").status().expect("apt-get runs");
     assert!(update.success(), "apt-get update failed");
     let install = Command::new("apt-get")
-        .args(["install", "-y", "--no-install-recommends"])
+        .args(["install", "-y"])
         .args(packages)
         .env("DEBIAN_FRONTEND", "noninteractive")
         .status()

@@ -130,7 +130,8 @@
   }
 
   class Viewer {
-    constructor(figure, bytes) {
+    // `state` carries time, play and camera over from a view that was stopped off screen.
+    constructor(figure, bytes, state) {
       this.figure = figure;
       this.doc = parseGlb(bytes);
       this.canvas = figure.querySelector("canvas");
@@ -145,6 +146,7 @@
       const query = new URLSearchParams(location.search);
       this.time = Math.min(Math.max(parseFloat(query.get("t")) || 0, 0), this.duration);
       this.playing = !query.has("paused");
+      if (state) Object.assign(this, state);
       this.play.textContent = this.playing ? "pause" : "play";
       this.last = null;
       requestAnimationFrame((t) => this.tick(t));
@@ -312,7 +314,22 @@
       }, { passive: false });
     }
 
+    // Frees the WebGL context (browsers keep only about 16) and the controls' listeners; returns
+    // what a new view of this figure should continue from.
+    stop() {
+      this.stopped = true;
+      const lose = this.gl.getExtension("WEBGL_lose_context");
+      if (lose) lose.loseContext();
+      this.canvas.replaceWith(this.canvas.cloneNode(false));
+      const caption = this.figure.querySelector(".controls");
+      caption.replaceWith(caption.cloneNode(true));
+      this.figure.querySelector(".legend").textContent = "";
+      const { time, playing, yaw, pitch, distance } = this;
+      return { time, playing, yaw, pitch, distance };
+    }
+
     tick(now) {
+      if (this.stopped) return;
       if (this.last !== null && this.playing && this.duration > 0) {
         this.time = (this.time + (now - this.last) / 1000) % this.duration;
         this.scrub.value = this.time;
@@ -375,15 +392,26 @@
     return bytes;
   }
 
-  for (const figure of document.querySelectorAll("figure.scene")) {
-    const data = document.getElementById(figure.dataset.glb);
-    try {
-      new Viewer(figure, decode(data.textContent.trim()));
-    } catch (e) {
-      figure.querySelector(".clock").textContent = `cannot show this scene: ${e.message}`;
-      console.error(e);
+  // A view runs only while its figure is on (or near) the screen: a report of many objects would
+  // otherwise ask for more WebGL contexts than a browser keeps alive.
+  const views = new Map();
+  const observer = new IntersectionObserver((entries) => {
+    for (const entry of entries) {
+      const figure = entry.target, view = views.get(figure);
+      if (entry.isIntersecting && !view?.viewer) {
+        try {
+          const bytes = view?.bytes ?? decode(document.getElementById(figure.dataset.glb).textContent.trim());
+          views.set(figure, { bytes, viewer: new Viewer(figure, bytes, view?.state) });
+        } catch (e) {
+          figure.querySelector(".clock").textContent = `cannot show this scene: ${e.message}`;
+          console.error(e);
+        }
+      } else if (!entry.isIntersecting && view?.viewer) {
+        views.set(figure, { bytes: view.bytes, state: view.viewer.stop() });
+      }
     }
-  }
+  }, { rootMargin: "300px" });
+  for (const figure of document.querySelectorAll("figure.scene")) observer.observe(figure);
 
   // Sortable tables: a click on a header sorts by that column (numbers by value), again to reverse.
   for (const table of document.querySelectorAll("table.sortable")) {
