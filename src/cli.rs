@@ -40,14 +40,14 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
     /// Evaluate every object: load, repair, halving plane, cut, needle path and CCD tracking by the
-    /// IRB 120; write results/metrics.{csv,json}, report.md and plane_time.svg.
+    /// IRB 120; write results/metrics.{csv,json}, report.md, plane_time.svg and report.html.
     Eval(EvalArgs),
     /// Cut one object and write its two closed halves and loops (the `eval --export` files).
     Cut(CutArgs),
     /// Write procedural test objects (closed, outward OBJ) of shape families that vary dimension,
     /// curvature and convexity.
     Generate(GenerateArgs),
-    /// Rewrite report.md and plane_time.svg from a metrics.json.
+    /// Rewrite report.md, plane_time.svg and report.html from a metrics.json.
     Report(ReportArgs),
     /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
     Check(CheckArgs),
@@ -201,14 +201,16 @@ pub(crate) struct EvalArgs {
     pub(crate) jobs: Option<u64>,
 
     /// Directory (created if missing) for metrics.csv, metrics.json, report.md and plane_time.svg,
-    /// rewritten after every finished object.
+    /// rewritten after every finished object, and report.html, written at the end (with a 3D view
+    /// of every scene --export wrote).
     #[arg(long, default_value = "results")]
     pub(crate) out: PathBuf,
 
     /// Also write per object into DIR (created if missing): the two closed halves
     /// (<object>.above.obj, .below.obj, file coordinates), the cut loops (.loops.csv), the needle
     /// path (.path.csv, robot frame) and the joints per target (.joints.csv: q1..q6 rad, target,
-    /// tip = FK of the joints, distance).
+    /// tip = FK of the joints, distance), and the glTF scene (.glb: halves, cut, path and the arm
+    /// with its motion, robot frame; open it in a browser's glTF viewer or Blender).
     #[arg(long, value_name = "DIR")]
     pub(crate) export: Option<PathBuf>,
 
