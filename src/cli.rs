@@ -41,14 +41,14 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
     /// Evaluate every object: load, repair, halving plane, cut, needle path and CCD tracking by the
-    /// IRB 120; write results/metrics.{csv,json}, report.md and plane_time.svg.
+    /// IRB 120; write results/metrics.{csv,json}, report.md, plane_time.svg and report.html.
     Eval(EvalArgs),
     /// Cut one object and write its two closed halves and loops (the `eval --export` files).
     Cut(CutArgs),
     /// Write procedural test objects (closed, outward OBJ) of shape families that vary dimension,
     /// curvature and convexity.
     Generate(GenerateArgs),
-    /// Rewrite report.md and plane_time.svg from a metrics.json.
+    /// Rewrite report.md, plane_time.svg and report.html from a metrics.json.
     Report(ReportArgs),
     /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
     Check(CheckArgs),
@@ -129,10 +129,15 @@ pub(crate) struct ReportArgs {
     /// The metrics.json of an `eval` run.
     pub(crate) metrics: PathBuf,
 
-    /// Directory (created if missing) for report.md and plane_time.svg. Default: beside the
-    /// metrics file.
+    /// Directory (created if missing) for report.md, plane_time.svg and report.html. Default:
+    /// beside the metrics file.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+
+    /// The run's `--export` folder: report.html embeds its `<object>.glb` scenes. Default: none,
+    /// so the page has no 3D views.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) scenes: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -241,7 +246,8 @@ pub(crate) struct EvalArgs {
 
     /// Directory (created if missing) for metrics.jsonl and metrics.csv (a line appended per
     /// finished object), metrics.json, report.md and plane_time.svg (rewritten every few seconds
-    /// and at the end, when all files are written in input order). One eval at a time per folder.
+    /// and at the end, when all files are written in input order), and report.html, written at
+    /// the end (with a 3D view of every scene --export wrote). One eval at a time per folder.
     #[arg(long, default_value = "results")]
     pub(crate) out: PathBuf,
 
@@ -258,7 +264,8 @@ pub(crate) struct EvalArgs {
     /// Also write per object into DIR (created if missing): the two closed halves
     /// (<object>.above.obj, .below.obj, file coordinates), the cut loops (.loops.csv), the needle
     /// path (.path.csv, robot frame) and the joints per target (.joints.csv: q1..q6 rad, target,
-    /// tip = FK of the joints, distance).
+    /// tip = FK of the joints, distance), and the glTF scene (.glb: halves, cut, path and the arm
+    /// with its motion, robot frame; open it in a browser's glTF viewer or Blender).
     #[arg(long, value_name = "DIR")]
     pub(crate) export: Option<PathBuf>,
 

@@ -90,7 +90,8 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
         let bytes = format.exporter().serialize(&record)?;
         report::write_replacing(&dir.join(format.file_name()), &bytes)?;
     }
-    eprintln!("wrote report.md and plane_time.svg to {}", dir.display());
+    report::html::write_report(&record, &dir, args.scenes.as_deref())?;
+    eprintln!("wrote report.md, plane_time.svg and report.html to {}", dir.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -126,6 +127,7 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
     let lock = FolderLock::acquire(&args.out)?;
     report::remove_stale_temporaries(lock.dir());
     report::write_all(&merged, lock.dir())?;
+    report::html::write_report(&merged, lock.dir(), None)?;
     let failed = merged.objects.iter().filter(|r| r.status == Status::Error).count();
     eprintln!(
         "merged {} ({} failed) from {}{}; results in {}",
@@ -200,6 +202,8 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
         BatchOptions { jobs: args.jobs(), quiet: verbosity.quiet, reuse: &reuse, finished: &finished };
     let outcome = run_batch(&inputs, &config, run, output, &options)?;
     let record = outcome.record;
+    // Once, at the end: the page embeds every exported scene, too much to rewrite per object.
+    report::html::write_report(&record, &args.out, config.export_dir.as_deref())?;
     let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();
     for row in &failed {
         eprintln!("error: {}", row.error);

@@ -7,6 +7,7 @@
 //! A new format is one file here plus one arm in [`Format`].
 
 pub(crate) mod csv;
+pub(crate) mod html;
 mod journal;
 pub(crate) mod json;
 pub(crate) mod jsonl;
@@ -15,6 +16,7 @@ pub(crate) mod markdown;
 mod objects;
 mod output;
 pub(crate) mod plot;
+mod scene;
 pub(crate) mod thesis;
 
 use std::fs;
@@ -26,6 +28,7 @@ use crate::record::RunRecord;
 pub(crate) use lock::FolderLock;
 pub(crate) use objects::{export_cut, export_robot};
 pub(crate) use output::RunOutput;
+pub(crate) use scene::{export_scene, ObjectScene, SceneMotion};
 
 /// Turns a run into the bytes of one output file.
 pub(crate) trait Exporter {
