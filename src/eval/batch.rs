@@ -139,7 +139,7 @@ pub(crate) fn run_batch(
     let in_order = |rows: &[Option<Row>]| rows.iter().flatten().cloned().collect::<Vec<Row>>();
     pool.install(|| {
         inputs.par_iter().enumerate().try_for_each(|(i, input)| -> Result<()> {
-            let identity = identify(&input.path).ok();
+            let identity = identify(&input.path, config.max_input_mb.saturating_mul(1_000_000)).ok();
             let reused = (options.reuse)(input, identity.as_ref());
             let was_reused = reused.is_some();
             let row = reused.unwrap_or_else(|| {

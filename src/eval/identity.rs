@@ -16,8 +16,14 @@ pub(crate) struct InputIdentity {
     pub sha256: String,
 }
 
-/// Reads `path` once and returns its size and SHA-256.
-pub(crate) fn identify(path: &Path) -> io::Result<InputIdentity> {
+/// Reads `path` once and returns its size and SHA-256. Only regular files of at most `max_bytes`
+/// are read: opening a FIFO would block until a writer comes, and a file over the input cap is
+/// refused by the load without being read, so it is not read here either.
+pub(crate) fn identify(path: &Path, max_bytes: u64) -> io::Result<InputIdentity> {
+    let metadata = std::fs::metadata(path)?;
+    if !metadata.is_file() || metadata.len() > max_bytes {
+        return Err(io::Error::other("not a regular file within the input cap"));
+    }
     let mut file = File::open(path)?;
     let mut hasher = Sha256::new();
     let mut buffer = vec![0u8; 1 << 16];
@@ -45,10 +51,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("abc.obj");
         std::fs::write(&path, "abc").unwrap();
-        let identity = identify(&path).unwrap();
+        let identity = identify(&path, u64::MAX).unwrap();
         assert_eq!(identity.bytes, 3);
         // FIPS 180-2, appendix B.1.
         assert_eq!(identity.sha256, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-        assert!(identify(&dir.path().join("absent.obj")).is_err());
+        assert!(identify(&dir.path().join("absent.obj"), u64::MAX).is_err());
+        // Over the cap, or not a regular file (a directory here): no identity, nothing read.
+        assert!(identify(&path, 2).is_err());
+        assert!(identify(dir.path(), u64::MAX).is_err());
     }
 }
