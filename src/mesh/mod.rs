@@ -3,6 +3,7 @@
 
 use nalgebra::Point3;
 
+mod buffer;
 mod error;
 pub(crate) mod load;
 pub(crate) mod obj;

@@ -42,7 +42,7 @@ pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
 /// Prepares a raw mesh (see the module docs).
 pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
-    let (mut mesh, welded) = weld(raw);
+    let (mut mesh, welded) = weld(raw)?;
     if mesh.triangles.is_empty() {
         return Err(MeshError::AllDegenerate { dropped: welded.degenerate + welded.duplicate });
     }

@@ -279,7 +279,7 @@ mod tests {
             p.y += 1.0;
         }
         let mesh = crate::mesh::test_shapes::merge(&[a, b]);
-        let (mesh, _) = crate::mesh::weld::weld(&mesh);
+        let (mesh, _) = crate::mesh::weld::weld(&mesh).unwrap();
         let t = analyse(&mesh);
         assert_eq!(t.non_manifold_edges, 1);
         assert!(t.is_closed());

@@ -3,12 +3,16 @@
 //! *nearly* equal are counted, not merged: merging them would move geometry. Triangles that use a
 //! vertex twice or have exactly zero area are dropped, and so are repeated copies of a triangle
 //! (two copies facing opposite ways cancel, so both go).
+//!
+//! Every grouping here sorts instead of hashing: a sort of the keys costs O(n log n) whatever the
+//! keys are, while a hash table fed keys that collide (a file can be made of them) costs O(n²).
+//! The keys carry their original index, so the parallel sort's order is fully determined.
 
 use nalgebra::Point3;
-use rayon::slice::ParallelSliceMut;
-use rustc_hash::FxHashMap as HashMap;
+use rayon::prelude::*;
 
-use super::Mesh;
+use super::buffer::{buffer, filled};
+use super::{Mesh, MeshError};
 
 /// What welding changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -28,72 +32,94 @@ pub(crate) struct WeldReport {
 pub(crate) const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 
 /// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices.
-pub(crate) fn weld(mesh: &Mesh) -> (Mesh, WeldReport) {
+pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, WeldReport), MeshError> {
     let mut report = WeldReport::default();
-    let key = |p: &Point3<f64>| p.coords.map(|c| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() });
-    // FxHash: a fast, deterministic hash for keys that come from the file, not from an attacker.
-    let mut first_index: HashMap<_, u32> = HashMap::default();
-    first_index.reserve(mesh.positions.len());
-    let mut remap = Vec::with_capacity(mesh.positions.len());
-    let mut positions = Vec::with_capacity(mesh.positions.len());
-    for p in &mesh.positions {
-        let next = positions.len() as u32;
-        let index = *first_index.entry(key(p)).or_insert(next);
-        if index == next {
+    let (positions, remap) = merge_identical_positions(&mesh.positions, &mut report)?;
+    let triangles = distinct_triangles(&mesh.triangles, &remap, &positions, &mut report)?;
+    let mut welded = compact(positions, triangles);
+    report.near_duplicates = count_near_duplicates(&welded.positions)?;
+    welded.positions.shrink_to_fit();
+    Ok((welded, report))
+}
+
+/// The distinct positions in order of first appearance, and each input position's index among them.
+fn merge_identical_positions(
+    input: &[Point3<f64>],
+    report: &mut WeldReport,
+) -> Result<(Vec<Point3<f64>>, Vec<u32>), MeshError> {
+    let bits = |c: f64| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() };
+    let mut keys: Vec<([u64; 3], u32)> = buffer(input.len(), "vertex keys")?;
+    keys.par_extend(input.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)));
+    keys.par_sort_unstable();
+    // Each position's first copy in the file (the smallest index of its group).
+    let mut first: Vec<u32> = filled(input.len(), 0, "vertex map")?;
+    for group in keys.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, i) in group {
+            first[i as usize] = group[0].1;
+        }
+    }
+    drop(keys);
+    let mut positions = buffer(input.len(), "welded positions")?;
+    let mut remap: Vec<u32> = filled(input.len(), 0, "vertex map")?;
+    for (i, p) in input.iter().enumerate() {
+        let f = first[i] as usize;
+        if f == i {
+            remap[i] = positions.len() as u32;
             positions.push(*p);
         } else {
+            // The first copy comes earlier, so its new index is already known.
+            remap[i] = remap[f];
             report.welded += 1;
         }
-        remap.push(index);
     }
+    Ok((positions, remap))
+}
 
-    // Keep each distinct vertex triple once, with the net orientation of its copies.
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len());
-    let mut seen: HashMap<[u32; 3], (usize, i32)> = HashMap::default();
-    seen.reserve(mesh.triangles.len());
-    for t in &mesh.triangles {
+/// The welded triangles without degenerate ones, each distinct vertex triple once, in the order
+/// of its first copy, facing the way the majority of its copies face (none if they cancel).
+fn distinct_triangles(
+    input: &[[u32; 3]],
+    remap: &[u32],
+    positions: &[Point3<f64>],
+    report: &mut WeldReport,
+) -> Result<Vec<[u32; 3]>, MeshError> {
+    let mut proper: Vec<[u32; 3]> = buffer(input.len(), "triangles")?;
+    for t in input {
         let t = t.map(|i| remap[i as usize]);
         let [a, b, c] = t.map(|i| positions[i as usize]);
-        if t[0] == t[1]
-            || t[1] == t[2]
-            || t[0] == t[2]
-            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
         {
             report.degenerate += 1;
+        } else {
+            proper.push(t);
+        }
+    }
+    let mut keys: Vec<([u32; 3], u32)> = buffer(proper.len(), "triangle keys")?;
+    keys.par_extend(proper.par_iter().enumerate().map(|(k, &t)| (sort3(t).0, k as u32)));
+    keys.par_sort_unstable();
+    // Per distinct triple: its first copy and the orientation it ends with, if any.
+    let mut verdict: Vec<Option<[u32; 3]>> = filled(proper.len(), None, "triangle map")?;
+    for group in keys.chunk_by(|a, b| a.0 == b.0) {
+        let first = group[0].1 as usize;
+        if group.len() == 1 {
+            verdict[first] = Some(proper[first]);
             continue;
         }
-        let (sorted, parity) = sort3(t);
-        match seen.get_mut(&sorted) {
-            Some((_, net)) => {
+        report.duplicate += group.len() - 1;
+        let net: i32 = group.iter().map(|&(_, k)| sort3(proper[k as usize]).1).sum();
+        let (_, parity) = sort3(proper[first]);
+        let [a, b, c] = group[0].0;
+        verdict[first] = match net {
+            0 => {
                 report.duplicate += 1;
-                *net += parity;
+                None
             }
-            None => {
-                seen.insert(sorted, (triangles.len(), parity));
-                triangles.push(t);
-            }
-        }
+            _ if net.signum() == parity => Some(proper[first]),
+            _ if net > 0 => Some([a, b, c]),
+            _ => Some([a, c, b]),
+        };
     }
-    if report.duplicate > 0 {
-        // A triangle survives once if its copies do not cancel, facing the majority's way.
-        let mut keep = vec![true; triangles.len()];
-        for (sorted, (i, net)) in &seen {
-            let (_, parity) = sort3(triangles[*i]);
-            if *net == 0 {
-                keep[*i] = false;
-                report.duplicate += 1;
-            } else if net.signum() != parity {
-                let [a, b, c] = *sorted;
-                triangles[*i] = if *net > 0 { [a, b, c] } else { [a, c, b] };
-            }
-        }
-        let mut k = keep.iter();
-        triangles.retain(|_| *k.next().unwrap_or(&true));
-    }
-    let mut welded = compact(positions, triangles);
-    report.near_duplicates = count_near_duplicates(&welded.positions);
-    welded.positions.shrink_to_fit();
-    (welded, report)
+    Ok(verdict.into_iter().flatten().collect())
 }
 
 /// Sorted vertex triple and +1/−1 for whether the cyclic order matches the sorted one.
@@ -129,32 +155,40 @@ pub(crate) fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>)
     Mesh::new(kept, triangles)
 }
 
-/// Counts positions within `NEAR_DUPLICATE_TOLERANCE × diagonal` of another one (sweep along x).
-fn count_near_duplicates(positions: &[Point3<f64>]) -> usize {
+/// Counts positions within `NEAR_DUPLICATE_TOLERANCE × diagonal` of another one. Positions are
+/// sorted into cubic cells of that size; a position's near neighbours lie in its own cell or the
+/// 26 around it, found by binary search along the sorted cells. No coordinate is special, so a
+/// face that is an axis-aligned grid (thousands of positions sharing an x) costs what any face does.
+fn count_near_duplicates(positions: &[Point3<f64>]) -> Result<usize, MeshError> {
     let (lo, hi) = super::volume::bounding_box(positions);
     let tol = NEAR_DUPLICATE_TOLERANCE * (hi - lo).norm();
-    if tol == 0.0 {
-        return 0;
+    if tol == 0.0 || !tol.is_finite() {
+        return Ok(0);
     }
-    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
-    order.par_sort_unstable_by(|&a, &b| {
-        positions[a as usize].x.total_cmp(&positions[b as usize].x).then(a.cmp(&b))
-    });
-    let mut near = vec![false; positions.len()];
-    for (k, &i) in order.iter().enumerate() {
-        let p = positions[i as usize];
-        for &j in &order[k + 1..] {
-            let q = positions[j as usize];
-            if q.x - p.x > tol {
-                break;
-            }
-            if (q - p).norm() <= tol {
-                near[i as usize] = true;
-                near[j as usize] = true;
-            }
-        }
-    }
-    near.iter().filter(|&&n| n).count()
+    let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as i64);
+    let mut cells: Vec<([i64; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
+    cells.par_extend(positions.par_iter().enumerate().map(|(i, p)| {
+        let c = cell_of(p);
+        ([c.x, c.y, c.z], i as u32)
+    }));
+    cells.par_sort_unstable();
+    let near = cells
+        .par_iter()
+        .filter(|&&(cell, i)| {
+            let p = positions[i as usize];
+            let [x, y, z] = cell;
+            (-1..=1).any(|dx| {
+                (-1..=1).any(|dy| {
+                    let from = cells.partition_point(|&(c, _)| c < [x + dx, y + dy, z - 1]);
+                    cells[from..]
+                        .iter()
+                        .take_while(|&&(c, _)| c <= [x + dx, y + dy, z + 1])
+                        .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol)
+                })
+            })
+        })
+        .count();
+    Ok(near)
 }
 
 #[cfg(test)]
@@ -178,7 +212,7 @@ mod tests {
             p(-0.0, 0., 0.),
         ];
         let triangles = vec![[0, 1, 2], [3, 4, 5], [6, 1, 2], [0, 0, 1]];
-        let (mesh, report) = weld(&Mesh::new(positions, triangles));
+        let (mesh, report) = weld(&Mesh::new(positions, triangles)).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(mesh.triangles.len(), 2);
         assert_eq!(report, WeldReport { welded: 3, near_duplicates: 0, degenerate: 1, duplicate: 1 });
@@ -187,7 +221,7 @@ mod tests {
     #[test]
     fn opposite_copies_cancel() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.)];
-        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]]));
+        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
         assert!(mesh.triangles.is_empty());
         assert_eq!(report.duplicate, 2);
     }
@@ -195,8 +229,21 @@ mod tests {
     #[test]
     fn near_duplicates_are_counted_not_merged() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.), p(1e-12, 0., 0.)];
-        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]]));
+        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]])).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(report.near_duplicates, 2);
+    }
+
+    #[test]
+    fn near_duplicates_are_found_across_cells_of_a_grid() {
+        // A 30 × 30 axis-aligned grid plus two near copies: one just across a cell boundary of
+        // its original, one at a tolerance and a half (not near).
+        let mut positions: Vec<Point3<f64>> =
+            (0..900).map(|k| p(f64::from(k % 30), f64::from(k / 30), 0.0)).collect();
+        let diagonal = (29.0f64 * 29.0 * 2.0).sqrt();
+        let tol = NEAR_DUPLICATE_TOLERANCE * diagonal;
+        positions.push(p(3.0 - 0.5 * tol, 4.0, 0.0));
+        positions.push(p(7.0, 8.0 + 1.5 * tol, 0.0));
+        assert_eq!(count_near_duplicates(&positions).unwrap(), 2);
     }
 }
