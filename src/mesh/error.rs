@@ -35,7 +35,9 @@ pub enum MeshError {
     #[error("{shells} shell(s) cannot be oriented consistently (a Möbius-like surface); such a surface bounds no solid")]
     NonOrientable { shells: usize },
     /// A mesh-sized buffer could not be allocated.
-    #[error("not enough memory for the {what} ({bytes} bytes); split the mesh or evaluate it on a larger machine")]
+    #[error(
+        "not enough memory for the {what} ({bytes} bytes); split the mesh or evaluate it on a larger machine"
+    )]
     OutOfMemory { what: &'static str, bytes: usize },
     /// A boundary loop that hole filling cannot close.
     #[error("a hole cannot be closed: {reason}; close the mesh in a modelling tool")]

@@ -4,7 +4,9 @@
 
 use std::path::Path;
 
-use super::repair::{fill_holes, orient_by_nesting};
+use super::nesting::orient_by_nesting;
+use super::repair::fill_holes;
+use super::t_junction::split_t_junctions;
 use super::topology::{analyse, orient_consistently};
 use super::volume::{mass_properties, MassProperties};
 use super::weld::{weld, NEAR_DUPLICATE_TOLERANCE};
@@ -80,7 +82,18 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
 
     // Turning triangles changes edge directions, so closedness is known only after it.
     let closed = if orientation.flipped == 0 { topology.is_closed() } else { analyse(&mesh).is_closed() };
-    let topology = if closed {
+    let mut topology = topology;
+    if !closed {
+        let inserted = split_t_junctions(&mut mesh);
+        if inserted > 0 {
+            repaired = true;
+            warnings.push(format!(
+                "split edges at {inserted} T-junctions (vertices lying on another face's edge)"
+            ));
+            topology = analyse(&mesh);
+        }
+    }
+    let topology = if closed || topology.is_closed() {
         topology
     } else {
         let lengths = fill_holes(&mut mesh).map_err(|reason| MeshError::HoleNotClosable { reason })?;
@@ -103,17 +116,16 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     if !nesting.flipped.is_empty() {
         repaired = true;
         warnings.push(format!(
-            "turned shell(s) {} to face {}",
-            list(&nesting.flipped.iter().map(|s| s + 1).collect::<Vec<_>>()),
-            "the way their nesting requires (outer shells out, cavities in)"
+            "turned {} to face the way their nesting requires (outer shells out, cavities in)",
+            counted(&nesting.flipped.iter().map(|s| s + 1).collect::<Vec<_>>(), "shell", "shells")
         ));
     }
     if !nesting.crossing.is_empty() {
         let pairs: Vec<String> =
             nesting.crossing.iter().map(|(a, b)| format!("{}&{}", a + 1, b + 1)).collect();
         warnings.push(format!(
-            "shells {} cross each other: their overlap is counted twice in the volume",
-            pairs.join(", ")
+            "{} cross each other: their overlap is counted twice in the volume",
+            counted(&pairs, "the pair of shells", "pairs of shells")
         ));
     }
 
@@ -144,12 +156,27 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     })
 }
 
-/// "3, 4 and 12".
-fn list(values: &[usize]) -> String {
-    let text: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+/// How many items a list names in full; the rest are counted. A warning stays one readable
+/// sentence (and a CSV cell stays far below spreadsheet limits) however many shells a file has.
+const NAMED: usize = 6;
+
+/// "3, 4 and 12", or "3, 4, 12, 15, 20, 21 and 994 more".
+fn list<T: std::fmt::Display>(values: &[T]) -> String {
+    let text: Vec<String> = values.iter().take(NAMED).map(|v| v.to_string()).collect();
+    if values.len() > NAMED {
+        return format!("{} and {} more", text.join(", "), values.len() - NAMED);
+    }
     match text.split_last() {
         Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
         _ => text.join(""),
+    }
+}
+
+/// "shell 3", "2 shells (3 and 7)", "1000 shells (1, 3, 5, 7, 9, 11 and 994 more)".
+fn counted<T: std::fmt::Display>(values: &[T], one: &str, many: &str) -> String {
+    match values {
+        [only] => format!("{one} {only}"),
+        _ => format!("{} {many} ({})", values.len(), list(values)),
     }
 }
 
@@ -201,5 +228,27 @@ mod tests {
             vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
         );
         assert!(matches!(prepare(&mesh), Err(MeshError::ZeroVolume { .. })), "{:?}", prepare(&mesh).err());
+    }
+
+    #[test]
+    fn warnings_name_a_few_and_count_the_rest() {
+        // 600 separate inward cubes: every shell is turned, and one warning says so briefly.
+        let cubes: Vec<Mesh> = (0..600)
+            .map(|k| {
+                let lo = nalgebra::Point3::new(2.0 * f64::from(k % 30), 2.0 * f64::from(k / 30), 0.0);
+                let mut m =
+                    crate::mesh::test_shapes::box_mesh(lo, lo + nalgebra::Vector3::new(1.0, 1.0, 1.0));
+                m.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+                m
+            })
+            .collect();
+        let p = prepare(&crate::mesh::test_shapes::merge(&cubes)).unwrap();
+        let turned = p.warnings.iter().find(|w| w.starts_with("turned 600 shells")).expect("a turn warning");
+        assert_eq!(
+            turned,
+            "turned 600 shells (1, 2, 3, 4, 5, 6 and 594 more) to face the way their nesting requires \
+             (outer shells out, cavities in)"
+        );
+        assert!(p.warnings.iter().all(|w| w.len() <= 1000), "{:?}", p.warnings);
     }
 }

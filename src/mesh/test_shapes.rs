@@ -93,3 +93,21 @@ pub(crate) fn uv_sphere(centre: Point3<f64>, radius: f64, segments: u32) -> Mesh
     }
     Mesh::new(positions, triangles)
 }
+
+/// `count` thin plates (1 × 1 × 0.004) in a row along x, 0.02 apart, each turned 45° about y:
+/// disjoint, but every plate's box overlaps those of about 35 neighbours, and their faces are
+/// parallel, so crossing tests meet determinants that are zero up to rounding.
+pub(crate) fn tilted_plates(count: u32) -> Mesh {
+    let turn =
+        nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::y_axis(), std::f64::consts::FRAC_PI_4);
+    let plates: Vec<Mesh> = (0..count)
+        .map(|k| {
+            let mut plate = box_mesh(Point3::new(-0.5, -0.5, -0.002), Point3::new(0.5, 0.5, 0.002));
+            for p in &mut plate.positions {
+                *p = turn * *p + nalgebra::Vector3::new(0.02 * f64::from(k), 0.0, 0.0);
+            }
+            plate
+        })
+        .collect();
+    merge(&plates)
+}

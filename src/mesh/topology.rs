@@ -173,26 +173,33 @@ pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orien
     report
 }
 
-/// The boundary of an open mesh as closed vertex loops, each following its unmatched half-edges
-/// (so a cap that closes it must run the other way). Fails if the unmatched half-edges do not
-/// chain into loops.
-pub(crate) fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
+/// The half-edges no opposite half-edge matches, as `(triangle, from, to)`, in order of their
+/// undirected edge. Where an edge is used more often one way than the other, the excess ones.
+pub(crate) fn boundary_half_edges(mesh: &Mesh) -> Vec<(u32, u32, u32)> {
     let edges = sorted_half_edges(mesh);
-    let mut unmatched: Vec<(u32, u32)> = Vec::new();
+    let mut unmatched = Vec::new();
     for group in edge_groups(&edges) {
         let (mut forward, mut backward) = (Vec::new(), Vec::new());
-        for (_, h) in group {
-            let (a, b) = half_edge_ends(mesh, *h);
+        for &(_, h) in group {
+            let (a, b) = half_edge_ends(mesh, h);
             if a < b {
-                forward.push((a, b));
+                forward.push((h / 3, a, b));
             } else {
-                backward.push((a, b));
+                backward.push((h / 3, a, b));
             }
         }
         let excess = if forward.len() > backward.len() { forward } else { backward };
         let matched = group.len() - excess.len();
         unmatched.extend(excess.into_iter().skip(matched));
     }
+    unmatched
+}
+
+/// The boundary of an open mesh as closed vertex loops, each following its unmatched half-edges
+/// (so a cap that closes it must run the other way). Fails if the unmatched half-edges do not
+/// chain into loops.
+pub(crate) fn boundary_loops(mesh: &Mesh) -> Result<Vec<Vec<u32>>, String> {
+    let unmatched = boundary_half_edges(mesh).into_iter().map(|(_, a, b)| (a, b)).collect();
     // The smallest end vertex first: any choice closes the loops, this one is deterministic.
     chain_loops(unmatched, |_, _, _| 0)
 }

@@ -87,7 +87,10 @@ fn distinct_triangles(
     for t in input {
         let t = t.map(|i| remap[i as usize]);
         let [a, b, c] = t.map(|i| positions[i as usize]);
-        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
+        if t[0] == t[1]
+            || t[1] == t[2]
+            || t[0] == t[2]
+            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
         {
             report.degenerate += 1;
         } else {
