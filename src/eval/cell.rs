@@ -13,7 +13,7 @@ use super::placement::{search_placement, NeedleTarget, PlacementOptions, SearchO
 use super::{Placement, PlacementMode, Positioner, RobotSettings};
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
-use crate::path::{build_path, NeedlePath, PathOptions, TargetKind, ToolPose};
+use crate::path::{build_path, check_target_count, NeedlePath, PathOptions, TargetKind, ToolPose};
 use crate::plane::Plane;
 use crate::record::Row;
 use crate::report::export_robot;
@@ -71,6 +71,7 @@ pub(crate) fn run_robot(
     let loops = fixed.canonical_loops(&cut.loops);
     // The canonical frame keeps the file's axes, so the plane normal is the same in it.
     let normal = plane.normal;
+    check_target_count(&loops, settings.spacing)?;
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
     let probe = build_path(&loops, &normal, &ToolPose { tip: Point3::origin(), axis: None }, &options);
     let targets = cut_targets(&probe);

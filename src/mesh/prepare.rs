@@ -131,9 +131,10 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
 
     let mass = mass_properties(&mesh);
     let (lo, hi) = super::volume::bounding_box(&mesh.positions);
-    let scale = (hi - lo).norm();
-    // Written so that a NaN volume is refused too.
-    let has_volume = mass.volume.abs() > 1e-12 * scale * scale * scale;
+    let extent = hi - lo;
+    // Relative to the box's own volume, so that a long thin bar (1 × 1e-7 × 1e-7) is a solid while
+    // a flat surface (a box of no volume) is not. Written so that a NaN volume is refused too.
+    let has_volume = mass.volume.abs() > 1e-12 * extent.x * extent.y * extent.z;
     if !has_volume {
         return Err(MeshError::ZeroVolume { volume: mass.volume });
     }

@@ -72,6 +72,34 @@ pub const DEFAULT_CLEARANCE: f64 = 0.03;
 /// the plane so the transit passes over it: 0.10 m clears an object scaled to 0.15 m.
 pub const DEFAULT_LIFT: f64 = 0.10;
 
+/// The most cut targets one object may have. The loops' length follows the object's size (it is
+/// scaled to `--size`), so this bounds `size / spacing`: at the default 0.15 m and 5 mm a section
+/// has about a hundred targets, and the bound allows a spacing a thousand times finer. Past it a
+/// path would take minutes and gigabytes for no more information.
+pub const MAX_CUT_TARGETS: usize = 100_000;
+
+/// Refuses a spacing that would put more than [`MAX_CUT_TARGETS`] on these loops, before any is
+/// made; the message names the flag and the smallest spacing that would do.
+pub fn check_target_count(loops: &[CutLoop], spacing: f64) -> Result<(), String> {
+    let cut = loops.iter().filter(|l| l.kind != LoopKind::Inside);
+    let length: f64 = cut
+        .map(|l| {
+            (0..l.points.len())
+                .map(|i| (l.points[(i + 1) % l.points.len()] - l.points[i]).norm())
+                .sum::<f64>()
+        })
+        .sum();
+    let planned = length / spacing;
+    if planned.is_finite() && planned <= MAX_CUT_TARGETS as f64 {
+        return Ok(());
+    }
+    Err(format!(
+        "--spacing {spacing} m would put about {planned:.3e} cut targets on this object's {length:.4} m of cut \
+         loops (at most {MAX_CUT_TARGETS}); use --spacing {:.2e} or more",
+        length / MAX_CUT_TARGETS as f64
+    ))
+}
+
 /// How targets are made from loops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathOptions {
@@ -331,5 +359,15 @@ mod tests {
             opts.clearance,
             epsilon = 1e-12
         );
+    }
+
+    #[test]
+    fn a_spacing_that_would_make_millions_of_targets_is_refused() {
+        let l = CutLoop { points: square(Point3::origin(), 0.05, true), kind: LoopKind::Outer, solid: 0 };
+        assert!(check_target_count(std::slice::from_ref(&l), 0.005).is_ok());
+        let err = check_target_count(std::slice::from_ref(&l), 1e-7).unwrap_err();
+        assert!(err.starts_with("--spacing 0.0000001 m would put about 4.000e6 cut targets"), "{err}");
+        assert!(err.ends_with("use --spacing 4.00e-6 or more"), "{err}");
+        assert!(check_target_count(&[l], 0.0).is_err());
     }
 }
