@@ -224,19 +224,27 @@ fn touching_verdict(mesh: &Mesh, a: &Shell, b: &Shell, span: f64) -> (bool, bool
     (false, a_in > 0 || b_in > 0)
 }
 
-/// Points on the shell's surface to test against another shell: up to 64 corners spread over its
-/// triangle list, each nudged toward its triangle's centroid so the ray starts inside a face.
+/// Points of the shell to test against another shell: up to 64 spread over its triangle list,
+/// each a corner nudged toward its triangle's centroid, then just inside the shell's own solid
+/// (a millionth of its size), so that a point on a face another shell only touches is not taken
+/// for a point inside that shell.
 fn sample_points(mesh: &Mesh, shell: &Shell) -> Vec<Point3<f64>> {
     const SAMPLES: usize = 64;
     let n = shell.triangles.len();
     let k = SAMPLES.min(n);
-    (0..k)
-        .map(|i| {
-            let [a, b, c] = mesh.corners(shell.triangles[i * n / k] as usize);
-            let centroid = (a.coords + b.coords + c.coords) / 3.0;
-            Point3::from(a.coords * 0.9 + centroid * 0.1)
-        })
-        .collect()
+    (0..k).map(|i| point_within(mesh, shell, shell.triangles[i * n / k], 0.9)).collect()
+}
+
+/// A point of triangle `t` (`weight` of its first corner, the rest its centroid) moved a millionth
+/// of the shell's size into the shell's solid.
+fn point_within(mesh: &Mesh, shell: &Shell, t: u32, weight: f64) -> Point3<f64> {
+    let [a, b, c] = mesh.corners(t as usize);
+    let centroid = (a.coords + b.coords + c.coords) / 3.0;
+    let on_face = a.coords * weight + centroid * (1.0 - weight);
+    let outward =
+        (b - a).cross(&(c - a)).try_normalize(0.0).unwrap_or_else(Vector3::zeros) * shell.volume6.signum();
+    let size = (shell.aabb.maxs - shell.aabb.mins).norm();
+    Point3::from(on_face - outward * (1e-6 * size))
 }
 
 fn triangles_contact(t: &[Point3<f64>; 3], u: &[Point3<f64>; 3]) -> Contact {
@@ -252,8 +260,25 @@ fn triangles_contact(t: &[Point3<f64>; 3], u: &[Point3<f64>; 3]) -> Contact {
     if one_side(t, u) || one_side(u, t) {
         return Contact::Apart;
     }
+    // An edge through a face only rounding away from the face's plane or from one of its edges
+    // (faces of two shells that share a plane or an edge, turned) touches. A crossing must leave
+    // the plane clearly and pass clearly inside the face.
+    let reach = t.iter().chain(u).fold(0.0f64, |r, p| r.max(p.coords.amax()));
+    let tolerance = 1e-9 * reach;
+    let clearly_through = |p: &Point3<f64>, q: &Point3<f64>, u: &[Point3<f64>; 3]| {
+        let n = (u[1] - u[0]).cross(&(u[2] - u[0]));
+        let off = |x: &Point3<f64>| (x - u[0]).dot(&n).abs() > tolerance * n.norm();
+        let inside = (0..3).all(|k| {
+            let (a, b) = (&u[k], &u[(k + 1) % 3]);
+            orient(p, q, a, b).abs() > tolerance * (q - p).cross(&(b - a)).norm()
+        });
+        off(p) && off(q) && inside
+    };
     let edge_through = |t: &[Point3<f64>; 3], u: &[Point3<f64>; 3]| {
-        (0..3).any(|k| segment_crosses_triangle(&t[k], &t[(k + 1) % 3], u) == Crossing::Through)
+        (0..3).any(|k| {
+            let (p, q) = (&t[k], &t[(k + 1) % 3]);
+            segment_crosses_triangle(p, q, u) == Crossing::Through && clearly_through(p, q, u)
+        })
     };
     if edge_through(t, u) || edge_through(u, t) {
         Contact::Cross
@@ -323,7 +348,8 @@ fn segment_crosses_triangle(p: &Point3<f64>, q: &Point3<f64>, [a, b, c]: &[Point
     }
 }
 
-/// The shells (other than `me`) that contain a point of `shell` (its first face's centroid), sorted.
+/// The shells (other than `me`) that contain a point of `shell` (just inside its first face's
+/// centroid), sorted.
 fn shells_around(
     mesh: &Mesh,
     shell_of: &[u32],
@@ -332,8 +358,7 @@ fn shells_around(
     shell: &Shell,
     me: usize,
 ) -> Vec<u32> {
-    let [a, b, c] = mesh.corners(shell.triangles[0] as usize);
-    let start = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+    let start = point_within(mesh, shell, shell.triangles[0], 0.0);
     let leaf = |t: u32| {
         let s = shell_of[t as usize];
         (s as usize != me).then_some((t, s))

@@ -108,3 +108,19 @@ fn an_exact_sign_tells_parallel_from_crossing() {
     let (p, q) = (turn * Point3::new(0.0, 0.0, -1.0), turn * Point3::new(0.1, 0.0, 1.0));
     assert_eq!(segment_crosses_triangle(&p, &q, &face), Crossing::Through);
 }
+
+#[test]
+fn turned_boxes_that_share_a_face_do_not_cross() {
+    // Turned, the shared face is no longer exactly one plane in floating point; its corners lie
+    // 1e-17 off either side. That is touching, not crossing.
+    let turn = nalgebra::Rotation3::from_euler_angles(0.3, 0.5, 0.7);
+    let mut a = cube();
+    let mut b = box_mesh(Point3::new(1.0, 0.25, 0.25), Point3::new(2.0, 0.75, 0.75));
+    for p in a.positions.iter_mut().chain(b.positions.iter_mut()) {
+        *p = turn * *p;
+    }
+    let mut mesh = merge(&[a, b]);
+    let nesting = nest(&mut mesh);
+    assert!(nesting.crossing.is_empty(), "{:?}", nesting.crossing);
+    assert_eq!(nesting.depth, vec![0, 0]);
+}
