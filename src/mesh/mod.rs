@@ -3,12 +3,15 @@
 
 use nalgebra::Point3;
 
+mod buffer;
 mod error;
 pub mod formats;
 pub(crate) mod load;
+pub(crate) mod nesting;
 pub(crate) mod obj;
 pub(crate) mod prepare;
 pub(crate) mod repair;
+pub(crate) mod t_junction;
 pub(crate) mod topology;
 pub(crate) mod volume;
 pub(crate) mod weld;
