@@ -95,12 +95,29 @@ impl DhJoint {
         // i sin α/2). sin θ and cos θ follow from the half angle, so a joint costs two sin_cos
         // calls instead of three (forward kinematics is the planner's innermost loop).
         let (sh, ch) = ((q + self.offset) * 0.5).sin_cos();
-        let (sa, ca) = (self.alpha * 0.5).sin_cos();
+        let (sa, ca) = half_twist(self.alpha);
         let rotation = UnitQuaternion::new_unchecked(Quaternion::new(ch * ca, ch * sa, sh * sa, sh * ca));
         let (s, c) = (2.0 * sh * ch, ch * ch - sh * sh);
         // Tz(d)·Tx(a) expressed after Rz: x has turned by θ, z has not.
         let translation = Translation3::new(self.a * c, self.a * s, self.d);
         Isometry3::from_parts(translation, rotation)
+    }
+}
+
+/// `sin_cos(α/2)` of a link twist. Industrial arms' twists are 0 and ±90°: those are constants
+/// here (the values `sin_cos` returns, see the test), which halves the trigonometry of forward
+/// kinematics; any other twist is computed.
+fn half_twist(alpha: f64) -> (f64, f64) {
+    const SIN_PI_4: f64 = 0.7071067811865475;
+    const COS_PI_4: f64 = 0.7071067811865476;
+    if alpha == 0.0 {
+        (0.0, 1.0)
+    } else if alpha == std::f64::consts::FRAC_PI_2 {
+        (SIN_PI_4, COS_PI_4)
+    } else if alpha == -std::f64::consts::FRAC_PI_2 {
+        (-SIN_PI_4, COS_PI_4)
+    } else {
+        (alpha * 0.5).sin_cos()
     }
 }
 
@@ -181,6 +198,13 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use std::f64::consts::PI;
+
+    #[test]
+    fn the_constant_twists_are_what_sin_cos_gives() {
+        for alpha in [0.0, PI / 2.0, -PI / 2.0, 0.3, -2.0] {
+            assert_eq!(half_twist(alpha), (alpha * 0.5).sin_cos(), "α = {alpha}");
+        }
+    }
 
     #[test]
     fn range_contains_and_clamps() {

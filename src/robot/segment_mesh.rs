@@ -17,8 +17,8 @@ pub(super) struct TriangleGrid {
     starts: Vec<u32>,
     items: Vec<u32>,
     corners: Vec<[Point3<f64>; 3]>,
-    /// Lowest cell of each triangle's box, so that a query tests each triangle once.
-    first_cell: Vec<[usize; 3]>,
+    /// Lowest and highest cell of each triangle's box, so that a query tests each triangle once.
+    cells_of: Vec<([usize; 3], [usize; 3])>,
     /// Each triangle's box: most triangles of a visited cell are rejected by it.
     boxes: Vec<(Point3<f64>, Point3<f64>)>,
 }
@@ -41,7 +41,7 @@ impl TriangleGrid {
             starts: Vec::new(),
             items: Vec::new(),
             corners,
-            first_cell: Vec::new(),
+            cells_of: Vec::new(),
             boxes,
         };
         let ranges: Vec<([usize; 3], [usize; 3])> =
@@ -63,7 +63,7 @@ impl TriangleGrid {
                 *slot += 1;
             });
         }
-        Self { starts: counts, items, first_cell: ranges.iter().map(|r| r.0).collect(), ..grid }
+        Self { starts: counts, items, cells_of: ranges, ..grid }
     }
 
     /// The cells overlapped by the box `lo..hi` grown by `grow`, clamped to the grid.
@@ -75,7 +75,9 @@ impl TriangleGrid {
         ([0, 1, 2].map(|i| cell_of(lo[i] - grow, i)), [0, 1, 2].map(|i| cell_of(hi[i] + grow, i)))
     }
 
-    /// True when some point of the segment `a → b` lies within `r` of a triangle.
+    /// True when some point of the segment `a → b` lies within `r` of a triangle. Only the cells
+    /// of the segment's box that the segment passes within `r` of are visited: a thin diagonal
+    /// segment (the needle) crosses a few dozen of the thousands of cells in its box.
     pub(super) fn within(&self, a: &Point3<f64>, b: &Point3<f64>, r: f64) -> bool {
         let seg = (Point3::from(a.coords.inf(&b.coords)), Point3::from(a.coords.sup(&b.coords)));
         // Entirely outside the grid's box grown by r: nothing there.
@@ -87,21 +89,30 @@ impl TriangleGrid {
         }
         let (lo, hi) = self.box_cells(&seg, r);
         let r2 = r * r;
+        // A cell is near when the segment passes within r of its box: a point of the box within
+        // r of the segment is within r plus half the cell's diagonal of the cell's centre.
+        let reach = r + self.cell * 0.5 * 3f64.sqrt();
+        let near = |c: [usize; 3]| {
+            let centre = Point3::from([0, 1, 2].map(|i| self.origin[i] + (c[i] as f64 + 0.5) * self.cell));
+            point_segment_distance_squared(&centre, a, b) <= reach * reach
+        };
         let mut hit = false;
         for_cells(lo, hi, |c| {
-            if hit {
+            if hit || !near(c) {
                 return;
             }
             let id = (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0];
             for &t in &self.items[self.starts[id] as usize..self.starts[id + 1] as usize] {
                 let t = t as usize;
-                // Test a triangle only in the first of its cells that the query visits.
-                let first = [0, 1, 2].map(|i| self.first_cell[t][i].max(lo[i]));
-                if first != c {
-                    continue;
-                }
                 let (blo, bhi) = &self.boxes[t];
                 if (0..3).any(|i| blo[i] > seg.1[i] + r || bhi[i] < seg.0[i] - r) {
+                    continue;
+                }
+                // Test a triangle only in the first near cell of its own that the query visits.
+                let (first, last) = self.cells_of[t];
+                let from = [0, 1, 2].map(|i| first[i].max(lo[i]));
+                let to = [0, 1, 2].map(|i| last[i].min(hi[i]));
+                if from != c && near_before(from, to, c, &near) {
                     continue;
                 }
                 let [p, q, s] = &self.corners[t];
@@ -113,6 +124,31 @@ impl TriangleGrid {
         });
         hit
     }
+}
+
+/// True when some cell of `from..=to` that [`for_cells`] visits before `c` is `near`.
+fn near_before(from: [usize; 3], to: [usize; 3], c: [usize; 3], near: &impl Fn([usize; 3]) -> bool) -> bool {
+    for k in from[2]..=to[2] {
+        for j in from[1]..=to[1] {
+            for i in from[0]..=to[0] {
+                if [i, j, k] == c {
+                    return false;
+                }
+                if near([i, j, k]) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Squared distance from `p` to the segment `a → b`.
+fn point_segment_distance_squared(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+    let ab = b - a;
+    let length2 = ab.norm_squared();
+    let t = if length2 > 0.0 { ((p - a).dot(&ab) / length2).clamp(0.0, 1.0) } else { 0.0 };
+    (a + ab * t - p).norm_squared()
 }
 
 fn bounds(c: &[Point3<f64>; 3]) -> (Point3<f64>, Point3<f64>) {
