@@ -108,8 +108,9 @@ impl DhJoint {
 /// here (the values `sin_cos` returns, see the test), which halves the trigonometry of forward
 /// kinematics; any other twist is computed.
 fn half_twist(alpha: f64) -> (f64, f64) {
+    // sin(π/4) rounds one unit in the last place below cos(π/4), which is 1/√2 rounded.
     const SIN_PI_4: f64 = 0.7071067811865475;
-    const COS_PI_4: f64 = 0.7071067811865476;
+    const COS_PI_4: f64 = std::f64::consts::FRAC_1_SQRT_2;
     if alpha == 0.0 {
         (0.0, 1.0)
     } else if alpha == std::f64::consts::FRAC_PI_2 {
