@@ -40,8 +40,9 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
-    /// Evaluate every object: load, repair, halving plane, cut, needle path and CCD tracking by the
-    /// IRB 120; write results/metrics.{csv,json}, report.md, plane_time.svg and report.html.
+    /// Evaluate every object: load, repair, halving plane, cut, needle path, placement and a
+    /// collision-free cut by the IRB 120 (closed-form IK; CCD measured beside it); write
+    /// results/metrics.{jsonl,csv,json}, report.md, plane_time.svg and report.html.
     Eval(EvalArgs),
     /// Cut one object and write its two closed halves and loops (the `eval --export` files).
     Cut(CutArgs),

@@ -160,7 +160,18 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
             .filter(|&(x, y)| at3.pixel(x, y) != other.pixel(x, y))
             .count()
     };
-    let (scrubbed, played) = (differing(&at7), differing(&playing));
+    let scrubbed = differing(&at7);
     assert!(scrubbed > 200, "the frames at 3 s and 7 s differ in only {scrubbed} pixels");
+    // Headless Chromium's frame clock advances unevenly against the virtual time budget, and a
+    // busy machine may render only a frame or two within it: a playing view that has not moved
+    // yet is given longer budgets before the test gives up.
+    let mut played = differing(&playing);
+    for budget in [6000, 12000] {
+        if played > 200 {
+            break;
+        }
+        screenshot(&format!("file://{}?t=3", page.display()), budget, &out.join("bunny-playing.png"));
+        played = differing(&Shot::read(&out.join("bunny-playing.png")));
+    }
     assert!(played > 200, "playing from 3 s changed only {played} pixels: the motion does not advance");
 }
