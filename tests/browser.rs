@@ -141,13 +141,28 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     // Held at 3 s and at 7 s of the motion, then playing from 3 s.
     let shots =
         [("?t=3&paused", "bunny-3s.png"), ("?t=7&paused", "bunny-7s.png"), ("?t=3", "bunny-playing.png")];
+    // Headless Chromium's frame clock advances unevenly against the virtual time budget: on a
+    // busy or freshly started machine a view may not have started (it starts when it scrolls into
+    // sight) or may have rendered only a frame or two. Such a shot is taken again with a longer
+    // budget before the test gives up.
     let mut log = String::new();
-    for (query, name) in shots {
-        log += &screenshot(&format!("file://{}{query}", page.display()), 3000, &out.join(name));
-    }
-    assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
-
-    let [at3, at7, playing] = shots.map(|(_, name)| Shot::read(&out.join(name)));
+    let mut shoot = |query: &str, name: &str, ready: &dyn Fn(&Shot) -> bool| -> Shot {
+        let path = out.join(name);
+        let mut shot = None;
+        for budget in [3000, 6000, 12000] {
+            log += &screenshot(&format!("file://{}{query}", page.display()), budget, &path);
+            let taken = Shot::read(&path);
+            let done = ready(&taken);
+            shot = Some(taken);
+            if done {
+                break;
+            }
+        }
+        shot.expect("a screenshot was taken")
+    };
+    let has_view = |s: &Shot| s.canvas().is_some();
+    let at3 = shoot(shots[0].0, shots[0].1, &has_view);
+    let at7 = shoot(shots[1].0, shots[1].1, &has_view);
     let view = at3.canvas().expect("the 3D view is on the screenshot");
     let (x0, y0, x1, y1) = view;
     assert!(x1 - x0 > 600 && y1 - y0 > 400, "the 3D view is only {view:?}");
@@ -162,16 +177,8 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     };
     let scrubbed = differing(&at7);
     assert!(scrubbed > 200, "the frames at 3 s and 7 s differ in only {scrubbed} pixels");
-    // Headless Chromium's frame clock advances unevenly against the virtual time budget, and a
-    // busy machine may render only a frame or two within it: a playing view that has not moved
-    // yet is given longer budgets before the test gives up.
-    let mut played = differing(&playing);
-    for budget in [6000, 12000] {
-        if played > 200 {
-            break;
-        }
-        screenshot(&format!("file://{}?t=3", page.display()), budget, &out.join("bunny-playing.png"));
-        played = differing(&Shot::read(&out.join("bunny-playing.png")));
-    }
+    let playing = shoot(shots[2].0, shots[2].1, &|s: &Shot| differing(s) > 200);
+    let played = differing(&playing);
     assert!(played > 200, "playing from 3 s changed only {played} pixels: the motion does not advance");
+    assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
 }
