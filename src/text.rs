@@ -28,6 +28,25 @@ pub(crate) fn plural(count: usize, noun: &str) -> String {
     }
 }
 
+/// Text as XML, HTML or SVG character data or quoted attribute value: the five markup
+/// characters as entities, and control characters other than tab and newline (not allowed in
+/// XML 1.0) as spaces.
+pub(crate) fn escape_markup(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c if c.is_control() && c != '\n' && c != '\t' => out.push(' '),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

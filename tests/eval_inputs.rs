@@ -2,24 +2,7 @@
 
 mod common;
 
-use common::{cutsim, f, fixture, object, row, rows};
-
-fn eval(
-    paths: &[std::path::PathBuf],
-    extra: &[&str],
-) -> (std::process::Output, Vec<serde_json::Value>, tempfile::TempDir) {
-    let out = tempfile::tempdir().expect("a temp dir");
-    let output = cutsim()
-        .arg("eval")
-        .args(paths)
-        .arg("--out")
-        .arg(out.path())
-        .args(extra)
-        .output()
-        .expect("cutsim runs");
-    let rows = rows(out.path());
-    (output, rows, out)
-}
+use common::{cutsim, eval, f, fixture, object, row};
 
 #[test]
 fn cube_is_halved_exactly_and_tracked() {

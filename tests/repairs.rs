@@ -5,7 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{cutsim, f, row, rows};
+use common::{eval, f, row};
 
 /// The unit cube scaled by `scale`. With `t_junction`, its −y face is split at the midpoint of
 /// its bottom edge, which the bottom face keeps whole (as CAD exports do); the halving plane
@@ -49,24 +49,11 @@ fn cube_obj(dir: &Path, name: &str, scale: [f64; 3], t_junction: bool) -> PathBu
     path
 }
 
-fn eval(paths: &[PathBuf], extra: &[&str]) -> (std::process::Output, Vec<serde_json::Value>) {
-    let out = tempfile::tempdir().expect("a temp dir");
-    let output = cutsim()
-        .arg("eval")
-        .args(paths)
-        .arg("--out")
-        .arg(out.path())
-        .args(extra)
-        .output()
-        .expect("cutsim runs");
-    (output, rows(out.path()))
-}
-
 #[test]
 fn a_t_junction_is_split_and_the_cube_is_cut() {
     let dir = tempfile::tempdir().unwrap();
     let path = cube_obj(dir.path(), "t_junction", [1.0; 3], true);
-    let (_, rows) = eval(&[path], &["--no-robot"]);
+    let (_, rows, _dir) = eval(&[path], &["--no-robot"]);
     let cube = row(&rows, "t_junction");
     assert_eq!(cube["status"], "ok", "{cube}");
     assert!(cube["warnings"].to_string().contains("split edges at 1 T-junctions"), "{cube}");
@@ -78,7 +65,7 @@ fn a_t_junction_is_split_and_the_cube_is_cut() {
 fn a_long_thin_bar_is_a_solid() {
     let dir = tempfile::tempdir().unwrap();
     let path = cube_obj(dir.path(), "bar", [1.0, 1e-7, 1e-7], false);
-    let (_, rows) = eval(&[path], &["--no-robot"]);
+    let (_, rows, _dir) = eval(&[path], &["--no-robot"]);
     let bar = row(&rows, "bar");
     assert_eq!(bar["status"], "ok", "{bar}");
     assert!((f(bar, "volume") / 1e-14 - 1.0).abs() < 1e-12, "{bar}");
@@ -87,7 +74,7 @@ fn a_long_thin_bar_is_a_solid() {
 
 #[test]
 fn a_spacing_that_would_make_millions_of_targets_is_that_objects_error() {
-    let (output, rows) = eval(&[common::object("cube.obj")], &["--spacing", "1e-7"]);
+    let (output, rows, _dir) = eval(&[common::object("cube.obj")], &["--spacing", "1e-7"]);
     assert_eq!(output.status.code(), Some(2));
     let cube = row(&rows, "cube");
     assert_eq!(cube["status"], "error");

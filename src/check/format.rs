@@ -9,6 +9,7 @@ use std::str::FromStr;
 use serde_json::json;
 
 use super::outcome::CheckReport;
+use crate::text::escape_markup as escape;
 
 /// How `check` reports its verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,24 +94,6 @@ pub(crate) fn to_junit(report: &CheckReport) -> String {
     }
     xml.push_str("  </testsuite>\n</testsuites>\n");
     xml
-}
-
-/// Text as XML character data or attribute value.
-fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            // Control characters other than tab and newline are not allowed in XML 1.0.
-            c if c.is_control() && c != '\n' && c != '\t' => out.push(' '),
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 #[cfg(test)]

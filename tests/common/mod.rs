@@ -38,3 +38,22 @@ pub(crate) fn row<'a>(rows: &'a [Value], object: &str) -> &'a Value {
 pub(crate) fn f(row: &Value, key: &str) -> f64 {
     row[key].as_f64().unwrap_or_else(|| panic!("{key} is not a number in {row}"))
 }
+
+/// `cutsim eval PATHS --out TMP EXTRA...`: its output, the rows of `TMP/metrics.json`, and `TMP`
+/// (kept alive for the caller's other files).
+pub(crate) fn eval(
+    paths: &[std::path::PathBuf],
+    extra: &[&str],
+) -> (std::process::Output, Vec<serde_json::Value>, tempfile::TempDir) {
+    let out = tempfile::tempdir().expect("a temp dir");
+    let output = cutsim()
+        .arg("eval")
+        .args(paths)
+        .arg("--out")
+        .arg(out.path())
+        .args(extra)
+        .output()
+        .expect("cutsim runs");
+    let rows = rows(out.path());
+    (output, rows, out)
+}

@@ -53,20 +53,7 @@ pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&
 }
 
 /// Text made safe for HTML and SVG, in elements and in quoted attributes.
-pub(super) fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
+pub(super) use crate::text::escape_markup as escape;
 
 /// An id made of letters, digits and `-` for an object name.
 fn anchor(object: &str) -> String {
