@@ -225,6 +225,10 @@ fn first_feasible_pose(
         let branches = solved[aim]
             .get_or_insert_with(|| solve_needle(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
         let Some(q) = branches[branch] else { continue };
+        // Ranges first: they need no forward kinematics, and most poses that fail, fail there.
+        if first_out_of_range(&robot.chain, &q).is_some() {
+            continue;
+        }
         let Ok(frames) = kinematic_check(robot, &q, tip, axis, opts) else { continue };
         if floor_reason(robot, &frames, 0.0).is_some() {
             continue;

@@ -406,11 +406,8 @@ mod tests {
         ];
         // `PLACEMENT_OBJECTS=bunny,teapot` measures a few only.
         let only = std::env::var("PLACEMENT_OBJECTS").unwrap_or_default();
-        let objects: Vec<_> = SHIPPED
-            .iter()
-            .filter(|n| only.is_empty() || only.split(',').any(|o| o == **n))
-            .map(|n| (n, shipped(n)))
-            .collect();
+        let names: Vec<&str> = if only.is_empty() { SHIPPED.to_vec() } else { only.split(',').collect() };
+        let objects: Vec<_> = names.iter().map(|n| (n, shipped(n))).collect();
         let mode_filter = std::env::var("PLACEMENT_MODES").unwrap_or_default();
         for (mode, opts, angles) in
             modes.iter().filter(|m| mode_filter.is_empty() || mode_filter.contains(m.0))
