@@ -88,42 +88,51 @@ fn in_range_equivalent(range: &JointRange, q: f64) -> f64 {
     [w, w - TAU, w + TAU].into_iter().find(|&c| range.contains(c)).unwrap_or(w)
 }
 
+/// Angle of the wrist centre about the waist axis seen from the front (0 on the axis itself).
+fn front_angle(wrist: &Point3<f64>) -> f64 {
+    if wrist.x.hypot(wrist.y) > AXIS_EPS {
+        wrist.y.atan2(wrist.x)
+    } else {
+        0.0
+    }
+}
+
+/// Arm solution `index` (shoulder bit + elbow bit) for `wrist` (base frame), whose
+/// [`front_angle`] is `front`; `None` when the wrist centre is out of reach.
+fn arm_solution(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>, front: f64, index: usize) -> Option<Arm> {
+    let shoulder = index & SHOULDER_BACK;
+    let theta1 = front + PI * shoulder as f64;
+    let (s1, c1) = theta1.sin_cos();
+    // In frame 1 (x1 radial, y1 down) the wrist centre, seen from the shoulder axis, is
+    // a2·e^{iθ2} + forearm·e^{i(θ2+θ3+β)}: a planar two-link arm.
+    let px = wrist.x * c1 + wrist.y * s1 - g.a1;
+    let py = g.d1 - wrist.z;
+    let cos_psi = (px * px + py * py - g.a2 * g.a2 - g.forearm * g.forearm) / (2.0 * g.a2 * g.forearm);
+    if cos_psi.is_nan() || cos_psi.abs() > 1.0 + REACH_EPS {
+        return None; // out of reach, or NaN input
+    }
+    let psi_up = cos_psi.clamp(-1.0, 1.0).acos();
+    let psi = if index & ELBOW_DOWN == 0 { psi_up } else { -psi_up };
+    let theta3 = psi - g.beta;
+    let (sp, cp) = psi.sin_cos();
+    let theta2 = py.atan2(px) - (g.forearm * sp).atan2(g.a2 + g.forearm * cp);
+    let (s23, c23) = (theta2 + theta3).sin_cos();
+    let radial_dir = Vector3::new(c1, s1, 0.0);
+    let lateral = Vector3::new(-s1, c1, 0.0);
+    let up = Vector3::z();
+    let q = [theta1, theta2, theta3];
+    Some(Arm {
+        q: std::array::from_fn(|i| in_range_equivalent(&chain.joints[i].range, q[i] - g.offsets[i])),
+        x3: radial_dir * c23 - up * s23,
+        y3: -lateral,
+        z3: -radial_dir * s23 - up * c23,
+    })
+}
+
 /// The four arm solutions for `wrist` (base frame), indexed by shoulder bit + elbow bit.
 fn arm_solutions(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>) -> [Option<Arm>; 4] {
-    let radial = wrist.x.hypot(wrist.y);
-    let front = if radial > AXIS_EPS { wrist.y.atan2(wrist.x) } else { 0.0 };
-    let mut out = [None; 4];
-    for shoulder in 0..2 {
-        let theta1 = front + PI * shoulder as f64;
-        let (s1, c1) = theta1.sin_cos();
-        // In frame 1 (x1 radial, y1 down) the wrist centre, seen from the shoulder axis, is
-        // a2·e^{iθ2} + forearm·e^{i(θ2+θ3+β)}: a planar two-link arm.
-        let px = wrist.x * c1 + wrist.y * s1 - g.a1;
-        let py = g.d1 - wrist.z;
-        let cos_psi = (px * px + py * py - g.a2 * g.a2 - g.forearm * g.forearm) / (2.0 * g.a2 * g.forearm);
-        if cos_psi.is_nan() || cos_psi.abs() > 1.0 + REACH_EPS {
-            continue; // out of reach, or NaN input
-        }
-        let psi_up = cos_psi.clamp(-1.0, 1.0).acos();
-        for elbow in 0..2 {
-            let psi = if elbow == 0 { psi_up } else { -psi_up };
-            let theta3 = psi - g.beta;
-            let (sp, cp) = psi.sin_cos();
-            let theta2 = py.atan2(px) - (g.forearm * sp).atan2(g.a2 + g.forearm * cp);
-            let (s23, c23) = (theta2 + theta3).sin_cos();
-            let radial_dir = Vector3::new(c1, s1, 0.0);
-            let lateral = Vector3::new(-s1, c1, 0.0);
-            let up = Vector3::z();
-            let q = [theta1, theta2, theta3];
-            out[shoulder * SHOULDER_BACK + elbow * ELBOW_DOWN] = Some(Arm {
-                q: std::array::from_fn(|i| in_range_equivalent(&chain.joints[i].range, q[i] - g.offsets[i])),
-                x3: radial_dir * c23 - up * s23,
-                y3: -lateral,
-                z3: -radial_dir * s23 - up * c23,
-            });
-        }
-    }
-    out
+    let front = front_angle(wrist);
+    std::array::from_fn(|index| arm_solution(chain, g, wrist, front, index))
 }
 
 /// q4, q5 (DH angles θ4, θ5) that turn the flange z axis onto `axis3` (unit, frame 3): flange z in
@@ -156,19 +165,57 @@ pub fn solve_needle(
     axis: &Vector3<f64>,
     q6_near: f64,
 ) -> Branches {
-    let mut out = [None; BRANCHES];
-    let Some(axis) = axis.try_normalize(1e-12) else { return out };
-    let g = Geometry::of(chain);
-    let wrist = tip - axis * (tool_length + g.d6);
-    let near = if q6_near.is_finite() { q6_near } else { 0.0 };
-    let q6 = chain.joints[5].range.best_equivalent(near, near);
-    for (i, arm) in arm_solutions(chain, &g, &wrist).iter().enumerate() {
-        let Some(arm) = arm else { continue };
-        for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &axis)).into_iter().enumerate() {
-            out[i + flip * WRIST_FLIP] = Some(assemble(chain, &g, arm, t4, t5, q6));
-        }
+    let mut solver = NeedleSolver::new(chain, tool_length, tip, axis, q6_near);
+    std::array::from_fn(|branch| solver.branch(branch))
+}
+
+/// The poses of one needle target, as [`solve_needle`] gives them, solved one branch at a time
+/// and only when asked: a search that stops at the first feasible pose usually needs one arm
+/// solution of the four.
+#[derive(Debug, Clone)]
+pub struct NeedleSolver<'a> {
+    chain: &'a DhChain,
+    g: Geometry,
+    /// Unit needle direction, `None` when the axis given was zero or not finite.
+    axis: Option<Vector3<f64>>,
+    wrist: Point3<f64>,
+    front: f64,
+    q6: f64,
+    /// Per arm solution (shoulder bit + elbow bit), once solved: the arm and its two wrists.
+    arms: [Option<Option<(Arm, [(f64, f64); 2])>>; 4],
+}
+
+impl<'a> NeedleSolver<'a> {
+    /// The target of [`solve_needle`]; nothing is solved yet.
+    pub fn new(
+        chain: &'a DhChain,
+        tool_length: f64,
+        tip: &Point3<f64>,
+        axis: &Vector3<f64>,
+        q6_near: f64,
+    ) -> Self {
+        let g = Geometry::of(chain);
+        let axis = axis.try_normalize(1e-12);
+        let wrist = tip - axis.unwrap_or_else(Vector3::zeros) * (tool_length + g.d6);
+        let near = if q6_near.is_finite() { q6_near } else { 0.0 };
+        let q6 = chain.joints[5].range.best_equivalent(near, near);
+        Self { chain, g, axis, wrist, front: front_angle(&wrist), q6, arms: [None; 4] }
     }
-    out
+
+    /// The pose of `branch` (0..8, numbered as in [`solve_needle`]).
+    pub fn branch(&mut self, branch: usize) -> Option<Joints> {
+        let axis = self.axis?;
+        let index = branch % WRIST_FLIP;
+        let (chain, g, wrist, front) = (self.chain, &self.g, &self.wrist, self.front);
+        let (arm, wrists) = self.arms[index]
+            .get_or_insert_with(|| {
+                arm_solution(chain, g, wrist, front, index)
+                    .map(|arm| (arm, wrist_solutions(&to_frame3(&arm, &axis))))
+            })
+            .as_ref()?;
+        let (t4, t5) = wrists[branch / WRIST_FLIP % 2];
+        Some(assemble(chain, g, arm, t4, t5, self.q6))
+    }
 }
 
 /// Every pose that puts the flange at `flange` (base frame), with the same branch numbering as
@@ -279,6 +326,19 @@ mod tests {
         // The branch bits mean what the constants say.
         assert!(b[WRIST_FLIP].unwrap()[4] <= 0.0 && b[0].unwrap()[4] >= 0.0);
         assert!(same_angle(b[SHOULDER_BACK].unwrap()[0], b[0].unwrap()[0] + PI));
+    }
+
+    #[test]
+    fn branches_solved_one_at_a_time_in_any_order_are_the_same_poses() {
+        let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
+        let (tip, axis) = needle(&IRB120, &q);
+        let all = solve_needle(&IRB120, TOOL, &tip, &axis, 0.1);
+        let mut solver = NeedleSolver::new(&IRB120, TOOL, &tip, &axis, 0.1);
+        for branch in [5, 1, 7, 0, 4, 2, 6, 3, 5] {
+            assert_eq!(solver.branch(branch), all[branch], "branch {branch}");
+        }
+        let mut bad = NeedleSolver::new(&IRB120, TOOL, &tip, &Vector3::zeros(), 0.0);
+        assert!((0..BRANCHES).all(|b| bad.branch(b).is_none()));
     }
 
     #[test]

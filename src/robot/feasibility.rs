@@ -6,7 +6,7 @@
 //! moves more than a given step apart between. On the 0.15 m bunny (`benches/ik.rs`) all 8 poses
 //! of a target with their reasons cost about 10 µs, the collision check of one feasible pose 7 µs.
 
-use super::analytic::{first_out_of_range, solve_needle, Branches, BRANCHES};
+use super::analytic::{first_out_of_range, solve_needle, NeedleSolver, BRANCHES};
 use super::collision::{Capsule, Collider};
 use super::dh::{Frames, Joints, JOINTS};
 use super::Robot;
@@ -217,14 +217,14 @@ fn first_feasible_pose(
 ) -> Option<(usize, Joints)> {
     let aims = if aims.is_empty() { std::slice::from_ref(axis) } else { aims };
     let count = aims.len() * BRANCHES;
-    let mut solved: Vec<Option<Branches>> = vec![None; aims.len()];
+    let mut solvers: Vec<Option<NeedleSolver>> = vec![None; aims.len()];
     let mut open: Vec<(usize, Joints, Vec<Capsule>)> = Vec::new();
     for k in 0..count {
         let index = (first + k) % count;
         let (aim, branch) = (index / BRANCHES, index % BRANCHES);
-        let branches = solved[aim]
-            .get_or_insert_with(|| solve_needle(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
-        let Some(q) = branches[branch] else { continue };
+        let solver = solvers[aim]
+            .get_or_insert_with(|| NeedleSolver::new(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
+        let Some(q) = solver.branch(branch) else { continue };
         // Ranges first: they need no forward kinematics, and most poses that fail, fail there.
         if first_out_of_range(&robot.chain, &q).is_some() {
             continue;

@@ -18,7 +18,7 @@ pub(crate) mod plan;
 mod segment_mesh;
 pub(crate) mod track;
 
-pub use analytic::{solve_needle, solve_pose, Branches};
+pub use analytic::{solve_needle, solve_pose, Branches, NeedleSolver};
 pub use ccd::{solve, IkOptions, IkSolution};
 pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 pub use collision::Collider;

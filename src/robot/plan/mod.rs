@@ -16,7 +16,7 @@ use std::cell::RefCell;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rustc_hash::FxHashMap;
 
-use super::analytic::{solve_needle, BRANCHES};
+use super::analytic::{NeedleSolver, BRANCHES};
 use super::collision::Collider;
 use super::dh::{JointRange, Joints};
 use super::feasibility::{pose_reason, sweep_radii, FeasibilityOptions, Infeasible};
@@ -267,8 +267,9 @@ impl<'a> Planner<'a> {
         angle: usize,
     ) -> Result<Joints, Infeasible> {
         let robot = self.robot();
-        let q =
-            solve_needle(&robot.chain, robot.tool_length, tip, axis, 0.0)[branch].ok_or(Infeasible::Reach)?;
+        let q = NeedleSolver::new(&robot.chain, robot.tool_length, tip, axis, 0.0)
+            .branch(branch)
+            .ok_or(Infeasible::Reach)?;
         match pose_reason(robot, Some(&self.solids[angle]), &q, tip, axis, &self.options.feasibility) {
             None => Ok(q),
             Some(reason) => Err(reason),
