@@ -92,7 +92,9 @@ impl Evaluator<'_> {
                 let (iso, collider) = &frames[a];
                 let axis = iso * d;
                 aims.clear();
-                aims.extend(cone_aims(d, &self.cone).map(|v| iso * v));
+                if !self.cone.is_empty() {
+                    aims.extend(cone_aims(d, &self.cone).map(|v| iso * v));
+                }
                 let check = if self.exact { any_feasible_pose } else { settled_feasible_pose };
                 let found =
                     check(self.robot, Some(collider), &(iso * p), &axis, &aims, &self.opts.feasibility, pose);
