@@ -169,6 +169,9 @@ pub fn solve_needle(
     std::array::from_fn(|branch| solver.branch(branch))
 }
 
+/// An arm solution with its two wrists (q4, q5 as [`wrist_solutions`] gives them).
+type SolvedArm = (Arm, [(f64, f64); 2]);
+
 /// The poses of one needle target, as [`solve_needle`] gives them, solved one branch at a time
 /// and only when asked: a search that stops at the first feasible pose usually needs one arm
 /// solution of the four.
@@ -181,8 +184,8 @@ pub struct NeedleSolver<'a> {
     wrist: Point3<f64>,
     front: f64,
     q6: f64,
-    /// Per arm solution (shoulder bit + elbow bit), once solved: the arm and its two wrists.
-    arms: [Option<Option<(Arm, [(f64, f64); 2])>>; 4],
+    /// Per arm solution (shoulder bit + elbow bit), once solved.
+    arms: [Option<Option<SolvedArm>>; 4],
 }
 
 impl<'a> NeedleSolver<'a> {
