@@ -17,7 +17,7 @@ use thiserror::Error;
 use crate::mesh::topology::chain_loops;
 use crate::mesh::volume::{bounding_box, tet6};
 use crate::mesh::weld::compact;
-use crate::mesh::{Mesh, PreparedMesh};
+use crate::mesh::{Frame, Mesh, PreparedMesh};
 use crate::plane::Plane;
 use cap::{triangle_area, triangulate_section, CapError, PlaneFrame};
 use split::split_mesh;
@@ -83,6 +83,24 @@ pub struct CutResult {
     pub cap_area: f64,
     /// Area enclosed by the loops (shoelace), computed without the caps.
     pub section_area: f64,
+}
+
+impl CutResult {
+    /// The cut of unit coordinates in file units. The volumes are a part of the object's, which
+    /// the caller has found f64 can hold ([`PreparedMesh::to_file`]).
+    pub fn to_file(&mut self, frame: &Frame) {
+        if frame.is_identity() {
+            return;
+        }
+        frame.mesh_to_file(&mut self.above);
+        frame.mesh_to_file(&mut self.below);
+        for l in &mut self.loops {
+            l.points.iter_mut().for_each(|p| *p = frame.to_file(p));
+        }
+        (self.volume_above, self.volume_below) =
+            (frame.volume(self.volume_above), frame.volume(self.volume_below));
+        (self.cap_area, self.section_area) = (frame.area(self.cap_area), frame.area(self.section_area));
+    }
 }
 
 /// Why a plane gives no closed cut. The fields are the numbers the message quotes.

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::EvalConfig;
 use crate::cut::{cut_mesh, LoopKind};
-use crate::mesh;
+use crate::mesh::{self, Frame};
 use crate::plane::find_halving_plane;
 use crate::record::{without_negative_zeros, Row};
 use crate::report::{export_cut, export_scene, ObjectScene};
@@ -37,8 +37,11 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
 
 fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {
     let started = Instant::now();
-    let raw = mesh::read_mesh(path, config.max_input_mb).map_err(|e| e.to_string())?;
-    let prepared = mesh::prepare(&raw).map_err(|e| e.to_string())?;
+    let mut raw = mesh::read_mesh(path, config.max_input_mb).map_err(|e| e.to_string())?;
+    // Prepare, plane and cut work in the unit frame; their results come back in file units.
+    let frame = Frame::of(&raw.positions).map_err(|e| e.to_string())?;
+    frame.mesh_to_unit(&mut raw);
+    let mut prepared = mesh::prepare(&raw).map_err(|e| e.to_string())?;
     drop(raw);
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     row.triangles = Some(prepared.mesh.triangles.len() as u64);
@@ -46,23 +49,26 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     row.shells = Some(prepared.shells as u64);
     row.closed = Some(prepared.closed);
     row.repaired = Some(prepared.repaired);
-    row.volume = Some(prepared.mass.volume);
     row.warnings.extend(prepared.warnings.iter().cloned());
+    let volume = frame.checked_volume(prepared.mass.volume).map_err(|e| e.to_string())?;
+    row.volume = Some(volume);
 
     let search = find_halving_plane(&prepared.mesh, &prepared.mass, config.plane, config.seed);
+    let plane = search.plane.to_file(&frame);
     row.plane_method = Some(config.plane.name());
-    row.plane_nx = Some(search.plane.normal.x);
-    row.plane_ny = Some(search.plane.normal.y);
-    row.plane_nz = Some(search.plane.normal.z);
-    row.plane_d = Some(search.plane.offset);
+    row.plane_nx = Some(plane.normal.x);
+    row.plane_ny = Some(plane.normal.y);
+    row.plane_nz = Some(plane.normal.z);
+    row.plane_d = Some(plane.offset);
     row.plane_evaluations = Some(search.evaluations as u64);
     row.plane_ms = Some(search.elapsed_ms);
     row.re_v_pct = Some(search.relative_error * 100.0);
 
     let started = Instant::now();
-    let cut = cut_mesh(&prepared, &search.plane, config.on_plane_epsilon).map_err(|e| e.to_string())?;
+    let mut cut = cut_mesh(&prepared, &search.plane, config.on_plane_epsilon).map_err(|e| e.to_string())?;
     row.cut_ms = Some(started.elapsed().as_secs_f64() * 1e3);
-    let volume = prepared.mass.volume;
+    cut.to_file(&frame);
+    prepared.to_file(&frame).map_err(|e| e.to_string())?;
     // RE_V (eq. 4) from the two closed halves, not from the search.
     row.re_v_pct = Some((cut.volume_above - cut.volume_below).abs() / volume * 100.0);
     row.volume_balance = Some((cut.volume_above + cut.volume_below - volume) / volume);
@@ -76,10 +82,10 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
             .push(format!("{inside} cut loops lie inside other shells' material and cannot be reached"));
     }
     if let Some(dir) = &config.export_dir {
-        export_cut(dir, &row.object, &search.plane, &cut).map_err(|e| format!("{e:#}"))?;
+        export_cut(dir, &row.object, &plane, &cut).map_err(|e| format!("{e:#}"))?;
     }
     if let Some(settings) = &config.robot {
-        super::cell::run_robot(&prepared, &search.plane, &cut, settings, config.export_dir.as_deref(), row)?;
+        super::cell::run_robot(&prepared, &plane, &cut, settings, config.export_dir.as_deref(), row)?;
     } else if let Some(dir) = &config.export_dir {
         // Without the robot there is no placement: the scene stays in file coordinates.
         let scene = ObjectScene { object: &row.object, cut: &cut, to_robot: &|p| *p, motion: None };

@@ -53,6 +53,9 @@ pub enum MeshError {
         "not enough memory for the {what} ({bytes} bytes); split the mesh or evaluate it on a larger machine"
     )]
     OutOfMemory { what: &'static str, bytes: usize },
+    /// Coordinates whose size, or the object's volume, f64 cannot carry.
+    #[error("{reason}; rescale the file's coordinates (to metres or millimetres, say)")]
+    OutOfRange { reason: String },
     /// A boundary loop that hole filling cannot close.
     #[error("a hole cannot be closed: {reason}; close the mesh in a modelling tool")]
     HoleNotClosable { reason: String },

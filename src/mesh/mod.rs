@@ -6,6 +6,7 @@ use nalgebra::Point3;
 mod buffer;
 mod error;
 pub mod formats;
+mod frame;
 pub(crate) mod load;
 pub(crate) mod nesting;
 pub(crate) mod obj;
@@ -20,6 +21,7 @@ pub(crate) mod weld;
 pub(crate) mod test_shapes;
 
 pub use error::MeshError;
+pub use frame::Frame;
 pub use load::{parse_bytes, read_mesh, DEFAULT_MAX_INPUT_MB};
 pub use obj::save_obj;
 pub use prepare::{load, prepare, PreparedMesh};

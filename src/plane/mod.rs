@@ -19,7 +19,7 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::mesh::volume::MassProperties;
-use crate::mesh::Mesh;
+use crate::mesh::{Frame, Mesh};
 use root::Sample;
 use volume_tree::VolumeTree;
 
@@ -86,6 +86,12 @@ impl Plane {
     /// Signed distance of `p` from the plane (positive above).
     pub fn distance(&self, p: &Point3<f64>) -> f64 {
         self.normal.dot(&p.coords) - self.offset
+    }
+
+    /// The plane of unit coordinates in file coordinates: `n·u = d` is `n·x = scale·d + n·centre`.
+    pub fn to_file(&self, frame: &Frame) -> Self {
+        let offset = frame.length(self.offset) + self.normal.dot(&frame.to_file(&Point3::origin()).coords);
+        Self { normal: self.normal, offset }
     }
 }
 
