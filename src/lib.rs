@@ -14,6 +14,8 @@
 //!
 //! The public API is what the binary, the integration tests and the benchmarks need.
 
+#![forbid(unsafe_code)]
+
 mod check;
 mod cli;
 mod commands;

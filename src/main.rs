@@ -2,6 +2,8 @@
 //! (0 ok, 1 a check failed, 2 bad usage or an object that could not be evaluated). A closed pipe
 //! (`cutsim generate --list | head -1`) ends quietly with 0.
 
+#![forbid(unsafe_code)]
+
 use std::process::ExitCode;
 
 use clap::Parser;

@@ -84,6 +84,11 @@ fn executed_best<P>(
     best
 }
 
+/// What the robot stage holds at its peak per triangle of the object (the collision model's
+/// mesh, trees, pseudo-normals and grid), with a margin: measured 404 B on a 327,680-triangle
+/// icosphere.
+const ROBOT_BYTES_PER_TRIANGLE: usize = 600;
+
 /// Places the object, plans the cut and tracks it; fills the robot's columns of `row`.
 pub(crate) fn run_robot(
     prepared: &PreparedMesh,
@@ -94,6 +99,11 @@ pub(crate) fn run_robot(
     row: &mut Row,
 ) -> Result<(), String> {
     let started = Instant::now();
+    crate::mesh::headroom(
+        ROBOT_BYTES_PER_TRIANGLE * prepared.mesh.triangles.len(),
+        "robot's collision model",
+    )
+    .map_err(|e| e.to_string())?;
     let robot = Robot::irb120(settings.tool_length);
     let fixed = Placement::new(prepared, settings.size, Point3::from(settings.at));
     let object = SearchObject::from_prepared(prepared, fixed)?;

@@ -35,9 +35,19 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
     without_negative_zeros(row)
 }
 
+/// What welding, repair, the plane search and the cut hold at their peak beyond the raw mesh, per
+/// raw triangle and vertex, with a margin: measured 106 B per triangle and 13 B per vertex on the
+/// 1.31M-triangle icosphere, indexed and as an STL soup.
+const PIPELINE_BYTES_PER_TRIANGLE: usize = 160;
+const PIPELINE_BYTES_PER_VERTEX: usize = 24;
+
 fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {
     let started = Instant::now();
     let mut raw = mesh::read_mesh(path, config.max_input_mb).map_err(|e| e.to_string())?;
+    let pipeline =
+        PIPELINE_BYTES_PER_TRIANGLE * raw.triangles.len() + PIPELINE_BYTES_PER_VERTEX * raw.positions.len();
+    mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")
+        .map_err(|e| e.to_string())?;
     // Prepare, plane and cut work in the unit frame; their results come back in file units.
     let frame = Frame::of(&raw.positions).map_err(|e| e.to_string())?;
     frame.mesh_to_unit(&mut raw);

@@ -1,7 +1,8 @@
 //! Mesh-sized buffers are asked for, not assumed: a file with hundreds of millions of triangles
 //! must become that object's error row ("needs N bytes"), not an abort of the whole batch. Every
 //! buffer whose length follows the input goes through [`buffer`], which reserves with
-//! `try_reserve_exact` and names what it was for.
+//! `try_reserve_exact` and names what it was for; a stage whose buffers are too many (or inside
+//! crates) first asks for its whole [`headroom`].
 
 use super::MeshError;
 
@@ -18,6 +19,14 @@ pub(crate) fn filled<T: Clone>(len: usize, value: T, what: &'static str) -> Resu
     let mut v = buffer(len, what)?;
     v.resize(len, value);
     Ok(v)
+}
+
+/// Room for `bytes` more, asked for before a stage whose many buffers (some inside crates) could
+/// not each be asked for: reserved at once and given back, so a machine without that much memory
+/// refuses here, with [`MeshError::OutOfMemory`] naming `what`, rather than abort, or be
+/// killed, half way through. The stage's callers size it from its measured peak.
+pub(crate) fn headroom(bytes: usize, what: &'static str) -> Result<(), MeshError> {
+    buffer::<u8>(bytes, what).map(drop)
 }
 
 #[cfg(test)]

@@ -50,7 +50,8 @@ pub enum MeshError {
     NonOrientable { shells: usize },
     /// A mesh-sized buffer could not be allocated.
     #[error(
-        "not enough memory for the {what} ({bytes} bytes); split the mesh or evaluate it on a larger machine"
+        "not enough memory for the {what} ({} MB); split the mesh or evaluate it on a larger machine",
+        .bytes.div_ceil(1_000_000)
     )]
     OutOfMemory { what: &'static str, bytes: usize },
     /// Coordinates whose size, or the object's volume, f64 cannot carry.

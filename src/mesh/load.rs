@@ -46,9 +46,10 @@ fn read_capped(path: &Path, max_input_mb: u64) -> Result<Vec<u8>, MeshError> {
     }
     let file = std::fs::File::open(path).map_err(io_error)?;
     let mut bytes = Vec::new();
-    bytes.try_reserve_exact(metadata.len() as usize).map_err(|_| MeshError::Unreadable {
-        reason: format!("{} MB of memory to hold it cannot be allocated", metadata.len().div_ceil(1_000_000)),
-    })?;
+    let length = usize::try_from(metadata.len()).unwrap_or(usize::MAX);
+    bytes
+        .try_reserve_exact(length)
+        .map_err(|_| MeshError::OutOfMemory { what: "file's bytes", bytes: length })?;
     // A file that grows while being read is still held to the cap.
     file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(io_error)?;
     if bytes.len() as u64 > limit {

@@ -20,6 +20,7 @@ pub(crate) mod weld;
 #[cfg(test)]
 pub(crate) mod test_shapes;
 
+pub(crate) use buffer::headroom;
 pub use error::MeshError;
 pub use frame::Frame;
 pub use load::{parse_bytes, read_mesh, DEFAULT_MAX_INPUT_MB};

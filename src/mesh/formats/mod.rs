@@ -84,6 +84,11 @@ pub(crate) fn from_extension(path: &Path) -> Option<Format> {
 
 /// Reads `bytes` as `format`. `path` locates a glTF's external buffers.
 pub(crate) fn parse(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, MeshError> {
+    // Parsing holds up to this many bytes per file byte besides the file (measured on the
+    // 327,680-triangle icosphere: 3.9 for GLB, whose f32 positions become f64, 1.55 for OBJ, at
+    // most 1.7 for the rest), with a margin.
+    let per_byte = if format == Format::Gltf { 5 } else { 2 };
+    super::buffer::headroom(bytes.len().saturating_mul(per_byte), "parse of the file")?;
     match format {
         Format::Obj => obj::parse_obj(bytes),
         Format::Stl => stl::parse_stl(bytes),
