@@ -29,15 +29,24 @@ mkdir -p "$work/state" "$work/spool" "$work/log" "$work/results"
 started_munged=""
 cleanup() {
     status=$?
+    pids=""
     for pidfile in "$work/slurmd.pid" "$work/ctld.pid"; do
-        [ -s "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null || true
+        [ -s "$pidfile" ] && pids="$pids $(cat "$pidfile")"
     done
-    [ -n "$started_munged" ] && kill "$started_munged" 2>/dev/null || true
+    [ -n "$started_munged" ] && pids="$pids $started_munged"
+    for pid in $pids; do kill "$pid" 2>/dev/null || true; done
+    # slurmctld saves its state as it stops: wait for the daemons before removing their folder.
+    for _ in $(seq 50); do
+        alive=""
+        for pid in $pids; do kill -0 "$pid" 2>/dev/null && alive=1; done
+        [ -z "$alive" ] && break
+        sleep 0.2
+    done
     if [ "$status" -ne 0 ]; then
         echo "slurm test failed; logs:" >&2
         tail -n 20 "$work"/log/*.log "$work"/results/*.out 2>/dev/null >&2 || true
     fi
-    rm -rf "$work"
+    rm -rf "$work" 2>/dev/null || { sleep 1; rm -rf "$work" || true; }
     exit "$status"
 }
 trap cleanup EXIT
