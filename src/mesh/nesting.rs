@@ -52,59 +52,70 @@ struct Shell {
 
 /// Orients every closed shell by its nesting depth (see the module docs).
 pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Nesting {
-    let list = collect_shells(mesh, shell_of, shells);
     let mut nesting = Nesting { depth: vec![0; shells], parent: vec![None; shells], ..Default::default() };
-    if shells > 1 {
-        let everything = Bvh::from_leaves(
-            BvhBuildStrategy::Binned,
-            &(0..mesh.triangles.len()).map(|t| triangle_aabb(&mesh.corners(t))).collect::<Vec<_>>(),
-        );
-        let boxes =
-            Bvh::from_leaves(BvhBuildStrategy::Binned, &list.iter().map(|s| s.aabb).collect::<Vec<_>>());
-        let span = (everything.root_aabb().maxs - everything.root_aabb().mins).norm();
-        // Per shell: the shells it lies in, and the later shells it crosses.
-        let found: Vec<(Vec<usize>, Vec<usize>)> = (0..shells)
-            .into_par_iter()
-            .map(|a| {
-                let (mesh, list) = (&*mesh, &list);
-                let inside = shells_around(mesh, shell_of, &everything, span, &list[a], a);
-                let (mut containers, mut crosses) = (Vec::new(), Vec::new());
-                for b in boxes.intersect_aabb(&list[a].aabb).map(|b| b as usize) {
-                    if b == a {
-                        continue;
-                    }
-                    let may_nest =
-                        inside.binary_search(&(b as u32)).is_ok() && box_inside(&list[a], &list[b]);
-                    if !may_nest && b < a {
-                        continue; // the pair's crossing is decided from `b`'s side
-                    }
-                    let (nested, crossing) = match surfaces_contact(mesh, &list[a], &list[b]) {
-                        Contact::Cross => (false, true),
-                        Contact::Apart => (may_nest, false),
-                        Contact::Touch => touching_verdict(mesh, &list[a], &list[b], span),
-                    };
-                    if crossing && a < b {
-                        crosses.push(b);
-                    } else if nested {
-                        containers.push(b);
-                    }
-                }
-                (containers, crosses)
+    if shells == 1 {
+        // A lone shell has nothing to nest in: only its volume's sign counts, so no boxes, radii
+        // or trees are built (for a large mesh they cost more than all the rest of this module).
+        let reference = super::volume::bbox_centre(&mesh.positions);
+        let volume6: f64 = (0..mesh.triangles.len())
+            .map(|t| {
+                let [a, b, c] = mesh.corners(t);
+                tet6(&reference, &a, &b, &c)
             })
-            .collect();
-        for (a, (containers, crosses)) in found.iter().enumerate() {
-            nesting.depth[a] = containers.len();
-            nesting.crossing.extend(crosses.iter().map(|&b| (a, b)));
+            .sum();
+        if faces_wrong_way(volume6, 0) {
+            mesh.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+            nesting.flipped.push(0);
         }
-        // The innermost container is the one nested deepest itself.
-        for (a, (containers, _)) in found.iter().enumerate() {
-            nesting.parent[a] =
-                containers.iter().copied().max_by_key(|&b| (nesting.depth[b], std::cmp::Reverse(b)));
-        }
+        return nesting;
+    }
+    let list = collect_shells(mesh, shell_of, shells);
+    let everything = Bvh::from_leaves(
+        BvhBuildStrategy::Binned,
+        &(0..mesh.triangles.len()).map(|t| triangle_aabb(&mesh.corners(t))).collect::<Vec<_>>(),
+    );
+    let boxes = Bvh::from_leaves(BvhBuildStrategy::Binned, &list.iter().map(|s| s.aabb).collect::<Vec<_>>());
+    let span = (everything.root_aabb().maxs - everything.root_aabb().mins).norm();
+    // Per shell: the shells it lies in, and the later shells it crosses.
+    let found: Vec<(Vec<usize>, Vec<usize>)> = (0..shells)
+        .into_par_iter()
+        .map(|a| {
+            let (mesh, list) = (&*mesh, &list);
+            let inside = shells_around(mesh, shell_of, &everything, span, &list[a], a);
+            let (mut containers, mut crosses) = (Vec::new(), Vec::new());
+            for b in boxes.intersect_aabb(&list[a].aabb).map(|b| b as usize) {
+                if b == a {
+                    continue;
+                }
+                let may_nest = inside.binary_search(&(b as u32)).is_ok() && box_inside(&list[a], &list[b]);
+                if !may_nest && b < a {
+                    continue; // the pair's crossing is decided from `b`'s side
+                }
+                let (nested, crossing) = match surfaces_contact(mesh, &list[a], &list[b]) {
+                    Contact::Cross => (false, true),
+                    Contact::Apart => (may_nest, false),
+                    Contact::Touch => touching_verdict(mesh, &list[a], &list[b], span),
+                };
+                if crossing && a < b {
+                    crosses.push(b);
+                } else if nested {
+                    containers.push(b);
+                }
+            }
+            (containers, crosses)
+        })
+        .collect();
+    for (a, (containers, crosses)) in found.iter().enumerate() {
+        nesting.depth[a] = containers.len();
+        nesting.crossing.extend(crosses.iter().map(|&b| (a, b)));
+    }
+    // The innermost container is the one nested deepest itself.
+    for (a, (containers, _)) in found.iter().enumerate() {
+        nesting.parent[a] =
+            containers.iter().copied().max_by_key(|&b| (nesting.depth[b], std::cmp::Reverse(b)));
     }
     for (s, shell) in list.iter().enumerate() {
-        let want_positive = nesting.depth[s].is_multiple_of(2);
-        if shell.volume6 != 0.0 && (shell.volume6 > 0.0) != want_positive {
+        if faces_wrong_way(shell.volume6, nesting.depth[s]) {
             for &t in &shell.triangles {
                 mesh.triangles[t as usize].swap(1, 2);
             }
@@ -113,6 +124,12 @@ pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize
     }
     nesting.crossing.sort_unstable();
     nesting
+}
+
+/// Whether a shell of six times signed volume `volume6` at nesting `depth` must be turned (a
+/// NaN volume is turned like a negative one; a zero one is left alone).
+fn faces_wrong_way(volume6: f64, depth: usize) -> bool {
+    volume6 != 0.0 && (volume6 > 0.0) != depth.is_multiple_of(2)
 }
 
 fn collect_shells(mesh: &Mesh, shell_of: &[u32], shells: usize) -> Vec<Shell> {
@@ -144,9 +161,7 @@ fn collect_shells(mesh: &Mesh, shell_of: &[u32], shells: usize) -> Vec<Shell> {
             }
             // Margins far above the rounding of the sums above.
             let (outer_radius, inner_radius) = (outer * (1.0 + 1e-9), inner * (1.0 - 1e-9));
-            // A lone shell has nothing to be compared with.
-            let tree =
-                if shells > 1 { Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs) } else { Bvh::new() };
+            let tree = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
             Shell { tree, triangles, aabb, volume6, centre, outer_radius, inner_radius }
         })
         .collect()
