@@ -160,9 +160,17 @@ pub(crate) fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>)
 
 /// Counts positions within `NEAR_DUPLICATE_TOLERANCE × diagonal` of another one. Positions are
 /// sorted into cubic cells of that size; a position's near neighbours lie in its own cell or the
-/// 26 around it, found by binary search along the sorted cells. No coordinate is special, so a
-/// face that is an axis-aligned grid (thousands of positions sharing an x) costs what any face does.
+/// 26 around it, that is in nine columns `(x + dx, y + dy, z − 1 ..= z + 1)` of the sorted cells.
+/// Shifting a cell by `(dx, dy, −1)` keeps the sorted order, so each column's start only moves
+/// forward as the positions are visited in order: nine pointers walk the list once (a binary
+/// search places them at the start of each parallel chunk). No coordinate is special, so a face
+/// that is an axis-aligned grid (thousands of positions sharing an x) costs what any face does.
 fn count_near_duplicates(positions: &[Point3<f64>]) -> Result<usize, MeshError> {
+    // Positions per parallel chunk: enough to make the chunk-start searches negligible.
+    near_duplicates_in_chunks(positions, 1 << 14)
+}
+
+fn near_duplicates_in_chunks(positions: &[Point3<f64>], chunk: usize) -> Result<usize, MeshError> {
     let (lo, hi) = super::volume::bounding_box(positions);
     let tol = NEAR_DUPLICATE_TOLERANCE * (hi - lo).norm();
     if tol == 0.0 || !tol.is_finite() {
@@ -175,22 +183,36 @@ fn count_near_duplicates(positions: &[Point3<f64>]) -> Result<usize, MeshError> 
         ([c.x, c.y, c.z], i as u32)
     }));
     cells.par_sort_unstable();
+    let columns: [(i64, i64); 9] = std::array::from_fn(|k| (k as i64 / 3 - 1, k as i64 % 3 - 1));
     let near = cells
-        .par_iter()
-        .filter(|&&(cell, i)| {
-            let p = positions[i as usize];
-            let [x, y, z] = cell;
-            (-1..=1).any(|dx| {
-                (-1..=1).any(|dy| {
-                    let from = cells.partition_point(|&(c, _)| c < [x + dx, y + dy, z - 1]);
-                    cells[from..]
-                        .iter()
-                        .take_while(|&&(c, _)| c <= [x + dx, y + dy, z + 1])
-                        .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol)
+        .par_chunks(chunk)
+        .map(|chunk| {
+            // `from[k]`: the first cell not below column `k`'s lowest cell for the current position.
+            let bottom = |[x, y, z]: [i64; 3], (dx, dy): (i64, i64)| [x + dx, y + dy, z - 1];
+            let mut from = columns.map(|d| cells.partition_point(|&(c, _)| c < bottom(chunk[0].0, d)));
+            chunk
+                .iter()
+                .filter(|&&(cell, i)| {
+                    let p = positions[i as usize];
+                    let mut found = false;
+                    for (from, &(dx, dy)) in from.iter_mut().zip(&columns) {
+                        let low = bottom(cell, (dx, dy));
+                        while *from < cells.len() && cells[*from].0 < low {
+                            *from += 1;
+                        }
+                        // Every pointer must advance, so the search goes on only while none is found.
+                        let top = [cell[0] + dx, cell[1] + dy, cell[2] + 1];
+                        found = found
+                            || cells[*from..]
+                                .iter()
+                                .take_while(|&&(c, _)| c <= top)
+                                .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol);
+                    }
+                    found
                 })
-            })
+                .count()
         })
-        .count();
+        .sum();
     Ok(near)
 }
 
@@ -248,5 +270,27 @@ mod tests {
         positions.push(p(3.0 - 0.5 * tol, 4.0, 0.0));
         positions.push(p(7.0, 8.0 + 1.5 * tol, 0.0));
         assert_eq!(count_near_duplicates(&positions).unwrap(), 2);
+    }
+
+    #[test]
+    fn near_duplicates_match_all_pairs_across_chunks() {
+        // Clusters of positions at distances around the tolerance, cut into chunks of 7 so that
+        // clusters straddle chunk starts; the count must be what comparing all pairs gives.
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut uniform = || rng.next_f64();
+        let mut positions = vec![p(0., 0., 0.), p(1., 1., 1.)];
+        let tol = NEAR_DUPLICATE_TOLERANCE * 3f64.sqrt();
+        for k in 0..600 {
+            let base = p(f64::from(k % 10) * 0.1, f64::from(k / 10 % 10) * 0.1, f64::from(k / 100) * 0.1);
+            let jitter = p(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).coords * 3.0 * tol;
+            positions.push(base);
+            positions.push(base + jitter);
+        }
+        let brute = (0..positions.len())
+            .filter(|&i| (0..positions.len()).any(|j| j != i && (positions[j] - positions[i]).norm() <= tol))
+            .count();
+        assert!(brute > 100 && brute < positions.len() - 100, "{brute}");
+        assert_eq!(near_duplicates_in_chunks(&positions, 7).unwrap(), brute);
+        assert_eq!(count_near_duplicates(&positions).unwrap(), brute);
     }
 }
