@@ -4,7 +4,7 @@
 //! in the other (for a manifold edge: exactly two triangles, opposite directions); then the signed
 //! volume is well defined even where more than two triangles meet at an edge.
 
-use rayon::slice::ParallelSliceMut;
+use rayon::prelude::*;
 
 use super::Mesh;
 
@@ -37,23 +37,81 @@ fn half_edge_ends(mesh: &Mesh, h: HalfEdge) -> (u32, u32) {
     (t[k], t[(k + 1) % 3])
 }
 
-/// Half-edges sorted so that those of one undirected edge are adjacent.
-fn sorted_half_edges(mesh: &Mesh) -> Vec<(u64, HalfEdge)> {
-    let mut edges: Vec<(u64, HalfEdge)> = (0..mesh.triangles.len() as u32 * 3)
-        .map(|h| {
-            let (a, b) = half_edge_ends(mesh, h);
-            let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-            ((u64::from(lo) << 32) | u64::from(hi), h)
-        })
-        .collect();
-    // Keys with half-edge ids are all distinct, so the parallel sort's order is fully determined.
-    edges.par_sort_unstable();
-    edges
+/// The half-edges grouped by undirected edge: bucket `v` (`entries[start[v]..start[v + 1]]`)
+/// holds the half-edges whose smaller end is `v`, each as `hi << 32 | h` (`hi` its larger end),
+/// sorted. So the half-edges of one edge are adjacent, in order of their id, and the edges come
+/// in order of `(lo, hi)`.
+struct EdgeBuckets {
+    start: Vec<usize>,
+    entries: Vec<u64>,
 }
 
-/// Runs of equal keys in the sorted half-edge list.
-fn edge_groups(edges: &[(u64, HalfEdge)]) -> impl Iterator<Item = &[(u64, HalfEdge)]> {
-    edges.chunk_by(|a, b| a.0 == b.0)
+impl EdgeBuckets {
+    /// Runs of one undirected edge's half-edges.
+    fn groups(&self) -> impl Iterator<Item = &[u64]> {
+        self.start.windows(2).flat_map(|w| self.entries[w[0]..w[1]].chunk_by(|a, b| a >> 32 == b >> 32))
+    }
+}
+
+/// The half-edge of a bucket entry.
+fn half_edge(entry: u64) -> HalfEdge {
+    entry as u32
+}
+
+/// Half-edges bucketed by their smaller end (a counting sort, linear), then each bucket sorted.
+/// Buckets hold a few entries each in a usual mesh, and a sort keeps even a fan of a million
+/// triangles around one vertex at O(n log n). No hashing: the vertex indices come from the file.
+fn sorted_half_edges(mesh: &Mesh) -> EdgeBuckets {
+    let vertices = mesh.positions.len();
+    let ends = |h: HalfEdge| {
+        let (a, b) = half_edge_ends(mesh, h);
+        if a < b {
+            (a, b)
+        } else {
+            (b, a)
+        }
+    };
+    // Counts at `lo + 2`, so that after the prefix sum `start[lo + 1]` is bucket `lo`'s first
+    // slot, and after filling (each bucket's cursor moved to its end) `start[lo]` is.
+    let mut start = vec![0usize; vertices + 2];
+    let half_edges = mesh.triangles.len() as u32 * 3;
+    for h in 0..half_edges {
+        start[ends(h).0 as usize + 2] += 1;
+    }
+    for v in 2..start.len() {
+        start[v] += start[v - 1];
+    }
+    let mut entries = vec![0u64; half_edges as usize];
+    for h in 0..half_edges {
+        let (lo, hi) = ends(h);
+        let slot = &mut start[lo as usize + 1];
+        entries[*slot] = (u64::from(hi) << 32) | u64::from(h);
+        *slot += 1;
+    }
+    start.truncate(vertices + 1);
+    // Sort the buckets in parallel: cut the entries at bucket boundaries into pieces of about
+    // equal size, each sorted bucket by bucket (the result does not depend on the cut).
+    let pieces = 4 * rayon::current_num_threads();
+    let mut work = Vec::with_capacity(pieces);
+    let (mut rest, mut taken, mut v) = (&mut entries[..], 0, 0);
+    for k in 1..=pieces {
+        let first = v;
+        let goal = half_edges as usize * k / pieces;
+        while v < vertices && start[v + 1] <= goal {
+            v += 1;
+        }
+        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(start[v] - taken);
+        (rest, taken) = (tail, start[v]);
+        work.push((piece, first..v));
+    }
+    work.push((rest, v..vertices));
+    work.into_par_iter().for_each(|(piece, buckets)| {
+        let offset = start[buckets.start];
+        for b in buckets {
+            piece[start[b] - offset..start[b + 1] - offset].sort_unstable();
+        }
+    });
+    EdgeBuckets { start, entries }
 }
 
 /// Finds shells, boundary and non-manifold edges.
@@ -63,11 +121,11 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
     let mut parent: Vec<u32> = (0..n as u32).collect();
     let mut partner = vec![u32::MAX; n * 3];
     let (mut boundary_edges, mut non_manifold_edges) = (0, 0);
-    for group in edge_groups(&edges) {
+    for group in edges.groups() {
         let forward = group
             .iter()
-            .filter(|(_, h)| {
-                let (a, b) = half_edge_ends(mesh, *h);
+            .filter(|&&e| {
+                let (a, b) = half_edge_ends(mesh, half_edge(e));
                 a < b
             })
             .count();
@@ -77,13 +135,13 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
         if group.len() > 2 {
             non_manifold_edges += 1;
         }
-        if group.len() == 2 {
-            partner[group[0].1 as usize] = group[1].1;
-            partner[group[1].1 as usize] = group[0].1;
+        if let &[one, other] = group {
+            partner[half_edge(one) as usize] = half_edge(other);
+            partner[half_edge(other) as usize] = half_edge(one);
         }
-        let first = group[0].1 / 3;
-        for (_, h) in &group[1..] {
-            union(&mut parent, first, h / 3);
+        let first = half_edge(group[0]) / 3;
+        for &e in &group[1..] {
+            union(&mut parent, first, half_edge(e) / 3);
         }
     }
     // Number shells by their first triangle so the numbering follows the file.
@@ -178,9 +236,10 @@ pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orien
 pub(crate) fn boundary_half_edges(mesh: &Mesh) -> Vec<(u32, u32, u32)> {
     let edges = sorted_half_edges(mesh);
     let mut unmatched = Vec::new();
-    for group in edge_groups(&edges) {
+    for group in edges.groups() {
         let (mut forward, mut backward) = (Vec::new(), Vec::new());
-        for &(_, h) in group {
+        for &e in group {
+            let h = half_edge(e);
             let (a, b) = half_edge_ends(mesh, h);
             if a < b {
                 forward.push((h / 3, a, b));
@@ -291,5 +350,53 @@ mod tests {
         assert_eq!(t.non_manifold_edges, 1);
         assert!(t.is_closed());
         assert_eq!(t.shells, 1, "an edge shared by four triangles joins the cubes into one shell");
+    }
+
+    #[test]
+    fn buckets_give_the_order_of_a_full_sort() {
+        // Random triangles over few vertices (many shared and non-manifold edges, empty buckets).
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let mut pick = || (rng.next_u64() % 40) as u32;
+        let triangles: Vec<[u32; 3]> = (0..500).map(|_| [pick(), pick(), pick()]).collect();
+        let positions = vec![nalgebra::Point3::origin(); 45];
+        let mesh = Mesh::new(positions, triangles);
+        let mut expected: Vec<(u32, u32, u32)> = (0..1500)
+            .map(|h| {
+                let (a, b) = half_edge_ends(&mesh, h);
+                (a.min(b), a.max(b), h)
+            })
+            .collect();
+        expected.sort_unstable();
+        let buckets = sorted_half_edges(&mesh);
+        let got: Vec<(u32, u32, u32)> = buckets
+            .groups()
+            .flatten()
+            .map(|&e| {
+                let (a, b) = half_edge_ends(&mesh, half_edge(e));
+                (a.min(b), a.max(b), half_edge(e))
+            })
+            .collect();
+        assert_eq!(got, expected);
+        let mut groups: Vec<(u32, u32)> = expected.iter().map(|&(a, b, _)| (a, b)).collect();
+        groups.dedup();
+        assert_eq!(buckets.groups().count(), groups.len());
+    }
+
+    #[test]
+    fn a_wide_fan_is_one_closed_shell() {
+        // A bipyramid: two fans of 200 000 triangles around its apices.
+        let n = 200_000u32;
+        let mut positions: Vec<nalgebra::Point3<f64>> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
+                nalgebra::Point3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        positions.extend([nalgebra::Point3::new(0.0, 0.0, 1.0), nalgebra::Point3::new(0.0, 0.0, -1.0)]);
+        let triangles =
+            (0..n).flat_map(|k| [[k, (k + 1) % n, n], [(k + 1) % n, k, n + 1]]).collect::<Vec<_>>();
+        let t = analyse(&Mesh::new(positions, triangles));
+        assert_eq!((t.shells, t.boundary_edges, t.non_manifold_edges), (1, 0, 0));
+        assert!(t.partner.iter().all(|&p| p != u32::MAX));
     }
 }
