@@ -36,6 +36,9 @@ pub(crate) struct Nesting {
 /// One shell's triangles, extent and tree.
 struct Shell {
     triangles: Vec<u32>,
+    /// The shell's distinct vertices, for a shell of at most [`FACE_TEST_BUDGET`] triangles (else
+    /// none: see [`clear_of_faces`]).
+    vertices: Vec<u32>,
     aabb: Aabb,
     /// Over the shell's triangles; leaf `k` is `triangles[k]`.
     tree: Bvh,
@@ -162,7 +165,13 @@ fn collect_shells(mesh: &Mesh, shell_of: &[u32], shells: usize) -> Vec<Shell> {
             // Margins far above the rounding of the sums above.
             let (outer_radius, inner_radius) = (outer * (1.0 + 1e-9), inner * (1.0 - 1e-9));
             let tree = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
-            Shell { tree, triangles, aabb, volume6, centre, outer_radius, inner_radius }
+            let mut vertices = Vec::new();
+            if triangles.len() <= FACE_TEST_BUDGET {
+                vertices.extend(triangles.iter().flat_map(|&t| mesh.triangles[t as usize]));
+                vertices.sort_unstable();
+                vertices.dedup();
+            }
+            Shell { tree, triangles, vertices, aabb, volume6, centre, outer_radius, inner_radius }
         })
         .collect()
 }
@@ -197,6 +206,11 @@ fn surfaces_contact(mesh: &Mesh, a: &Shell, b: &Shell) -> Contact {
     {
         return Contact::Apart;
     }
+    // Nested boxes (otherwise the test nearly always fails, at a cost): the inner shell's vertices
+    // against the outer one's face planes.
+    if (box_inside(a, b) && clear_of_faces(mesh, a, b)) || (box_inside(b, a) && clear_of_faces(mesh, b, a)) {
+        return Contact::Apart;
+    }
     // Both trees descended together: only pairs of nodes whose boxes meet (and meet the
     // overlap of the shells' boxes) are opened.
     let within = |n: &BvhNode| n.aabb().intersects(&overlap);
@@ -212,6 +226,46 @@ fn surfaces_contact(mesh: &Mesh, a: &Shell, b: &Shell) -> Contact {
         }
     }
     contact
+}
+
+/// Most vertex × face products [`clear_of_faces`] takes on (about the work of the two trees'
+/// descent for small shells).
+const FACE_TEST_BUDGET: usize = 1 << 16;
+
+/// Whether every face plane of `b` has all of `a`'s vertices clearly on one side: then `a`'s
+/// surface (in their convex hull) meets no face of `b`, and every pair of faces would be found
+/// apart. This settles nested shells whose faces are far larger than the gap between them
+/// (concentric spheres), where boxes and balls cannot: it takes O(vertices × faces), so it is
+/// tried only on small shells and nested boxes. Rounding: the margin, a billionth of the
+/// shells' reach, is far above the error of the float products, so a vertex counted on one side
+/// is on it exactly. Shells too large for the budget are left to the trees.
+fn clear_of_faces(mesh: &Mesh, a: &Shell, b: &Shell) -> bool {
+    if a.vertices.is_empty() || a.vertices.len() * b.triangles.len() > FACE_TEST_BUDGET {
+        return false;
+    }
+    let reach = [a.aabb.mins, a.aabb.maxs, b.aabb.mins, b.aabb.maxs]
+        .iter()
+        .fold(0.0f64, |r, p| r.max(p.coords.amax()));
+    b.triangles.iter().all(|&t| {
+        let [p, q, r] = mesh.corners(t as usize);
+        let normal = (q - p).cross(&(r - p));
+        let margin = 1e-9 * reach * normal.norm();
+        let (mut above, mut below) = (false, false);
+        for &v in &a.vertices {
+            let side = normal.dot(&(mesh.positions[v as usize] - p));
+            if side > margin {
+                above = true;
+            } else if side < -margin {
+                below = true;
+            } else {
+                return false; // near the plane (or NaN)
+            }
+            if above && below {
+                return false;
+            }
+        }
+        true
+    })
 }
 
 /// For shells that touch: `(a lies in b, they cross)`, from up to 64 points of each tested

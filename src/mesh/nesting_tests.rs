@@ -124,3 +124,19 @@ fn turned_boxes_that_share_a_face_do_not_cross() {
     assert!(nesting.crossing.is_empty(), "{:?}", nesting.crossing);
     assert_eq!(nesting.depth, vec![0, 0]);
 }
+
+#[test]
+fn nested_spheres_closer_than_their_facets_are_told_from_crossing_ones() {
+    // Radii 1000 and 1000.5: the gap is a thousandth of a facet, so neither balls nor boxes tell
+    // the surfaces apart; the inner one's vertices against the outer one's planes do.
+    let outer = uv_sphere(Point3::origin(), 1000.5, 12);
+    let mut mesh = merge(&[uv_sphere(Point3::origin(), 1000.0, 12), outer.clone()]);
+    let nesting = nest(&mut mesh);
+    assert_eq!((nesting.depth.clone(), nesting.crossing.clone()), (vec![1, 0], vec![]));
+    // Turned half a segment, the inner sphere's vertices poke through the outer one's facets.
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI / 12.0);
+    let mut inner = uv_sphere(Point3::origin(), 1000.0, 12);
+    inner.positions.iter_mut().for_each(|p| *p = turn * *p);
+    let mut mesh = merge(&[inner, outer]);
+    assert_eq!(nest(&mut mesh).crossing, vec![(0, 1)]);
+}
