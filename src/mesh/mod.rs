@@ -3,6 +3,7 @@
 
 use nalgebra::Point3;
 
+mod buckets;
 mod buffer;
 mod error;
 pub mod formats;

@@ -4,8 +4,6 @@
 //! in the other (for a manifold edge: exactly two triangles, opposite directions); then the signed
 //! volume is well defined even where more than two triangles meet at an edge.
 
-use rayon::prelude::*;
-
 use super::Mesh;
 
 /// Half-edge `h` is the edge of triangle `h / 3` from corner `h % 3` to the next corner.
@@ -89,28 +87,7 @@ fn sorted_half_edges(mesh: &Mesh) -> EdgeBuckets {
         *slot += 1;
     }
     start.truncate(vertices + 1);
-    // Sort the buckets in parallel: cut the entries at bucket boundaries into pieces of about
-    // equal size, each sorted bucket by bucket (the result does not depend on the cut).
-    let pieces = 4 * rayon::current_num_threads();
-    let mut work = Vec::with_capacity(pieces);
-    let (mut rest, mut taken, mut v) = (&mut entries[..], 0, 0);
-    for k in 1..=pieces {
-        let first = v;
-        let goal = half_edges as usize * k / pieces;
-        while v < vertices && start[v + 1] <= goal {
-            v += 1;
-        }
-        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(start[v] - taken);
-        (rest, taken) = (tail, start[v]);
-        work.push((piece, first..v));
-    }
-    work.push((rest, v..vertices));
-    work.into_par_iter().for_each(|(piece, buckets)| {
-        let offset = start[buckets.start];
-        for b in buckets {
-            piece[start[b] - offset..start[b + 1] - offset].sort_unstable();
-        }
-    });
+    super::buckets::sort_buckets(&start, &mut entries);
     EdgeBuckets { start, entries }
 }
 

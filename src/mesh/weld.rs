@@ -6,11 +6,13 @@
 //!
 //! Every grouping here sorts instead of hashing: a sort of the keys costs O(n log n) whatever the
 //! keys are, while a hash table fed keys that collide (a file can be made of them) costs O(n²).
-//! The keys carry their original index, so the parallel sort's order is fully determined.
+//! Triangles are grouped by a bucket sort on their smallest vertex (see `buckets`). The keys
+//! carry their original index, so the parallel sorts' order is fully determined.
 
 use nalgebra::Point3;
 use rayon::prelude::*;
 
+use super::buckets::sort_buckets;
 use super::buffer::{buffer, filled};
 use super::{Mesh, MeshError};
 
@@ -84,43 +86,60 @@ fn distinct_triangles(
     report: &mut WeldReport,
 ) -> Result<Vec<[u32; 3]>, MeshError> {
     let mut proper: Vec<[u32; 3]> = buffer(input.len(), "triangles")?;
-    for t in input {
+    proper.par_extend(input.par_iter().filter_map(|t| {
         let t = t.map(|i| remap[i as usize]);
         let [a, b, c] = t.map(|i| positions[i as usize]);
-        if t[0] == t[1]
+        let degenerate = t[0] == t[1]
             || t[1] == t[2]
             || t[0] == t[2]
-            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
-        {
-            report.degenerate += 1;
-        } else {
-            proper.push(t);
-        }
+            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros();
+        (!degenerate).then_some(t)
+    }));
+    report.degenerate += input.len() - proper.len();
+    // Copies of a triple share its smallest vertex: a counting sort on it (linear), then each
+    // bucket sorted by the other two and the index, gives the order of a full sort of
+    // `(triple, index)` (each group's first entry is its first copy) without hashing.
+    let mut start: Vec<usize> = filled(positions.len() + 2, 0, "triangle buckets")?;
+    for &t in &proper {
+        start[sort3(t).0[0] as usize + 2] += 1;
     }
-    let mut keys: Vec<([u32; 3], u32)> = buffer(proper.len(), "triangle keys")?;
-    keys.par_extend(proper.par_iter().enumerate().map(|(k, &t)| (sort3(t).0, k as u32)));
-    keys.par_sort_unstable();
+    for v in 2..start.len() {
+        start[v] += start[v - 1];
+    }
+    // Bucket `a`, from `start[a]` to `start[a + 1]` once filled: `[b, c, k]` of each triple `[a, b, c]`.
+    let mut keys: Vec<[u32; 3]> = filled(proper.len(), [0; 3], "triangle keys")?;
+    for (k, &t) in proper.iter().enumerate() {
+        let [a, b, c] = sort3(t).0;
+        let slot = &mut start[a as usize + 1];
+        keys[*slot] = [b, c, k as u32];
+        *slot += 1;
+    }
+    start.truncate(positions.len() + 1);
+    sort_buckets(&start, &mut keys);
     // Per distinct triple: its first copy and the orientation it ends with, if any.
     let mut verdict: Vec<Option<[u32; 3]>> = filled(proper.len(), None, "triangle map")?;
-    for group in keys.chunk_by(|a, b| a.0 == b.0) {
-        let first = group[0].1 as usize;
-        if group.len() == 1 {
-            verdict[first] = Some(proper[first]);
-            continue;
-        }
-        report.duplicate += group.len() - 1;
-        let net: i32 = group.iter().map(|&(_, k)| sort3(proper[k as usize]).1).sum();
-        let (_, parity) = sort3(proper[first]);
-        let [a, b, c] = group[0].0;
-        verdict[first] = match net {
-            0 => {
-                report.duplicate += 1;
-                None
+    for (a, bucket) in start.windows(2).enumerate() {
+        for group in keys[bucket[0]..bucket[1]].chunk_by(|x, y| x[..2] == y[..2]) {
+            let first = group[0][2] as usize;
+            if group.len() == 1 {
+                verdict[first] = Some(proper[first]);
+                continue;
             }
-            _ if net.signum() == parity => Some(proper[first]),
-            _ if net > 0 => Some([a, b, c]),
-            _ => Some([a, c, b]),
-        };
+            report.duplicate += group.len() - 1;
+            let net: i32 = group.iter().map(|&[_, _, k]| sort3(proper[k as usize]).1).sum();
+            let (_, parity) = sort3(proper[first]);
+            let [b, c] = [group[0][0], group[0][1]];
+            let a = a as u32;
+            verdict[first] = match net {
+                0 => {
+                    report.duplicate += 1;
+                    None
+                }
+                _ if net.signum() == parity => Some(proper[first]),
+                _ if net > 0 => Some([a, b, c]),
+                _ => Some([a, c, b]),
+            };
+        }
     }
     Ok(verdict.into_iter().flatten().collect())
 }
