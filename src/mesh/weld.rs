@@ -195,32 +195,41 @@ fn near_duplicates_in_chunks(positions: &[Point3<f64>], chunk: usize) -> Result<
     if tol == 0.0 || !tol.is_finite() {
         return Ok(0);
     }
-    let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as i64);
-    let mut cells: Vec<([i64; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
+    // Cells count from the box's low corner and a box side is at most the diagonal, so each
+    // coordinate is below 1e9 + 1 and fits 32 bits (a 16-byte key sorts twice as fast as 32).
+    let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as u32);
+    let mut cells: Vec<([u32; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
     cells.par_extend(positions.par_iter().enumerate().map(|(i, p)| {
         let c = cell_of(p);
         ([c.x, c.y, c.z], i as u32)
     }));
     cells.par_sort_unstable();
     let columns: [(i64, i64); 9] = std::array::from_fn(|k| (k as i64 / 3 - 1, k as i64 % 3 - 1));
+    // Column `(dx, dy)` of a cell: its lowest and highest cells, none if it lies below zero (a
+    // lowest z below zero is the same as zero). Both ends grow with the cell in sorted order.
+    let column = |[x, y, z]: [u32; 3], (dx, dy): (i64, i64)| {
+        let (x, y) = (u32::try_from(i64::from(x) + dx).ok()?, u32::try_from(i64::from(y) + dy).ok()?);
+        Some(([x, y, z.saturating_sub(1)], [x, y, z.saturating_add(1)]))
+    };
     let near = cells
         .par_chunks(chunk)
         .map(|chunk| {
             // `from[k]`: the first cell not below column `k`'s lowest cell for the current position.
-            let bottom = |[x, y, z]: [i64; 3], (dx, dy): (i64, i64)| [x + dx, y + dy, z - 1];
-            let mut from = columns.map(|d| cells.partition_point(|&(c, _)| c < bottom(chunk[0].0, d)));
+            let mut from = columns.map(|d| match column(chunk[0].0, d) {
+                Some((low, _)) => cells.partition_point(|&(c, _)| c < low),
+                None => 0,
+            });
             chunk
                 .iter()
                 .filter(|&&(cell, i)| {
                     let p = positions[i as usize];
                     let mut found = false;
-                    for (from, &(dx, dy)) in from.iter_mut().zip(&columns) {
-                        let low = bottom(cell, (dx, dy));
+                    for (from, &d) in from.iter_mut().zip(&columns) {
+                        let Some((low, top)) = column(cell, d) else { continue };
                         while *from < cells.len() && cells[*from].0 < low {
                             *from += 1;
                         }
                         // Every pointer must advance, so the search goes on only while none is found.
-                        let top = [cell[0] + dx, cell[1] + dy, cell[2] + 1];
                         found = found
                             || cells[*from..]
                                 .iter()
