@@ -6,11 +6,13 @@
 //!
 //! Every grouping here sorts instead of hashing: a sort of the keys costs O(n log n) whatever the
 //! keys are, while a hash table fed keys that collide (a file can be made of them) costs O(n²).
-//! The keys carry their original index, so the parallel sort's order is fully determined.
+//! Triangles are grouped by a bucket sort on their smallest vertex (see `buckets`). The keys
+//! carry their original index, so the parallel sorts' order is fully determined.
 
 use nalgebra::Point3;
 use rayon::prelude::*;
 
+use super::buckets::sort_buckets;
 use super::buffer::{buffer, filled};
 use super::{Mesh, MeshError};
 
@@ -84,43 +86,60 @@ fn distinct_triangles(
     report: &mut WeldReport,
 ) -> Result<Vec<[u32; 3]>, MeshError> {
     let mut proper: Vec<[u32; 3]> = buffer(input.len(), "triangles")?;
-    for t in input {
+    proper.par_extend(input.par_iter().filter_map(|t| {
         let t = t.map(|i| remap[i as usize]);
         let [a, b, c] = t.map(|i| positions[i as usize]);
-        if t[0] == t[1]
+        let degenerate = t[0] == t[1]
             || t[1] == t[2]
             || t[0] == t[2]
-            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros()
-        {
-            report.degenerate += 1;
-        } else {
-            proper.push(t);
-        }
+            || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros();
+        (!degenerate).then_some(t)
+    }));
+    report.degenerate += input.len() - proper.len();
+    // Copies of a triple share its smallest vertex: a counting sort on it (linear), then each
+    // bucket sorted by the other two and the index, gives the order of a full sort of
+    // `(triple, index)` (each group's first entry is its first copy) without hashing.
+    let mut start: Vec<usize> = filled(positions.len() + 2, 0, "triangle buckets")?;
+    for &t in &proper {
+        start[sort3(t).0[0] as usize + 2] += 1;
     }
-    let mut keys: Vec<([u32; 3], u32)> = buffer(proper.len(), "triangle keys")?;
-    keys.par_extend(proper.par_iter().enumerate().map(|(k, &t)| (sort3(t).0, k as u32)));
-    keys.par_sort_unstable();
+    for v in 2..start.len() {
+        start[v] += start[v - 1];
+    }
+    // Bucket `a`, from `start[a]` to `start[a + 1]` once filled: `[b, c, k]` of each triple `[a, b, c]`.
+    let mut keys: Vec<[u32; 3]> = filled(proper.len(), [0; 3], "triangle keys")?;
+    for (k, &t) in proper.iter().enumerate() {
+        let [a, b, c] = sort3(t).0;
+        let slot = &mut start[a as usize + 1];
+        keys[*slot] = [b, c, k as u32];
+        *slot += 1;
+    }
+    start.truncate(positions.len() + 1);
+    sort_buckets(&start, &mut keys);
     // Per distinct triple: its first copy and the orientation it ends with, if any.
     let mut verdict: Vec<Option<[u32; 3]>> = filled(proper.len(), None, "triangle map")?;
-    for group in keys.chunk_by(|a, b| a.0 == b.0) {
-        let first = group[0].1 as usize;
-        if group.len() == 1 {
-            verdict[first] = Some(proper[first]);
-            continue;
-        }
-        report.duplicate += group.len() - 1;
-        let net: i32 = group.iter().map(|&(_, k)| sort3(proper[k as usize]).1).sum();
-        let (_, parity) = sort3(proper[first]);
-        let [a, b, c] = group[0].0;
-        verdict[first] = match net {
-            0 => {
-                report.duplicate += 1;
-                None
+    for (a, bucket) in start.windows(2).enumerate() {
+        for group in keys[bucket[0]..bucket[1]].chunk_by(|x, y| x[..2] == y[..2]) {
+            let first = group[0][2] as usize;
+            if group.len() == 1 {
+                verdict[first] = Some(proper[first]);
+                continue;
             }
-            _ if net.signum() == parity => Some(proper[first]),
-            _ if net > 0 => Some([a, b, c]),
-            _ => Some([a, c, b]),
-        };
+            report.duplicate += group.len() - 1;
+            let net: i32 = group.iter().map(|&[_, _, k]| sort3(proper[k as usize]).1).sum();
+            let (_, parity) = sort3(proper[first]);
+            let [b, c] = [group[0][0], group[0][1]];
+            let a = a as u32;
+            verdict[first] = match net {
+                0 => {
+                    report.duplicate += 1;
+                    None
+                }
+                _ if net.signum() == parity => Some(proper[first]),
+                _ if net > 0 => Some([a, b, c]),
+                _ => Some([a, c, b]),
+            };
+        }
     }
     Ok(verdict.into_iter().flatten().collect())
 }
@@ -160,37 +179,68 @@ pub(crate) fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>)
 
 /// Counts positions within `NEAR_DUPLICATE_TOLERANCE × diagonal` of another one. Positions are
 /// sorted into cubic cells of that size; a position's near neighbours lie in its own cell or the
-/// 26 around it, found by binary search along the sorted cells. No coordinate is special, so a
-/// face that is an axis-aligned grid (thousands of positions sharing an x) costs what any face does.
+/// 26 around it, that is in nine columns `(x + dx, y + dy, z − 1 ..= z + 1)` of the sorted cells.
+/// Shifting a cell by `(dx, dy, −1)` keeps the sorted order, so each column's start only moves
+/// forward as the positions are visited in order: nine pointers walk the list once (a binary
+/// search places them at the start of each parallel chunk). No coordinate is special, so a face
+/// that is an axis-aligned grid (thousands of positions sharing an x) costs what any face does.
 fn count_near_duplicates(positions: &[Point3<f64>]) -> Result<usize, MeshError> {
+    // Positions per parallel chunk: enough to make the chunk-start searches negligible.
+    near_duplicates_in_chunks(positions, 1 << 14)
+}
+
+fn near_duplicates_in_chunks(positions: &[Point3<f64>], chunk: usize) -> Result<usize, MeshError> {
     let (lo, hi) = super::volume::bounding_box(positions);
     let tol = NEAR_DUPLICATE_TOLERANCE * (hi - lo).norm();
     if tol == 0.0 || !tol.is_finite() {
         return Ok(0);
     }
-    let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as i64);
-    let mut cells: Vec<([i64; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
+    // Cells count from the box's low corner and a box side is at most the diagonal, so each
+    // coordinate is below 1e9 + 1 and fits 32 bits (a 16-byte key sorts twice as fast as 32).
+    let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as u32);
+    let mut cells: Vec<([u32; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
     cells.par_extend(positions.par_iter().enumerate().map(|(i, p)| {
         let c = cell_of(p);
         ([c.x, c.y, c.z], i as u32)
     }));
     cells.par_sort_unstable();
+    let columns: [(i64, i64); 9] = std::array::from_fn(|k| (k as i64 / 3 - 1, k as i64 % 3 - 1));
+    // Column `(dx, dy)` of a cell: its lowest and highest cells, none if it lies below zero (a
+    // lowest z below zero is the same as zero). Both ends grow with the cell in sorted order.
+    let column = |[x, y, z]: [u32; 3], (dx, dy): (i64, i64)| {
+        let (x, y) = (u32::try_from(i64::from(x) + dx).ok()?, u32::try_from(i64::from(y) + dy).ok()?);
+        Some(([x, y, z.saturating_sub(1)], [x, y, z.saturating_add(1)]))
+    };
     let near = cells
-        .par_iter()
-        .filter(|&&(cell, i)| {
-            let p = positions[i as usize];
-            let [x, y, z] = cell;
-            (-1..=1).any(|dx| {
-                (-1..=1).any(|dy| {
-                    let from = cells.partition_point(|&(c, _)| c < [x + dx, y + dy, z - 1]);
-                    cells[from..]
-                        .iter()
-                        .take_while(|&&(c, _)| c <= [x + dx, y + dy, z + 1])
-                        .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol)
+        .par_chunks(chunk)
+        .map(|chunk| {
+            // `from[k]`: the first cell not below column `k`'s lowest cell for the current position.
+            let mut from = columns.map(|d| match column(chunk[0].0, d) {
+                Some((low, _)) => cells.partition_point(|&(c, _)| c < low),
+                None => 0,
+            });
+            chunk
+                .iter()
+                .filter(|&&(cell, i)| {
+                    let p = positions[i as usize];
+                    let mut found = false;
+                    for (from, &d) in from.iter_mut().zip(&columns) {
+                        let Some((low, top)) = column(cell, d) else { continue };
+                        while *from < cells.len() && cells[*from].0 < low {
+                            *from += 1;
+                        }
+                        // Every pointer must advance, so the search goes on only while none is found.
+                        found = found
+                            || cells[*from..]
+                                .iter()
+                                .take_while(|&&(c, _)| c <= top)
+                                .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol);
+                    }
+                    found
                 })
-            })
+                .count()
         })
-        .count();
+        .sum();
     Ok(near)
 }
 
@@ -248,5 +298,27 @@ mod tests {
         positions.push(p(3.0 - 0.5 * tol, 4.0, 0.0));
         positions.push(p(7.0, 8.0 + 1.5 * tol, 0.0));
         assert_eq!(count_near_duplicates(&positions).unwrap(), 2);
+    }
+
+    #[test]
+    fn near_duplicates_match_all_pairs_across_chunks() {
+        // Clusters of positions at distances around the tolerance, cut into chunks of 7 so that
+        // clusters straddle chunk starts; the count must be what comparing all pairs gives.
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut uniform = || rng.next_f64();
+        let mut positions = vec![p(0., 0., 0.), p(1., 1., 1.)];
+        let tol = NEAR_DUPLICATE_TOLERANCE * 3f64.sqrt();
+        for k in 0..600 {
+            let base = p(f64::from(k % 10) * 0.1, f64::from(k / 10 % 10) * 0.1, f64::from(k / 100) * 0.1);
+            let jitter = p(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).coords * 3.0 * tol;
+            positions.push(base);
+            positions.push(base + jitter);
+        }
+        let brute = (0..positions.len())
+            .filter(|&i| (0..positions.len()).any(|j| j != i && (positions[j] - positions[i]).norm() <= tol))
+            .count();
+        assert!(brute > 100 && brute < positions.len() - 100, "{brute}");
+        assert_eq!(near_duplicates_in_chunks(&positions, 7).unwrap(), brute);
+        assert_eq!(count_near_duplicates(&positions).unwrap(), brute);
     }
 }
