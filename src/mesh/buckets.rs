@@ -6,9 +6,36 @@
 
 use rayon::prelude::*;
 
+/// The items of `items()` (each a bucket in `0..buckets` and a key) grouped by bucket: bucket `b`
+/// is `keys[start[b]..start[b + 1]]`, sorted. `items` is called twice, to count and to fill.
+pub(crate) fn bucket_sort<T, I>(buckets: usize, items: impl Fn() -> I) -> (Vec<usize>, Vec<T>)
+where
+    T: Ord + Send + Copy + Default,
+    I: Iterator<Item = (usize, T)>,
+{
+    // Counts at `b + 2`, so that after the prefix sum `start[b + 1]` is bucket `b`'s first slot,
+    // and after filling (each bucket's cursor moved to its end) `start[b]` is.
+    let mut start = vec![0usize; buckets + 2];
+    for (b, _) in items() {
+        start[b + 2] += 1;
+    }
+    for v in 2..start.len() {
+        start[v] += start[v - 1];
+    }
+    let mut keys = vec![T::default(); start[buckets + 1]];
+    for (b, key) in items() {
+        let slot = &mut start[b + 1];
+        keys[*slot] = key;
+        *slot += 1;
+    }
+    start.truncate(buckets + 1);
+    sort_buckets(&start, &mut keys);
+    (start, keys)
+}
+
 /// Sorts each bucket `keys[start[v]..start[v + 1]]`, in parallel: the keys are cut at bucket
 /// boundaries into pieces of about equal size (the result does not depend on the cut).
-pub(crate) fn sort_buckets<T: Ord + Send>(start: &[usize], keys: &mut [T]) {
+fn sort_buckets<T: Ord + Send>(start: &[usize], keys: &mut [T]) {
     let (buckets, total) = (start.len() - 1, keys.len());
     let pieces = 4 * rayon::current_num_threads();
     let mut work = Vec::with_capacity(pieces + 1);

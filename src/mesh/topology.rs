@@ -69,25 +69,13 @@ fn sorted_half_edges(mesh: &Mesh) -> EdgeBuckets {
             (b, a)
         }
     };
-    // Counts at `lo + 2`, so that after the prefix sum `start[lo + 1]` is bucket `lo`'s first
-    // slot, and after filling (each bucket's cursor moved to its end) `start[lo]` is.
-    let mut start = vec![0usize; vertices + 2];
     let half_edges = mesh.triangles.len() as u32 * 3;
-    for h in 0..half_edges {
-        start[ends(h).0 as usize + 2] += 1;
-    }
-    for v in 2..start.len() {
-        start[v] += start[v - 1];
-    }
-    let mut entries = vec![0u64; half_edges as usize];
-    for h in 0..half_edges {
-        let (lo, hi) = ends(h);
-        let slot = &mut start[lo as usize + 1];
-        entries[*slot] = (u64::from(hi) << 32) | u64::from(h);
-        *slot += 1;
-    }
-    start.truncate(vertices + 1);
-    super::buckets::sort_buckets(&start, &mut entries);
+    let (start, entries) = super::buckets::bucket_sort(vertices, || {
+        (0..half_edges).map(|h| {
+            let (lo, hi) = ends(h);
+            (lo as usize, (u64::from(hi) << 32) | u64::from(h))
+        })
+    });
     EdgeBuckets { start, entries }
 }
 

@@ -12,7 +12,7 @@
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::buckets::sort_buckets;
+use super::buckets::bucket_sort;
 use super::buffer::{buffer, filled};
 use super::{Mesh, MeshError};
 
@@ -99,23 +99,13 @@ fn distinct_triangles(
     // Copies of a triple share its smallest vertex: a counting sort on it (linear), then each
     // bucket sorted by the other two and the index, gives the order of a full sort of
     // `(triple, index)` (each group's first entry is its first copy) without hashing.
-    let mut start: Vec<usize> = filled(positions.len() + 2, 0, "triangle buckets")?;
-    for &t in &proper {
-        start[sort3(t).0[0] as usize + 2] += 1;
-    }
-    for v in 2..start.len() {
-        start[v] += start[v - 1];
-    }
-    // Bucket `a`, from `start[a]` to `start[a + 1]` once filled: `[b, c, k]` of each triple `[a, b, c]`.
-    let mut keys: Vec<[u32; 3]> = filled(proper.len(), [0; 3], "triangle keys")?;
-    for (k, &t) in proper.iter().enumerate() {
-        let [a, b, c] = sort3(t).0;
-        let slot = &mut start[a as usize + 1];
-        keys[*slot] = [b, c, k as u32];
-        *slot += 1;
-    }
-    start.truncate(positions.len() + 1);
-    sort_buckets(&start, &mut keys);
+    // Bucket `a`: `[b, c, k]` of each triple `[a, b, c]`.
+    let (start, keys) = bucket_sort(positions.len(), || {
+        proper.iter().enumerate().map(|(k, &t)| {
+            let [a, b, c] = sort3(t).0;
+            (a as usize, [b, c, k as u32])
+        })
+    });
     // Per distinct triple: its first copy and the orientation it ends with, if any.
     let mut verdict: Vec<Option<[u32; 3]>> = filled(proper.len(), None, "triangle map")?;
     for (a, bucket) in start.windows(2).enumerate() {
