@@ -6,14 +6,13 @@
 // criterion_main! defines the bench's `main`, which cannot carry a doc comment.
 #![allow(missing_docs)]
 
-mod hostile;
-
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::Rotation3;
 
+use cutsim::generate::hostile;
 use cutsim::mesh::{self, Mesh};
 
 fn bench_pairs(c: &mut Criterion, group: &str, cases: &[(&str, Mesh)]) {

@@ -1,7 +1,6 @@
 //! One-shot timing of `prepare` on the hostile meshes (before/after figures).
 #![allow(missing_docs)]
-#[path = "../benches/hostile/mod.rs"]
-mod hostile;
+use cutsim::generate::hostile;
 use std::time::Instant;
 fn main() {
     let which: Vec<String> = std::env::args().skip(1).collect();

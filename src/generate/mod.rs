@@ -7,6 +7,7 @@
 mod build;
 mod families;
 mod fish;
+pub mod hostile;
 mod quadrature;
 
 mod sphere;

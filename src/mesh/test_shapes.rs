@@ -47,56 +47,13 @@ pub(crate) fn with_open_top(mut mesh: Mesh) -> Mesh {
     mesh
 }
 
-/// All meshes in one, indices offset.
-pub(crate) fn merge(meshes: &[Mesh]) -> Mesh {
-    let mut out = Mesh::default();
-    for m in meshes {
-        let base = out.positions.len() as u32;
-        out.positions.extend_from_slice(&m.positions);
-        out.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
-    }
-    out
-}
-
-/// A UV sphere with `segments` around and `segments / 2` rings, outward.
-pub(crate) fn uv_sphere(centre: Point3<f64>, radius: f64, segments: u32) -> Mesh {
-    let rings = (segments / 2).max(2);
-    let mut positions = vec![centre + nalgebra::Vector3::new(0.0, 0.0, radius)];
-    for r in 1..rings {
-        let theta = std::f64::consts::PI * f64::from(r) / f64::from(rings);
-        for s in 0..segments {
-            let phi = 2.0 * std::f64::consts::PI * f64::from(s) / f64::from(segments);
-            positions.push(
-                centre
-                    + radius
-                        * nalgebra::Vector3::new(
-                            theta.sin() * phi.cos(),
-                            theta.sin() * phi.sin(),
-                            theta.cos(),
-                        ),
-            );
-        }
-    }
-    positions.push(centre - nalgebra::Vector3::new(0.0, 0.0, radius));
-    let south = positions.len() as u32 - 1;
-    let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
-    let mut triangles = Vec::new();
-    for s in 0..segments {
-        triangles.push([0, ring(1, s), ring(1, s + 1)]);
-        triangles.push([south, ring(rings - 1, s + 1), ring(rings - 1, s)]);
-    }
-    for r in 1..rings - 1 {
-        for s in 0..segments {
-            triangles.push([ring(r, s), ring(r + 1, s), ring(r + 1, s + 1)]);
-            triangles.push([ring(r, s), ring(r + 1, s + 1), ring(r, s + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
+pub(crate) use crate::generate::hostile::{merge, uv_sphere};
 
 /// `count` thin plates (1 × 1 × 0.004) in a row along x, 0.02 apart, each turned 45° about y:
 /// disjoint, but every plate's box overlaps those of about 35 neighbours, and their faces are
-/// parallel, so crossing tests meet determinants that are zero up to rounding.
+/// parallel, so crossing tests meet determinants that are zero up to rounding. Unlike
+/// [`crate::generate::hostile::tilted_plates`], whose grid faces are welded by `prepare`, each
+/// plate is one closed shell as it stands, so the nesting tests can use it without welding.
 pub(crate) fn tilted_plates(count: u32) -> Mesh {
     let turn =
         nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::y_axis(), std::f64::consts::FRAC_PI_4);

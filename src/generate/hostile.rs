@@ -1,10 +1,12 @@
 //! Meshes built to hit the worst case of a load phase: vertex keys that all collide in FxHash,
 //! axis-aligned grids (many positions share a coordinate), and many shells whose bounding boxes
 //! overlap (concentric spheres, tilted plates in a row). Each comes with its benign twin, so a
-//! bench can quote the ratio of the two in the same run.
+//! bench can quote the ratio of the two in the same run (`benches/prepare.rs`), and the unit
+//! tests build their multi-shell cases from the same pieces.
 
-use cutsim::mesh::Mesh;
 use nalgebra::{Point3, Rotation3, Vector3};
+
+use crate::mesh::Mesh;
 
 /// FxHasher's multiplier (rustc-hash 2).
 const FX_K: u64 = 0xf135_7aea_2e62_a9c5;
@@ -25,7 +27,7 @@ fn inverse_mod_2_64(k: u64) -> u64 {
 /// of a hashbrown table with one tag: `z` is solved from `x` and `y` so that `x·K³ + y·K² + z·K`
 /// is the same modulo 2^57, and its top 7 bits are fixed to `0b0011111` (a finite number below 2).
 /// Without, `z` takes the same range from a fixed pseudo-random sequence.
-pub(crate) fn height_field(n: u32, colliding: bool) -> Mesh {
+pub fn height_field(n: u32, colliding: bool) -> Mesh {
     let k_inv = inverse_mod_2_64(FX_K);
     let low57 = (1u64 << 57) - 1;
     let top = 0b001_1111u64 << 57;
@@ -86,7 +88,7 @@ pub(crate) fn height_field(n: u32, colliding: bool) -> Mesh {
 
 /// A box `[0,1]³` whose six faces are `n × n` grids of squares (`12 n²` triangles), turned by
 /// `rotation`.
-pub(crate) fn grid_box(n: u32, rotation: &Rotation3<f64>) -> Mesh {
+pub fn grid_box(n: u32, rotation: &Rotation3<f64>) -> Mesh {
     let mut mesh = Mesh::default();
     let s = |i: u32| f64::from(i) / f64::from(n);
     // Each face: a fixed axis and side, two in-plane axes ordered so the face points out.
@@ -118,24 +120,25 @@ pub(crate) fn grid_box(n: u32, rotation: &Rotation3<f64>) -> Mesh {
 }
 
 /// A generic rotation for the benign twin of [`grid_box`].
-pub(crate) fn skew() -> Rotation3<f64> {
+pub fn skew() -> Rotation3<f64> {
     Rotation3::from_euler_angles(0.3, 0.5, 0.7)
 }
 
-/// A UV sphere of `segments` around, outward.
-fn sphere(radius: f64, segments: u32) -> Mesh {
-    let rings = segments / 2;
-    let mut positions = vec![Point3::new(0.0, 0.0, radius)];
+/// A UV sphere about `centre` with `segments` around and `segments / 2` rings (at least 2),
+/// outward.
+pub fn uv_sphere(centre: Point3<f64>, radius: f64, segments: u32) -> Mesh {
+    let rings = (segments / 2).max(2);
+    let mut positions = vec![centre + Vector3::new(0.0, 0.0, radius)];
     for r in 1..rings {
         let theta = std::f64::consts::PI * f64::from(r) / f64::from(rings);
         for s in 0..segments {
             let phi = 2.0 * std::f64::consts::PI * f64::from(s) / f64::from(segments);
-            positions.push(Point3::from(
-                radius * Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()),
-            ));
+            positions.push(
+                centre + radius * Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()),
+            );
         }
     }
-    positions.push(Point3::new(0.0, 0.0, -radius));
+    positions.push(centre - Vector3::new(0.0, 0.0, radius));
     let south = positions.len() as u32 - 1;
     let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
     let mut triangles = Vec::new();
@@ -152,9 +155,10 @@ fn sphere(radius: f64, segments: u32) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
-fn merge(parts: impl IntoIterator<Item = Mesh>) -> Mesh {
+/// All meshes in one, indices offset.
+pub fn merge(meshes: &[Mesh]) -> Mesh {
     let mut out = Mesh::default();
-    for m in parts {
+    for m in meshes {
         let base = out.positions.len() as u32;
         out.positions.extend_from_slice(&m.positions);
         out.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
@@ -164,20 +168,24 @@ fn merge(parts: impl IntoIterator<Item = Mesh>) -> Mesh {
 
 /// `count` concentric UV spheres of radius 1, 2, …, all facing out (every inner one is a cavity
 /// or an island of the next).
-pub(crate) fn concentric_shells(count: u32) -> Mesh {
-    merge((1..=count).map(|r| sphere(f64::from(r), 12)))
+pub fn concentric_shells(count: u32) -> Mesh {
+    let spheres: Vec<Mesh> = (1..=count).map(|r| uv_sphere(Point3::origin(), f64::from(r), 12)).collect();
+    merge(&spheres)
 }
 
 /// `count` thin square plates (1 × 1 × 0.004) in a row along x, 0.02 apart, each turned 45° about
 /// y, so that each plate's bounding box overlaps those of about 35 neighbours while no two touch.
-pub(crate) fn tilted_plates(count: u32) -> Mesh {
+pub fn tilted_plates(count: u32) -> Mesh {
     let turn = Rotation3::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_4);
-    merge((0..count).map(|k| {
-        let mut plate = grid_box(1, &Rotation3::identity());
-        for p in &mut plate.positions {
-            *p = Point3::new(p.x - 0.5, p.y - 0.5, (p.z - 0.5) * 0.004);
-            *p = turn * *p + Vector3::new(0.02 * f64::from(k), 0.0, 0.0);
-        }
-        plate
-    }))
+    let plates: Vec<Mesh> = (0..count)
+        .map(|k| {
+            let mut plate = grid_box(1, &Rotation3::identity());
+            for p in &mut plate.positions {
+                *p = Point3::new(p.x - 0.5, p.y - 0.5, (p.z - 0.5) * 0.004);
+                *p = turn * *p + Vector3::new(0.02 * f64::from(k), 0.0, 0.0);
+            }
+            plate
+        })
+        .collect();
+    merge(&plates)
 }
