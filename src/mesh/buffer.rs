@@ -1,8 +1,10 @@
-//! Mesh-sized buffers are asked for, not assumed: a file with hundreds of millions of triangles
-//! must become that object's error row ("needs N bytes"), not an abort of the whole batch. Every
-//! buffer whose length follows the input goes through [`buffer`], which reserves with
-//! `try_reserve_exact` and names what it was for; a stage whose buffers are too many (or inside
-//! crates) first asks for its whole [`headroom`].
+//! Mesh-sized memory is asked for, not assumed: a file with hundreds of millions of triangles
+//! must become that object's error row ("not enough memory for …"), not an abort of the whole
+//! batch. Each stage whose buffers grow with the mesh (parsing, weld to cut, the robot) first
+//! asks for its whole measured peak with [`headroom`]; that is the guarantee, since many of its
+//! buffers are inside crates or in functions that cannot fail. Where a function can fail anyway,
+//! its buffers go through [`buffer`], which reserves with `try_reserve_exact` and names what it
+//! was for.
 
 use super::MeshError;
 

@@ -205,8 +205,11 @@ impl<'a> NeedleSolver<'a> {
         Self { chain, g, axis, wrist, front: front_angle(&wrist), q6, arms: [None; 4] }
     }
 
-    /// The pose of `branch` (0..8, numbered as in [`solve_needle`]).
+    /// The pose of `branch` (0..8, numbered as in [`solve_needle`]); `None` for any other number.
     pub fn branch(&mut self, branch: usize) -> Option<Joints> {
+        if branch >= BRANCHES {
+            return None;
+        }
         let axis = self.axis?;
         let index = branch % WRIST_FLIP;
         let (chain, g, wrist, front) = (self.chain, &self.g, &self.wrist, self.front);
@@ -216,7 +219,7 @@ impl<'a> NeedleSolver<'a> {
                     .map(|arm| (arm, wrist_solutions(&to_frame3(&arm, &axis))))
             })
             .as_ref()?;
-        let (t4, t5) = wrists[branch / WRIST_FLIP % 2];
+        let (t4, t5) = wrists[branch / WRIST_FLIP];
         Some(assemble(chain, g, arm, t4, t5, self.q6))
     }
 }
@@ -340,6 +343,7 @@ mod tests {
         for branch in [5, 1, 7, 0, 4, 2, 6, 3, 5] {
             assert_eq!(solver.branch(branch), all[branch], "branch {branch}");
         }
+        assert_eq!(solver.branch(BRANCHES), None);
         let mut bad = NeedleSolver::new(&IRB120, TOOL, &tip, &Vector3::zeros(), 0.0);
         assert!((0..BRANCHES).all(|b| bad.branch(b).is_none()));
     }
