@@ -44,7 +44,7 @@ pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
 /// Prepares a raw mesh (see the module docs).
 pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
-    let (mut mesh, welded) = weld(raw)?;
+    let (mut mesh, topology, welded) = weld(raw)?;
     if mesh.triangles.is_empty() {
         return Err(MeshError::AllDegenerate { dropped: welded.degenerate + welded.duplicate });
     }
@@ -64,7 +64,6 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
         warnings.push(format!("dropped {} duplicate triangles", welded.duplicate));
     }
 
-    let topology = analyse(&mesh);
     let orientation = orient_consistently(&mut mesh, &topology);
     if orientation.non_orientable > 0 {
         return Err(MeshError::NonOrientable { shells: orientation.non_orientable });

@@ -19,6 +19,11 @@ pub(crate) struct Topology {
     pub boundary_edges: usize,
     /// Undirected edges used by more than two triangles.
     pub non_manifold_edges: usize,
+    /// Manifold edges whose two triangles run along it the same way (one of them must turn).
+    pub same_way_edges: usize,
+    /// Some two triangles use the same three vertices (they share every edge, so they are found
+    /// where they share the first).
+    pub repeated_triangles: bool,
     /// For each half-edge, its partner across a manifold edge (exactly two users), or `u32::MAX`.
     partner: Vec<HalfEdge>,
 }
@@ -33,6 +38,11 @@ fn half_edge_ends(mesh: &Mesh, h: HalfEdge) -> (u32, u32) {
     let t = mesh.triangles[(h / 3) as usize];
     let k = (h % 3) as usize;
     (t[k], t[(k + 1) % 3])
+}
+
+/// The corner of half-edge `h`'s triangle that is not on it.
+fn opposite_corner(mesh: &Mesh, h: HalfEdge) -> u32 {
+    mesh.triangles[(h / 3) as usize][((h + 2) % 3) as usize]
 }
 
 /// The half-edges grouped by undirected edge: bucket `v` (`entries[start[v]..start[v + 1]]`)
@@ -85,24 +95,37 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
     let edges = sorted_half_edges(mesh);
     let mut parent: Vec<u32> = (0..n as u32).collect();
     let mut partner = vec![u32::MAX; n * 3];
-    let (mut boundary_edges, mut non_manifold_edges) = (0, 0);
+    let (mut boundary_edges, mut non_manifold_edges, mut same_way_edges) = (0, 0, 0);
+    let mut repeated_triangles = false;
+    let mut opposite_corners = Vec::new();
     for group in edges.groups() {
-        let forward = group
-            .iter()
-            .filter(|&&e| {
-                let (a, b) = half_edge_ends(mesh, half_edge(e));
-                a < b
-            })
-            .count();
-        if 2 * forward != group.len() {
-            boundary_edges += 1;
-        }
-        if group.len() > 2 {
-            non_manifold_edges += 1;
-        }
         if let &[one, other] = group {
-            partner[half_edge(one) as usize] = half_edge(other);
-            partner[half_edge(other) as usize] = half_edge(one);
+            let (h, g) = (half_edge(one), half_edge(other));
+            partner[h as usize] = g;
+            partner[g as usize] = h;
+            if half_edge_ends(mesh, h) == half_edge_ends(mesh, g) {
+                boundary_edges += 1;
+                same_way_edges += 1;
+            }
+            repeated_triangles |= opposite_corner(mesh, h) == opposite_corner(mesh, g);
+        } else {
+            let forward = group
+                .iter()
+                .filter(|&&e| {
+                    let (a, b) = half_edge_ends(mesh, half_edge(e));
+                    a < b
+                })
+                .count();
+            if 2 * forward != group.len() {
+                boundary_edges += 1;
+            }
+            if group.len() > 2 {
+                non_manifold_edges += 1;
+                opposite_corners.clear();
+                opposite_corners.extend(group.iter().map(|&e| opposite_corner(mesh, half_edge(e))));
+                opposite_corners.sort_unstable();
+                repeated_triangles |= opposite_corners.windows(2).any(|w| w[0] == w[1]);
+            }
         }
         let first = half_edge(group[0]) / 3;
         for &e in &group[1..] {
@@ -121,7 +144,15 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
         }
         *shell = shell_id[root];
     }
-    Topology { shell_of, shells: shells as usize, boundary_edges, non_manifold_edges, partner }
+    Topology {
+        shell_of,
+        shells: shells as usize,
+        boundary_edges,
+        non_manifold_edges,
+        same_way_edges,
+        repeated_triangles,
+        partner,
+    }
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -153,9 +184,13 @@ pub(crate) struct Orientation {
 /// Turns triangles so that across every manifold edge the two triangles traverse it in opposite
 /// directions, spreading from each shell's first triangle. Non-manifold edges do not propagate.
 pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orientation {
+    let mut report = Orientation::default();
+    if topology.same_way_edges == 0 {
+        // Every triangle already agrees with its neighbours: the spread would turn none.
+        return report;
+    }
     let n = mesh.triangles.len();
     let mut flip = vec![None::<bool>; n];
-    let mut report = Orientation::default();
     let mut conflicted = vec![false; topology.shells];
     let mut stack = Vec::new();
     for seed in 0..n {
@@ -310,8 +345,7 @@ mod tests {
             p.y += 1.0;
         }
         let mesh = crate::mesh::test_shapes::merge(&[a, b]);
-        let (mesh, _) = crate::mesh::weld::weld(&mesh).unwrap();
-        let t = analyse(&mesh);
+        let (_, t, _) = crate::mesh::weld::weld(&mesh).unwrap();
         assert_eq!(t.non_manifold_edges, 1);
         assert!(t.is_closed());
         assert_eq!(t.shells, 1, "an edge shared by four triangles joins the cubes into one shell");

@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use super::buckets::bucket_sort;
 use super::buffer::{buffer, filled};
+use super::topology::{analyse, Topology};
 use super::{Mesh, MeshError};
 
 /// What welding changed.
@@ -33,15 +34,23 @@ pub(crate) struct WeldReport {
 /// near-duplicates in the report.
 pub(crate) const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 
-/// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices.
-pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, WeldReport), MeshError> {
+/// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices;
+/// with the welded mesh comes its topology, which is where repeated triangles show.
+pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, Topology, WeldReport), MeshError> {
     let mut report = WeldReport::default();
     let (positions, remap) = merge_identical_positions(&mesh.positions, &mut report)?;
-    let triangles = distinct_triangles(&mesh.triangles, &remap, &positions, &mut report)?;
+    let triangles = proper_triangles(&mesh.triangles, &remap, &positions, &mut report)?;
     let mut welded = compact(positions, triangles);
+    let mut topology = analyse(&welded);
+    // Copies of a triangle share their edges, so a mesh whose edges show none needs no search.
+    if topology.repeated_triangles {
+        let triangles = distinct_triangles(&welded.triangles, welded.positions.len(), &mut report)?;
+        welded = compact(welded.positions, triangles);
+        topology = analyse(&welded);
+    }
     report.near_duplicates = count_near_duplicates(&welded.positions)?;
     welded.positions.shrink_to_fit();
-    Ok((welded, report))
+    Ok((welded, topology, report))
 }
 
 /// The distinct positions in order of first appearance, and each input position's index among them.
@@ -77,9 +86,8 @@ fn merge_identical_positions(
     Ok((positions, remap))
 }
 
-/// The welded triangles without degenerate ones, each distinct vertex triple once, in the order
-/// of its first copy, facing the way the majority of its copies face (none if they cancel).
-fn distinct_triangles(
+/// The triangles on the welded vertices, without the degenerate ones.
+fn proper_triangles(
     input: &[[u32; 3]],
     remap: &[u32],
     positions: &[Point3<f64>],
@@ -96,11 +104,21 @@ fn distinct_triangles(
         (!degenerate).then_some(t)
     }));
     report.degenerate += input.len() - proper.len();
+    Ok(proper)
+}
+
+/// Each distinct vertex triple of `proper` once, in the order of its first copy, facing the way
+/// the majority of its copies face (none if they cancel).
+fn distinct_triangles(
+    proper: &[[u32; 3]],
+    vertices: usize,
+    report: &mut WeldReport,
+) -> Result<Vec<[u32; 3]>, MeshError> {
     // Copies of a triple share its smallest vertex: a counting sort on it (linear), then each
     // bucket sorted by the other two and the index, gives the order of a full sort of
     // `(triple, index)` (each group's first entry is its first copy) without hashing.
     // Bucket `a`: `[b, c, k]` of each triple `[a, b, c]`.
-    let (start, keys) = bucket_sort(positions.len(), || {
+    let (start, keys) = bucket_sort(vertices, || {
         proper.iter().enumerate().map(|(k, &t)| {
             let [a, b, c] = sort3(t).0;
             (a as usize, [b, c, k as u32])
@@ -255,7 +273,7 @@ mod tests {
             p(-0.0, 0., 0.),
         ];
         let triangles = vec![[0, 1, 2], [3, 4, 5], [6, 1, 2], [0, 0, 1]];
-        let (mesh, report) = weld(&Mesh::new(positions, triangles)).unwrap();
+        let (mesh, _, report) = weld(&Mesh::new(positions, triangles)).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(mesh.triangles.len(), 2);
         assert_eq!(report, WeldReport { welded: 3, near_duplicates: 0, degenerate: 1, duplicate: 1 });
@@ -264,7 +282,7 @@ mod tests {
     #[test]
     fn opposite_copies_cancel() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.)];
-        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
+        let (mesh, _, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
         assert!(mesh.triangles.is_empty());
         assert_eq!(report.duplicate, 2);
     }
@@ -272,7 +290,7 @@ mod tests {
     #[test]
     fn near_duplicates_are_counted_not_merged() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.), p(1e-12, 0., 0.)];
-        let (mesh, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]])).unwrap();
+        let (mesh, _, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]])).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(report.near_duplicates, 2);
     }
