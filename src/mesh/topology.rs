@@ -21,11 +21,8 @@ pub(crate) struct Topology {
     pub non_manifold_edges: usize,
     /// Manifold edges whose two triangles run along it the same way (one of them must turn).
     pub same_way_edges: usize,
-    /// Some two triangles use the same three vertices (they share every edge, so they are found
-    /// where they share the first).
+    /// Some two triangles use the same three vertices.
     pub repeated_triangles: bool,
-    /// For each half-edge, its partner across a manifold edge (exactly two users), or `u32::MAX`.
-    partner: Vec<HalfEdge>,
 }
 
 impl Topology {
@@ -45,10 +42,20 @@ fn opposite_corner(mesh: &Mesh, h: HalfEdge) -> u32 {
     mesh.triangles[(h / 3) as usize][((h + 2) % 3) as usize]
 }
 
+/// The most vertices a mesh may have: a vertex index and a direction bit share 32 bits. The
+/// triangle cap implies it: a welded mesh has at most three vertices per triangle, and hole filling
+/// adds one per hole.
+pub(crate) const MAX_VERTICES: usize = 1 << 31;
+
+/// The most triangles a welded mesh may have. Half-edge ids are 32 bits, and hole filling and
+/// T-junction splits add triangles, so this leaves them room to grow fivefold.
+pub(crate) const MAX_TRIANGLES: usize = 1 << 28;
+
 /// The half-edges grouped by undirected edge: bucket `v` (`entries[start[v]..start[v + 1]]`)
-/// holds the half-edges whose smaller end is `v`, each as `hi << 32 | h` (`hi` its larger end),
-/// sorted. So the half-edges of one edge are adjacent, in order of their id, and the edges come
-/// in order of `(lo, hi)`.
+/// holds the half-edges whose smaller end is `v`, each as `hi << 33 | forward << 32 | h` (`hi` its
+/// larger end, `forward` whether it runs from `v` to `hi`), sorted. So the half-edges of one edge
+/// are adjacent, backward ones first, each direction in order of id, and the edges come in order
+/// of `(lo, hi)`. Carrying the direction spares the triangle reads in the passes over the groups.
 struct EdgeBuckets {
     start: Vec<usize>,
     entries: Vec<u64>,
@@ -57,7 +64,7 @@ struct EdgeBuckets {
 impl EdgeBuckets {
     /// Runs of one undirected edge's half-edges.
     fn groups(&self) -> impl Iterator<Item = &[u64]> {
-        self.start.windows(2).flat_map(|w| self.entries[w[0]..w[1]].chunk_by(|a, b| a >> 32 == b >> 32))
+        self.start.windows(2).flat_map(|w| self.entries[w[0]..w[1]].chunk_by(|a, b| a >> 33 == b >> 33))
     }
 }
 
@@ -66,56 +73,52 @@ fn half_edge(entry: u64) -> HalfEdge {
     entry as u32
 }
 
+/// Whether a bucket entry's half-edge runs from the smaller end to the larger.
+fn is_forward(entry: u64) -> bool {
+    entry & FORWARD != 0
+}
+
+/// The direction bit of a bucket entry.
+const FORWARD: u64 = 1 << 32;
+
 /// Half-edges bucketed by their smaller end (a counting sort, linear), then each bucket sorted.
 /// Buckets hold a few entries each in a usual mesh, and a sort keeps even a fan of a million
 /// triangles around one vertex at O(n log n). No hashing: the vertex indices come from the file.
 fn sorted_half_edges(mesh: &Mesh) -> EdgeBuckets {
     let vertices = mesh.positions.len();
-    let ends = |h: HalfEdge| {
-        let (a, b) = half_edge_ends(mesh, h);
-        if a < b {
-            (a, b)
-        } else {
-            (b, a)
-        }
-    };
-    let half_edges = mesh.triangles.len() as u32 * 3;
+    assert!(vertices <= MAX_VERTICES, "weld refuses more vertices");
+    let half_edges = u32::try_from(mesh.triangles.len() * 3).expect("weld refuses more triangles");
     let (start, entries) = super::buckets::bucket_sort(vertices, || {
         (0..half_edges).map(|h| {
-            let (lo, hi) = ends(h);
-            (lo as usize, (u64::from(hi) << 32) | u64::from(h))
+            let (a, b) = half_edge_ends(mesh, h);
+            let (lo, hi, direction) = if a < b { (a, b, FORWARD) } else { (b, a, 0) };
+            (lo as usize, (u64::from(hi) << 33) | direction | u64::from(h))
         })
     });
     EdgeBuckets { start, entries }
 }
 
-/// Finds shells, boundary and non-manifold edges.
+/// Finds shells, boundary, non-manifold and same-way edges, and whether any triangle repeats.
 pub(crate) fn analyse(mesh: &Mesh) -> Topology {
     let n = mesh.triangles.len();
     let edges = sorted_half_edges(mesh);
     let mut parent: Vec<u32> = (0..n as u32).collect();
-    let mut partner = vec![u32::MAX; n * 3];
     let (mut boundary_edges, mut non_manifold_edges, mut same_way_edges) = (0, 0, 0);
+    // Copies of a triangle share their three edges. On an edge of two half-edges they are either
+    // the same way round (a same-way edge, checked here) or opposite, and then each is the
+    // other's only neighbour: a shell of two triangles, checked below.
     let mut repeated_triangles = false;
     let mut opposite_corners = Vec::new();
     for group in edges.groups() {
         if let &[one, other] = group {
-            let (h, g) = (half_edge(one), half_edge(other));
-            partner[h as usize] = g;
-            partner[g as usize] = h;
-            if half_edge_ends(mesh, h) == half_edge_ends(mesh, g) {
+            if is_forward(one) == is_forward(other) {
                 boundary_edges += 1;
                 same_way_edges += 1;
+                repeated_triangles |=
+                    opposite_corner(mesh, half_edge(one)) == opposite_corner(mesh, half_edge(other));
             }
-            repeated_triangles |= opposite_corner(mesh, h) == opposite_corner(mesh, g);
         } else {
-            let forward = group
-                .iter()
-                .filter(|&&e| {
-                    let (a, b) = half_edge_ends(mesh, half_edge(e));
-                    a < b
-                })
-                .count();
+            let forward = group.iter().filter(|&&e| is_forward(e)).count();
             if 2 * forward != group.len() {
                 boundary_edges += 1;
             }
@@ -144,15 +147,49 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
         }
         *shell = shell_id[root];
     }
-    Topology {
-        shell_of,
-        shells: shells as usize,
-        boundary_edges,
-        non_manifold_edges,
-        same_way_edges,
-        repeated_triangles,
-        partner,
+    let shells = shells as usize;
+    repeated_triangles = repeated_triangles || pair_shell_repeats(mesh, &shell_of, shells);
+    Topology { shell_of, shells, boundary_edges, non_manifold_edges, same_way_edges, repeated_triangles }
+}
+
+/// Whether some shell is two triangles on the same three vertices.
+fn pair_shell_repeats(mesh: &Mesh, shell_of: &[u32], shells: usize) -> bool {
+    let mut size = vec![0u32; shells];
+    for &s in shell_of {
+        size[s as usize] += 1;
     }
+    if !size.contains(&2) {
+        return false;
+    }
+    let mut first = vec![u32::MAX; shells];
+    let sorted = |t: usize| {
+        let mut v = mesh.triangles[t];
+        v.sort_unstable();
+        v
+    };
+    shell_of.iter().enumerate().any(|(t, &s)| {
+        let s = s as usize;
+        if size[s] != 2 {
+            return false;
+        }
+        if first[s] == u32::MAX {
+            first[s] = t as u32;
+            return false;
+        }
+        sorted(first[s] as usize) == sorted(t)
+    })
+}
+
+/// For each half-edge, its partner across a manifold edge (exactly two users), or `u32::MAX`.
+fn partners(mesh: &Mesh) -> Vec<HalfEdge> {
+    let mut partner = vec![u32::MAX; mesh.triangles.len() * 3];
+    for group in sorted_half_edges(mesh).groups() {
+        if let &[one, other] = group {
+            partner[half_edge(one) as usize] = half_edge(other);
+            partner[half_edge(other) as usize] = half_edge(one);
+        }
+    }
+    partner
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -190,6 +227,7 @@ pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orien
         return report;
     }
     let n = mesh.triangles.len();
+    let partner = partners(mesh);
     let mut flip = vec![None::<bool>; n];
     let mut conflicted = vec![false; topology.shells];
     let mut stack = Vec::new();
@@ -203,7 +241,7 @@ pub(crate) fn orient_consistently(mesh: &mut Mesh, topology: &Topology) -> Orien
             let flip_t = flip[t as usize].unwrap_or(false);
             for k in 0..3 {
                 let h = t * 3 + k;
-                let p = topology.partner[h as usize];
+                let p = partner[h as usize];
                 if p == u32::MAX {
                     continue;
                 }
@@ -352,6 +390,29 @@ mod tests {
     }
 
     #[test]
+    fn repeated_triangles_are_found_whichever_way_they_face() {
+        let p = |x: f64, y: f64| nalgebra::Point3::new(x, y, 0.0);
+        let pair = |t: [u32; 3], u: [u32; 3]| {
+            let positions = vec![p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0), p(1.0, 1.0), p(5.0, 0.0), p(6.0, 0.0)];
+            analyse(&Mesh::new(positions, vec![t, u, [3, 4, 5]]))
+        };
+        // Sharing edges only with each other (beside a triangle that shares none): the same way
+        // round, opposite ways round, and two different triangles.
+        assert!(pair([0, 1, 2], [1, 2, 0]).repeated_triangles);
+        assert!(pair([0, 1, 2], [0, 2, 1]).repeated_triangles);
+        assert!(!pair([0, 1, 2], [0, 1, 3]).repeated_triangles);
+        // In a closed cube, where the copy makes its edges non-manifold, either way round.
+        assert!(!analyse(&cube()).repeated_triangles);
+        for copy in [[0, 1, 2], [0, 2, 1]] {
+            let mut mesh = cube();
+            let t = mesh.triangles[4];
+            mesh.triangles.push(copy.map(|k| t[k]));
+            let topology = analyse(&mesh);
+            assert!(topology.repeated_triangles && topology.non_manifold_edges == 3, "{copy:?}");
+        }
+    }
+
+    #[test]
     fn buckets_give_the_order_of_a_full_sort() {
         // Random triangles over few vertices (many shared and non-manifold edges, empty buckets).
         let mut rng = crate::rng::SplitMix64::new(3);
@@ -359,24 +420,18 @@ mod tests {
         let triangles: Vec<[u32; 3]> = (0..500).map(|_| [pick(), pick(), pick()]).collect();
         let positions = vec![nalgebra::Point3::origin(); 45];
         let mesh = Mesh::new(positions, triangles);
-        let mut expected: Vec<(u32, u32, u32)> = (0..1500)
-            .map(|h| {
-                let (a, b) = half_edge_ends(&mesh, h);
-                (a.min(b), a.max(b), h)
-            })
-            .collect();
+        let key = |h: u32| {
+            let (a, b) = half_edge_ends(&mesh, h);
+            (a.min(b), a.max(b), a < b, h)
+        };
+        let mut expected: Vec<(u32, u32, bool, u32)> = (0..1500).map(key).collect();
         expected.sort_unstable();
         let buckets = sorted_half_edges(&mesh);
-        let got: Vec<(u32, u32, u32)> = buckets
-            .groups()
-            .flatten()
-            .map(|&e| {
-                let (a, b) = half_edge_ends(&mesh, half_edge(e));
-                (a.min(b), a.max(b), half_edge(e))
-            })
-            .collect();
+        let got: Vec<(u32, u32, bool, u32)> = buckets.groups().flatten().map(|&e| key(half_edge(e))).collect();
         assert_eq!(got, expected);
-        let mut groups: Vec<(u32, u32)> = expected.iter().map(|&(a, b, _)| (a, b)).collect();
+        let directions: Vec<bool> = buckets.groups().flatten().map(|&e| is_forward(e)).collect();
+        assert_eq!(directions, expected.iter().map(|k| k.2).collect::<Vec<_>>());
+        let mut groups: Vec<(u32, u32)> = expected.iter().map(|&(a, b, _, _)| (a, b)).collect();
         groups.dedup();
         assert_eq!(buckets.groups().count(), groups.len());
     }
@@ -394,8 +449,11 @@ mod tests {
         positions.extend([nalgebra::Point3::new(0.0, 0.0, 1.0), nalgebra::Point3::new(0.0, 0.0, -1.0)]);
         let triangles =
             (0..n).flat_map(|k| [[k, (k + 1) % n, n], [(k + 1) % n, k, n + 1]]).collect::<Vec<_>>();
-        let t = analyse(&Mesh::new(positions, triangles));
+        let mesh = Mesh::new(positions, triangles);
+        let t = analyse(&mesh);
         assert_eq!((t.shells, t.boundary_edges, t.non_manifold_edges), (1, 0, 0));
-        assert!(t.partner.iter().all(|&p| p != u32::MAX));
+        assert!(!t.repeated_triangles && t.same_way_edges == 0);
+        assert!(partners(&mesh).iter().all(|&p| p != u32::MAX));
     }
 }
+

@@ -35,7 +35,16 @@ pub fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
     let Some(first) = positions.first() else {
         return (Point3::origin(), Point3::origin());
     };
-    positions.iter().fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)))
+    // Plain per-coordinate comparisons, which the compiler turns into vector min/max (nalgebra's
+    // `inf`/`sup` on points are several times slower on a million vertices).
+    let (mut lo, mut hi) = ([first.x, first.y, first.z], [first.x, first.y, first.z]);
+    for p in positions {
+        for k in 0..3 {
+            lo[k] = if p[k] < lo[k] { p[k] } else { lo[k] };
+            hi[k] = if p[k] > hi[k] { p[k] } else { hi[k] };
+        }
+    }
+    (Point3::from(lo), Point3::from(hi))
 }
 
 /// Signed volume of the mesh.

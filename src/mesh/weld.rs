@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::buckets::bucket_sort;
 use super::buffer::{buffer, filled};
-use super::topology::{analyse, Topology};
+use super::topology::{analyse, Topology, MAX_TRIANGLES};
 use super::{Mesh, MeshError};
 
 /// What welding changed.
@@ -37,6 +37,7 @@ pub(crate) const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 /// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices;
 /// with the welded mesh comes its topology, which is where repeated triangles show.
 pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, Topology, WeldReport), MeshError> {
+    within_triangle_cap(mesh.triangles.len())?;
     let mut report = WeldReport::default();
     let (positions, remap) = merge_identical_positions(&mesh.positions, &mut report)?;
     let triangles = proper_triangles(&mesh.triangles, &remap, &positions, &mut report)?;
@@ -51,6 +52,18 @@ pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, Topology, WeldReport), MeshErro
     report.near_duplicates = count_near_duplicates(&welded.positions)?;
     welded.positions.shrink_to_fit();
     Ok((welded, topology, report))
+}
+
+/// Refuses more triangles than the topology's 32-bit ids leave room for.
+fn within_triangle_cap(triangles: usize) -> Result<(), MeshError> {
+    if triangles <= MAX_TRIANGLES {
+        return Ok(());
+    }
+    Err(MeshError::Unsupported {
+        reason: format!(
+            "the mesh has {triangles} triangles, more than the {MAX_TRIANGLES} cutsim handles; decimate or split it"
+        ),
+    })
 }
 
 /// The distinct positions in order of first appearance, and each input position's index among them.
@@ -204,45 +217,51 @@ fn near_duplicates_in_chunks(positions: &[Point3<f64>], chunk: usize) -> Result<
         return Ok(0);
     }
     // Cells count from the box's low corner and a box side is at most the diagonal, so each
-    // coordinate is below 1e9 + 1 and fits 32 bits (a 16-byte key sorts twice as fast as 32).
+    // coordinate is below 1e9 + 1 and fits 30 bits: a cell and the position's index pack into one
+    // `u128` (`x, y, z, index`, 32 bits each), which sorts and compares in two machine words.
     let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as u32);
-    let mut cells: Vec<([u32; 3], u32)> = buffer(positions.len(), "near-duplicate cells")?;
+    let pack = |[x, y, z]: [u32; 3]| (u128::from(x) << 96) | (u128::from(y) << 64) | (u128::from(z) << 32);
+    let mut cells: Vec<u128> = buffer(positions.len(), "near-duplicate cells")?;
     cells.par_extend(positions.par_iter().enumerate().map(|(i, p)| {
         let c = cell_of(p);
-        ([c.x, c.y, c.z], i as u32)
+        pack([c.x, c.y, c.z]) | i as u128
     }));
     cells.par_sort_unstable();
+    let index = |entry: u128| entry as u32;
     let columns: [(i64, i64); 9] = std::array::from_fn(|k| (k as i64 / 3 - 1, k as i64 % 3 - 1));
-    // Column `(dx, dy)` of a cell: its lowest and highest cells, none if it lies below zero (a
-    // lowest z below zero is the same as zero). Both ends grow with the cell in sorted order.
-    let column = |[x, y, z]: [u32; 3], (dx, dy): (i64, i64)| {
+    // Column `(dx, dy)` of a cell: the packed keys from its lowest cell's first entry to its
+    // highest cell's last, none if it lies below zero (a lowest z below zero is the same as
+    // zero). Both ends grow with the cell in sorted order.
+    let column = |entry: u128, (dx, dy): (i64, i64)| {
+        let [x, y, z] = [(entry >> 96) as u32, (entry >> 64) as u32, (entry >> 32) as u32];
         let (x, y) = (u32::try_from(i64::from(x) + dx).ok()?, u32::try_from(i64::from(y) + dy).ok()?);
-        Some(([x, y, z.saturating_sub(1)], [x, y, z.saturating_add(1)]))
+        Some((pack([x, y, z.saturating_sub(1)]), pack([x, y, z.saturating_add(1)]) | u128::from(u32::MAX)))
     };
     let near = cells
         .par_chunks(chunk)
         .map(|chunk| {
-            // `from[k]`: the first cell not below column `k`'s lowest cell for the current position.
-            let mut from = columns.map(|d| match column(chunk[0].0, d) {
-                Some((low, _)) => cells.partition_point(|&(c, _)| c < low),
+            // `from[k]`: the first entry not below column `k`'s lowest cell for the current position.
+            let mut from = columns.map(|d| match column(chunk[0], d) {
+                Some((low, _)) => cells.partition_point(|&e| e < low),
                 None => 0,
             });
             chunk
                 .iter()
-                .filter(|&&(cell, i)| {
+                .filter(|&&entry| {
+                    let i = index(entry);
                     let p = positions[i as usize];
                     let mut found = false;
                     for (from, &d) in from.iter_mut().zip(&columns) {
-                        let Some((low, top)) = column(cell, d) else { continue };
-                        while *from < cells.len() && cells[*from].0 < low {
+                        let Some((low, top)) = column(entry, d) else { continue };
+                        while *from < cells.len() && cells[*from] < low {
                             *from += 1;
                         }
                         // Every pointer must advance, so the search goes on only while none is found.
                         found = found
-                            || cells[*from..]
-                                .iter()
-                                .take_while(|&&(c, _)| c <= top)
-                                .any(|&(_, j)| j != i && (positions[j as usize] - p).norm() <= tol);
+                            || cells[*from..].iter().take_while(|&&e| e <= top).any(|&e| {
+                                let j = index(e);
+                                j != i && (positions[j as usize] - p).norm() <= tol
+                            });
                     }
                     found
                 })
@@ -277,6 +296,16 @@ mod tests {
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(mesh.triangles.len(), 2);
         assert_eq!(report, WeldReport { welded: 3, near_duplicates: 0, degenerate: 1, duplicate: 1 });
+    }
+
+    #[test]
+    fn meshes_over_the_triangle_cap_are_refused_with_the_count() {
+        assert!(within_triangle_cap(MAX_TRIANGLES).is_ok());
+        let refused = within_triangle_cap(300_000_000).unwrap_err().to_string();
+        assert_eq!(
+            refused,
+            "the mesh has 300000000 triangles, more than the 268435456 cutsim handles; decimate or split it"
+        );
     }
 
     #[test]
