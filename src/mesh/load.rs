@@ -6,6 +6,8 @@
 use std::io::Read;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use super::formats::{detect, parse};
 use super::{Mesh, MeshError};
 
@@ -45,16 +47,54 @@ fn read_capped(path: &Path, max_input_mb: u64) -> Result<Vec<u8>, MeshError> {
         return Err(too_large(metadata.len()));
     }
     let file = std::fs::File::open(path).map_err(io_error)?;
-    let mut bytes = Vec::new();
     let length = usize::try_from(metadata.len()).unwrap_or(usize::MAX);
-    bytes
-        .try_reserve_exact(length)
-        .map_err(|_| MeshError::OutOfMemory { what: "file's bytes", bytes: length })?;
-    // A file that grows while being read is still held to the cap.
-    file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(io_error)?;
+    super::headroom(length, "file's bytes")?;
+    let bytes = read_whole(&file, length, limit).map_err(io_error)?;
     if bytes.len() as u64 > limit {
         return Err(too_large(bytes.len() as u64));
     }
+    Ok(bytes)
+}
+
+/// Bytes per parallel read: big files are read in pieces by all threads at once, which halves
+/// the time on two cores (the copy out of the page cache and the first touch of each page are
+/// the cost).
+const READ_PIECE: usize = 8 << 20;
+
+/// The file's `length` bytes (as its metadata gave them), read in parallel pieces. A file that
+/// changed length meanwhile is read again from the start, up to one byte past `limit` (so that
+/// a growing file still trips the cap).
+#[cfg(unix)]
+fn read_whole(file: &std::fs::File, length: usize, limit: u64) -> std::io::Result<Vec<u8>> {
+    use rayon::prelude::*;
+    use std::os::unix::fs::FileExt;
+    if length <= READ_PIECE {
+        return read_capped_from_start(file, length, limit);
+    }
+    let mut bytes = vec![0u8; length];
+    let read: std::io::Result<()> = bytes
+        .par_chunks_mut(READ_PIECE)
+        .enumerate()
+        .try_for_each(|(k, piece)| file.read_exact_at(piece, (k * READ_PIECE) as u64));
+    let unchanged = file.metadata().is_ok_and(|m| m.len() == length as u64);
+    match read {
+        Ok(()) if unchanged => Ok(bytes),
+        Err(e) if e.kind() != std::io::ErrorKind::UnexpectedEof => Err(e),
+        _ => read_capped_from_start(file, length, limit),
+    }
+}
+
+#[cfg(not(unix))]
+fn read_whole(file: &std::fs::File, length: usize, limit: u64) -> std::io::Result<Vec<u8>> {
+    read_capped_from_start(file, length, limit)
+}
+
+/// The file from its start, up to one byte past `limit`.
+fn read_capped_from_start(mut file: &std::fs::File, length: usize, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Seek;
+    file.seek(std::io::SeekFrom::Start(0))?;
+    let mut bytes = Vec::with_capacity(length);
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
     Ok(bytes)
 }
 
@@ -87,10 +127,11 @@ fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
         return Err(MeshError::NoFaces { vertices: mesh.positions.len() });
     }
     let n = mesh.positions.len() as u64;
-    if mesh.triangles.iter().flatten().any(|&i| u64::from(i) >= n) {
+    if mesh.triangles.par_iter().flatten().any(|&i| u64::from(i) >= n) {
         return Err(MeshError::IndexOutOfRange);
     }
-    if let Some((i, p)) = mesh.positions.iter().enumerate().find(|(_, p)| !p.iter().all(|c| c.is_finite())) {
+    if let Some(i) = mesh.positions.par_iter().position_first(|p| !p.iter().all(|c| c.is_finite())) {
+        let p = mesh.positions[i];
         return Err(MeshError::NonFinite { vertex: i + 1, x: p.x, y: p.y, z: p.z });
     }
     Ok(())
@@ -113,6 +154,21 @@ mod tests {
         assert_eq!(obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), Err(MeshError::IndexOutOfRange));
         let nan = obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
         assert!(matches!(nan, Err(MeshError::NonFinite { vertex: 2, .. })), "{nan:?}");
+    }
+
+    #[test]
+    fn big_files_are_read_in_pieces_and_a_changed_length_is_read_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.bin");
+        let bytes: Vec<u8> = (0..2 * READ_PIECE + 12_345).map(|i| (i * 7 % 251) as u8).collect();
+        std::fs::write(&path, &bytes).unwrap();
+        let file = std::fs::File::open(&path).unwrap();
+        assert!(read_whole(&file, bytes.len(), u64::MAX).unwrap() == bytes);
+        // As if the file grew or shrank after its metadata was read: the whole file, capped.
+        for stale in [bytes.len() - 1000, bytes.len() + 1000] {
+            assert!(read_whole(&file, stale, u64::MAX).unwrap() == bytes, "{stale}");
+        }
+        assert_eq!(read_whole(&file, bytes.len() - 1000, 100).unwrap().len(), 101);
     }
 
     #[test]

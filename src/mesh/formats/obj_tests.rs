@@ -147,3 +147,18 @@ fn chunks_join_into_the_same_mesh_as_one_pass() {
     assert_eq!(a.positions.len(), n);
     assert_eq!(a.positions[n - 1], Point3::new((n - 1) as f64 + 0.25, ((n - 1) % 7) as f64, 0.5));
 }
+
+#[test]
+fn words_end_at_whitespace_comments_and_line_ends_only() {
+    // A number glued to a comment is read; one glued to anything else is refused, whole.
+    let mesh = parse_obj(b"v 0 0 0#a\nv 1 0 0\t# b\nv 0 1 0\r\nf 1/4/2 2//9 3#c\n").unwrap();
+    assert_eq!((mesh.positions.len(), mesh.triangles), (3, vec![[0, 1, 2]]));
+    let refused = |text: &[u8]| match parse_obj(text) {
+        Err(MeshError::NotObj { reason }) => reason,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(refused(b"v 1.5e 0 0\n"), "line 1: '1.5e' is not a number");
+    assert_eq!(refused(b"v 0 1,5 0\n"), "line 1: '1,5' is not a number");
+    assert_eq!(refused(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3a/1\n"), "line 4: '3a/1' is not a vertex index");
+    assert_eq!(refused(b"v 0 0 # 0\n"), "line 1: a 'v' line needs x, y and z");
+}
