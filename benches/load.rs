@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
 use cutsim::generate::icosphere;
 use cutsim::mesh::formats::write::{self, PlyEncoding};
@@ -79,7 +79,9 @@ fn load(c: &mut Criterion) {
     }
     let obj = &files[0].1;
     let raw = mesh::read_mesh(obj, CAP_MB).expect("reads");
-    group.bench_function("prepare/obj", |b| b.iter(|| mesh::prepare(black_box(&raw)).expect("a solid")));
+    group.bench_function("prepare/obj", |b| {
+        b.iter_batched(|| raw.clone(), |raw| mesh::prepare(black_box(raw)).expect("a solid"), BatchSize::LargeInput)
+    });
     group.bench_function("load_prepare/obj", |b| b.iter(|| mesh::load(black_box(obj)).expect("loads")));
     group.finish();
 }

@@ -16,7 +16,7 @@ use cutsim::mesh::{self, PreparedMesh};
 use cutsim::plane::{find_halving_plane, PlaneMethod};
 
 fn prepared(mesh: &mesh::Mesh) -> PreparedMesh {
-    mesh::prepare(mesh).expect("generated meshes are closed")
+    mesh::prepare(mesh.clone()).expect("generated meshes are closed")
 }
 
 fn plane_search(c: &mut Criterion) {

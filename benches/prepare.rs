@@ -9,7 +9,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
 use nalgebra::Rotation3;
 
 use cutsim::generate::hostile;
@@ -19,9 +19,11 @@ fn bench_pairs(c: &mut Criterion, group: &str, cases: &[(&str, Mesh)]) {
     let mut group = c.benchmark_group(group);
     group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
     for (label, m) in cases {
-        let p = mesh::prepare(m).expect("the hostile meshes are solids");
+        let p = mesh::prepare(m.clone()).expect("the hostile meshes are solids");
         eprintln!("{label}: {} triangles, {} shells, warnings {:?}", m.triangles.len(), p.shells, p.warnings);
-        group.bench_function(BenchmarkId::from_parameter(label), |b| b.iter(|| mesh::prepare(black_box(m))));
+        group.bench_function(BenchmarkId::from_parameter(label), |b| {
+            b.iter_batched(|| m.clone(), |m| mesh::prepare(black_box(m)), BatchSize::LargeInput)
+        });
     }
     group.finish();
 }

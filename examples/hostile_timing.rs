@@ -9,7 +9,7 @@ fn main() {
             return;
         }
         let t = Instant::now();
-        let r = cutsim::mesh::prepare(&mesh);
+        let r = cutsim::mesh::prepare(mesh.clone());
         let ms = t.elapsed().as_secs_f64() * 1e3;
         match r {
             Ok(p) => {

@@ -104,7 +104,7 @@ fn check_cut(prepared: &PreparedMesh, plane: &Plane, cut: &CutResult) -> Result<
 }
 
 fn cut_checked(raw: &Mesh, plane: &Plane) -> (PreparedMesh, CutResult) {
-    let prepared = prepare(raw).expect("a valid solid");
+    let prepared = prepare(raw.clone()).expect("a valid solid");
     let cut = cut_mesh(&prepared, plane, DEFAULT_ON_PLANE_EPSILON).expect("cuts");
     check_cut(&prepared, plane, &cut).unwrap();
     (prepared, cut)
@@ -242,7 +242,7 @@ fn plane_through_a_ring_of_vertices_cuts_only_at_vertices() {
 
 #[test]
 fn plane_containing_the_bottom_face_of_a_cube_leaves_one_side_empty() {
-    let prepared = prepare(&cube()).unwrap();
+    let prepared = prepare(cube()).unwrap();
     let error = cut_mesh(&prepared, &plane([0.0, 0.0, 1.0], 0.0), DEFAULT_ON_PLANE_EPSILON).unwrap_err();
     assert!(matches!(error, CutError::OneSideEmpty { side: "below", .. }), "{error}");
     let error = cut_mesh(&prepared, &plane([0.0, 0.0, 1.0], 1.0), DEFAULT_ON_PLANE_EPSILON).unwrap_err();
@@ -251,7 +251,7 @@ fn plane_containing_the_bottom_face_of_a_cube_leaves_one_side_empty() {
 
 #[test]
 fn plane_that_misses_the_mesh_leaves_one_side_empty() {
-    let prepared = prepare(&cube()).unwrap();
+    let prepared = prepare(cube()).unwrap();
     let error = cut_mesh(&prepared, &plane([1.0, 1.0, 0.0], 5.0), DEFAULT_ON_PLANE_EPSILON).unwrap_err();
     assert_eq!(
         error,
@@ -338,7 +338,7 @@ fn crossing_loops_of_one_shell_are_self_intersecting_and_name_the_plane() {
         200f64.to_radians(),
         point(1.0, 1.0, 0.0),
     );
-    let prepared = prepare(&merge(&[cube(), wing])).unwrap();
+    let prepared = prepare(merge(&[cube(), wing])).unwrap();
     assert_eq!(prepared.shells, 1);
     let error = cut_mesh(&prepared, &plane([0.0, 0.0, 1.0], 0.5), DEFAULT_ON_PLANE_EPSILON).unwrap_err();
     match &error {
@@ -424,7 +424,7 @@ proptest! {
     ) {
         let variants = family(family_names().nth(family_index).unwrap_or("cube"), resolution);
         let g = &variants[variant_index % variants.len()];
-        let prepared = prepare(&g.mesh).unwrap();
+        let prepared = prepare(g.mesh.clone()).unwrap();
         let (lo, hi) = prepared
             .mesh
             .positions
@@ -482,7 +482,7 @@ fn grid_plane() -> impl Strategy<Value = Plane> {
 
 /// Whatever the input, the cut answers with closed halves or an error, never a panic.
 fn never_panics(raw: &Mesh, plane: &Plane) -> Result<(), TestCaseError> {
-    let Ok(prepared) = prepare(raw) else { return Ok(()) };
+    let Ok(prepared) = prepare(raw.clone()) else { return Ok(()) };
     if let Ok(cut) = cut_mesh(&prepared, plane, DEFAULT_ON_PLANE_EPSILON) {
         for half in [&cut.above, &cut.below] {
             let topology = analyse(half);

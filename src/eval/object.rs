@@ -51,8 +51,7 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     // Prepare, plane and cut work in the unit frame; their results come back in file units.
     let frame = Frame::of(&raw.positions).map_err(|e| e.to_string())?;
     frame.mesh_to_unit(&mut raw);
-    let mut prepared = mesh::prepare(&raw).map_err(|e| e.to_string())?;
-    drop(raw);
+    let mut prepared = mesh::prepare(raw).map_err(|e| e.to_string())?;
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     row.triangles = Some(prepared.mesh.triangles.len() as u64);
     row.vertices = Some(prepared.mesh.positions.len() as u64);

@@ -17,11 +17,11 @@ use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode, TraversalAction};
 use rayon::prelude::*;
 
-use super::volume::tet6;
+use super::volume::{mass_properties, tet6, MassProperties};
 use super::Mesh;
 
 /// How nesting changed the shells.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Nesting {
     /// Nesting depth of each shell (0 = outermost).
     pub depth: Vec<usize>,
@@ -31,6 +31,9 @@ pub(crate) struct Nesting {
     pub flipped: Vec<usize>,
     /// Pairs of shells that cross each other, `(a, b)` with `a < b`, sorted.
     pub crossing: Vec<(usize, usize)>,
+    /// The solid's mass properties, when deciding the orientation measured them as they stand:
+    /// for a lone shell that needed no turn.
+    pub mass: Option<MassProperties>,
 }
 
 /// One shell's triangles, extent and tree.
@@ -59,16 +62,13 @@ pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize
     if shells == 1 {
         // A lone shell has nothing to nest in: only its volume's sign counts, so no boxes, radii
         // or trees are built (for a large mesh they cost more than all the rest of this module).
-        let reference = super::volume::bbox_centre(&mesh.positions);
-        let volume6: f64 = (0..mesh.triangles.len())
-            .map(|t| {
-                let [a, b, c] = mesh.corners(t);
-                tet6(&reference, &a, &b, &c)
-            })
-            .sum();
-        if faces_wrong_way(volume6, 0) {
+        // The volume comes with the other mass properties, which stand if nothing turns.
+        let mass = mass_properties(mesh);
+        if faces_wrong_way(mass.volume, 0) {
             mesh.triangles.iter_mut().for_each(|t| t.swap(1, 2));
             nesting.flipped.push(0);
+        } else {
+            nesting.mass = Some(mass);
         }
         return nesting;
     }
@@ -129,10 +129,10 @@ pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize
     nesting
 }
 
-/// Whether a shell of six times signed volume `volume6` at nesting `depth` must be turned (a
-/// NaN volume is turned like a negative one; a zero one is left alone).
-fn faces_wrong_way(volume6: f64, depth: usize) -> bool {
-    volume6 != 0.0 && (volume6 > 0.0) != depth.is_multiple_of(2)
+/// Whether a shell of signed volume `volume` (or any positive multiple of it) at nesting `depth`
+/// must be turned (a NaN volume is turned like a negative one; a zero one is left alone).
+fn faces_wrong_way(volume: f64, depth: usize) -> bool {
+    volume != 0.0 && (volume > 0.0) != depth.is_multiple_of(2)
 }
 
 fn collect_shells(mesh: &Mesh, shell_of: &[u32], shells: usize) -> Vec<Shell> {

@@ -38,11 +38,12 @@ pub struct PreparedMesh {
 
 /// Reads (any format, under the default input cap) and prepares the mesh file at `path`.
 pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
-    prepare(&read_mesh(path, DEFAULT_MAX_INPUT_MB)?)
+    prepare(read_mesh(path, DEFAULT_MAX_INPUT_MB)?)
 }
 
-/// Prepares a raw mesh (see the module docs).
-pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
+/// Prepares a raw mesh (see the module docs). It takes the mesh to weld it in place: its buffers
+/// become the prepared mesh's, so a million-triangle file costs no second copy.
+pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
     let (mut mesh, topology, welded) = weld(raw)?;
     if mesh.triangles.is_empty() {
@@ -128,7 +129,10 @@ pub fn prepare(raw: &Mesh) -> Result<PreparedMesh, MeshError> {
         ));
     }
 
-    let mass = mass_properties(&mesh);
+    let mass = match nesting.mass {
+        Some(mass) => mass,
+        None => mass_properties(&mesh),
+    };
     let (lo, hi) = super::volume::bounding_box(&mesh.positions);
     let extent = hi - lo;
     // Relative to the box's own volume, so that a long thin bar (1 × 1e-7 × 1e-7) is a solid while
@@ -192,14 +196,14 @@ mod tests {
         for t in &mut mesh.triangles {
             t.swap(1, 2);
         }
-        let p = prepare(&mesh).unwrap();
+        let p = prepare(mesh.clone()).unwrap();
         assert!(p.closed && p.repaired);
         assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
     }
 
     #[test]
     fn open_cube_is_filled_with_a_warning() {
-        let p = prepare(&with_open_top(cube())).unwrap();
+        let p = prepare(with_open_top(cube())).unwrap();
         assert!(!p.closed && p.repaired);
         assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
         assert!(
@@ -216,7 +220,7 @@ mod tests {
             p.z = 0.0;
         }
         // Flattened, the side faces become degenerate and the top and bottom copies cancel.
-        assert_eq!(prepare(&mesh).err(), Some(MeshError::AllDegenerate { dropped: 12 }));
+        assert_eq!(prepare(mesh.clone()).err(), Some(MeshError::AllDegenerate { dropped: 12 }));
     }
 
     #[test]
@@ -227,7 +231,7 @@ mod tests {
             vec![p(0.0, 0.0), p(4.0, 0.0), p(0.0, 4.0), p(1.0, 1.0)],
             vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
         );
-        assert!(matches!(prepare(&mesh), Err(MeshError::ZeroVolume { .. })), "{:?}", prepare(&mesh).err());
+        assert!(matches!(prepare(mesh.clone()), Err(MeshError::ZeroVolume { .. })), "{:?}", prepare(mesh.clone()).err());
     }
 
     #[test]
@@ -242,7 +246,7 @@ mod tests {
                 m
             })
             .collect();
-        let p = prepare(&crate::mesh::test_shapes::merge(&cubes)).unwrap();
+        let p = prepare(crate::mesh::test_shapes::merge(&cubes)).unwrap();
         let turned = p.warnings.iter().find(|w| w.starts_with("turned 600 shells")).expect("a turn warning");
         assert_eq!(
             turned,

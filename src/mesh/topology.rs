@@ -135,17 +135,20 @@ pub(crate) fn analyse(mesh: &Mesh) -> Topology {
             union(&mut parent, first, half_edge(e) / 3);
         }
     }
-    // Number shells by their first triangle so the numbering follows the file.
-    let mut shell_id = vec![u32::MAX; n];
-    let mut shell_of = vec![0; n];
+    // Number shells by their first triangle so the numbering follows the file. Every link points
+    // to a smaller triangle (unions hang the larger root under the smaller, path halving skips to
+    // an ancestor), so in increasing order a root is the first of its shell and takes the next
+    // number, and any other triangle's parent is already numbered: the array becomes `shell_of`.
+    let mut shell_of = parent;
     let mut shells = 0;
-    for (t, shell) in shell_of.iter_mut().enumerate() {
-        let root = find(&mut parent, t as u32) as usize;
-        if shell_id[root] == u32::MAX {
-            shell_id[root] = shells;
+    for t in 0..n {
+        let up = shell_of[t] as usize;
+        shell_of[t] = if up == t {
             shells += 1;
-        }
-        *shell = shell_id[root];
+            shells - 1
+        } else {
+            shell_of[up]
+        };
     }
     let shells = shells as usize;
     repeated_triangles = repeated_triangles || pair_shell_repeats(mesh, &shell_of, shells);
@@ -383,10 +386,24 @@ mod tests {
             p.y += 1.0;
         }
         let mesh = crate::mesh::test_shapes::merge(&[a, b]);
-        let (_, t, _) = crate::mesh::weld::weld(&mesh).unwrap();
+        let (_, t, _) = crate::mesh::weld::weld(mesh).unwrap();
         assert_eq!(t.non_manifold_edges, 1);
         assert!(t.is_closed());
         assert_eq!(t.shells, 1, "an edge shared by four triangles joins the cubes into one shell");
+    }
+
+    #[test]
+    fn shells_are_numbered_by_their_first_triangle() {
+        // Two cubes with their triangles interleaved, the second cube's first: 1, 0, 1, 0, …
+        let a = cube();
+        let mut b = cube();
+        b.positions.iter_mut().for_each(|p| p.x += 3.0);
+        let mesh = crate::mesh::test_shapes::merge(&[a, b]);
+        let (half, all) = (mesh.triangles.len() / 2, mesh.triangles.clone());
+        let interleaved: Vec<[u32; 3]> = (0..half).flat_map(|k| [all[half + k], all[k]]).collect();
+        let t = analyse(&Mesh::new(mesh.positions, interleaved));
+        assert_eq!(t.shells, 2);
+        assert_eq!(t.shell_of, (0..2 * half).map(|k| (k % 2) as u32).collect::<Vec<_>>());
     }
 
     #[test]

@@ -34,14 +34,16 @@ pub(crate) struct WeldReport {
 /// near-duplicates in the report.
 pub(crate) const NEAR_DUPLICATE_TOLERANCE: f64 = 1e-9;
 
-/// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices;
-/// with the welded mesh comes its topology, which is where repeated triangles show.
-pub(crate) fn weld(mesh: &Mesh) -> Result<(Mesh, Topology, WeldReport), MeshError> {
+/// Welds identical positions, drops degenerate and duplicate triangles, and drops unused vertices,
+/// all in the mesh's own buffers; with the welded mesh comes its topology, which is where repeated
+/// triangles show.
+pub(crate) fn weld(mut mesh: Mesh) -> Result<(Mesh, Topology, WeldReport), MeshError> {
     within_triangle_cap(mesh.triangles.len())?;
     let mut report = WeldReport::default();
-    let (positions, remap) = merge_identical_positions(&mesh.positions, &mut report)?;
-    let triangles = proper_triangles(&mesh.triangles, &remap, &positions, &mut report)?;
-    let mut welded = compact(positions, triangles);
+    let remap = merge_identical_positions(&mut mesh.positions, &mut report)?;
+    drop_degenerate(&mut mesh.triangles, &remap, &mesh.positions, &mut report);
+    drop(remap);
+    let mut welded = compact(mesh.positions, mesh.triangles);
     let mut topology = analyse(&welded);
     // Copies of a triangle share their edges, so a mesh whose edges show none needs no search.
     if topology.repeated_triangles {
@@ -66,58 +68,63 @@ fn within_triangle_cap(triangles: usize) -> Result<(), MeshError> {
     })
 }
 
-/// The distinct positions in order of first appearance, and each input position's index among them.
+/// Keeps each distinct position once, in order of first appearance (in place), and returns each
+/// input position's index among them.
 fn merge_identical_positions(
-    input: &[Point3<f64>],
+    positions: &mut Vec<Point3<f64>>,
     report: &mut WeldReport,
-) -> Result<(Vec<Point3<f64>>, Vec<u32>), MeshError> {
+) -> Result<Vec<u32>, MeshError> {
     let bits = |c: f64| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() };
-    let mut keys: Vec<([u64; 3], u32)> = buffer(input.len(), "vertex keys")?;
-    keys.par_extend(input.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)));
+    let mut keys: Vec<([u64; 3], u32)> = buffer(positions.len(), "vertex keys")?;
+    keys.par_extend(positions.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)));
     keys.par_sort_unstable();
-    // Each position's first copy in the file (the smallest index of its group).
-    let mut first: Vec<u32> = filled(input.len(), 0, "vertex map")?;
+    // Each position's first copy in the file (the smallest index of its group), then, visiting
+    // the positions in order, its new index: a first copy moves down to the next free slot, and
+    // a later copy takes the new index its first copy (earlier, so already renumbered) got.
+    let mut map: Vec<u32> = filled(positions.len(), 0, "vertex map")?;
     for group in keys.chunk_by(|a, b| a.0 == b.0) {
         for &(_, i) in group {
-            first[i as usize] = group[0].1;
+            map[i as usize] = group[0].1;
         }
     }
     drop(keys);
-    let mut positions = buffer(input.len(), "welded positions")?;
-    let mut remap: Vec<u32> = filled(input.len(), 0, "vertex map")?;
-    for (i, p) in input.iter().enumerate() {
-        let f = first[i] as usize;
-        if f == i {
-            remap[i] = positions.len() as u32;
-            positions.push(*p);
+    let mut kept = 0;
+    for i in 0..positions.len() {
+        let first = map[i] as usize;
+        map[i] = if first == i {
+            positions[kept] = positions[i];
+            kept += 1;
+            kept as u32 - 1
         } else {
-            // The first copy comes earlier, so its new index is already known.
-            remap[i] = remap[f];
             report.welded += 1;
-        }
+            map[first]
+        };
     }
-    Ok((positions, remap))
+    positions.truncate(kept);
+    Ok(map)
 }
 
-/// The triangles on the welded vertices, without the degenerate ones.
-fn proper_triangles(
-    input: &[[u32; 3]],
+/// Renumbers the triangles onto the welded vertices and drops the degenerate ones, in place.
+fn drop_degenerate(
+    triangles: &mut Vec<[u32; 3]>,
     remap: &[u32],
     positions: &[Point3<f64>],
     report: &mut WeldReport,
-) -> Result<Vec<[u32; 3]>, MeshError> {
-    let mut proper: Vec<[u32; 3]> = buffer(input.len(), "triangles")?;
-    proper.par_extend(input.par_iter().filter_map(|t| {
-        let t = t.map(|i| remap[i as usize]);
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        let degenerate = t[0] == t[1]
-            || t[1] == t[2]
-            || t[0] == t[2]
+) {
+    // No vertex has this index, so it marks a dropped triangle.
+    const DROPPED: [u32; 3] = [u32::MAX; 3];
+    triangles.par_iter_mut().for_each(|t| {
+        let welded = t.map(|i| remap[i as usize]);
+        let [a, b, c] = welded.map(|i| positions[i as usize]);
+        let degenerate = welded[0] == welded[1]
+            || welded[1] == welded[2]
+            || welded[0] == welded[2]
             || (b - a).cross(&(c - a)) == nalgebra::Vector3::zeros();
-        (!degenerate).then_some(t)
-    }));
-    report.degenerate += input.len() - proper.len();
-    Ok(proper)
+        *t = if degenerate { DROPPED } else { welded };
+    });
+    let before = triangles.len();
+    triangles.retain(|t| *t != DROPPED);
+    report.degenerate += before - triangles.len();
 }
 
 /// Each distinct vertex triple of `proper` once, in the order of its first copy, facing the way
@@ -177,25 +184,28 @@ fn sort3(t: [u32; 3]) -> ([u32; 3], i32) {
     }
 }
 
-/// Drops vertices no triangle uses, keeping the order of the rest.
-pub(crate) fn compact(positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>) -> Mesh {
+/// Drops vertices no triangle uses, keeping the order of the rest (in place).
+pub(crate) fn compact(mut positions: Vec<Point3<f64>>, mut triangles: Vec<[u32; 3]>) -> Mesh {
     let mut new_index = vec![u32::MAX; positions.len()];
     for t in &triangles {
         for &i in t {
             new_index[i as usize] = 0;
         }
     }
-    let mut kept = Vec::with_capacity(positions.len());
-    for (i, p) in positions.into_iter().enumerate() {
+    let mut kept = 0;
+    for i in 0..positions.len() {
         if new_index[i] == 0 {
-            new_index[i] = kept.len() as u32;
-            kept.push(p);
+            new_index[i] = kept as u32;
+            positions[kept] = positions[i];
+            kept += 1;
         }
     }
-    for t in &mut triangles {
-        *t = t.map(|i| new_index[i as usize]);
+    // With every vertex used, every index stays what it was.
+    if kept < positions.len() {
+        positions.truncate(kept);
+        triangles.par_iter_mut().for_each(|t| *t = t.map(|i| new_index[i as usize]));
     }
-    Mesh::new(kept, triangles)
+    Mesh::new(positions, triangles)
 }
 
 /// Counts positions within `NEAR_DUPLICATE_TOLERANCE × diagonal` of another one. Positions are
@@ -292,7 +302,7 @@ mod tests {
             p(-0.0, 0., 0.),
         ];
         let triangles = vec![[0, 1, 2], [3, 4, 5], [6, 1, 2], [0, 0, 1]];
-        let (mesh, _, report) = weld(&Mesh::new(positions, triangles)).unwrap();
+        let (mesh, _, report) = weld(Mesh::new(positions, triangles)).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(mesh.triangles.len(), 2);
         assert_eq!(report, WeldReport { welded: 3, near_duplicates: 0, degenerate: 1, duplicate: 1 });
@@ -311,7 +321,7 @@ mod tests {
     #[test]
     fn opposite_copies_cancel() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.)];
-        let (mesh, _, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
+        let (mesh, _, report) = weld(Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
         assert!(mesh.triangles.is_empty());
         assert_eq!(report.duplicate, 2);
     }
@@ -319,7 +329,7 @@ mod tests {
     #[test]
     fn near_duplicates_are_counted_not_merged() {
         let positions = vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.), p(1e-12, 0., 0.)];
-        let (mesh, _, report) = weld(&Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]])).unwrap();
+        let (mesh, _, report) = weld(Mesh::new(positions, vec![[0, 1, 2], [3, 2, 1]])).unwrap();
         assert_eq!(mesh.positions.len(), 4);
         assert_eq!(report.near_duplicates, 2);
     }

@@ -42,7 +42,7 @@ fn assert_round_trip(mesh: &Mesh, bytes: &[u8], format: Format) {
     let read = parse_bytes(bytes, anonymous).unwrap_or_else(|e| panic!("{format:?}: {e}"));
     let obj = parse_bytes(&obj_bytes(mesh), Path::new("mesh.obj")).expect("the OBJ reads");
     assert_eq!(triangles(&read), triangles(&obj), "{format:?}");
-    let (a, b) = (prepare(&read).expect("a solid").mass.volume, prepare(&obj).expect("a solid").mass.volume);
+    let (a, b) = (prepare(read.clone()).expect("a solid").mass.volume, prepare(obj.clone()).expect("a solid").mass.volume);
     assert!(((a - b) / b).abs() <= 1e-12, "{format:?}: {a} vs {b}");
 }
 
@@ -86,11 +86,11 @@ fn gltf_json_reads_embedded_and_external_buffers() {
 fn gltf_node_transforms_are_applied_and_mirrors_keep_the_solid_outward() {
     // Scale 2 then move by (5, 0, 0): column-major as glTF stores it.
     let scaled = [2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 5.0, 0.0, 0.0, 1.0];
-    let p = prepare(&parse_bytes(&write::glb(&cube(), Some(scaled)), Path::new("a.glb")).unwrap()).unwrap();
+    let p = prepare(parse_bytes(&write::glb(&cube(), Some(scaled)), Path::new("a.glb")).unwrap()).unwrap();
     assert!((p.mass.volume - 8.0).abs() < 1e-12 && !p.repaired);
     assert!((p.mass.centroid.x - 6.0).abs() < 1e-12, "{:?}", p.mass.centroid);
     let mirrored = [-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-    let p = prepare(&parse_bytes(&write::glb(&cube(), Some(mirrored)), Path::new("a.glb")).unwrap()).unwrap();
+    let p = prepare(parse_bytes(&write::glb(&cube(), Some(mirrored)), Path::new("a.glb")).unwrap()).unwrap();
     assert!((p.mass.volume - 1.0).abs() < 1e-12 && !p.repaired, "the winding was flipped back");
 }
 
@@ -142,7 +142,7 @@ fn gltf_child_transforms_compose_and_strips_are_triangles() {
     // A parent moves by (1, 0, 0), its child scales by 2: the cube lands on [1, 3] in x.
     let (mut json, bin) = glb_parts(&write::glb(&cube(), None));
     json["nodes"] = serde_json::json!([{ "children": [1], "translation": [1.0, 0.0, 0.0] }, { "mesh": 0, "scale": [2.0, 2.0, 2.0] }]);
-    let p = prepare(&parse_bytes(&glb_from(&json, &bin), Path::new("a.glb")).unwrap()).unwrap();
+    let p = prepare(parse_bytes(&glb_from(&json, &bin), Path::new("a.glb")).unwrap()).unwrap();
     assert!((p.mass.volume - 8.0).abs() < 1e-12 && (p.mass.centroid.x - 2.0).abs() < 1e-12);
 
     // A tetrahedron as one strip of six indices: four triangles, every edge used twice.
@@ -166,13 +166,13 @@ fn gltf_child_transforms_compose_and_strips_are_triangles() {
     json["accessors"][1]["count"] = 6.into();
     let mesh = parse_bytes(&glb_from(&json, &bin), Path::new("strip.glb")).unwrap();
     assert_eq!(mesh.triangles.len(), 4);
-    let p = prepare(&mesh).unwrap();
+    let p = prepare(mesh.clone()).unwrap();
     assert!(p.closed && (p.mass.volume - 1.0 / 6.0).abs() < 1e-15, "{:?}", p.mass.volume);
 }
 
 fn volume(bytes: &[u8], name: &str) -> f64 {
     let mesh = parse_bytes(bytes, Path::new(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    prepare(&mesh).expect("a solid").mass.volume
+    prepare(mesh.clone()).expect("a solid").mass.volume
 }
 
 #[test]
