@@ -127,7 +127,7 @@ fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
         return Err(MeshError::NoFaces { vertices: mesh.positions.len() });
     }
     let n = mesh.positions.len() as u64;
-    if mesh.triangles.par_iter().flatten().any(|&i| u64::from(i) >= n) {
+    if mesh.triangles.par_iter().any(|t| t.iter().any(|&i| u64::from(i) >= n)) {
         return Err(MeshError::IndexOutOfRange);
     }
     if let Some(i) = mesh.positions.par_iter().position_first(|p| !p.iter().all(|c| c.is_finite())) {
