@@ -213,21 +213,28 @@ impl<'a> Words<'a> {
     }
 }
 
-/// Concatenates the chunks in file order and resolves their relative corners.
+/// Concatenates the chunks in file order and resolves their relative corners. Positions and
+/// triangles are copied at the same time, on two threads.
 fn join(pieces: Vec<Chunk>) -> Result<Mesh, MeshError> {
-    let vertices = pieces.iter().map(|p| p.positions.len()).sum();
-    let triangles = pieces.iter().map(|p| p.triangles.len()).sum();
-    let mut mesh = Mesh { positions: Vec::with_capacity(vertices), triangles: Vec::with_capacity(triangles) };
-    for piece in pieces {
-        let first_vertex = mesh.positions.len() as i64;
-        let first_corner = 3 * mesh.triangles.len();
-        mesh.positions.extend_from_slice(&piece.positions);
-        mesh.triangles.extend_from_slice(&piece.triangles);
-        for (corner, vertex) in piece.relative {
+    fn concat<'a, T: Copy + 'a>(parts: impl Iterator<Item = &'a [T]> + Clone) -> Vec<T> {
+        let mut all = Vec::with_capacity(parts.clone().map(<[T]>::len).sum());
+        parts.for_each(|part| all.extend_from_slice(part));
+        all
+    }
+    let (positions, triangles) = rayon::join(
+        || concat(pieces.iter().map(|p| &p.positions[..])),
+        || concat(pieces.iter().map(|p| &p.triangles[..])),
+    );
+    let mut mesh = Mesh { positions, triangles };
+    let (mut first_vertex, mut first_corner) = (0i64, 0usize);
+    for piece in &pieces {
+        for &(corner, vertex) in &piece.relative {
             let index = u32::try_from(first_vertex + vertex).map_err(|_| MeshError::IndexOutOfRange)?;
             let corner = first_corner + corner;
             mesh.triangles[corner / 3][corner % 3] = index;
         }
+        first_vertex += piece.positions.len() as i64;
+        first_corner += 3 * piece.triangles.len();
     }
     Ok(mesh)
 }
