@@ -80,7 +80,11 @@ fn load(c: &mut Criterion) {
     let obj = &files[0].1;
     let raw = mesh::read_mesh(obj, CAP_MB).expect("reads");
     group.bench_function("prepare/obj", |b| {
-        b.iter_batched(|| raw.clone(), |raw| mesh::prepare(black_box(raw)).expect("a solid"), BatchSize::LargeInput)
+        b.iter_batched(
+            || raw.clone(),
+            |raw| mesh::prepare(black_box(raw)).expect("a solid"),
+            BatchSize::LargeInput,
+        )
     });
     group.bench_function("load_prepare/obj", |b| b.iter(|| mesh::load(black_box(obj)).expect("loads")));
     group.finish();

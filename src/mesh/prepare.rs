@@ -231,7 +231,11 @@ mod tests {
             vec![p(0.0, 0.0), p(4.0, 0.0), p(0.0, 4.0), p(1.0, 1.0)],
             vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
         );
-        assert!(matches!(prepare(mesh.clone()), Err(MeshError::ZeroVolume { .. })), "{:?}", prepare(mesh.clone()).err());
+        assert!(
+            matches!(prepare(mesh.clone()), Err(MeshError::ZeroVolume { .. })),
+            "{:?}",
+            prepare(mesh.clone()).err()
+        );
     }
 
     #[test]

@@ -410,7 +410,8 @@ mod tests {
     fn repeated_triangles_are_found_whichever_way_they_face() {
         let p = |x: f64, y: f64| nalgebra::Point3::new(x, y, 0.0);
         let pair = |t: [u32; 3], u: [u32; 3]| {
-            let positions = vec![p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0), p(1.0, 1.0), p(5.0, 0.0), p(6.0, 0.0)];
+            let positions =
+                vec![p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0), p(1.0, 1.0), p(5.0, 0.0), p(6.0, 0.0)];
             analyse(&Mesh::new(positions, vec![t, u, [3, 4, 5]]))
         };
         // Sharing edges only with each other (beside a triangle that shares none): the same way
@@ -444,7 +445,8 @@ mod tests {
         let mut expected: Vec<(u32, u32, bool, u32)> = (0..1500).map(key).collect();
         expected.sort_unstable();
         let buckets = sorted_half_edges(&mesh);
-        let got: Vec<(u32, u32, bool, u32)> = buckets.groups().flatten().map(|&e| key(half_edge(e))).collect();
+        let got: Vec<(u32, u32, bool, u32)> =
+            buckets.groups().flatten().map(|&e| key(half_edge(e))).collect();
         assert_eq!(got, expected);
         let directions: Vec<bool> = buckets.groups().flatten().map(|&e| is_forward(e)).collect();
         assert_eq!(directions, expected.iter().map(|k| k.2).collect::<Vec<_>>());
@@ -473,4 +475,3 @@ mod tests {
         assert!(partners(&mesh).iter().all(|&p| p != u32::MAX));
     }
 }
-

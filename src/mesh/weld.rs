@@ -76,7 +76,9 @@ fn merge_identical_positions(
 ) -> Result<Vec<u32>, MeshError> {
     let bits = |c: f64| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() };
     let mut keys: Vec<([u64; 3], u32)> = buffer(positions.len(), "vertex keys")?;
-    keys.par_extend(positions.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)));
+    keys.par_extend(
+        positions.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)),
+    );
     keys.par_sort_unstable();
     // Each position's first copy in the file (the smallest index of its group), then, visiting
     // the positions in order, its new index: a first copy moves down to the next free slot, and

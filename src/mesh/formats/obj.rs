@@ -12,7 +12,7 @@ use memchr::memchr;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::text::{chunks, integer, is_space, line_number, shown, strip_bom};
+use super::text::{chunks, line_number, shown, strip_bom, Words};
 use crate::mesh::{Mesh, MeshError};
 
 /// Parses OBJ bytes into a raw mesh (not yet checked for range or finiteness: see `load`).
@@ -87,8 +87,8 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
     out.positions.reserve(chunk.len() / 40);
     out.triangles.reserve(chunk.len() / 40);
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
-    let mut words = Words { text: chunk, at: 0 };
-    while words.at < chunk.len() {
+    let mut words = Words::new(chunk, Some(b'#'));
+    while !words.is_done() {
         let line_start = words.at;
         let fail = |reason: String| BadLine::Unreadable { offset: offset + line_start, reason };
         match words.word() {
@@ -106,7 +106,7 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
             Some(b"f") => {
                 corners.clear();
                 loop {
-                    let value = match words.index() {
+                    let value = match words.corner() {
                         Ok(Some(value)) => value,
                         Ok(None) => break,
                         Err(token) => return Err(fail(format!("'{}' is not a vertex index", shown(token)))),
@@ -136,81 +136,6 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
         words.next_line();
     }
     Ok(out)
-}
-
-/// The words of OBJ lines, read in place: runs of bytes between whitespace, up to the line's end
-/// or a `#` (a comment). Numbers are parsed where they stand and the next line is found from
-/// where the last word ended, so each byte is looked at about once; a word that is not what was
-/// asked for comes back whole, for the message.
-struct Words<'a> {
-    text: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Words<'a> {
-    /// Moves past whitespace; false at the line's end or a comment.
-    fn has_more(&mut self) -> bool {
-        while self.at < self.text.len() && is_space(self.text[self.at]) {
-            self.at += 1;
-        }
-        !self.ends_at(self.at)
-    }
-
-    /// Whether a word ends at `at`: at whitespace, a comment or the line's end.
-    fn ends_at(&self, at: usize) -> bool {
-        self.text.get(at).is_none_or(|&b| is_space(b) || b == b'#' || b == b'\n')
-    }
-
-    /// Moves to the start of the next line.
-    fn next_line(&mut self) {
-        self.at = match self.text.get(self.at) {
-            Some(b'\n') => self.at + 1,
-            _ => memchr(b'\n', &self.text[self.at..]).map_or(self.text.len(), |i| self.at + i + 1),
-        };
-    }
-
-    /// The next word.
-    fn word(&mut self) -> Option<&'a [u8]> {
-        if !self.has_more() {
-            return None;
-        }
-        let start = self.at;
-        while !self.ends_at(self.at) {
-            self.at += 1;
-        }
-        Some(&self.text[start..self.at])
-    }
-
-    /// The next word as a float: `Ok(None)` if there is none, the word if it is not a number.
-    fn float(&mut self) -> Result<Option<f64>, &'a [u8]> {
-        if !self.has_more() {
-            return Ok(None);
-        }
-        match fast_float2::parse_partial::<f64, _>(&self.text[self.at..]) {
-            Ok((value, length)) if self.ends_at(self.at + length) => {
-                self.at += length;
-                Ok(Some(value))
-            }
-            _ => Err(self.word().unwrap_or_default()),
-        }
-    }
-
-    /// The next word as a face corner's vertex index (an integer, then anything after a `/`:
-    /// texture and normal indices are not read): `Ok(None)` if there is none, the word if its
-    /// index is not an integer.
-    fn index(&mut self) -> Result<Option<i64>, &'a [u8]> {
-        if !self.has_more() {
-            return Ok(None);
-        }
-        let start = self.at;
-        let mut end = start;
-        while !self.ends_at(end) && self.text[end] != b'/' {
-            end += 1;
-        }
-        let value = integer(&self.text[start..end]);
-        let word = self.word().unwrap_or_default();
-        value.map(Some).ok_or(word)
-    }
 }
 
 /// Concatenates the chunks in file order and resolves their relative corners. Positions and

@@ -7,7 +7,7 @@
 
 use nalgebra::Point3;
 
-use super::text::{float, integer, is_content, line_number, lines, parse_content_lines, shown, tokens};
+use super::text::{integer, is_content, line_number, lines, parse_content_lines, shown, tokens, Words};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -75,24 +75,27 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
     };
     let body = &bytes[body_start..];
     let parts = parse_content_lines(body, |k, line, part: &mut Part| {
-        let line = line.split(|&b| b == b'#').next().unwrap_or_default();
-        let mut words = tokens(line);
+        let mut words = Words::new(line, Some(b'#'));
         if k < vertices {
             let mut xyz = [0.0; 3];
             for c in &mut xyz {
-                let token = words.next().ok_or("a vertex needs x, y and z")?;
-                *c = float(token).ok_or_else(|| format!("'{}' is not a number", shown(token)))?;
+                *c = match words.float() {
+                    Ok(Some(value)) => value,
+                    Ok(None) => return Err("a vertex needs x, y and z".into()),
+                    Err(token) => return Err(format!("'{}' is not a number", shown(token))),
+                };
             }
             part.positions.push(Point3::from(xyz));
         } else if k < vertices.saturating_add(faces) {
             part.faces += 1;
-            let n = words.next().and_then(integer).ok_or("a face line must begin with its vertex count")?;
+            let n = words.integer().ok().flatten().ok_or("a face line must begin with its vertex count")?;
             let Part { corners, triangles, .. } = part;
             corners.clear();
             for _ in 0..n {
                 let index = words
-                    .next()
-                    .and_then(integer)
+                    .integer()
+                    .ok()
+                    .flatten()
                     .ok_or_else(|| format!("a face of {n} corners lists fewer indices"))?;
                 corners.push(u32::try_from(index).unwrap_or(u32::MAX));
             }

@@ -8,7 +8,7 @@
 
 use nalgebra::Point3;
 
-use super::text::{float, integer, line_number, lines, parse_content_lines, shown, tokens};
+use super::text::{integer, line_number, lines, parse_content_lines, shown, tokens, Words};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -228,10 +228,13 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
         if element != layout.vertex && wanted_face.is_none() {
             return Ok(());
         }
-        let mut words = tokens(line);
+        let mut words = Words::new(line, None);
         let mut next = || -> Result<f64, String> {
-            let token = words.next().ok_or("the row has fewer values than its element's properties")?;
-            float(token).ok_or_else(|| format!("'{}' is not a number", shown(token)))
+            match words.float() {
+                Ok(Some(value)) => Ok(value),
+                Ok(None) => Err("the row has fewer values than its element's properties".into()),
+                Err(token) => Err(format!("'{}' is not a number", shown(token))),
+            }
         };
         let mut xyz = [0.0; 3];
         for (p, (_, property)) in elements[element].properties.iter().enumerate() {

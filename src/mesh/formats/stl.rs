@@ -10,7 +10,7 @@ use memchr::memmem;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::text::{chunks, float, line_number, tokens};
+use super::text::{chunks, line_number, Words};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -104,19 +104,21 @@ fn parse_ascii(bytes: &[u8]) -> Result<Mesh, MeshError> {
 
 fn ascii_chunk(chunk: &[u8], offset: usize) -> Result<Corners, usize> {
     let mut out = Corners { positions: Vec::with_capacity(chunk.len() / 90), loops: 0 };
-    for (at, line) in super::text::lines(chunk) {
-        let mut words = tokens(line);
-        match words.next() {
+    let mut words = Words::new(chunk, None);
+    while !words.is_done() {
+        let at = words.at;
+        match words.word() {
             Some(b"vertex") => {
                 let mut xyz = [0.0; 3];
                 for c in &mut xyz {
-                    *c = words.next().and_then(float).ok_or(offset + at)?;
+                    *c = words.float().ok().flatten().ok_or(offset + at)?;
                 }
                 out.positions.push(Point3::from(xyz));
             }
             Some(b"outer") => out.loops += 1,
             _ => {}
         }
+        words.next_line();
     }
     Ok(out)
 }

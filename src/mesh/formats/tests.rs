@@ -42,7 +42,10 @@ fn assert_round_trip(mesh: &Mesh, bytes: &[u8], format: Format) {
     let read = parse_bytes(bytes, anonymous).unwrap_or_else(|e| panic!("{format:?}: {e}"));
     let obj = parse_bytes(&obj_bytes(mesh), Path::new("mesh.obj")).expect("the OBJ reads");
     assert_eq!(triangles(&read), triangles(&obj), "{format:?}");
-    let (a, b) = (prepare(read.clone()).expect("a solid").mass.volume, prepare(obj.clone()).expect("a solid").mass.volume);
+    let (a, b) = (
+        prepare(read.clone()).expect("a solid").mass.volume,
+        prepare(obj.clone()).expect("a solid").mass.volume,
+    );
     assert!(((a - b) / b).abs() <= 1e-12, "{format:?}: {a} vs {b}");
 }
 

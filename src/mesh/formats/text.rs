@@ -1,9 +1,10 @@
 //! Byte-level reading of the text formats (OBJ, OFF, ASCII PLY and STL). Files are bytes, not
 //! UTF-8: only numbers must be ASCII, so a Latin-1 comment or name never stops a load. Lines are
-//! found with `memchr`, tokens are runs of non-whitespace bytes, floats go through `fast-float2`
-//! (exact, round-trip correct, several times faster than `str::parse`). Big files are cut into
-//! chunks at line ends so that rayon can parse them in parallel; chunk boundaries depend on the
-//! bytes only, and results are joined in file order, so the output never depends on threads.
+//! found with `memchr`, tokens are runs of non-whitespace bytes, and [`Words`] parses numbers in
+//! place with `fast-float2` (exact, round-trip correct, several times faster than `str::parse`).
+//! Big files are cut into chunks at line ends so that rayon can parse them in parallel; chunk
+//! boundaries depend on the bytes only, and results are joined in file order, so the output never
+//! depends on threads.
 
 use memchr::memchr;
 use rayon::prelude::*;
@@ -99,15 +100,108 @@ where
     parsed.into_iter().collect()
 }
 
+/// The words of a text, read in place: runs of bytes between whitespace, each line ending at its
+/// `\n` or at the format's comment byte. Numbers are parsed where they stand (`fast-float2`
+/// reports how far a number reaches) and the next line is found from where the last word ended,
+/// so each byte is looked at about once; a word that is not what was asked for comes back whole,
+/// for the message. The cursor stops at the end of a line until [`Words::next_line`].
+pub(crate) struct Words<'a> {
+    text: &'a [u8],
+    /// The current byte.
+    pub(crate) at: usize,
+    /// The byte that starts a comment running to the line's end, if the format has one.
+    comment: Option<u8>,
+}
+
+impl<'a> Words<'a> {
+    /// The words of `text` (one line or many), from its start.
+    pub(crate) fn new(text: &'a [u8], comment: Option<u8>) -> Self {
+        Self { text, at: 0, comment }
+    }
+
+    /// Whether the cursor has passed the whole text.
+    pub(crate) fn is_done(&self) -> bool {
+        self.at >= self.text.len()
+    }
+
+    /// Moves past whitespace; false at the line's end or a comment.
+    fn has_more(&mut self) -> bool {
+        while self.at < self.text.len() && is_space(self.text[self.at]) {
+            self.at += 1;
+        }
+        !self.ends_at(self.at)
+    }
+
+    /// Whether a word ends at `at`: at whitespace, a comment or the line's end.
+    fn ends_at(&self, at: usize) -> bool {
+        self.text.get(at).is_none_or(|&b| is_space(b) || b == b'\n' || Some(b) == self.comment)
+    }
+
+    /// Moves to the start of the next line.
+    pub(crate) fn next_line(&mut self) {
+        self.at = match self.text.get(self.at) {
+            Some(b'\n') => self.at + 1,
+            _ => memchr(b'\n', &self.text[self.at..]).map_or(self.text.len(), |i| self.at + i + 1),
+        };
+    }
+
+    /// The next word of the line.
+    pub(crate) fn word(&mut self) -> Option<&'a [u8]> {
+        if !self.has_more() {
+            return None;
+        }
+        let start = self.at;
+        while !self.ends_at(self.at) {
+            self.at += 1;
+        }
+        Some(&self.text[start..self.at])
+    }
+
+    /// The next word as a float: `Ok(None)` if the line has none, the word if it is not a number.
+    pub(crate) fn float(&mut self) -> Result<Option<f64>, &'a [u8]> {
+        if !self.has_more() {
+            return Ok(None);
+        }
+        match fast_float2::parse_partial::<f64, _>(&self.text[self.at..]) {
+            Ok((value, length)) if self.ends_at(self.at + length) => {
+                self.at += length;
+                Ok(Some(value))
+            }
+            _ => Err(self.word().unwrap_or_default()),
+        }
+    }
+
+    /// The next word as an integer (see [`integer`]): `Ok(None)` if the line has none, the word
+    /// if it is not one.
+    pub(crate) fn integer(&mut self) -> Result<Option<i64>, &'a [u8]> {
+        self.index_before(None)
+    }
+
+    /// The next word as an OBJ face corner's vertex index: an integer, then anything after a
+    /// `/` (texture and normal indices are not read).
+    pub(crate) fn corner(&mut self) -> Result<Option<i64>, &'a [u8]> {
+        self.index_before(Some(b'/'))
+    }
+
+    /// The next word as an integer up to `stop` (or the word's end); the word if it is not one.
+    fn index_before(&mut self, stop: Option<u8>) -> Result<Option<i64>, &'a [u8]> {
+        if !self.has_more() {
+            return Ok(None);
+        }
+        let start = self.at;
+        let mut end = start;
+        while !self.ends_at(end) && Some(self.text[end]) != stop {
+            end += 1;
+        }
+        let value = integer(&self.text[start..end]);
+        let word = self.word().unwrap_or_default();
+        value.map(Some).ok_or(word)
+    }
+}
+
 /// The 1-based line number of byte `offset`.
 pub(crate) fn line_number(bytes: &[u8], offset: usize) -> usize {
     memchr::memchr_iter(b'\n', &bytes[..offset.min(bytes.len())]).count() + 1
-}
-
-/// A float token, or `None` if it is not a number (`nan` and `inf` are numbers here; the
-/// loader reports them with their vertex number).
-pub(crate) fn float(token: &[u8]) -> Option<f64> {
-    fast_float2::parse::<f64, _>(token).ok()
 }
 
 /// A signed integer token (an optional sign and ASCII digits), or `None`.
@@ -151,12 +245,22 @@ mod tests {
 
     #[test]
     fn numbers_are_parsed_exactly_and_junk_is_refused() {
-        assert_eq!(float(b"0.1"), Some(0.1));
-        assert_eq!(float(b"-1.5e-3"), Some(-1.5e-3));
-        assert_eq!(float(b"1e400"), Some(f64::INFINITY));
-        assert!(float(b"nan").is_some_and(f64::is_nan));
-        assert_eq!(float(b"1,5"), None);
-        assert_eq!(float(b"\xe9"), None);
+        let float = |word: &'static [u8]| Words::new(word, None).float();
+        assert_eq!(float(b"0.1"), Ok(Some(0.1)));
+        assert_eq!(float(b" -1.5e-3\r"), Ok(Some(-1.5e-3)));
+        assert_eq!(float(b"1e400"), Ok(Some(f64::INFINITY)));
+        assert!(float(b"nan").is_ok_and(|v| v.is_some_and(f64::is_nan)));
+        assert_eq!(float(b"1,5 2"), Err(&b"1,5"[..]));
+        assert_eq!(float(b"\xe9"), Err(&b"\xe9"[..]));
+        assert_eq!(float(b"  \n1"), Ok(None));
+        let mut words = Words::new(b"f 1/2/3 -4//5 6#7\nv", Some(b'#'));
+        assert_eq!(words.word(), Some(&b"f"[..]));
+        assert_eq!(
+            [words.corner(), words.corner(), words.corner(), words.corner()],
+            [Ok(Some(1)), Ok(Some(-4)), Ok(Some(6)), Ok(None)]
+        );
+        words.next_line();
+        assert_eq!((words.word(), words.is_done()), (Some(&b"v"[..]), true));
         assert_eq!(integer(b"-12"), Some(-12));
         assert_eq!(integer(b"99999999999999999999"), None);
         assert_eq!(integer(b"3a"), None);
