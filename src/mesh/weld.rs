@@ -44,14 +44,21 @@ pub(crate) fn weld(mut mesh: Mesh) -> Result<(Mesh, Topology, WeldReport), MeshE
     drop_degenerate(&mut mesh.triangles, &remap, &mesh.positions, &mut report);
     drop(remap);
     let mut welded = compact(mesh.positions, mesh.triangles);
-    let mut topology = analyse(&welded);
+    // The two are independent, and much of the topology is sequential: side by side, the
+    // near-duplicate search fills the other core.
+    let (mut topology, near) = rayon::join(|| analyse(&welded), || count_near_duplicates(&welded.positions));
+    report.near_duplicates = near?;
     // Copies of a triangle share their edges, so a mesh whose edges show none needs no search.
     if topology.repeated_triangles {
         let triangles = distinct_triangles(&welded.triangles, welded.positions.len(), &mut report)?;
+        let vertices = welded.positions.len();
         welded = compact(welded.positions, triangles);
         topology = analyse(&welded);
+        // Copies that cancelled may have taken the last use of a vertex with them.
+        if welded.positions.len() < vertices {
+            report.near_duplicates = count_near_duplicates(&welded.positions)?;
+        }
     }
-    report.near_duplicates = count_near_duplicates(&welded.positions)?;
     welded.positions.shrink_to_fit();
     Ok((welded, topology, report))
 }
@@ -326,6 +333,16 @@ mod tests {
         let (mesh, _, report) = weld(Mesh::new(positions, vec![[0, 1, 2], [0, 2, 1]])).unwrap();
         assert!(mesh.triangles.is_empty());
         assert_eq!(report.duplicate, 2);
+    }
+
+    #[test]
+    fn near_duplicates_are_counted_among_the_vertices_that_remain() {
+        // Vertex 3 is within the tolerance of vertex 0, whose only triangles cancel.
+        let positions =
+            vec![p(0., 0., 0.), p(1., 0., 0.), p(0., 1., 0.), p(1e-12, 0., 0.), p(2., 0., 0.), p(0., 2., 0.)];
+        let triangles = vec![[0, 1, 2], [0, 2, 1], [3, 4, 5]];
+        let (mesh, _, report) = weld(Mesh::new(positions, triangles)).unwrap();
+        assert_eq!((mesh.positions.len(), report.duplicate, report.near_duplicates), (3, 2, 0));
     }
 
     #[test]
