@@ -44,6 +44,11 @@ fn cube_obj(dir: &Path, name: &str, scale: [f64; 3], t_junction: bool) -> PathBu
     for t in &faces {
         text += &format!("f {} {} {}\n", t[0], t[1], t[2]);
     }
+    write_obj(dir, name, &text)
+}
+
+/// Writes `text` to `<dir>/<name>.obj`.
+fn write_obj(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(format!("{name}.obj"));
     std::fs::write(&path, text).expect("a temp file");
     path
@@ -95,9 +100,7 @@ fn scaled_bunny(dir: &Path, name: &str, scale: f64) -> PathBuf {
             None => out += &format!("{line}\n"),
         }
     }
-    let path = dir.join(format!("{name}.obj"));
-    std::fs::write(&path, out).expect("a temp file");
-    path
+    write_obj(dir, name, &out)
 }
 
 #[test]

@@ -66,7 +66,6 @@ const READ_PIECE: usize = 8 << 20;
 /// a growing file still trips the cap).
 #[cfg(unix)]
 fn read_whole(file: &std::fs::File, length: usize, limit: u64) -> std::io::Result<Vec<u8>> {
-    use rayon::prelude::*;
     use std::os::unix::fs::FileExt;
     if length <= READ_PIECE {
         return read_capped_from_start(file, length, limit);

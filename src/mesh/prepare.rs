@@ -196,7 +196,7 @@ mod tests {
         for t in &mut mesh.triangles {
             t.swap(1, 2);
         }
-        let p = prepare(mesh.clone()).unwrap();
+        let p = prepare(mesh).unwrap();
         assert!(p.closed && p.repaired);
         assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
     }
@@ -220,7 +220,7 @@ mod tests {
             p.z = 0.0;
         }
         // Flattened, the side faces become degenerate and the top and bottom copies cancel.
-        assert_eq!(prepare(mesh.clone()).err(), Some(MeshError::AllDegenerate { dropped: 12 }));
+        assert_eq!(prepare(mesh).err(), Some(MeshError::AllDegenerate { dropped: 12 }));
     }
 
     #[test]

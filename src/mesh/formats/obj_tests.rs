@@ -10,7 +10,7 @@ const CUBE_FACES: &str = "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\
 
 fn volume_of(bytes: &[u8]) -> f64 {
     let mesh = parse_obj(bytes).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(bytes)));
-    prepare(mesh.clone()).expect("a cube").mass.volume
+    prepare(mesh).expect("a cube").mass.volume
 }
 
 fn cube_with(header: &[u8], vertices: &str, faces: impl AsRef<[u8]>) -> Vec<u8> {

@@ -42,10 +42,7 @@ fn assert_round_trip(mesh: &Mesh, bytes: &[u8], format: Format) {
     let read = parse_bytes(bytes, anonymous).unwrap_or_else(|e| panic!("{format:?}: {e}"));
     let obj = parse_bytes(&obj_bytes(mesh), Path::new("mesh.obj")).expect("the OBJ reads");
     assert_eq!(triangles(&read), triangles(&obj), "{format:?}");
-    let (a, b) = (
-        prepare(read.clone()).expect("a solid").mass.volume,
-        prepare(obj.clone()).expect("a solid").mass.volume,
-    );
+    let (a, b) = (prepare(read).expect("a solid").mass.volume, prepare(obj).expect("a solid").mass.volume);
     assert!(((a - b) / b).abs() <= 1e-12, "{format:?}: {a} vs {b}");
 }
 
@@ -169,13 +166,13 @@ fn gltf_child_transforms_compose_and_strips_are_triangles() {
     json["accessors"][1]["count"] = 6.into();
     let mesh = parse_bytes(&glb_from(&json, &bin), Path::new("strip.glb")).unwrap();
     assert_eq!(mesh.triangles.len(), 4);
-    let p = prepare(mesh.clone()).unwrap();
+    let p = prepare(mesh).unwrap();
     assert!(p.closed && (p.mass.volume - 1.0 / 6.0).abs() < 1e-15, "{:?}", p.mass.volume);
 }
 
 fn volume(bytes: &[u8], name: &str) -> f64 {
     let mesh = parse_bytes(bytes, Path::new(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    prepare(mesh.clone()).expect("a solid").mass.volume
+    prepare(mesh).expect("a solid").mass.volume
 }
 
 #[test]
