@@ -12,7 +12,7 @@ use memchr::memchr;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::text::{chunks, line_number, shown, strip_bom, Words};
+use super::text::{chunks, concatenate, line_number, shown, strip_bom, Words};
 use crate::mesh::{Mesh, MeshError};
 
 /// Parses OBJ bytes into a raw mesh (not yet checked for range or finiteness: see `load`).
@@ -66,8 +66,7 @@ enum BadLine {
 /// What one chunk of lines holds.
 #[derive(Default)]
 struct Chunk {
-    positions: Vec<Point3<f64>>,
-    triangles: Vec<[u32; 3]>,
+    mesh: Mesh,
     /// Corners given by negative indices: (flat corner number in `triangles`, vertex number
     /// relative to this chunk's first vertex, possibly negative).
     relative: Vec<(usize, i64)>,
@@ -84,8 +83,8 @@ enum Corner {
 
 fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
     let mut out = Chunk::default();
-    out.positions.reserve(chunk.len() / 40);
-    out.triangles.reserve(chunk.len() / 40);
+    out.mesh.positions.reserve(chunk.len() / 40);
+    out.mesh.triangles.reserve(chunk.len() / 40);
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
     let mut words = Words::new(chunk, Some(b'#'));
     while !words.is_done() {
@@ -101,7 +100,7 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
                         Err(token) => return Err(fail(format!("'{}' is not a number", shown(token)))),
                     };
                 }
-                out.positions.push(Point3::from(xyz));
+                out.mesh.positions.push(Point3::from(xyz));
             }
             Some(b"f") => {
                 corners.clear();
@@ -116,7 +115,7 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
                         v if v > 0 => {
                             Corner::Absolute(u32::try_from(v - 1).map_err(|_| BadLine::IndexOutOfRange)?)
                         }
-                        v => Corner::Relative(out.positions.len() as i64 + v),
+                        v => Corner::Relative(out.mesh.positions.len() as i64 + v),
                     });
                 }
                 // Fewer than three corners bound no area: such a face is as good as absent.
@@ -125,10 +124,10 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
                     for (k, corner) in [corners[0], corners[i], corners[i + 1]].into_iter().enumerate() {
                         match corner {
                             Corner::Absolute(v) => triangle[k] = v,
-                            Corner::Relative(v) => out.relative.push((3 * out.triangles.len() + k, v)),
+                            Corner::Relative(v) => out.relative.push((3 * out.mesh.triangles.len() + k, v)),
                         }
                     }
-                    out.triangles.push(triangle);
+                    out.mesh.triangles.push(triangle);
                 }
             }
             _ => {}
@@ -138,19 +137,9 @@ fn parse_chunk(chunk: &[u8], offset: usize) -> Result<Chunk, BadLine> {
     Ok(out)
 }
 
-/// Concatenates the chunks in file order and resolves their relative corners. Positions and
-/// triangles are copied at the same time, on two threads.
+/// Concatenates the chunks in file order and resolves their relative corners.
 fn join(pieces: Vec<Chunk>) -> Result<Mesh, MeshError> {
-    fn concat<'a, T: Copy + 'a>(parts: impl Iterator<Item = &'a [T]> + Clone) -> Vec<T> {
-        let mut all = Vec::with_capacity(parts.clone().map(<[T]>::len).sum());
-        parts.for_each(|part| all.extend_from_slice(part));
-        all
-    }
-    let (positions, triangles) = rayon::join(
-        || concat(pieces.iter().map(|p| &p.positions[..])),
-        || concat(pieces.iter().map(|p| &p.triangles[..])),
-    );
-    let mut mesh = Mesh { positions, triangles };
+    let mut mesh = concatenate(&pieces.iter().map(|p| &p.mesh).collect::<Vec<_>>());
     let (mut first_vertex, mut first_corner) = (0i64, 0usize);
     for piece in &pieces {
         for &(corner, vertex) in &piece.relative {
@@ -158,8 +147,8 @@ fn join(pieces: Vec<Chunk>) -> Result<Mesh, MeshError> {
             let corner = first_corner + corner;
             mesh.triangles[corner / 3][corner % 3] = index;
         }
-        first_vertex += piece.positions.len() as i64;
-        first_corner += 3 * piece.triangles.len();
+        first_vertex += piece.mesh.positions.len() as i64;
+        first_corner += 3 * piece.mesh.triangles.len();
     }
     Ok(mesh)
 }

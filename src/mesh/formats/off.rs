@@ -7,7 +7,7 @@
 
 use nalgebra::Point3;
 
-use super::text::{integer, is_content, line_number, lines, parse_content_lines, shown, tokens, Words};
+use super::text::{concatenate, integer, is_content, line_number, lines, parse_content_lines, shown, tokens};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -29,8 +29,7 @@ fn keyword_end(token: &[u8]) -> Option<usize> {
 
 #[derive(Default)]
 struct Part {
-    positions: Vec<Point3<f64>>,
-    triangles: Vec<[u32; 3]>,
+    mesh: Mesh,
     faces: usize,
     /// The corners of the face being read (kept to reuse its allocation).
     corners: Vec<u32>,
@@ -74,8 +73,7 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
         _ => return Err(malformed(Format::Off, "the header has no vertex and face counts")),
     };
     let body = &bytes[body_start..];
-    let parts = parse_content_lines(body, |k, line, part: &mut Part| {
-        let mut words = Words::new(line, Some(b'#'));
+    let parts = parse_content_lines(body, Some(b'#'), |k, words, part: &mut Part| {
         if k < vertices {
             let mut xyz = [0.0; 3];
             for c in &mut xyz {
@@ -85,11 +83,11 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
                     Err(token) => return Err(format!("'{}' is not a number", shown(token))),
                 };
             }
-            part.positions.push(Point3::from(xyz));
+            part.mesh.positions.push(Point3::from(xyz));
         } else if k < vertices.saturating_add(faces) {
             part.faces += 1;
             let n = words.integer().ok().flatten().ok_or("a face line must begin with its vertex count")?;
-            let Part { corners, triangles, .. } = part;
+            let Part { corners, mesh: Mesh { triangles, .. }, .. } = part;
             corners.clear();
             for _ in 0..n {
                 let index = words
@@ -106,15 +104,8 @@ pub(crate) fn parse_off(bytes: &[u8]) -> Result<Mesh, MeshError> {
         Ok(())
     })
     .map_err(|(offset, reason)| bad(body_start + offset, &reason))?;
-    let mut mesh = Mesh::default();
-    mesh.positions.reserve_exact(parts.iter().map(|p| p.positions.len()).sum());
-    mesh.triangles.reserve_exact(parts.iter().map(|p| p.triangles.len()).sum());
-    let mut face_lines = 0;
-    for part in parts {
-        mesh.positions.extend_from_slice(&part.positions);
-        mesh.triangles.extend_from_slice(&part.triangles);
-        face_lines += part.faces;
-    }
+    let mesh = concatenate(&parts.iter().map(|p| &p.mesh).collect::<Vec<_>>());
+    let face_lines: usize = parts.iter().map(|p| p.faces).sum();
     if mesh.positions.len() != vertices || face_lines != faces {
         return Err(malformed(
             Format::Off,

@@ -8,7 +8,7 @@
 
 use nalgebra::Point3;
 
-use super::text::{integer, line_number, lines, parse_content_lines, shown, tokens, Words};
+use super::text::{concatenate, integer, line_number, lines, parse_content_lines, shown, tokens};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -208,8 +208,7 @@ fn index(value: f64) -> u32 {
 
 #[derive(Default)]
 struct Part {
-    positions: Vec<Point3<f64>>,
-    triangles: Vec<[u32; 3]>,
+    mesh: Mesh,
     corners: Vec<u32>,
 }
 
@@ -222,13 +221,12 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
             Some(*seen)
         })
         .collect();
-    let parts = parse_content_lines(body, |k, line, part: &mut Part| {
+    let parts = parse_content_lines(body, None, |k, words, part: &mut Part| {
         let Some(element) = ends.iter().position(|&end| k < end) else { return Ok(()) };
         let wanted_face = layout.face.filter(|&(f, _)| f == element).map(|(_, l)| l);
         if element != layout.vertex && wanted_face.is_none() {
             return Ok(());
         }
-        let mut words = Words::new(line, None);
         let mut next = || -> Result<f64, String> {
             match words.float() {
                 Ok(Some(value)) => Ok(value),
@@ -263,24 +261,18 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
                         }
                     }
                     if face {
-                        let Part { corners, triangles, .. } = part;
-                        fan(corners, triangles);
+                        let Part { corners, mesh } = part;
+                        fan(corners, &mut mesh.triangles);
                     }
                 }
             }
         }
         if element == layout.vertex {
-            part.positions.push(Point3::from(xyz));
+            part.mesh.positions.push(Point3::from(xyz));
         }
         Ok(())
     })?;
-    let mut mesh = Mesh::default();
-    mesh.positions.reserve_exact(parts.iter().map(|p| p.positions.len()).sum());
-    mesh.triangles.reserve_exact(parts.iter().map(|p| p.triangles.len()).sum());
-    for part in parts {
-        mesh.positions.extend_from_slice(&part.positions);
-        mesh.triangles.extend_from_slice(&part.triangles);
-    }
+    let mesh = concatenate(&parts.iter().map(|p| &p.mesh).collect::<Vec<_>>());
     if mesh.positions.len() != elements[layout.vertex].count {
         return Err((
             body.len(),

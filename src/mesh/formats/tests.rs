@@ -238,6 +238,55 @@ fn off_as_datasets_write_it() {
 }
 
 #[test]
+fn blank_and_comment_lines_in_a_long_body_keep_every_line_in_its_element() {
+    // Several parallel chunks: lines are numbered from line-end counts first, and renumbered
+    // after the first chunk that holds lines without content.
+    let mesh = crate::generate::icosphere(6, 1.0);
+    let off = write::off(&mesh);
+    let ply = String::from_utf8(write::ply(&mesh, PlyEncoding::Ascii)).expect("ASCII PLY");
+    assert!(off.len() > 3 * super::text::CHUNK_BYTES, "{} bytes", off.len());
+    let clean = triangles(&parse_bytes(off.as_bytes(), Path::new("clean.off")).expect("reads"));
+    let lines: Vec<&str> = off.lines().collect();
+    let vertices = mesh.positions.len();
+    // Gaps in the first vertex chunk, at the vertex/face boundary and in the last chunk.
+    let gapped = |gap: &str, at: &[usize]| -> String {
+        let mut text = String::new();
+        for (i, line) in lines.iter().enumerate() {
+            if at.contains(&i) {
+                text.push_str(gap);
+            }
+            text.push_str(line);
+            text.push('\n');
+        }
+        text
+    };
+    let at = [10, 2 + vertices, lines.len() - 5];
+    for gap in ["\n", "# exported by a tool\n", "   \t\n", "\r\n"] {
+        let text = gapped(gap, &at);
+        let read =
+            parse_bytes(text.as_bytes(), Path::new("gaps.off")).unwrap_or_else(|e| panic!("{gap:?}: {e}"));
+        assert_eq!(triangles(&read), clean, "{gap:?}");
+    }
+    // Indented lines are content, read as they stand.
+    let indented = off.replace("\n3 ", "\n  3 ");
+    let read = parse_bytes(indented.as_bytes(), Path::new("indented.off")).expect("reads");
+    assert_eq!(triangles(&read), clean);
+    // A bad line after the gaps is reported at its own line.
+    let mut broken: Vec<String> = gapped("\n", &at).lines().map(String::from).collect();
+    let bad = broken.len() - 3;
+    broken[bad] = "3 1 x 2".into();
+    let error =
+        parse_bytes(broken.join("\n").as_bytes(), Path::new("b.off")).expect_err("a bad face").to_string();
+    assert!(error.contains(&format!("line {}:", bad + 1)), "{error}");
+    // ASCII PLY takes the same path.
+    let header_end = ply.find("end_header\n").expect("a header") + "end_header\n".len();
+    let body: String = ply[header_end..].lines().flat_map(|l| [l, "\n", "\n"]).collect();
+    let read = parse_bytes(format!("{}{body}", &ply[..header_end]).as_bytes(), Path::new("gaps.ply"))
+        .expect("reads");
+    assert_eq!(triangles(&read), clean);
+}
+
+#[test]
 fn stl_truncation_and_ascii_quirks() {
     let mesh = cube();
     let binary = write::binary_stl(&mesh);

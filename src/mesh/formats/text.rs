@@ -9,6 +9,8 @@
 use memchr::memchr;
 use rayon::prelude::*;
 
+use crate::mesh::Mesh;
+
 /// Bytes per parallel chunk: big enough that per-chunk overhead vanishes, small enough that two
 /// cores share a 50 MB file evenly.
 pub(crate) const CHUNK_BYTES: usize = 1 << 20;
@@ -65,39 +67,88 @@ pub(crate) fn is_content(line: &[u8]) -> bool {
     line.iter().find(|&&b| !is_space(b)).is_some_and(|&b| b != b'#')
 }
 
-/// Parses the content lines of `body` in parallel chunks. `parse_line(k, line, out)` gets each
-/// content line with its 0-based number `k` among the content lines of the whole body (so a
-/// format that counts its elements, like OFF or ASCII PLY, knows what each line is) and the
-/// chunk's output. A failing line gives its byte offset in `body` and the reason. The outputs
-/// come back in file order.
-pub(crate) fn parse_content_lines<T, F>(body: &[u8], parse_line: F) -> Result<Vec<T>, (usize, String)>
+/// How many lines `chunk` holds: its line ends, and one more if its last line has none.
+fn line_count(chunk: &[u8]) -> usize {
+    bytecount::count(chunk, b'\n') + usize::from(!chunk.is_empty() && !chunk.ends_with(b"\n"))
+}
+
+/// Parses the content lines of `body` in parallel chunks. `parse_line(k, words, out)` gets each
+/// content line's number `k` among the content lines of the whole body (so a format that counts
+/// its elements, like OFF or ASCII PLY, knows what each line is), the words of the chunk at that
+/// line's first word (with `comment` as the comment byte), and the chunk's output. A failing
+/// line gives its byte offset in `body` and the reason. The outputs come back in file order.
+///
+/// Exporters write no blank or comment lines in the body, so each chunk's lines are numbered
+/// first from the line counts of the chunks before it (a SIMD count of line ends). A chunk that
+/// finds lines without content says so by the count it returns; the chunks after the first such
+/// one are then numbered again from exact counts and parsed again.
+pub(crate) fn parse_content_lines<T, F>(
+    body: &[u8],
+    comment: Option<u8>,
+    parse_line: F,
+) -> Result<Vec<T>, (usize, String)>
 where
     T: Default + Send,
-    F: Fn(usize, &[u8], &mut T) -> Result<(), String> + Sync,
+    F: Fn(usize, &mut Words, &mut T) -> Result<(), String> + Sync,
 {
     let pieces = chunks(body);
-    let counts: Vec<usize> =
-        pieces.par_iter().map(|(_, chunk)| lines(chunk).filter(|(_, l)| is_content(l)).count()).collect();
-    let firsts: Vec<usize> = counts
-        .iter()
-        .scan(0, |seen, &n| {
-            let first = *seen;
-            *seen += n;
-            Some(first)
-        })
-        .collect();
-    let parsed: Vec<Result<T, (usize, String)>> = pieces
-        .into_par_iter()
-        .zip(firsts)
-        .map(|((offset, chunk), first)| {
-            let mut out = T::default();
-            for (k, (at, line)) in (first..).zip(lines(chunk).filter(|(_, l)| is_content(l))) {
-                parse_line(k, line, &mut out).map_err(|reason| (offset + at, reason))?;
-            }
-            Ok(out)
-        })
-        .collect();
-    parsed.into_iter().collect()
+    let parse = |pieces: &[(usize, &[u8])], counts: &[usize], first: usize| {
+        let firsts: Vec<usize> = counts
+            .iter()
+            .scan(first, |seen, &n| {
+                let first = *seen;
+                *seen += n;
+                Some(first)
+            })
+            .collect();
+        pieces
+            .par_iter()
+            .zip(firsts)
+            .map(|(&(offset, chunk), first)| {
+                let mut out = T::default();
+                let mut words = Words::new(chunk, comment);
+                let mut k = first;
+                while !words.is_done() {
+                    let start = words.at;
+                    if words.is_at_content() {
+                        parse_line(k, &mut words, &mut out).map_err(|reason| (offset + start, reason))?;
+                        k += 1;
+                    }
+                    words.next_line();
+                }
+                Ok((out, k - first))
+            })
+            .collect::<Vec<Result<(T, usize), (usize, String)>>>()
+    };
+    let guessed: Vec<usize> = pieces.par_iter().map(|(_, chunk)| line_count(chunk)).collect();
+    let mut parsed = parse(&pieces, &guessed, 0);
+    // Every chunk up to the first miscounted one was numbered right, so its result stands.
+    let miscounted =
+        parsed.iter().zip(&guessed).position(|(p, &n)| p.as_ref().map_or(true, |(_, seen)| *seen != n));
+    if let Some(i) = miscounted.filter(|&i| parsed[i].is_ok()) {
+        let rest = &pieces[i + 1..];
+        let exact: Vec<usize> =
+            rest.par_iter().map(|(_, chunk)| lines(chunk).filter(|(_, l)| is_content(l)).count()).collect();
+        let first: usize = parsed[..=i].iter().map(|p| p.as_ref().map_or(0, |(_, seen)| *seen)).sum();
+        parsed.truncate(i + 1);
+        parsed.extend(parse(rest, &exact, first));
+    }
+    parsed.into_iter().map(|p| p.map(|(out, _)| out)).collect()
+}
+
+/// The chunks' meshes end to end, in file order; positions and triangles are copied at the same
+/// time, on two threads, each into a buffer sized once.
+pub(crate) fn concatenate(parts: &[&Mesh]) -> Mesh {
+    fn concat<T: Copy>(parts: impl Iterator<Item = impl AsRef<[T]>> + Clone) -> Vec<T> {
+        let mut all = Vec::with_capacity(parts.clone().map(|p| p.as_ref().len()).sum());
+        parts.for_each(|part| all.extend_from_slice(part.as_ref()));
+        all
+    }
+    let (positions, triangles) = rayon::join(
+        || concat(parts.iter().map(|p| &p.positions)),
+        || concat(parts.iter().map(|p| &p.triangles)),
+    );
+    Mesh { positions, triangles }
 }
 
 /// The words of a text, read in place: runs of bytes between whitespace, each line ending at its
@@ -135,6 +186,14 @@ impl<'a> Words<'a> {
     /// Whether a word ends at `at`: at whitespace, a comment or the line's end.
     fn ends_at(&self, at: usize) -> bool {
         self.text.get(at).is_none_or(|&b| is_space(b) || b == b'\n' || Some(b) == self.comment)
+    }
+
+    /// Moves past leading whitespace; whether the line holds content (see [`is_content`]).
+    fn is_at_content(&mut self) -> bool {
+        while self.at < self.text.len() && is_space(self.text[self.at]) {
+            self.at += 1;
+        }
+        self.text.get(self.at).is_some_and(|&b| b != b'\n' && b != b'#')
     }
 
     /// Moves to the start of the next line.
