@@ -12,6 +12,7 @@ use std::path::Path;
 use base64::Engine;
 use gltf::mesh::Mode;
 use nalgebra::{Matrix4, Point3};
+use rayon::prelude::*;
 
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
@@ -105,8 +106,7 @@ fn buffer_data<'a>(
                 .split_once(";base64,")
                 .map(|(_, d)| d)
                 .ok_or_else(|| malformed(Format::Gltf, "a data: URI buffer is not base64"))?;
-            base64::engine::general_purpose::STANDARD
-                .decode(data)
+            decode_base64(data)
                 .map(Cow::Owned)
                 .map_err(|e| malformed(Format::Gltf, format!("a data: URI buffer is not base64 ({e})")))
         }
@@ -178,4 +178,59 @@ fn append_primitive(
         _ => indices.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
     }
     Ok(())
+}
+
+/// Standard base64, decoded in parallel pieces of whole 4-character groups: the same bytes and
+/// the same errors as one decode (which runs again whenever a piece fails, for its message).
+fn decode_base64(data: &str) -> Result<Vec<u8>, base64::DecodeError> {
+    /// Characters per piece: a multiple of 4.
+    const PIECE: usize = 1 << 20;
+    let engine = &base64::engine::general_purpose::STANDARD;
+    if data.len() < 2 * PIECE {
+        return engine.decode(data);
+    }
+    let mut out = vec![0u8; data.len().div_ceil(4) * 3];
+    let slots = out.par_chunks_mut(PIECE / 4 * 3);
+    let decoded: Vec<Option<usize>> = slots
+        .zip(data.as_bytes().par_chunks(PIECE))
+        .map(|(slot, piece)| engine.decode_slice(piece, slot).ok())
+        .collect();
+    // Every piece but the last must fill its slot: padding inside the data is an error.
+    let (last, whole) = decoded.split_last().expect("at least two pieces");
+    match (whole.iter().all(|&n| n == Some(PIECE / 4 * 3)), last) {
+        (true, Some(n)) => {
+            out.truncate(whole.len() * (PIECE / 4 * 3) + n);
+            Ok(out)
+        }
+        _ => engine.decode(data),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use base64::Engine;
+
+    use super::decode_base64;
+
+    #[test]
+    fn base64_in_parallel_pieces_decodes_and_fails_as_one_decode() {
+        let engine = &base64::engine::general_purpose::STANDARD;
+        // Long enough for several pieces; lengths whose last group is padded once, twice or not.
+        for length in [3 << 20, (3 << 20) + 1, (3 << 20) + 2, 5_000_000] {
+            let bytes: Vec<u8> =
+                (0..length).map(|i: usize| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+            let text = engine.encode(&bytes);
+            assert_eq!(decode_base64(&text).expect("valid base64"), bytes, "{length}");
+            // Padding inside, a stray byte in a late piece, a missing final character.
+            let mut padded = text.clone().into_bytes();
+            padded[(1 << 20) - 2..1 << 20].copy_from_slice(b"==");
+            let mut stray = text.clone().into_bytes();
+            stray[text.len() - 10] = b'*';
+            let short = &text[..text.len() - 1];
+            for bad in [String::from_utf8(padded).unwrap(), String::from_utf8(stray).unwrap(), short.into()] {
+                let expected = engine.decode(&bad).expect_err("invalid base64");
+                assert_eq!(decode_base64(&bad).expect_err("invalid base64"), expected);
+            }
+        }
+    }
 }

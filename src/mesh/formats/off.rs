@@ -11,9 +11,11 @@ use super::text::{concatenate, integer, is_content, line_number, lines, parse_co
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
-/// Whether the first token of `start` is an OFF keyword.
+/// Whether the first token of `start` is an OFF keyword. Only the first bytes are looked at:
+/// the keyword with a glued count is short, and a JSON or binary file can be one 30 MB "line".
 pub(crate) fn has_off_header(start: &[u8]) -> bool {
-    let first = tokens(start.split(|&b| b == b'\n').next().unwrap_or_default()).next().unwrap_or_default();
+    let head = &start[..start.len().min(64)];
+    let first = tokens(head.split(|&b| b == b'\n').next().unwrap_or_default()).next().unwrap_or_default();
     keyword_end(first).is_some()
 }
 
