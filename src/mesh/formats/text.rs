@@ -160,14 +160,19 @@ pub(crate) struct Words<'a> {
     text: &'a [u8],
     /// The current byte.
     pub(crate) at: usize,
-    /// The byte that starts a comment running to the line's end, if the format has one.
-    comment: Option<u8>,
+    /// Which bytes end a word: whitespace, the line end and the format's comment byte (a `#`
+    /// that starts a comment running to the line's end), looked up rather than compared in turn.
+    ends_word: [bool; 256],
 }
 
 impl<'a> Words<'a> {
     /// The words of `text` (one line or many), from its start.
     pub(crate) fn new(text: &'a [u8], comment: Option<u8>) -> Self {
-        Self { text, at: 0, comment }
+        let mut ends_word = [false; 256];
+        for b in 0..=u8::MAX {
+            ends_word[usize::from(b)] = is_space(b) || b == b'\n' || Some(b) == comment;
+        }
+        Self { text, at: 0, ends_word }
     }
 
     /// Whether the cursor has passed the whole text.
@@ -185,7 +190,7 @@ impl<'a> Words<'a> {
 
     /// Whether a word ends at `at`: at whitespace, a comment or the line's end.
     fn ends_at(&self, at: usize) -> bool {
-        self.text.get(at).is_none_or(|&b| is_space(b) || b == b'\n' || Some(b) == self.comment)
+        self.text.get(at).is_none_or(|&b| self.ends_word[usize::from(b)])
     }
 
     /// Moves past leading whitespace; whether the line holds content (see [`is_content`]).
@@ -248,6 +253,27 @@ impl<'a> Words<'a> {
             return Ok(None);
         }
         let start = self.at;
+        // The common case in one pass: up to 18 digits (which cannot overflow), then the word's
+        // end or `stop`. Anything else takes the general path below, with the same result.
+        let negative = self.text[start] == b'-';
+        let digits = start + usize::from(negative || self.text[start] == b'+');
+        let mut end = digits;
+        let mut value: i64 = 0;
+        while let Some(&d) = self.text.get(end).filter(|d| d.is_ascii_digit() && end - digits < 18) {
+            value = 10 * value + i64::from(d - b'0');
+            end += 1;
+        }
+        let stopped = self.text.get(end).is_some_and(|&b| Some(b) == stop);
+        if end > digits
+            && !self.text.get(end).is_some_and(u8::is_ascii_digit)
+            && (stopped || self.ends_at(end))
+        {
+            self.at = end;
+            while !self.ends_at(self.at) {
+                self.at += 1;
+            }
+            return Ok(Some(if negative { -value } else { value }));
+        }
         let mut end = start;
         while !self.ends_at(end) && Some(self.text[end]) != stop {
             end += 1;
@@ -320,10 +346,38 @@ mod tests {
         );
         words.next_line();
         assert_eq!((words.word(), words.is_done()), (Some(&b"v"[..]), true));
+        // Indices: the one-pass common case and the general path agree at every edge.
+        let index = |word: &'static [u8]| Words::new(word, Some(b'#')).corner();
+        assert_eq!(index(b"+5"), Ok(Some(5)));
+        assert_eq!(index(b"-0/1"), Ok(Some(0)));
+        assert_eq!(index(b"123456789012345678/9"), Ok(Some(123_456_789_012_345_678)));
+        assert_eq!(index(b"1234567890123456789"), Ok(Some(1_234_567_890_123_456_789)));
+        assert_eq!(index(b"-9223372036854775808"), Err(&b"-9223372036854775808"[..]));
+        assert_eq!(index(b"99999999999999999999//1"), Err(&b"99999999999999999999//1"[..]));
+        assert_eq!(index(b"12x/3"), Err(&b"12x/3"[..]));
+        assert_eq!(index(b"/3"), Err(&b"/3"[..]));
+        assert_eq!(index(b"7#8"), Ok(Some(7)));
+        assert_eq!(Words::new(b"4/5", None).integer(), Err(&b"4/5"[..]));
         assert_eq!(integer(b"-12"), Some(-12));
         assert_eq!(integer(b"99999999999999999999"), None);
         assert_eq!(integer(b"3a"), None);
         assert_eq!(integer(b"-"), None);
+    }
+
+    #[test]
+    fn indices_read_as_the_integer_before_the_stop_byte() {
+        // Random words against the definition: the integer up to the first `/`, or the word.
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let alphabet = b"0123456789-+/x9";
+        for _ in 0..200_000 {
+            let length = 1 + (rng.next_u64() % 24) as usize;
+            let word: Vec<u8> = (0..length).map(|_| alphabet[(rng.next_u64() % 15) as usize]).collect();
+            let head = &word[..word.iter().position(|&b| b == b'/').unwrap_or(word.len())];
+            let expected = integer(head).map(Some).ok_or(&word[..]);
+            assert_eq!(Words::new(&word, None).corner(), expected, "{}", shown(&word));
+            let expected = integer(&word).map(Some).ok_or(&word[..]);
+            assert_eq!(Words::new(&word, None).integer(), expected, "{}", shown(&word));
+        }
     }
 
     #[test]
