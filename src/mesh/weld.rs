@@ -4,15 +4,16 @@
 //! vertex twice or have exactly zero area are dropped, and so are repeated copies of a triangle
 //! (two copies facing opposite ways cancel, so both go).
 //!
-//! Every grouping here sorts instead of hashing: a sort of the keys costs O(n log n) whatever the
-//! keys are, while a hash table fed keys that collide (a file can be made of them) costs O(n²).
-//! Triangles are grouped by a bucket sort on their smallest vertex (see `buckets`). The keys
-//! carry their original index, so the parallel sorts' order is fully determined.
+//! Every grouping here sorts instead of probing a hash table: a sort of the keys costs
+//! O(n log n) whatever the keys are, while a hash table fed keys that collide (a file can be made
+//! of them) costs O(n²). Positions are bucketed by a hash of their bits and each bucket sorted;
+//! triangles are grouped by a bucket sort on their smallest vertex (see `buckets`). The keys
+//! carry their original index, so the order is fully determined.
 
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::buckets::bucket_sort;
+use super::buckets::{bucket_sort, first_copies};
 use super::buffer::{buffer, filled};
 use super::topology::{analyse, Topology, MAX_TRIANGLES};
 use super::{Mesh, MeshError};
@@ -82,21 +83,11 @@ fn merge_identical_positions(
     report: &mut WeldReport,
 ) -> Result<Vec<u32>, MeshError> {
     let bits = |c: f64| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() };
-    let mut keys: Vec<([u64; 3], u32)> = buffer(positions.len(), "vertex keys")?;
-    keys.par_extend(
-        positions.par_iter().enumerate().map(|(i, p)| ([bits(p.x), bits(p.y), bits(p.z)], i as u32)),
-    );
-    keys.par_sort_unstable();
+    let key = |i: usize| positions[i].coords.data.0[0].map(bits);
     // Each position's first copy in the file (the smallest index of its group), then, visiting
     // the positions in order, its new index: a first copy moves down to the next free slot, and
     // a later copy takes the new index its first copy (earlier, so already renumbered) got.
-    let mut map: Vec<u32> = filled(positions.len(), 0, "vertex map")?;
-    for group in keys.chunk_by(|a, b| a.0 == b.0) {
-        for &(_, i) in group {
-            map[i as usize] = group[0].1;
-        }
-    }
-    drop(keys);
+    let mut map = first_copies(positions.len(), key, |&[x, y, z]| mix(x ^ mix(y ^ mix(z))))?;
     let mut kept = 0;
     for i in 0..positions.len() {
         let first = map[i] as usize;
@@ -111,6 +102,16 @@ fn merge_identical_positions(
     }
     positions.truncate(kept);
     Ok(map)
+}
+
+/// A 64-bit finaliser (MurmurHash3's `fmix64`): every input bit moves every output bit, so the
+/// top bits that pick a bucket depend on the whole position.
+fn mix(mut h: u64) -> u64 {
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+    h ^ (h >> 33)
 }
 
 /// Renumbers the triangles onto the welded vertices and drops the degenerate ones, in place.
