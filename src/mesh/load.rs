@@ -6,6 +6,7 @@
 use std::io::Read;
 use std::path::Path;
 
+use nalgebra::Point3;
 use rayon::prelude::*;
 
 use super::formats::{detect, parse};
@@ -122,14 +123,22 @@ fn kind_of(file_type: &std::fs::FileType) -> &'static str {
 /// The checks every format shares: faces exist, every index names a vertex, every coordinate is
 /// finite (the first bad vertex is named, 1-based as in the file).
 fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
+    // Pieces of this many items, each a plain loop without early exit (which compiles to vector
+    // code); the parallel `any` and `position_first` stop early between pieces only.
+    const PIECE: usize = 1 << 14;
     if mesh.triangles.is_empty() {
         return Err(MeshError::NoFaces { vertices: mesh.positions.len() });
     }
     let n = mesh.positions.len() as u64;
-    if mesh.triangles.par_iter().any(|t| t.iter().any(|&i| u64::from(i) >= n)) {
+    let largest = |piece: &[[u32; 3]]| piece.iter().flatten().fold(0, |m, &i| m.max(i));
+    if mesh.triangles.par_chunks(PIECE).any(|piece| u64::from(largest(piece)) >= n) {
         return Err(MeshError::IndexOutOfRange);
     }
-    if let Some(i) = mesh.positions.par_iter().position_first(|p| !p.iter().all(|c| c.is_finite())) {
+    let finite = |p: &Point3<f64>| p.x.is_finite() & p.y.is_finite() & p.z.is_finite();
+    let all_finite = |piece: &[Point3<f64>]| piece.iter().fold(true, |ok, p| ok & finite(p));
+    if let Some(k) = mesh.positions.par_chunks(PIECE).position_first(|piece| !all_finite(piece)) {
+        let i =
+            (k * PIECE..).zip(&mesh.positions[k * PIECE..]).find(|(_, p)| !finite(p)).map_or(0, |(i, _)| i);
         let p = mesh.positions[i];
         return Err(MeshError::NonFinite { vertex: i + 1, x: p.x, y: p.y, z: p.z });
     }
@@ -153,6 +162,22 @@ mod tests {
         assert_eq!(obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), Err(MeshError::IndexOutOfRange));
         let nan = obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
         assert!(matches!(nan, Err(MeshError::NonFinite { vertex: 2, .. })), "{nan:?}");
+    }
+
+    #[test]
+    fn the_first_bad_vertex_is_named_past_the_first_piece() {
+        let n = 40_000;
+        let mut positions = vec![Point3::new(0.0, 0.0, 0.0); n];
+        let mut triangles = vec![[0, 1, 2]; n];
+        for (k, [x, _, z]) in [(35_000, [f64::NAN, 0.0, 0.0]), (38_000, [0.0, 0.0, f64::INFINITY])] {
+            positions[k] = Point3::new(x, 0.0, z);
+        }
+        assert!(matches!(
+            check_raw(&Mesh::new(positions.clone(), triangles.clone())),
+            Err(MeshError::NonFinite { vertex: 35_001, .. })
+        ));
+        triangles[30_000] = [0, n as u32, 1];
+        assert_eq!(check_raw(&Mesh::new(positions, triangles)), Err(MeshError::IndexOutOfRange));
     }
 
     #[test]

@@ -78,18 +78,15 @@ struct Corners {
 fn parse_ascii(bytes: &[u8]) -> Result<Mesh, MeshError> {
     let parsed: Vec<Result<Corners, usize>> =
         chunks(bytes).into_par_iter().map(|(offset, chunk)| ascii_chunk(chunk, offset)).collect();
-    let mut positions = Vec::new();
-    let mut loops = 0;
-    for piece in parsed {
-        let piece = piece.map_err(|offset| {
-            malformed(
-                Format::Stl,
-                format!("line {}: a 'vertex' needs three numbers", line_number(bytes, offset)),
-            )
-        })?;
+    let pieces = parsed.into_iter().collect::<Result<Vec<Corners>, usize>>().map_err(|offset| {
+        malformed(Format::Stl, format!("line {}: a 'vertex' needs three numbers", line_number(bytes, offset)))
+    })?;
+    let loops = pieces.iter().map(|p| p.loops).sum::<usize>();
+    let mut positions = Vec::with_capacity(pieces.iter().map(|p| p.positions.len()).sum());
+    for piece in &pieces {
         positions.extend_from_slice(&piece.positions);
-        loops += piece.loops;
     }
+    drop(pieces);
     if positions.len() != 3 * loops {
         return Err(malformed(
             Format::Stl,
