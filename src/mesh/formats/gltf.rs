@@ -1,6 +1,7 @@
 //! glTF 2.0, as JSON (`.gltf` with external or embedded `data:` buffers) or binary (`.glb`),
-//! through the `gltf` crate (the maintained reader of the format; its accessor reader handles
-//! strides and sparse data). Every triangle primitive (triangles, strips, fans) of every mesh
+//! through the `gltf` crate (the maintained reader of the format). Tightly packed accessors, what
+//! exporters write, are read in parallel straight from their bytes; strided and sparse ones go
+//! through the crate's accessor reader. Every triangle primitive (triangles, strips, fans) of every mesh
 //! instance in the default scene (else the first one, else every root node) is read with its
 //! node's world transform applied, in f64; a mirroring transform flips the winding back so that
 //! the solid still faces out. Draco-compressed geometry and point or line primitives are refused
@@ -10,6 +11,7 @@ use std::borrow::Cow;
 use std::path::Path;
 
 use base64::Engine;
+use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 use nalgebra::{Matrix4, Point3};
 use rayon::prelude::*;
@@ -141,43 +143,92 @@ fn append_primitive(
         });
     }
     let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
-    let positions = reader
-        .read_positions()
-        .ok_or_else(|| malformed(Format::Gltf, format!("{} has no readable POSITION data", name())))?;
+    let to_world =
+        |[x, y, z]: [f32; 3]| world.transform_point(&Point3::new(f64::from(x), f64::from(y), f64::from(z)));
     let first = mesh.positions.len();
-    mesh.positions.extend(
-        positions
-            .map(|[x, y, z]| world.transform_point(&Point3::new(f64::from(x), f64::from(y), f64::from(z)))),
-    );
+    let positions = primitive.get(&gltf::Semantic::Positions);
+    match positions.as_ref().and_then(|a| packed(a, DataType::F32, Dimensions::Vec3, buffers)) {
+        Some(bytes) => mesh.positions.par_extend(
+            bytes.par_chunks_exact(12).map(|c| to_world(std::array::from_fn(|k| f32_at(c, 4 * k)))),
+        ),
+        None => mesh.positions.extend(
+            reader
+                .read_positions()
+                .ok_or_else(|| malformed(Format::Gltf, format!("{} has no readable POSITION data", name())))?
+                .map(to_world),
+        ),
+    }
     let count = mesh.positions.len() - first;
-    let indices: Vec<u32> = match reader.read_indices() {
-        Some(indices) => indices.into_u32().collect(),
+    let indices: Vec<u32> = match primitive.indices() {
         None => (0..count as u32).collect(),
+        Some(accessor) => match [DataType::U8, DataType::U16, DataType::U32]
+            .into_iter()
+            .find_map(|t| packed(&accessor, t, Dimensions::Scalar, buffers).map(|b| (t.size(), b)))
+        {
+            Some((1, bytes)) => bytes.par_iter().map(|&i| u32::from(i)).collect(),
+            Some((2, bytes)) => {
+                bytes.par_chunks_exact(2).map(|c| u32::from(u16::from_le_bytes([c[0], c[1]]))).collect()
+            }
+            Some((_, bytes)) => {
+                bytes.par_chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+            }
+            None => reader.read_indices().map(|i| i.into_u32().collect()).unwrap_or_default(),
+        },
     };
-    if indices.iter().any(|&i| i as usize >= count) {
+    if indices.par_iter().max().is_some_and(|&i| i as usize >= count) {
         return Err(MeshError::IndexOutOfRange);
     }
     let mirrored = world.fixed_view::<3, 3>(0, 0).determinant() < 0.0;
     let base = first as u32;
-    let mut push = |a: u32, b: u32, c: u32| {
-        let (b, c) = if mirrored { (c, b) } else { (b, c) };
-        mesh.triangles.push([base + a, base + b, base + c]);
+    let turn = |t: [u32; 3]| {
+        let [a, b, c] = t.map(|i| base + i);
+        if mirrored {
+            [a, c, b]
+        } else {
+            [a, b, c]
+        }
     };
+    let corners = indices.len();
     match mode {
-        Mode::TriangleStrip => {
-            for i in 0..indices.len().saturating_sub(2) {
-                let (b, c) = if i % 2 == 0 { (i + 1, i + 2) } else { (i + 2, i + 1) };
-                push(indices[i], indices[b], indices[c]);
-            }
-        }
-        Mode::TriangleFan => {
-            for i in 1..indices.len().saturating_sub(1) {
-                push(indices[0], indices[i], indices[i + 1]);
-            }
-        }
-        _ => indices.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
+        Mode::TriangleStrip => mesh.triangles.extend((0..corners.saturating_sub(2)).map(|i| {
+            let (b, c) = if i % 2 == 0 { (i + 1, i + 2) } else { (i + 2, i + 1) };
+            turn([indices[i], indices[b], indices[c]])
+        })),
+        Mode::TriangleFan => mesh
+            .triangles
+            .extend((1..corners.saturating_sub(1)).map(|i| turn([indices[0], indices[i], indices[i + 1]]))),
+        _ => mesh.triangles.par_extend(indices.par_chunks_exact(3).map(|t| turn([t[0], t[1], t[2]]))),
     }
     Ok(())
+}
+
+/// The accessor's bytes, when its elements are of this type and tightly packed inside their
+/// buffer view (no stride gap, no sparse values): read in parallel, where the `gltf` reader goes
+/// element by element. `None` sends the accessor to that reader, which handles the rest.
+fn packed<'a>(
+    accessor: &gltf::Accessor,
+    data_type: DataType,
+    dimensions: Dimensions,
+    buffers: &'a [Cow<[u8]>],
+) -> Option<&'a [u8]> {
+    if accessor.data_type() != data_type || accessor.dimensions() != dimensions || accessor.sparse().is_some()
+    {
+        return None;
+    }
+    let view = accessor.view()?;
+    let length = accessor.count().checked_mul(accessor.size())?;
+    if view.stride().is_some_and(|s| s != accessor.size())
+        || accessor.offset().checked_add(length)? > view.length()
+    {
+        return None;
+    }
+    let start = view.offset().checked_add(accessor.offset())?;
+    buffers.get(view.buffer().index())?.get(start..start.checked_add(length)?)
+}
+
+/// The little-endian f32 at byte `at`.
+fn f32_at(bytes: &[u8], at: usize) -> f32 {
+    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
 }
 
 /// Standard base64, decoded in parallel pieces of whole 4-character groups: the same bytes and

@@ -170,6 +170,70 @@ fn gltf_child_transforms_compose_and_strips_are_triangles() {
     assert!(p.closed && (p.mass.volume - 1.0 / 6.0).abs() < 1e-15, "{:?}", p.mass.volume);
 }
 
+#[test]
+fn gltf_strided_sparse_and_narrow_accessors_read_as_packed_ones() {
+    // The bunny's positions interleaved with 4 spare bytes (stride 16, read by the `gltf`
+    // reader), its indices as u16 and as u8 where they fit (read in place), against the packed
+    // GLB; then one position replaced through a sparse accessor.
+    let mesh = bunny_f32();
+    let packed = parse_bytes(&write::glb(&mesh, None), Path::new("a.glb")).unwrap();
+    let (mut json, bin) = glb_parts(&write::glb(&mesh, None));
+    let vertices = mesh.positions.len();
+    let mut strided = Vec::new();
+    for p in bin[..12 * vertices].chunks_exact(12) {
+        strided.extend_from_slice(p);
+        strided.extend_from_slice(&[0xAB; 4]);
+    }
+    let indices: Vec<u32> =
+        bin[12 * vertices..].chunks_exact(4).map(|c| u32::from_le_bytes(c.try_into().unwrap())).collect();
+    assert!(vertices < 1 << 16, "the bunny's indices fit u16");
+    let mut with_u16 = strided.clone();
+    indices.iter().for_each(|&i| with_u16.extend_from_slice(&(i as u16).to_le_bytes()));
+    json["buffers"][0]["byteLength"] = with_u16.len().into();
+    json["bufferViews"] = serde_json::json!([
+        { "buffer": 0, "byteOffset": 0, "byteLength": strided.len(), "byteStride": 16 },
+        { "buffer": 0, "byteOffset": strided.len(), "byteLength": 2 * indices.len() }
+    ]);
+    json["accessors"][1]["componentType"] = 5123.into();
+    let read = parse_bytes(&glb_from(&json, &with_u16), Path::new("a.glb")).unwrap();
+    assert_eq!(triangles(&read), triangles(&packed));
+
+    // A tetrahedron with u8 indices, one corner moved from (0, 0, 0) to (0, 0, -1) by a sparse
+    // accessor (read by the `gltf` reader): volume 1/3 instead of 1/6.
+    let mut bin = Vec::new();
+    for c in [0f32, 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., -1.] {
+        bin.extend_from_slice(&c.to_le_bytes());
+    }
+    bin.extend_from_slice(&[0u8, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 0, 0, 0]);
+    bin.extend_from_slice(&0u32.to_le_bytes());
+    let tetrahedron = |sparse: bool| {
+        let mut json = json.clone();
+        json["buffers"][0]["byteLength"] = bin.len().into();
+        json["bufferViews"] = serde_json::json!([
+            { "buffer": 0, "byteOffset": 0, "byteLength": 48 },
+            { "buffer": 0, "byteOffset": 60, "byteLength": 12 },
+            { "buffer": 0, "byteOffset": 76, "byteLength": 4 },
+            { "buffer": 0, "byteOffset": 48, "byteLength": 12 }
+        ]);
+        json["accessors"][0]["count"] = 4.into();
+        json["accessors"][0]["min"] = serde_json::json!([0.0, 0.0, -1.0]);
+        json["accessors"][0]["max"] = serde_json::json!([1.0, 1.0, 1.0]);
+        if sparse {
+            json["accessors"][0]["sparse"] = serde_json::json!({
+                "count": 1,
+                "indices": { "bufferView": 2, "componentType": 5125 },
+                "values": { "bufferView": 3 }
+            });
+        }
+        json["accessors"][1] =
+            serde_json::json!({ "bufferView": 1, "componentType": 5121, "count": 12, "type": "SCALAR" });
+        let mesh = parse_bytes(&glb_from(&json, &bin), Path::new("t.glb")).unwrap();
+        prepare(mesh).expect("a solid").mass.volume
+    };
+    assert!((tetrahedron(false) - 1.0 / 6.0).abs() < 1e-15, "{}", tetrahedron(false));
+    assert!((tetrahedron(true) - 1.0 / 3.0).abs() < 1e-15, "{}", tetrahedron(true));
+}
+
 fn volume(bytes: &[u8], name: &str) -> f64 {
     let mesh = parse_bytes(bytes, Path::new(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
     prepare(mesh).expect("a solid").mass.volume
