@@ -1,10 +1,10 @@
 //! glTF 2.0, as JSON (`.gltf` with external or embedded `data:` buffers) or binary (`.glb`),
 //! through the `gltf` crate (the maintained reader of the format). Tightly packed accessors, what
 //! exporters write, are read in parallel straight from their bytes; strided and sparse ones go
-//! through the crate's accessor reader. Every triangle primitive (triangles, strips, fans) of every mesh
-//! instance in the default scene (else the first one, else every root node) is read with its
-//! node's world transform applied, in f64; a mirroring transform flips the winding back so that
-//! the solid still faces out. Draco-compressed geometry and point or line primitives are refused
+//! through the crate's accessor reader. Every triangle primitive (triangles, strips, fans) of
+//! every mesh instance in the default scene (else the first one, else every root node) is read
+//! with its node's world transform applied, in f64; a mirroring transform flips the winding back
+//! so that the solid still faces out. Draco-compressed geometry and point or line primitives are refused
 //! with a message that says what to do.
 
 use std::borrow::Cow;
