@@ -8,7 +8,7 @@
 
 use nalgebra::Point3;
 
-use super::text::{concatenate, integer, line_number, lines, parse_content_lines, shown, tokens};
+use super::text::{concatenate, integer, line_number, lines, parse_content_lines, shown, tokens, Words};
 use super::{malformed, Format};
 use crate::mesh::{Mesh, MeshError};
 
@@ -212,6 +212,32 @@ struct Part {
     corners: Vec<u32>,
 }
 
+/// The next value of an ASCII row: `Ok(None)` at the row's end, the word if it is not a number.
+fn ascii_value(words: &mut Words) -> Result<f64, String> {
+    match words.float() {
+        Ok(Some(value)) => Ok(value),
+        Ok(None) => Err(FEWER_VALUES.into()),
+        Err(token) => Err(format!("'{}' is not a number", shown(token))),
+    }
+}
+
+const FEWER_VALUES: &str = "the row has fewer values than its element's properties";
+
+/// The next value of an ASCII row where a count or an index stands: `Some` if it is a whole number
+/// from 0 up (read as an integer, several times faster than a float, or as a float written
+/// another way, "3.0" or "1e3"), `None` for any other number.
+fn ascii_whole(words: &mut Words) -> Result<Option<u64>, String> {
+    match words.integer() {
+        Ok(Some(value)) => Ok(u64::try_from(value).ok()),
+        Ok(None) => Err(FEWER_VALUES.into()),
+        Err(token) => match fast_float2::parse::<f64, _>(token) {
+            Ok(v) if v >= 0.0 && v < u64::MAX as f64 && v.fract() == 0.0 => Ok(Some(v as u64)),
+            Ok(_) => Ok(None),
+            Err(_) => Err(format!("'{}' is not a number", shown(token))),
+        },
+    }
+}
+
 fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mesh, (usize, String)> {
     // Content line k belongs to the element whose cumulative range holds it.
     let ends: Vec<usize> = elements
@@ -227,18 +253,11 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
         if element != layout.vertex && wanted_face.is_none() {
             return Ok(());
         }
-        let mut next = || -> Result<f64, String> {
-            match words.float() {
-                Ok(Some(value)) => Ok(value),
-                Ok(None) => Err("the row has fewer values than its element's properties".into()),
-                Err(token) => Err(format!("'{}' is not a number", shown(token))),
-            }
-        };
         let mut xyz = [0.0; 3];
         for (p, (_, property)) in elements[element].properties.iter().enumerate() {
             match property {
                 Property::Scalar(_) => {
-                    let value = next()?;
+                    let value = ascii_value(words)?;
                     if element == layout.vertex {
                         if let Some(c) = layout.xyz.iter().position(|&i| i == p) {
                             xyz[c] = value;
@@ -246,18 +265,14 @@ fn parse_ascii(body: &[u8], elements: &[Element], layout: &Layout) -> Result<Mes
                     }
                 }
                 Property::List { .. } => {
-                    let n = next()?;
-                    let n = if n >= 0.0 && n.fract() == 0.0 {
-                        n as usize
-                    } else {
-                        return Err("a bad list length".into());
-                    };
+                    let Some(n) = ascii_whole(words)? else { return Err("a bad list length".into()) };
                     let face = wanted_face == Some(p);
                     part.corners.clear();
                     for _ in 0..n {
-                        let value = next()?;
+                        // Past every vertex when it cannot be an index.
+                        let index = ascii_whole(words)?.and_then(|i| u32::try_from(i).ok());
                         if face {
-                            part.corners.push(index(value));
+                            part.corners.push(index.unwrap_or(u32::MAX));
                         }
                     }
                     if face {

@@ -276,6 +276,21 @@ fn ply_as_scanners_write_it() {
                  0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
                  4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
     assert!((volume(quads.as_bytes(), "quads.ply") - 1.0).abs() < 1e-15);
+    // Counts and indices written as floats read as the same whole numbers; a fraction, a sign or
+    // a word where one stands is an error.
+    let as_floats = quads.replace("4 0 3 2 1\n", "4.0 0 3e0 2.0 +1\n");
+    assert!((volume(as_floats.as_bytes(), "floats.ply") - 1.0).abs() < 1e-15);
+    for (bad, expected) in [
+        ("4.5 0 3 2 1\n", "a bad list length"),
+        ("4 0 3 2 -1\n", "index"),
+        ("4 0 3 2 1.5\n", "index"),
+        ("4 0 3 2 one\n", "'one' is not a number"),
+        ("4 0 3 2\n", "fewer values"),
+    ] {
+        let text = quads.replace("4 0 3 2 1\n", bad);
+        let error = parse_bytes(text.as_bytes(), Path::new("bad.ply")).expect_err(bad).to_string();
+        assert!(error.contains(expected), "{bad}: {error}");
+    }
 
     let truncated = &write::ply(&mesh, PlyEncoding::BinaryLittleEndian)[..300];
     let error = parse_bytes(truncated, Path::new("cut.ply")).expect_err("truncated").to_string();
