@@ -51,21 +51,22 @@ pub(crate) fn parse_stl(bytes: &[u8]) -> Result<Mesh, MeshError> {
 
 fn parse_binary(bytes: &[u8]) -> Mesh {
     let records = &bytes[HEADER..];
-    // Filled in place: collecting an iterator of unknown length would regrow a 100 MB vector.
-    let mut positions = vec![Point3::origin(); 3 * (records.len() / RECORD)];
-    positions.par_chunks_mut(3).zip(records.par_chunks_exact(RECORD)).for_each(|(corners, r)| {
-        for (k, corner) in corners.iter_mut().enumerate() {
-            let f = |at: usize| f64::from(f32::from_le_bytes([r[at], r[at + 1], r[at + 2], r[at + 3]]));
-            let at = 12 + 12 * k;
-            *corner = Point3::new(f(at), f(at + 4), f(at + 8));
-        }
-    });
-    soup(positions)
+    // Corner `k` is corner `k % 3` of record `k / 3`: an indexed parallel iterator, which rayon
+    // writes straight into the vector it sizes once.
+    let corner = |k: usize| {
+        let at = RECORD * (k / 3) + 12 + 12 * (k % 3);
+        let f = |at: usize| {
+            f64::from(f32::from_le_bytes([records[at], records[at + 1], records[at + 2], records[at + 3]]))
+        };
+        Point3::new(f(at), f(at + 4), f(at + 8))
+    };
+    soup((0..3 * (records.len() / RECORD)).into_par_iter().map(corner).collect())
 }
 
 /// Indexes a list of corners as consecutive triangles.
 fn soup(positions: Vec<Point3<f64>>) -> Mesh {
-    let triangles = (0..positions.len() as u32 / 3).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+    let triangles =
+        (0..positions.len() as u32 / 3).into_par_iter().map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
     Mesh { positions, triangles }
 }
 
