@@ -146,8 +146,22 @@ fn append_primitive(
     let to_world =
         |[x, y, z]: [f32; 3]| world.transform_point(&Point3::new(f64::from(x), f64::from(y), f64::from(z)));
     let first = mesh.positions.len();
-    let positions = primitive.get(&gltf::Semantic::Positions);
-    match positions.as_ref().and_then(|a| packed(a, DataType::F32, Dimensions::Vec3, buffers)) {
+    // The crate's reader takes positions as f32 and would panic on indices of another type, so
+    // both types are checked first.
+    let positions = primitive
+        .get(&gltf::Semantic::Positions)
+        .ok_or_else(|| malformed(Format::Gltf, format!("{} has no POSITION attribute", name())))?;
+    if (positions.data_type(), positions.dimensions()) != (DataType::F32, Dimensions::Vec3) {
+        return Err(MeshError::Unsupported {
+            reason: format!(
+                "glTF {} stores POSITION as {:?} {:?}, not float VEC3 (quantized?); dequantize it first (e.g. gltf-transform dequantize IN OUT)",
+                name(),
+                positions.data_type(),
+                positions.dimensions()
+            ),
+        });
+    }
+    match packed(&positions, buffers) {
         Some(bytes) => mesh.positions.par_extend(
             bytes.par_chunks_exact(12).map(|c| to_world(std::array::from_fn(|k| f32_at(c, 4 * k)))),
         ),
@@ -161,19 +175,36 @@ fn append_primitive(
     let count = mesh.positions.len() - first;
     let indices: Vec<u32> = match primitive.indices() {
         None => (0..count as u32).collect(),
-        Some(accessor) => match [DataType::U8, DataType::U16, DataType::U32]
-            .into_iter()
-            .find_map(|t| packed(&accessor, t, Dimensions::Scalar, buffers).map(|b| (t.size(), b)))
-        {
-            Some((1, bytes)) => bytes.par_iter().map(|&i| u32::from(i)).collect(),
-            Some((2, bytes)) => {
-                bytes.par_chunks_exact(2).map(|c| u32::from(u16::from_le_bytes([c[0], c[1]]))).collect()
+        Some(accessor) => {
+            let (data_type, dimensions) = (accessor.data_type(), accessor.dimensions());
+            if !matches!(data_type, DataType::U8 | DataType::U16 | DataType::U32)
+                || dimensions != Dimensions::Scalar
+            {
+                return Err(malformed(
+                    Format::Gltf,
+                    format!(
+                        "{} has indices of type {data_type:?} {dimensions:?}, not unsigned integer SCALAR",
+                        name()
+                    ),
+                ));
             }
-            Some((_, bytes)) => {
-                bytes.par_chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+            match packed(&accessor, buffers) {
+                Some(bytes) => match data_type {
+                    DataType::U8 => bytes.par_iter().map(|&i| u32::from(i)).collect(),
+                    DataType::U16 => bytes
+                        .par_chunks_exact(2)
+                        .map(|c| u32::from(u16::from_le_bytes([c[0], c[1]])))
+                        .collect(),
+                    _ => bytes
+                        .par_chunks_exact(4)
+                        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                        .collect(),
+                },
+                None => reader.read_indices().map(|i| i.into_u32().collect()).ok_or_else(|| {
+                    malformed(Format::Gltf, format!("{} has no readable index data", name()))
+                })?,
             }
-            None => reader.read_indices().map(|i| i.into_u32().collect()).unwrap_or_default(),
-        },
+        }
     };
     if indices.par_iter().max().is_some_and(|&i| i as usize >= count) {
         return Err(MeshError::IndexOutOfRange);
@@ -202,17 +233,11 @@ fn append_primitive(
     Ok(())
 }
 
-/// The accessor's bytes, when its elements are of this type and tightly packed inside their
-/// buffer view (no stride gap, no sparse values): read in parallel, where the `gltf` reader goes
-/// element by element. `None` sends the accessor to that reader, which handles the rest.
-fn packed<'a>(
-    accessor: &gltf::Accessor,
-    data_type: DataType,
-    dimensions: Dimensions,
-    buffers: &'a [Cow<[u8]>],
-) -> Option<&'a [u8]> {
-    if accessor.data_type() != data_type || accessor.dimensions() != dimensions || accessor.sparse().is_some()
-    {
+/// The accessor's bytes, when its elements are tightly packed inside their buffer view (no stride
+/// gap, no sparse values): read in parallel, where the `gltf` reader goes element by element.
+/// `None` sends the accessor to that reader, which handles the rest.
+fn packed<'a>(accessor: &gltf::Accessor, buffers: &'a [Cow<[u8]>]) -> Option<&'a [u8]> {
+    if accessor.sparse().is_some() {
         return None;
     }
     let view = accessor.view()?;

@@ -171,7 +171,7 @@ fn gltf_child_transforms_compose_and_strips_are_triangles() {
 }
 
 #[test]
-fn gltf_strided_sparse_and_narrow_accessors_read_as_packed_ones() {
+fn gltf_strided_sparse_and_narrow_accessors_read_and_other_types_are_refused() {
     // The bunny's positions interleaved with 4 spare bytes (stride 16, read by the `gltf`
     // reader), its indices as u16 and as u8 where they fit (read in place), against the packed
     // GLB; then one position replaced through a sparse accessor.
@@ -206,7 +206,7 @@ fn gltf_strided_sparse_and_narrow_accessors_read_as_packed_ones() {
     }
     bin.extend_from_slice(&[0u8, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 0, 0, 0]);
     bin.extend_from_slice(&0u32.to_le_bytes());
-    let tetrahedron = |sparse: bool| {
+    let tetrahedron = |sparse: bool, index_type: u32, position_type: u32| {
         let mut json = json.clone();
         json["buffers"][0]["byteLength"] = bin.len().into();
         json["bufferViews"] = serde_json::json!([
@@ -216,6 +216,7 @@ fn gltf_strided_sparse_and_narrow_accessors_read_as_packed_ones() {
             { "buffer": 0, "byteOffset": 48, "byteLength": 12 }
         ]);
         json["accessors"][0]["count"] = 4.into();
+        json["accessors"][0]["componentType"] = position_type.into();
         json["accessors"][0]["min"] = serde_json::json!([0.0, 0.0, -1.0]);
         json["accessors"][0]["max"] = serde_json::json!([1.0, 1.0, 1.0]);
         if sparse {
@@ -225,13 +226,25 @@ fn gltf_strided_sparse_and_narrow_accessors_read_as_packed_ones() {
                 "values": { "bufferView": 3 }
             });
         }
-        json["accessors"][1] =
-            serde_json::json!({ "bufferView": 1, "componentType": 5121, "count": 12, "type": "SCALAR" });
-        let mesh = parse_bytes(&glb_from(&json, &bin), Path::new("t.glb")).unwrap();
-        prepare(mesh).expect("a solid").mass.volume
+        json["accessors"][1] = serde_json::json!({ "bufferView": 1, "componentType": index_type, "count": 12, "type": "SCALAR" });
+        parse_bytes(&glb_from(&json, &bin), Path::new("t.glb"))
+            .map(|mesh| prepare(mesh).expect("a solid").mass.volume)
     };
-    assert!((tetrahedron(false) - 1.0 / 6.0).abs() < 1e-15, "{}", tetrahedron(false));
-    assert!((tetrahedron(true) - 1.0 / 3.0).abs() < 1e-15, "{}", tetrahedron(true));
+    // glTF component types.
+    const U8: u32 = 5121;
+    const U16: u32 = 5123;
+    const F32: u32 = 5126;
+    assert!((tetrahedron(false, U8, F32).unwrap() - 1.0 / 6.0).abs() < 1e-15);
+    assert!((tetrahedron(true, U8, F32).unwrap() - 1.0 / 3.0).abs() < 1e-15);
+    // Indices stored as floats are not indices: an error, not a guess.
+    let floats = tetrahedron(false, F32, F32).expect_err("float indices").to_string();
+    assert!(floats.contains("indices of type F32 Scalar, not unsigned integer SCALAR"), "{floats}");
+    // Quantized positions (here u16, as KHR_mesh_quantization stores them) are refused with the fix.
+    let quantized = tetrahedron(false, U8, U16).expect_err("u16 positions");
+    assert!(
+        matches!(&quantized, MeshError::Unsupported { reason } if reason.contains("dequantize")),
+        "{quantized}"
+    );
 }
 
 fn volume(bytes: &[u8], name: &str) -> f64 {
