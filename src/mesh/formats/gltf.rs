@@ -161,6 +161,7 @@ fn append_primitive(
             ),
         });
     }
+    readable(&positions).map_err(|why| malformed(Format::Gltf, format!("{}: POSITION {why}", name())))?;
     match packed(&positions, buffers) {
         Some(bytes) => mesh.positions.par_extend(
             bytes.par_chunks_exact(12).map(|c| to_world(std::array::from_fn(|k| f32_at(c, 4 * k)))),
@@ -188,6 +189,8 @@ fn append_primitive(
                     ),
                 ));
             }
+            readable(&accessor)
+                .map_err(|why| malformed(Format::Gltf, format!("{}: indices {why}", name())))?;
             match packed(&accessor, buffers) {
                 Some(bytes) => match data_type {
                     DataType::U8 => bytes.par_iter().map(|&i| u32::from(i)).collect(),
@@ -249,6 +252,25 @@ fn packed<'a>(accessor: &gltf::Accessor, buffers: &'a [Cow<[u8]>]) -> Option<&'a
     }
     let start = view.offset().checked_add(accessor.offset())?;
     buffers.get(view.buffer().index())?.get(start..start.checked_add(length)?)
+}
+
+/// Refuses an element stride shorter than the element, in the accessor's view or its sparse views,
+/// which the `gltf` reader would panic on (it slices each element at the stride).
+fn readable(accessor: &gltf::Accessor) -> Result<(), String> {
+    let narrow = |view: Option<gltf::buffer::View>, size: usize| match view
+        .and_then(|v| v.stride().map(|stride| (v.index(), stride)))
+    {
+        Some((index, stride)) if stride < size => {
+            Err(format!("has byteStride {stride} in buffer view {index}, less than its {size}-byte elements"))
+        }
+        _ => Ok(()),
+    };
+    narrow(accessor.view(), accessor.size())?;
+    if let Some(sparse) = accessor.sparse() {
+        narrow(Some(sparse.indices().view()), sparse.indices().index_type().size())?;
+        narrow(Some(sparse.values().view()), accessor.size())?;
+    }
+    Ok(())
 }
 
 /// The little-endian f32 at byte `at`.

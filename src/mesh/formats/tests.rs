@@ -245,6 +245,11 @@ fn gltf_strided_sparse_and_narrow_accessors_read_and_other_types_are_refused() {
         matches!(&quantized, MeshError::Unsupported { reason } if reason.contains("dequantize")),
         "{quantized}"
     );
+    let (mut narrow, bin) = glb_parts(&write::glb(&cube(), None));
+    narrow["bufferViews"][0]["byteStride"] = 4.into();
+    // A stride shorter than an element, which the `gltf` reader panics on.
+    let narrow = parse_bytes(&glb_from(&narrow, &bin), Path::new("n.glb")).expect_err("stride 4").to_string();
+    assert!(narrow.contains("POSITION has byteStride 4 in buffer view 0, less than its 12-byte"), "{narrow}");
 }
 
 fn volume(bytes: &[u8], name: &str) -> f64 {
@@ -426,5 +431,77 @@ fn hostile_headers_are_errors_not_panics_or_huge_allocations() {
             matches!(error, MeshError::Malformed { .. } | MeshError::NoFaces { .. }),
             "{name}: {error:?}"
         );
+    }
+}
+
+/// A cube's GLB with one to three of its numeric fields (counts, offsets, strides, lengths,
+/// component types, the draw mode) set to hostile values, 5,000 times: each is read or refused,
+/// and nothing panics.
+#[test]
+fn gltf_hostile_field_values_are_errors_not_panics() {
+    let (json, bin) = glb_parts(&write::glb(&cube(), None));
+    let fields = [
+        ("accessors", 0, "count"),
+        ("accessors", 0, "byteOffset"),
+        ("accessors", 0, "componentType"),
+        ("accessors", 1, "count"),
+        ("accessors", 1, "byteOffset"),
+        ("accessors", 1, "componentType"),
+        ("bufferViews", 0, "byteStride"),
+        ("bufferViews", 0, "byteOffset"),
+        ("bufferViews", 0, "byteLength"),
+        ("bufferViews", 1, "byteStride"),
+        ("bufferViews", 1, "byteOffset"),
+        ("bufferViews", 1, "byteLength"),
+        ("buffers", 0, "byteLength"),
+    ];
+    let values: [i64; 29] = [
+        0,
+        1,
+        2,
+        3,
+        4,
+        5,
+        8,
+        11,
+        12,
+        13,
+        16,
+        24,
+        36,
+        95,
+        96,
+        97,
+        143,
+        144,
+        252,
+        256,
+        5120,
+        5121,
+        5122,
+        5123,
+        5125,
+        5126,
+        -1,
+        1 << 31,
+        1 << 40,
+    ];
+    let mut rng = crate::rng::SplitMix64::new(5);
+    let mut pick = |n: usize| (rng.next_f64() * n as f64) as usize;
+    for case in 0..5000 {
+        let mut hostile = json.clone();
+        for _ in 0..1 + pick(3) {
+            let value = values[pick(values.len())];
+            match pick(fields.len() + 1) {
+                k if k < fields.len() => {
+                    let (list, index, field) = fields[k];
+                    hostile[list][index][field] = value.into();
+                }
+                _ => hostile["meshes"][0]["primitives"][0]["mode"] = value.rem_euclid(8).into(),
+            }
+        }
+        let bytes = glb_from(&hostile, &bin);
+        let read = std::panic::catch_unwind(|| parse_bytes(&bytes, Path::new("hostile.glb")).map(prepare));
+        assert!(read.is_ok(), "case {case} panicked: {hostile}");
     }
 }
