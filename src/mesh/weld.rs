@@ -1,5 +1,6 @@
 //! Welding and clean-up of a raw mesh. OBJ seams and triangle soups repeat positions, so exactly
-//! equal positions become one vertex (bit patterns, with −0 read as +0). Positions that are only
+//! equal positions become one vertex (bit patterns, with −0 read as +0 and coordinates below
+//! 1e-270 as 0). Positions that are only
 //! *nearly* equal are counted, not merged: merging them would move geometry. Triangles that use a
 //! vertex twice or have exactly zero area are dropped, and so are repeated copies of a triangle
 //! (two copies facing opposite ways cancel, so both go).
@@ -82,7 +83,7 @@ fn merge_identical_positions(
     positions: &mut Vec<Point3<f64>>,
     report: &mut WeldReport,
 ) -> Result<Vec<u32>, MeshError> {
-    let bits = |c: f64| if c == 0.0 { 0.0f64.to_bits() } else { c.to_bits() };
+    let bits = |c: f64| flushed(c).to_bits();
     let key = |i: usize| positions[i].coords.data.0[0].map(bits);
     // Each position's first copy in the file (the smallest index of its group), then, visiting
     // the positions in order, its new index: a first copy moves down to the next free slot, and
@@ -92,7 +93,7 @@ fn merge_identical_positions(
     for i in 0..positions.len() {
         let first = map[i] as usize;
         map[i] = if first == i {
-            positions[kept] = positions[i];
+            positions[kept] = positions[i].map(flushed);
             kept += 1;
             kept as u32 - 1
         } else {
@@ -102,6 +103,21 @@ fn merge_identical_positions(
     }
     positions.truncate(kept);
     Ok(map)
+}
+
+/// Coordinates nearer zero than this are read as zero (and −0 as +0): far below any object the
+/// unit frame leaves (at least 2^-20 across), and far enough above the denormals that two triangle
+/// boxes' centres differ by zero or by more than 1e-300. Over a span below about 1e-307, parry's
+/// BVH build divides into infinity and indexes out of bounds (a corrupted coordinate of 1e-310
+/// made it panic).
+const FLUSHED_BELOW: f64 = 1e-270;
+
+fn flushed(c: f64) -> f64 {
+    if c.abs() < FLUSHED_BELOW {
+        0.0
+    } else {
+        c
+    }
 }
 
 /// A 64-bit finaliser (MurmurHash3's `fmix64`): every input bit moves every output bit, so the

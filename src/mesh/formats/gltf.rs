@@ -23,19 +23,13 @@ const DRACO: &str = "KHR_draco_mesh_compression";
 
 /// Parses glTF JSON or GLB bytes; `path` locates external buffer files.
 pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
-    let gltf = match gltf::Gltf::from_slice(bytes) {
-        Ok(gltf) => gltf,
-        Err(error) => {
-            // An unvalidated look says whether it is Draco, which validation only calls
-            // an unsupported extension.
-            let uses_draco = gltf::Gltf::from_slice_without_validation(bytes)
-                .is_ok_and(|g| g.extensions_used().any(|e| e == DRACO));
-            return Err(if uses_draco { draco() } else { malformed(Format::Gltf, error.to_string()) });
-        }
-    };
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| malformed(Format::Gltf, e.to_string()))?;
+    // Draco first: validation only calls it an unsupported extension.
     if gltf.extensions_used().any(|e| e == DRACO) {
         return Err(draco());
     }
+    validate(gltf.document.as_json())?;
     let buffers = gltf
         .buffers()
         .map(|buffer| {
@@ -85,6 +79,35 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
         stack.extend(node.children().map(|child| (child, world)));
     }
     Ok(mesh)
+}
+
+/// The `gltf` crate's validation, after the one check it assumes: its POSITION rule indexes the
+/// accessors before their indices are checked, and panicked on one past the end.
+fn validate(root: &gltf_json::Root) -> Result<(), MeshError> {
+    use gltf_json::validation::Validate;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let positions =
+                primitive.attributes.get(&gltf_json::validation::Checked::Valid(gltf::Semantic::Positions));
+            if let Some(accessor) = positions.filter(|a| a.value() >= root.accessors.len()) {
+                return Err(malformed(
+                    Format::Gltf,
+                    format!(
+                        "mesh {m}, primitive {p}: POSITION is accessor {}, but the file has {} accessors",
+                        accessor.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    root.validate(root, gltf_json::Path::new, &mut |path, error| errors.push((path(), error)));
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(malformed(Format::Gltf, gltf::Error::Validation(errors).to_string()))
+    }
 }
 
 fn draco() -> MeshError {

@@ -505,3 +505,44 @@ fn gltf_hostile_field_values_are_errors_not_panics() {
         assert!(read.is_ok(), "case {case} panicked: {hostile}");
     }
 }
+
+/// Every format's cube with one to four bytes replaced, inserted or removed, or cut short, 4,000
+/// times per file: each is read and prepared, or refused, and nothing panics. The bytes are
+/// those that matter to the readers (digits, signs, line ends, comment and separator bytes,
+/// NUL, non-UTF-8, the letters of keywords, NaN and infinity).
+#[test]
+fn corrupted_files_of_every_format_are_errors_not_panics() {
+    let mesh = cube();
+    let files: [(&str, Vec<u8>); 8] = [
+        ("a.stl", write::binary_stl(&mesh)),
+        ("a.stl", write::ascii_stl(&mesh).into_bytes()),
+        ("a.off", write::off(&mesh).into_bytes()),
+        ("a.ply", write::ply(&mesh, PlyEncoding::Ascii)),
+        ("a.ply", write::ply(&mesh, PlyEncoding::BinaryLittleEndian)),
+        ("a.ply", write::ply(&mesh, PlyEncoding::BinaryBigEndian)),
+        ("a.obj", obj_bytes(&mesh)),
+        ("a.glb", write::glb(&mesh, None)),
+    ];
+    let alphabet = b"0123456789 -+.eE\n\r\t#/\\\x00\xff\xc3vfnaNIxyz";
+    let mut rng = crate::rng::SplitMix64::new(9);
+    let mut pick = |n: usize| (rng.next_f64() * n as f64) as usize;
+    for (name, file) in &files {
+        for case in 0..4000 {
+            let mut bytes = file.clone();
+            for _ in 0..1 + pick(4) {
+                if bytes.len() < 2 {
+                    break;
+                }
+                let at = pick(bytes.len());
+                match pick(4) {
+                    0 => bytes[at] = alphabet[pick(alphabet.len())],
+                    1 => bytes.insert(at, alphabet[pick(alphabet.len())]),
+                    2 => drop(bytes.remove(at)),
+                    _ => bytes.truncate(at),
+                }
+            }
+            let read = std::panic::catch_unwind(|| parse_bytes(&bytes, Path::new(name)).map(prepare));
+            assert!(read.is_ok(), "{name}, case {case} panicked: {:?}", String::from_utf8_lossy(&bytes));
+        }
+    }
+}
