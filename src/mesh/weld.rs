@@ -89,11 +89,12 @@ fn merge_identical_positions(
     // the positions in order, its new index: a first copy moves down to the next free slot, and
     // a later copy takes the new index its first copy (earlier, so already renumbered) got.
     let mut map = first_copies(positions.len(), key, |&[x, y, z]| mix(x ^ mix(y ^ mix(z))))?;
-    let mut kept = 0;
+    let (mut kept, mut largest) = (0, 0.0f64);
     for i in 0..positions.len() {
         let first = map[i] as usize;
         map[i] = if first == i {
             positions[kept] = positions[i].map(flushed);
+            largest = largest.max(positions[kept].coords.amax());
             kept += 1;
             kept as u32 - 1
         } else {
@@ -102,8 +103,21 @@ fn merge_identical_positions(
         };
     }
     positions.truncate(kept);
+    if largest > LARGEST_COORDINATE {
+        return Err(MeshError::OutOfRange {
+            reason: format!(
+                "a coordinate of {largest:e} is beyond the {LARGEST_COORDINATE:e} that repair can sum and multiply; move the mesh into its unit frame first (mesh::Frame)"
+            ),
+        });
+    }
     Ok(map)
 }
+
+/// The largest coordinate `weld` accepts. The pipeline works in the unit frame (between 1 and 2
+/// across); a caller that prepares file coordinates beyond this overflows repair's products (an
+/// edge's length squares its coordinates: at 1e222 it was infinite, and parry's BVH build
+/// panicked on the infinite box it gave).
+const LARGEST_COORDINATE: f64 = 1e100;
 
 /// Coordinates nearer zero than this are read as zero (and −0 as +0): far below any object the
 /// unit frame leaves (at least 2^-20 across), and far enough above the denormals that two triangle

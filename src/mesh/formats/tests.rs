@@ -546,3 +546,76 @@ fn corrupted_files_of_every_format_are_errors_not_panics() {
         }
     }
 }
+
+/// Numbers at the edges of f64 (huge, denormal, NaN, infinite, past u32) put in place of one to
+/// three numbers of a closed cube, an open one and a cube with a cavity, in every text format and
+/// binary PLY, 1,500 times per file: each is read and prepared, or refused, and nothing panics.
+#[test]
+fn extreme_numbers_in_every_format_are_errors_not_panics() {
+    use crate::mesh::test_shapes::{box_mesh, merge, with_open_top};
+    let cavity = box_mesh(Point3::new(0.2, 0.2, 0.2), Point3::new(0.8, 0.8, 0.8));
+    let meshes = [cube(), with_open_top(cube()), merge(&[cube(), cavity])];
+    let words: [&[u8]; 16] = [
+        b"1e308",
+        b"-1e308",
+        b"1e-320",
+        b"4e-310",
+        b"1e-300",
+        b"nan",
+        b"inf",
+        b"-0",
+        b"99999999999",
+        b"4294967295",
+        b"-1",
+        b"0",
+        b"1",
+        b"0.5",
+        b"1e-270",
+        b"2.5e-308",
+    ];
+    let doubles = [1e308, -1e308, 1e-320, 4e-310, f64::NAN, 1e-300, 2.5e-308, 1e222];
+    let mut rng = crate::rng::SplitMix64::new(21);
+    let mut pick = |n: usize| (rng.next_f64() * n as f64) as usize;
+    for mesh in &meshes {
+        let text: [(&str, Vec<u8>); 4] = [
+            ("a.stl", write::ascii_stl(mesh).into_bytes()),
+            ("a.off", write::off(mesh).into_bytes()),
+            ("a.ply", write::ply(mesh, PlyEncoding::Ascii)),
+            ("a.obj", obj_bytes(mesh)),
+        ];
+        let binary = write::ply(mesh, PlyEncoding::BinaryLittleEndian);
+        let header = binary.windows(11).position(|w| w == b"end_header\n").expect("a header") + 11;
+        let check = |name: &str, bytes: &[u8]| {
+            let read = std::panic::catch_unwind(|| parse_bytes(bytes, Path::new(name)).map(prepare));
+            assert!(read.is_ok(), "{name} panicked: {:?}", String::from_utf8_lossy(bytes));
+        };
+        for (name, file) in &text {
+            // Where each word starts.
+            let starts: Vec<usize> = (1..file.len())
+                .filter(|&i| file[i - 1].is_ascii_whitespace() && !file[i].is_ascii_whitespace())
+                .collect();
+            for _ in 0..1500 {
+                let mut bytes = file.clone();
+                // From the last word back, so that the earlier starts still hold.
+                let mut chosen: Vec<usize> = (0..1 + pick(3)).map(|_| starts[pick(starts.len())]).collect();
+                chosen.sort_unstable();
+                chosen.dedup();
+                for &start in chosen.iter().rev() {
+                    let end =
+                        (start..bytes.len()).find(|&i| bytes[i].is_ascii_whitespace()).unwrap_or(bytes.len());
+                    bytes.splice(start..end, words[pick(words.len())].iter().copied());
+                }
+                check(name, &bytes);
+            }
+        }
+        for _ in 0..1500 {
+            let mut bytes = binary.clone();
+            for _ in 0..1 + pick(3) {
+                // One vertex coordinate (8 bytes each, three to a vertex, before the faces).
+                let at = header + 8 * pick(3 * mesh.positions.len());
+                bytes[at..at + 8].copy_from_slice(&doubles[pick(doubles.len())].to_le_bytes());
+            }
+            check("b.ply", &bytes);
+        }
+    }
+}
