@@ -440,21 +440,13 @@ fn hostile_headers_are_errors_not_panics_or_huge_allocations() {
 #[test]
 fn gltf_hostile_field_values_are_errors_not_panics() {
     let (json, bin) = glb_parts(&write::glb(&cube(), None));
-    let fields = [
-        ("accessors", 0, "count"),
-        ("accessors", 0, "byteOffset"),
-        ("accessors", 0, "componentType"),
-        ("accessors", 1, "count"),
-        ("accessors", 1, "byteOffset"),
-        ("accessors", 1, "componentType"),
-        ("bufferViews", 0, "byteStride"),
-        ("bufferViews", 0, "byteOffset"),
-        ("bufferViews", 0, "byteLength"),
-        ("bufferViews", 1, "byteStride"),
-        ("bufferViews", 1, "byteOffset"),
-        ("bufferViews", 1, "byteLength"),
-        ("buffers", 0, "byteLength"),
-    ];
+    // Both accessors' and both buffer views' numbers, and the buffer's length.
+    let mut fields: Vec<(&str, usize, &str)> = Vec::new();
+    for index in 0..2 {
+        fields.extend(["count", "byteOffset", "componentType"].map(|f| ("accessors", index, f)));
+        fields.extend(["byteStride", "byteOffset", "byteLength"].map(|f| ("bufferViews", index, f)));
+    }
+    fields.push(("buffers", 0, "byteLength"));
     let values: [i64; 29] = [
         0,
         1,
