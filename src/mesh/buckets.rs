@@ -88,12 +88,10 @@ where
     let buckets = 1usize << bits;
     let bucket = |k: &K| if bits == 0 { 0 } else { (hash(k) >> (64 - bits)) as usize };
     let piece = n.div_ceil(4 * rayon::current_num_threads()).max(1);
-    let pieces: Vec<Piece<K>> = (0..n)
-        .step_by(piece)
-        .collect::<Vec<_>>()
+    let pieces: Vec<Piece<K>> = (0..n.div_ceil(piece))
         .into_par_iter()
-        .map(|lo| {
-            let indices = lo..(lo + piece).min(n);
+        .map(|p| {
+            let indices = p * piece..((p + 1) * piece).min(n);
             let mut start = vec![0u32; buckets + 2];
             for i in indices.clone() {
                 start[bucket(&key(i)) + 2] += 1;

@@ -1,9 +1,9 @@
 //! Welding and clean-up of a raw mesh. OBJ seams and triangle soups repeat positions, so exactly
 //! equal positions become one vertex (bit patterns, with −0 read as +0 and coordinates below
-//! 1e-270 as 0). Positions that are only
-//! *nearly* equal are counted, not merged: merging them would move geometry. Triangles that use a
-//! vertex twice or have exactly zero area are dropped, and so are repeated copies of a triangle
-//! (two copies facing opposite ways cancel, so both go).
+//! 1e-270 as 0). Positions that are only *nearly* equal are counted, not merged: merging them
+//! would move geometry. Triangles that use a vertex twice or have exactly zero area are dropped,
+//! and so are repeated copies of a triangle (two copies facing opposite ways cancel, so both go).
+//! Coordinates beyond 1e100 are refused: the pipeline prepares in the unit frame.
 //!
 //! Every grouping here sorts instead of probing a hash table: a sort of the keys costs
 //! O(n log n) whatever the keys are, while a hash table fed keys that collide (a file can be made
@@ -77,8 +77,10 @@ fn within_triangle_cap(triangles: usize) -> Result<(), MeshError> {
     })
 }
 
-/// Keeps each distinct position once, in order of first appearance (in place), and returns each
-/// input position's index among them.
+/// Keeps each distinct position once, in order of first appearance (in place, with its tiny
+/// coordinates flushed to zero), and returns each input position's index among them. The pass
+/// that moves the kept positions also finds the largest coordinate, which is refused beyond
+/// [`LARGEST_COORDINATE`].
 fn merge_identical_positions(
     positions: &mut Vec<Point3<f64>>,
     report: &mut WeldReport,

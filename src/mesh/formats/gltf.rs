@@ -4,8 +4,9 @@
 //! through the crate's accessor reader. Every triangle primitive (triangles, strips, fans) of
 //! every mesh instance in the default scene (else the first one, else every root node) is read
 //! with its node's world transform applied, in f64; a mirroring transform flips the winding back
-//! so that the solid still faces out. Draco-compressed geometry and point or line primitives are refused
-//! with a message that says what to do.
+//! so that the solid still faces out. Draco-compressed geometry, quantized positions, point or
+//! line primitives, non-integer indices and strides shorter than their elements are refused with
+//! a message that says what to do.
 
 use std::borrow::Cow;
 use std::path::Path;

@@ -212,7 +212,8 @@ struct Part {
     corners: Vec<u32>,
 }
 
-/// The next value of an ASCII row: `Ok(None)` at the row's end, the word if it is not a number.
+/// The next value of an ASCII row, or why there is none (the row ended, or the word is not a
+/// number).
 fn ascii_value(words: &mut Words) -> Result<f64, String> {
     match words.float() {
         Ok(Some(value)) => Ok(value),

@@ -447,37 +447,13 @@ fn gltf_hostile_field_values_are_errors_not_panics() {
         fields.extend(["byteStride", "byteOffset", "byteLength"].map(|f| ("bufferViews", index, f)));
     }
     fields.push(("buffers", 0, "byteLength"));
-    let values: [i64; 29] = [
-        0,
-        1,
-        2,
-        3,
-        4,
-        5,
-        8,
-        11,
-        12,
-        13,
-        16,
-        24,
-        36,
-        95,
-        96,
-        97,
-        143,
-        144,
-        252,
-        256,
-        5120,
-        5121,
-        5122,
-        5123,
-        5125,
-        5126,
-        -1,
-        1 << 31,
-        1 << 40,
-    ];
+    // Small counts, offsets and strides around the cube's 12-byte elements, every component type
+    // code (5120..=5126), and numbers no field can hold.
+    let values: Vec<i64> = [0, 1, 2, 3, 4, 5, 8, 11, 12, 13, 16, 24, 36, 95, 96, 97, 143, 144, 252, 256]
+        .into_iter()
+        .chain(5120..=5126)
+        .chain([-1, 1 << 31, 1 << 40])
+        .collect();
     let mut rng = crate::rng::SplitMix64::new(5);
     let mut pick = |n: usize| (rng.next_f64() * n as f64) as usize;
     for case in 0..5000 {
