@@ -27,7 +27,7 @@ fn object(name: &str) -> (SearchObject, Vec<NeedleTarget>) {
     let cut = cut_mesh(&prepared, &search.plane, DEFAULT_ON_PLANE_EPSILON).expect("shipped objects cut");
     let base = Placement::new(&prepared, 0.15, Point3::from(DEFAULT_OBJECT_CENTRE));
     let targets = canonical_targets(&base, &cut, &search.plane.normal, DEFAULT_SPACING);
-    (SearchObject::from_prepared(&prepared, base).expect("closed"), targets)
+    (SearchObject::from_prepared(&prepared, base, &search.plane).expect("closed"), targets)
 }
 
 fn bench_search(c: &mut Criterion) {

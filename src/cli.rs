@@ -17,7 +17,8 @@ use crate::generate::DEFAULT_RESOLUTION;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
-    IkMethod, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH,
+    IkMethod, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE,
+    DEFAULT_TOOL_LENGTH,
 };
 
 /// The parsed command line.
@@ -347,6 +348,12 @@ pub(crate) struct RobotArgs {
     #[arg(long, default_value_t = DEFAULT_MAX_TILT_DEG, value_parser = tilt)]
     pub(crate) max_tilt: f64,
 
+    /// Tip speed of the cut, mm/s: the straight moves with the needle in the material (cut, back
+    /// along the slit, plunge, retract) run at it, or slower where a joint's speed limit needs it.
+    /// The default is ABB's predefined v50.
+    #[arg(long, value_name = "MM_PER_S", default_value_t = DEFAULT_CUT_SPEED * 1e3, value_parser = positive)]
+    pub(crate) cut_speed: f64,
+
     /// CCD sweeps (flange to waist) per target at most.
     #[arg(long, alias = "ik-iters", default_value_t = DEFAULT_IK_MAX_SWEEPS,
           value_parser = clap::value_parser!(u64).range(1..=100_000))]
@@ -370,6 +377,7 @@ impl RobotArgs {
             placement: self.placement,
             positioner: self.positioner,
             max_tilt_deg: self.max_tilt,
+            cut_speed_mm_s: self.cut_speed,
         };
         settings
             .check_reach()

@@ -2,7 +2,7 @@
 //! the report of the exported bunny from `file://`. The page must log nothing to the console (only
 //! Chromium's own GPU notes are allowed), its 3D view must show the halves' colours, the views
 //! held at two times of the motion (`?t=3&paused`, `?t=7&paused`) must differ, and so must the
-//! view held at 3 s and the one playing from there (`--virtual-time-budget` runs the page clock).
+//! view held at 10 s and the one playing from there (`--virtual-time-budget` runs the page clock).
 
 mod common;
 
@@ -138,9 +138,13 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
         .success();
     let page = results.join("report.html");
     let out = artefacts();
-    // Held at 3 s and at 7 s of the motion, then playing from 3 s.
-    let shots =
-        [("?t=3&paused", "bunny-3s.png"), ("?t=7&paused", "bunny-7s.png"), ("?t=3", "bunny-playing.png")];
+    // Held at 10 s and at 15 s of the motion (the needle cutting, the arm beside the bunny in
+    // this view; at home the upper arm hides it), then playing from 10 s.
+    let shots = [
+        ("?t=10&paused", "bunny-10s.png"),
+        ("?t=15&paused", "bunny-15s.png"),
+        ("?t=10", "bunny-playing.png"),
+    ];
     // Headless Chromium's frame clock advances unevenly against the virtual time budget: on a
     // busy or freshly started machine a view may not have started (it starts when it scrolls into
     // sight) or may have rendered only a frame or two. Such a shot is taken again with a longer
@@ -161,24 +165,24 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
         shot.expect("a screenshot was taken")
     };
     let has_view = |s: &Shot| s.canvas().is_some();
-    let at3 = shoot(shots[0].0, shots[0].1, &has_view);
-    let at7 = shoot(shots[1].0, shots[1].1, &has_view);
-    let view = at3.canvas().expect("the 3D view is on the screenshot");
+    let at10 = shoot(shots[0].0, shots[0].1, &has_view);
+    let at15 = shoot(shots[1].0, shots[1].1, &has_view);
+    let view = at10.canvas().expect("the 3D view is on the screenshot");
     let (x0, y0, x1, y1) = view;
     assert!(x1 - x0 > 600 && y1 - y0 > 400, "the 3D view is only {view:?}");
-    let (above, below) = (at3.count(view, like_above), at3.count(view, like_below));
+    let (above, below) = (at10.count(view, like_above), at10.count(view, like_below));
     assert!(above > 300 && below > 300, "the halves hardly show: {above} blue and {below} orange pixels");
-    at3.write_crop(view, &out.join("bunny-view.png"));
+    at10.write_crop(view, &out.join("bunny-view.png"));
     let differing = |other: &Shot| {
         (y0..=y1)
             .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
-            .filter(|&(x, y)| at3.pixel(x, y) != other.pixel(x, y))
+            .filter(|&(x, y)| at10.pixel(x, y) != other.pixel(x, y))
             .count()
     };
-    let scrubbed = differing(&at7);
-    assert!(scrubbed > 200, "the frames at 3 s and 7 s differ in only {scrubbed} pixels");
+    let scrubbed = differing(&at15);
+    assert!(scrubbed > 200, "the frames at 10 s and 15 s differ in only {scrubbed} pixels");
     let playing = shoot(shots[2].0, shots[2].1, &|s: &Shot| differing(s) > 200);
     let played = differing(&playing);
-    assert!(played > 200, "playing from 3 s changed only {played} pixels: the motion does not advance");
+    assert!(played > 200, "playing from 10 s changed only {played} pixels: the motion does not advance");
     assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
 }

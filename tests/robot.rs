@@ -101,6 +101,8 @@ fn skipped_targets_carry_their_reason() {
                     || reason.starts_with("range:q")
                     || reason.starts_with("collision:")
                     || reason.starts_with("floor:")
+                    || reason.starts_with("access:")
+                    || reason == "singular"
                     || reason == "tilt",
                 "{reason}"
             );
@@ -108,4 +110,98 @@ fn skipped_targets_carry_their_reason() {
     }
     assert_eq!(skipped as u64, cube["skipped_targets"].as_u64().expect("a count"));
     assert_eq!(cube["colliding_poses"], 0);
+}
+
+/// The distance from `p` to the segment `a → b`.
+fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
+}
+
+#[test]
+fn the_sampled_motion_cuts_straight_between_the_targets_and_ends_at_home() {
+    // The cone's plan used to end at a retract: its last targets' way home was never found.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let export = dir.path().join("export");
+    let output = cutsim()
+        .args(["eval", "--out"])
+        .arg(dir.path())
+        .arg("--export")
+        .arg(&export)
+        .args([object("cone.obj"), object("bunny.obj")])
+        .output()
+        .expect("cutsim runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let opw = OPWKinematics::new(Parameters::irb120_3_58());
+    let tip_of = |q: &[f64; 6]| {
+        let flange = opw.forward(q);
+        let r = flange.rotation;
+        let axis = Vector3::new(
+            2.0 * (r.x * r.z + r.w * r.y),
+            2.0 * (r.y * r.z - r.w * r.x),
+            1.0 - 2.0 * (r.x * r.x + r.y * r.y),
+        );
+        let t = flange.translation;
+        Vector3::new(t.x, t.y, t.z) + axis * 0.15
+    };
+    let rows = common::rows(dir.path());
+    for name in ["cone", "bunny"] {
+        let motion = read_csv(&export.join(format!("{name}.motion.csv")));
+        let q = |row: &[String]| -> [f64; 6] {
+            std::array::from_fn(|i| num(&motion, row, &format!("q{}", i + 1)))
+        };
+        let tip = |row: &[String]| {
+            Vector3::new(num(&motion, row, "tip_x"), num(&motion, row, "tip_y"), num(&motion, row, "tip_z"))
+        };
+        // Every sample's tip is the independent forward kinematics of its joints, and time runs on.
+        for pair in motion.1.windows(2) {
+            assert!(
+                num(&motion, &pair[1], "time_s") >= num(&motion, &pair[0], "time_s"),
+                "{name}: time runs back"
+            );
+        }
+        for row in &motion.1 {
+            assert!(
+                (tip_of(&q(row)) - tip(row)).norm() < 1e-9,
+                "{name}: motion.csv tip is not the FK of its joints"
+            );
+        }
+        // Each straight cut: every sample, and the arm midway between two (joint-space
+        // interpolation), within 0.1 mm of the segment between the move's first and last sample.
+        let mut cuts = 0;
+        let mut worst: f64 = 0.0;
+        let mut start = 0;
+        while start < motion.1.len() {
+            let segment = get(&motion, &motion.1[start], "segment").to_string();
+            let end = (start..motion.1.len())
+                .find(|&k| get(&motion, &motion.1[k], "segment") != segment)
+                .unwrap_or(motion.1.len());
+            if get(&motion, &motion.1[start], "kind") == "cut" {
+                // The move starts at the sample before its first (the previous move's end).
+                let (a, b) = (tip(&motion.1[start - 1]), tip(&motion.1[end - 1]));
+                for k in start..end {
+                    let (q0, q1) = (q(&motion.1[k - 1]), q(&motion.1[k]));
+                    let mid: [f64; 6] = std::array::from_fn(|j| 0.5 * (q0[j] + q1[j]));
+                    for p in [tip_of(&q1), tip_of(&mid)] {
+                        worst = worst.max(segment_distance(&p, &a, &b));
+                    }
+                }
+                cuts += 1;
+            }
+            start = end;
+        }
+        assert!(cuts > 20, "{name}: only {cuts} straight cuts");
+        assert!(worst < 1e-4, "{name}: the tip leaves a straight cut by {} mm", worst * 1e3);
+        let row = common::row(&rows, name);
+        assert!(row["max_path_deviation_mm"].as_f64().expect("measured") < 0.1);
+        // The plan ends at home.
+        let last = motion.1.last().expect("samples");
+        let home = [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0];
+        assert!(q(last).iter().zip(home).all(|(a, b)| (a - b).abs() < 1e-12), "{name} ends at {:?}", q(last));
+        let joints = read_csv(&export.join(format!("{name}.joints.csv")));
+        let posed: Vec<&Vec<String>> =
+            joints.1.iter().filter(|r| !get(&joints, r, "q1").is_empty()).collect();
+        assert_eq!(get(&joints, posed[posed.len() - 1], "kind"), "home", "{name}");
+    }
 }

@@ -35,7 +35,7 @@ pub(crate) enum Direction {
 /// it exceeds both `tolerance % × |baseline|` and the floor, so two values both below the floor
 /// always compare as equal. Floors are in the metric's own unit. Every other numeric or boolean
 /// field is [`Direction::Equal`] with [`EQUAL_FLOOR`]; fields ending in `_ms` are timings.
-pub(super) const DIRECTIONS: [(&str, Direction, f64); 10] = [
+pub(super) const DIRECTIONS: [(&str, Direction, f64); 14] = [
     // %, so 1e-10 % is ~1e-12 relative: far below any real halving error, above round-off.
     ("re_v_pct", Direction::LowerIsBetter, 1e-10),
     // Relative; the halves of a closed mesh sum to V within a few ULPs of a sum over N triangles.
@@ -45,6 +45,11 @@ pub(super) const DIRECTIONS: [(&str, Direction, f64); 10] = [
     ("max_tool_distance_mm", Direction::LowerIsBetter, 1e-6),
     ("p95_tool_distance_mm", Direction::LowerIsBetter, 1e-6),
     ("mean_orientation_error_deg", Direction::LowerIsBetter, 1e-9),
+    // Along the straight moves: mm (1 nm, as the tool distance) and °.
+    ("max_path_deviation_mm", Direction::LowerIsBetter, 1e-6),
+    ("mean_path_deviation_mm", Direction::LowerIsBetter, 1e-6),
+    ("max_plane_deviation_mm", Direction::LowerIsBetter, 1e-6),
+    ("max_direction_error_deg", Direction::LowerIsBetter, 1e-9),
     // Counts: any new violation or collision counts.
     ("limit_violations", Direction::LowerIsBetter, 0.0),
     ("collisions", Direction::LowerIsBetter, 0.0),

@@ -106,7 +106,7 @@ pub(crate) fn run_robot(
     .map_err(|e| e.to_string())?;
     let robot = Robot::irb120(settings.tool_length);
     let fixed = Placement::new(prepared, settings.size, Point3::from(settings.at));
-    let object = SearchObject::from_prepared(prepared, fixed)?;
+    let object = SearchObject::from_prepared(prepared, fixed, plane)?;
     let solid = &object.collider;
     let loops = fixed.canonical_loops(&cut.loops);
     // The canonical frame keeps the file's axes, so the plane normal is the same in it.
@@ -121,6 +121,7 @@ pub(crate) fn run_robot(
             ..FeasibilityOptions::default()
         },
         turntable: (settings.positioner == Positioner::Turntable).then_some(TURNTABLE),
+        cut_speed: settings.cut_speed_mm_s * 1e-3,
         ..PlanOptions::default()
     };
 
@@ -190,12 +191,24 @@ pub(crate) fn run_robot(
     row.infeasible_reach = Some(tracking.infeasible_reach as u64);
     row.infeasible_range = Some(tracking.infeasible_range as u64);
     row.infeasible_collision = Some(tracking.infeasible_collision as u64);
+    row.infeasible_access = Some(tracking.infeasible_access as u64);
     row.mean_tool_distance_mm = finite(tracking.mean_tool_distance_mm);
     row.max_tool_distance_mm = finite(tracking.max_tool_distance_mm);
     row.p95_tool_distance_mm = finite(tracking.p95_tool_distance_mm);
     row.reached_pct = finite(tracking.reached_pct);
     row.mean_orientation_error_deg = finite(tracking.mean_orientation_error_deg);
     row.max_orientation_error_deg = finite(tracking.max_orientation_error_deg);
+    row.max_path_deviation_mm = finite(tracking.max_path_deviation_mm);
+    row.mean_path_deviation_mm = finite(tracking.mean_path_deviation_mm);
+    row.max_plane_deviation_mm = finite(tracking.max_plane_deviation_mm);
+    row.max_direction_error_deg = finite(tracking.max_direction_error_deg);
+    let splits = tracking.splits;
+    row.split_moves = Some(splits.total as u64);
+    row.split_singular = Some(splits.singular as u64);
+    row.split_branch = Some(splits.branch as u64);
+    row.split_range = Some(splits.range as u64);
+    row.split_collision = Some(splits.collision as u64);
+    row.split_reach = Some(splits.reach as u64);
     row.limit_violations = Some(tracking.limit_violations as u64);
     row.collisions = Some(tracking.collisions as u64);
     row.colliding_poses = Some(tracking.colliding_poses as u64);
@@ -249,7 +262,7 @@ mod tests {
 
     fn plan_executing(executed: usize) -> TimedPlan {
         let outcomes = (0..100).map(|i| if i < executed { Ok(i) } else { Err(Infeasible::Reach) }).collect();
-        TimedPlan { plan: Plan { waypoints: Vec::new(), outcomes }, ms: 1.0 }
+        TimedPlan { plan: Plan { waypoints: Vec::new(), outcomes, lines: Vec::new() }, ms: 1.0 }
     }
 
     #[test]

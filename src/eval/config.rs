@@ -10,8 +10,8 @@ use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::IkMethod;
 use crate::robot::{
-    max_tip_reach, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE, DEFAULT_TOOL_LENGTH,
-    SHOULDER,
+    max_tip_reach, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE,
+    DEFAULT_TOOL_LENGTH, SHOULDER,
 };
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.
@@ -69,6 +69,9 @@ pub(crate) struct RobotSettings {
     /// Largest allowed angle between the needle and the into-material direction, degrees (0 means
     /// within 0.1°).
     pub max_tilt_deg: f64,
+    /// Tip speed of the straight moves with the needle in the material, mm/s; a move is slower
+    /// where a joint's speed limit needs it.
+    pub cut_speed_mm_s: f64,
 }
 
 /// How the object is placed in front of the robot.
@@ -126,6 +129,7 @@ impl Default for RobotSettings {
             placement: PlacementMode::default(),
             positioner: Positioner::default(),
             max_tilt_deg: DEFAULT_MAX_TILT_DEG,
+            cut_speed_mm_s: DEFAULT_CUT_SPEED * 1e3,
         }
     }
 }

@@ -33,10 +33,11 @@ pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResul
     write_replacing(&dir.join(format!("{object}.loops.csv")), &loops_csv(cut)?)
 }
 
-/// Writes `<object>.path.csv` and `<object>.joints.csv` into `dir`.
+/// Writes `<object>.path.csv`, `<object>.joints.csv` and `<object>.motion.csv` into `dir`.
 pub(crate) fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
     write_replacing(&dir.join(format!("{object}.path.csv")), &path_csv(path)?)?;
-    write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)
+    write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)?;
+    write_replacing(&dir.join(format!("{object}.motion.csv")), &motion_csv(tracking)?)
 }
 
 /// One point of a cut loop (`loops.csv`), file coordinates.
@@ -77,6 +78,8 @@ struct JointsRow {
     cut_target: Option<usize>,
     feasible: Option<bool>,
     reason: Option<String>,
+    /// Why a cut target was entered by a plunge although the one before it was just cut.
+    split: Option<String>,
     branch: Option<usize>,
     q1: Option<f64>,
     q2: Option<f64>,
@@ -93,6 +96,52 @@ struct JointsRow {
     tip_z: Option<f64>,
     distance_m: Option<f64>,
     orientation_error_deg: Option<f64>,
+}
+
+/// One sample of the whole executed motion (`motion.csv`): what a controller would be sent.
+/// Joints in radians (q7 the turntable), points in metres (robot frame), time in seconds.
+#[derive(Serialize)]
+struct MotionRow {
+    time_s: f64,
+    kind: &'static str,
+    segment: usize,
+    q1: f64,
+    q2: f64,
+    q3: f64,
+    q4: f64,
+    q5: f64,
+    q6: f64,
+    q7: f64,
+    tip_x: f64,
+    tip_y: f64,
+    tip_z: f64,
+    axis_x: f64,
+    axis_y: f64,
+    axis_z: f64,
+}
+
+fn motion_csv(tracking: &Tracking) -> Result<Vec<u8>> {
+    csv_bytes(tracking.samples.iter().map(|s| {
+        let q = s.pose.q;
+        MotionRow {
+            time_s: s.time_s,
+            kind: s.kind,
+            segment: s.segment,
+            q1: q[0],
+            q2: q[1],
+            q3: q[2],
+            q4: q[3],
+            q5: q[4],
+            q6: q[5],
+            q7: s.pose.table,
+            tip_x: s.tip.x,
+            tip_y: s.tip.y,
+            tip_z: s.tip.z,
+            axis_x: s.axis.x,
+            axis_y: s.axis.y,
+            axis_z: s.axis.z,
+        }
+    }))
 }
 
 fn csv_bytes<R: Serialize>(records: impl IntoIterator<Item = R>) -> Result<Vec<u8>> {
@@ -141,6 +190,7 @@ fn joints_csv(tracking: &Tracking) -> Result<Vec<u8>> {
             cut_target: r.target,
             feasible: is_cut.then_some(r.reason.is_none()),
             reason: r.reason.map(|reason| reason.to_string()),
+            split: r.split.map(|reason| reason.to_string()),
             branch: r.branch,
             q1: q(0),
             q2: q(1),

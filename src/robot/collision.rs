@@ -3,6 +3,10 @@
 //! clearly apart or clearly inside with a proven error bound; only capsules within about a cell of
 //! the surface go to parry's exact segment–mesh distance. [`Collider::capsule_touches`] is that
 //! exact answer; the field alone ([`Collider::capsule_penetration`]) serves CCD's push-out.
+//!
+//! The needle is a line from the flange to its tip, and it may be inside the object only in the
+//! slit it cuts: within [`SLIT_HALF_WIDTH`] of the cut plane ([`Collider::with_slit`]). So the
+//! needle is tested by its parts farther than that from the plane ([`Collider::needle_touches`]).
 
 use super::dh::{Frames, Joints};
 use super::Robot;
@@ -72,6 +76,42 @@ pub struct Collider {
     solid: Arc<Solid>,
     /// Robot frame → the solid's own frame.
     robot_to_solid: Isometry3<f64>,
+    /// The cut plane in the solid's own frame, where the needle may be inside the object.
+    slit: Option<Slit>,
+}
+
+/// How far from the cut plane a needle point inside the object may be, metres (0.1 mm): the slit
+/// the needle cuts. Farther is a collision, as a link's is.
+pub(crate) const SLIT_HALF_WIDTH: f64 = 1e-4;
+
+/// The cut plane `normal · x = offset` (unit normal, the solid's own frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Slit {
+    normal: Vector3<f64>,
+    offset: f64,
+}
+
+impl Slit {
+    /// Signed distance of `p` (the solid's own frame) from the plane.
+    fn distance(&self, p: &Point3<f64>) -> f64 {
+        self.normal.dot(&p.coords) - self.offset
+    }
+}
+
+/// The parts of segment `a → b` farther than `width` from the plane (`sa`, `sb` the signed
+/// distances of the ends): at most one on each side, as parameter intervals of the segment.
+fn off_plane_parts(sa: f64, sb: f64, width: f64) -> impl Iterator<Item = (f64, f64)> {
+    // s(t) = sa + (sb − sa)·t is linear: {t : s > w} and {t : s < −w} are intervals.
+    let part = move |sign: f64| {
+        let (ua, ub) = (sign * sa - width, sign * sb - width);
+        match (ua > 0.0, ub > 0.0) {
+            (true, true) => Some((0.0, 1.0)),
+            (false, false) => None,
+            (true, false) => Some((0.0, ua / (ua - ub))),
+            (false, true) => Some((ua / (ua - ub), 1.0)),
+        }
+    };
+    [part(1.0), part(-1.0)].into_iter().flatten()
 }
 
 #[derive(Debug)]
@@ -137,13 +177,82 @@ impl Collider {
         let field = DistanceField::new(&mesh, vertices, triangles);
         let grid = TriangleGrid::new(vertices, triangles);
         let solid = Solid { field, mesh, grid, centre, bound };
-        Ok(Self { solid: Arc::new(solid), robot_to_solid: Isometry3::identity() })
+        Ok(Self { solid: Arc::new(solid), robot_to_solid: Isometry3::identity(), slit: None })
     }
 
     /// The same solid with its own frame moved to `solid_to_robot` (the frame its vertices were
-    /// given in, placed in the robot frame).
+    /// given in, placed in the robot frame); the slit moves with it.
     pub(crate) fn placed(&self, solid_to_robot: &Isometry3<f64>) -> Self {
-        Self { solid: Arc::clone(&self.solid), robot_to_solid: solid_to_robot.inverse() }
+        Self { solid: Arc::clone(&self.solid), robot_to_solid: solid_to_robot.inverse(), slit: self.slit }
+    }
+
+    /// The same solid cut along `normal · x = offset` (the solid's own frame; `normal` unit): the
+    /// needle may be inside it within [`SLIT_HALF_WIDTH`] of that plane.
+    pub fn with_slit(&self, normal: &Vector3<f64>, offset: f64) -> Self {
+        Self { slit: Some(Slit { normal: *normal, offset }), ..self.clone() }
+    }
+
+    /// The parts of the needle `capsule` (robot frame) that must be clear of the solid: farther
+    /// than `width` from the slit's plane; the whole needle when there is no slit.
+    fn needle_parts(&self, needle: &Capsule, width: f64) -> impl Iterator<Item = Capsule> {
+        let local = self.local_capsule(needle);
+        let (sa, sb, width) = match self.slit {
+            Some(s) => (s.distance(&local.a), s.distance(&local.b), width),
+            // No plane: the whole needle is off it.
+            None => (1.0, 1.0, 0.0),
+        };
+        let ab = local.b - local.a;
+        off_plane_parts(sa, sb, width).map(move |(t0, t1)| Capsule {
+            a: local.a + ab * t0,
+            b: local.a + ab * t1,
+            radius: local.radius,
+        })
+    }
+
+    /// Exact: true when a part of the needle (`capsule`, robot frame, from the flange to the tip)
+    /// farther than [`SLIT_HALF_WIDTH`] from the cut plane touches the solid.
+    pub fn needle_touches(&self, needle: &Capsule) -> bool {
+        self.needle_parts(needle, SLIT_HALF_WIDTH).any(|part| self.solid.capsule_touches(&part))
+    }
+
+    /// [`Collider::needle_touches`] as far as the field proves it (see
+    /// [`Collider::capsule_touches_by_field`]).
+    pub(crate) fn needle_touches_by_field(&self, needle: &Capsule) -> Option<bool> {
+        let mut open = false;
+        for part in self.needle_parts(needle, SLIT_HALF_WIDTH) {
+            match self.solid.touches_by_field(&part) {
+                Some(true) => return Some(true),
+                Some(false) => {}
+                None => open = true,
+            }
+        }
+        (!open).then_some(false)
+    }
+
+    /// The largest distance from the cut plane of a needle point inside (or on) the solid,
+    /// metres, resolved to [`DEVIATION_RESOLUTION`]; 0 when no point of it is, or without a slit.
+    /// `tip_in` says that the tip counts as inside (it is on the cut by design).
+    pub fn needle_plane_deviation(&self, needle: &Capsule, tip_in: bool) -> f64 {
+        let Some(slit) = self.slit else { return 0.0 };
+        let local = self.local_capsule(needle);
+        let tip = slit.distance(&local.b).abs();
+        let clear = |w: f64| self.needle_parts(needle, w).all(|part| !self.solid.capsule_touches(&part));
+        let known = if tip_in { tip } else { 0.0 };
+        if clear(known.max(DEVIATION_RESOLUTION)) {
+            return known;
+        }
+        // Some point farther than `low` is inside and none farther than `high`: bisect.
+        let far = slit.distance(&local.a).abs().max(tip);
+        let (mut low, mut high) = (known.max(DEVIATION_RESOLUTION), far);
+        while high - low > DEVIATION_RESOLUTION {
+            let mid = 0.5 * (low + high);
+            if clear(mid) {
+                high = mid;
+            } else {
+                low = mid;
+            }
+        }
+        high
     }
 
     fn local_point(&self, p: &Point3<f64>) -> Point3<f64> {
@@ -266,7 +375,10 @@ impl Solid {
     }
 }
 
-/// Link capsules (and optionally the needle shaft) of `robot` posed by `frames`.
+/// What [`Collider::needle_plane_deviation`] resolves, metres (1 nm).
+pub(crate) const DEVIATION_RESOLUTION: f64 = 1e-9;
+
+/// Link capsules (and optionally the needle) of `robot` posed by `frames`.
 pub(crate) fn posed_capsules<'a>(
     robot: &'a Robot,
     frames: &'a Frames,
@@ -281,16 +393,15 @@ pub(crate) fn posed_capsules<'a>(
             radius: c.radius,
         },
     });
-    // The needle shaft stops short of the tip: the tip touches the object by design.
-    let shaft_end = robot.tool_length - robot.needle_clearance;
-    let needle = (with_needle && shaft_end > 0.0).then(|| {
+    // The whole needle, flange to tip: the object decides where it may be inside (the slit).
+    let needle = (with_needle && robot.tool_length > 0.0).then(|| {
         let flange = frames.flange();
         PosedCapsule {
             link: robot.capsules.len(),
             frame: frames.frames.len() - 1,
             capsule: Capsule {
                 a: flange * Point3::origin(),
-                b: flange * Point3::new(0.0, 0.0, shaft_end),
+                b: flange * Point3::new(0.0, 0.0, robot.tool_length),
                 radius: robot.needle_radius,
             },
         }

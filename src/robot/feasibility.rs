@@ -1,13 +1,14 @@
 //! Is a cut pose executable? A pose is feasible when its tip is on the target, every joint is in
 //! range, the needle lies within the allowed tilt of the desired direction, no moving capsule goes
-//! below the floor (z = 0), and nothing but the needle's last `needle_clearance` touches the object.
+//! below the floor (z = 0), no link touches the object, and no point of the needle is inside it
+//! but in the slit (within [`super::collision::SLIT_HALF_WIDTH`] of the cut plane, see [`Collider::with_slit`]).
 //! The checks run in that order and the first failure is the reason. Collisions are decided
 //! exactly ([`Collider::capsule_touches`]); a joint-space move is checked at samples no link point
 //! moves more than a given step apart between. On the 0.15 m bunny (`benches/ik.rs`) all 8 poses
 //! of a target with their reasons cost about 10 µs, the collision check of one feasible pose 7 µs.
 
 use super::analytic::{first_out_of_range, solve_needle, NeedleSolver, BRANCHES};
-use super::collision::{Capsule, Collider};
+use super::collision::{Capsule, Collider, PosedCapsule};
 use super::dh::{Frames, Joints, JOINTS};
 use super::Robot;
 use nalgebra::{Point3, Vector3};
@@ -29,7 +30,37 @@ pub enum Infeasible {
     Floor(&'static str),
     /// This part touches the object.
     Collision(&'static str),
+    /// The wrist is within [`SINGULAR_MARGIN`] of straight (|q5| small): q4 and q6 turn about
+    /// one axis, and q4 turns 1/sin|q5| times as fast as the needle.
+    Singular,
+    /// A straight move cannot stay on its branch of the closed form: the joints jump.
+    Branch,
+    /// Feasible at the target, but no clear way in or out of it: what blocked the way (a part,
+    /// `floor`, a joint `q1`…`q6`, `singular`, `branch`, `reach` or `tilt`).
+    Access(&'static str),
 }
+
+/// Joint names for [`Infeasible::Access`].
+const JOINT_NAMES: [&str; JOINTS] = ["q1", "q2", "q3", "q4", "q5", "q6"];
+
+impl Infeasible {
+    /// The same failure met on the way into or out of a target feasible in itself.
+    pub fn on_the_way(self) -> Self {
+        Self::Access(match self {
+            Self::Reach => "reach",
+            Self::Range(j) => JOINT_NAMES.get(j).copied().unwrap_or("range"),
+            Self::Tilt => "tilt",
+            Self::Floor(_) => "floor",
+            Self::Collision(part) | Self::Access(part) => part,
+            Self::Singular => "singular",
+            Self::Branch => "branch",
+        })
+    }
+}
+
+/// |q5| below this is the wrist singularity (1°): there q4 turns 57 times as fast as the
+/// needle direction, and at 0 it is undefined. Poses and straight moves keep out of it.
+pub const SINGULAR_MARGIN: f64 = std::f64::consts::PI / 180.0;
 
 impl fmt::Display for Infeasible {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -39,6 +70,9 @@ impl fmt::Display for Infeasible {
             Self::Tilt => write!(f, "tilt"),
             Self::Floor(part) => write!(f, "floor:{part}"),
             Self::Collision(part) => write!(f, "collision:{part}"),
+            Self::Singular => write!(f, "singular"),
+            Self::Branch => write!(f, "branch"),
+            Self::Access(what) => write!(f, "access:{what}"),
         }
     }
 }
@@ -99,8 +133,18 @@ pub fn collision_reason(
     let collider = collider?;
     robot.posed_capsules(frames, true).find_map(|c| {
         let grown = Capsule { radius: c.capsule.radius + inflate, ..c.capsule };
-        collider.capsule_touches(&grown).then(|| Infeasible::Collision(part_name(robot, c.link)))
+        let touches = if is_needle(robot, &c) {
+            collider.needle_touches(&grown)
+        } else {
+            collider.capsule_touches(&grown)
+        };
+        touches.then(|| Infeasible::Collision(part_name(robot, c.link)))
     })
+}
+
+/// True for the needle among the posed capsules (it comes after the links).
+fn is_needle(robot: &Robot, c: &PosedCapsule) -> bool {
+    c.link == robot.capsules.len()
 }
 
 /// Reach, range and tilt of pose `q` for the target (tip at `tip`, needle along `axis`): the
@@ -119,6 +163,9 @@ fn kinematic_check(
     }
     if let Some(j) = first_out_of_range(&robot.chain, q) {
         return Err(Infeasible::Range(j));
+    }
+    if q[4].abs() < SINGULAR_MARGIN {
+        return Err(Infeasible::Singular);
     }
     let Some(desired) = axis.try_normalize(1e-12) else { return Err(Infeasible::Tilt) };
     let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
@@ -202,6 +249,10 @@ pub fn any_feasible_pose(
 /// [`settled_feasible_pose`]: the needle runs close to the surface by design.
 const SETTLED_EXACT_RADIUS: f64 = 0.03;
 
+/// A pose the field left open: its index, its joints, and the capsules only the exact test can
+/// settle, each with whether it is the needle.
+type OpenPose = (usize, Joints, Vec<(Capsule, bool)>);
+
 /// [`any_feasible_pose`] (every capsule the field leaves open gets the exact test) or
 /// [`settled_feasible_pose`] (only those up to `exact_radius`; larger open ones count as touching).
 #[allow(clippy::too_many_arguments)]
@@ -218,7 +269,7 @@ fn first_feasible_pose(
     let aims = if aims.is_empty() { std::slice::from_ref(axis) } else { aims };
     let count = aims.len() * BRANCHES;
     let mut solvers: Vec<Option<NeedleSolver>> = vec![None; aims.len()];
-    let mut open: Vec<(usize, Joints, Vec<Capsule>)> = Vec::new();
+    let mut open: Vec<OpenPose> = Vec::new();
     for k in 0..count {
         let index = (first + k) % count;
         let (aim, branch) = (index / BRANCHES, index % BRANCHES);
@@ -237,13 +288,19 @@ fn first_feasible_pose(
         let mut near = Vec::new();
         let mut touches = false;
         for c in robot.posed_capsules(&frames, true) {
-            match collider.capsule_touches_by_field(&c.capsule) {
+            let needle = is_needle(robot, &c);
+            let settled = if needle {
+                collider.needle_touches_by_field(&c.capsule)
+            } else {
+                collider.capsule_touches_by_field(&c.capsule)
+            };
+            match settled {
                 Some(true) => {
                     touches = true;
                     break;
                 }
                 Some(false) => {}
-                None if c.capsule.radius <= exact_radius => near.push(c.capsule),
+                None if c.capsule.radius <= exact_radius => near.push((c.capsule, needle)),
                 None => {
                     touches = true;
                     break;
@@ -259,9 +316,14 @@ fn first_feasible_pose(
         open.push((index, q, near));
     }
     let collider = collider?;
-    open.into_iter()
-        .find(|(_, _, near)| near.iter().all(|c| !collider.capsule_touches(c)))
-        .map(|(index, q, _)| (index, q))
+    let touches = |(c, needle): &(Capsule, bool)| {
+        if *needle {
+            collider.needle_touches(c)
+        } else {
+            collider.capsule_touches(c)
+        }
+    };
+    open.into_iter().find(|(_, _, near)| !near.iter().any(touches)).map(|(index, q, _)| (index, q))
 }
 
 /// For each joint, a bound on the distance of any point it moves (link capsules, needle shaft and
@@ -344,9 +406,10 @@ mod tests {
     use crate::robot::collision::tests::box_mesh;
     use crate::robot::{HOME, IRB120};
 
+    /// The cube cut along y = 0.
     fn cube() -> Collider {
         let (v, t) = box_mesh(Point3::new(0.3, 0.0, 0.3), Vector3::repeat(0.075));
-        Collider::new(&v, &t).expect("closed cube")
+        Collider::new(&v, &t).expect("closed cube").with_slit(&Vector3::y(), 0.0)
     }
 
     #[test]
@@ -366,10 +429,36 @@ mod tests {
         let poses = target_poses(&robot, Some(&c), &tip, &-Vector3::z(), 0.0, &Default::default());
         let q = poses[0].expect("the home-like branch is feasible");
         assert!((q[1] - HOME[1]).abs() < 0.5 && (q[4] - HOME[4]).abs() < 0.5, "{q:?}");
-        // Lowering the same target into the cube makes the shaft touch it.
+        // 5 cm deep in the slit (the plane y = 0) the needle is cutting: allowed. Tilted 1° out of
+        // that plane it has points up to 0.9 mm off it inside the cube: a collision, as a
+        // link's is. Without a slit the whole needle is checked, its tip included.
         let deep = tip - Vector3::z() * 0.05;
         let poses = target_poses(&robot, Some(&c), &deep, &-Vector3::z(), 0.0, &Default::default());
+        assert!(poses[0].is_ok(), "{:?}", poses[0]);
+        let tilted = Vector3::new(0.0, 1f64.to_radians().sin(), -1f64.to_radians().cos());
+        let poses = target_poses(&robot, Some(&c), &deep, &tilted, 0.0, &Default::default());
         assert_eq!(poses[0], Err(Infeasible::Collision(NEEDLE)));
+        let (v, t) = box_mesh(Point3::new(0.3, 0.0, 0.3), Vector3::repeat(0.075));
+        let uncut = Collider::new(&v, &t).expect("closed cube");
+        let poses = target_poses(&robot, Some(&uncut), &tip, &-Vector3::z(), 0.0, &Default::default());
+        assert_eq!(poses[0], Err(Infeasible::Collision(NEEDLE)));
+    }
+
+    #[test]
+    fn the_plane_deviation_of_the_needle_is_its_farthest_point_inside() {
+        let c = cube();
+        // A needle from (0.3, 0.02, 0.40) down to (0.3, 0.001, 0.34): inside the cube (z < 0.375)
+        // from z = 0.375 down, where y = 0.001 + 0.019·(0.375 − 0.34)/0.06.
+        let (a, b) = (Point3::new(0.3, 0.02, 0.40), Point3::new(0.3, 0.001, 0.34));
+        let needle = Capsule { a, b, radius: 0.0 };
+        let entry = 0.001 + 0.019 * (0.375 - 0.34) / 0.06;
+        let d = c.needle_plane_deviation(&needle, true);
+        assert!((d - entry).abs() <= 2e-9, "{d} vs {entry}");
+        assert!(c.needle_touches(&needle));
+        // Within the slit: the tip's own distance.
+        let flat = Capsule { a: Point3::new(0.3, 0.0, 0.40), b: Point3::new(0.3, 5e-5, 0.34), radius: 0.0 };
+        assert!((c.needle_plane_deviation(&flat, true) - 5e-5).abs() < 2e-9);
+        assert!(!c.needle_touches(&flat));
     }
 
     #[test]
@@ -427,6 +516,8 @@ mod tests {
                     }
                 }
                 Infeasible::Tilt => panic!("analytic poses have no tilt"),
+                Infeasible::Singular => assert!(q.unwrap()[4].abs() < SINGULAR_MARGIN),
+                Infeasible::Branch | Infeasible::Access(_) => panic!("a pose alone has no moves: {reason}"),
             }
         }
     }
@@ -474,7 +565,7 @@ mod tests {
             for (j, &radius) in radii.iter().enumerate() {
                 let (p, k) = frames.joint_axis(j);
                 let from_axis = |x: &Point3<f64>| (x - p - k * k.dot(&(x - p))).norm();
-                assert!(from_axis(&tip) <= radius);
+                assert!(from_axis(&tip) <= radius + 1e-12, "joint {j}");
                 for c in robot.posed_capsules(&frames, true).filter(|c| c.frame > j) {
                     let far = from_axis(&c.capsule.a).max(from_axis(&c.capsule.b)) + c.capsule.radius;
                     assert!(far <= radius + 1e-12, "joint {j}");

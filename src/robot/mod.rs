@@ -28,7 +28,7 @@ pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasi
 pub use irb120::LinkCapsule;
 pub use irb120::IRB120;
 pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
-pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TimedPlan, TURNTABLE};
+pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_SPEED, TURNTABLE};
 pub(crate) use track::{track, IkMethod, Tracking};
 
 use nalgebra::Point3;
@@ -55,11 +55,10 @@ pub struct Robot {
     pub tool_length: f64,
     /// Collision capsules of the links.
     pub capsules: Vec<LinkCapsule>,
-    /// Radius of the needle shaft for collision checks, metres.
+    /// Radius of the needle for collision checks, metres. 0: the needle is its axis, and the slit
+    /// it cuts is the allowance (see [`collision::SLIT_HALF_WIDTH`]); a needle of radius r would
+    /// have points r off the cut plane inside the object wherever its tip is in the material.
     pub needle_radius: f64,
-    /// The shaft is checked from the flange to this far short of the tip: the tip touches the object
-    /// by design, and near it the shaft may graze the surface it cuts.
-    pub needle_clearance: f64,
     /// Joint vector that tracking starts from and returns to.
     pub home: Joints,
 }
@@ -76,8 +75,7 @@ impl Robot {
                 capsules.sort_by_key(|c| c.frame);
                 capsules
             },
-            needle_radius: 0.001,
-            needle_clearance: 0.01,
+            needle_radius: 0.0,
             home: HOME,
         }
     }

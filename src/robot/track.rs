@@ -12,8 +12,10 @@ use nalgebra::{Point3, Vector3};
 use serde::Serialize;
 
 use super::ccd::solve;
+use super::collision::Capsule;
+use super::dh::Joints;
 use super::feasibility::{pose_reason, FeasibilityOptions, Infeasible};
-use super::plan::{Candidate, CutTarget, Plan, Planner, Pose, TimedPlan, Waypoint};
+use super::plan::{Candidate, CutTarget, LinearMove, Plan, Planner, Pose, TimedPlan, Waypoint, WaypointKind};
 use super::IkOptions;
 
 /// A cut target counts as reached within this distance, metres (1 mm).
@@ -43,7 +45,7 @@ impl IkMethod {
 /// One row of `joints.csv`: a waypoint of the executed motion, or a skipped cut target.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct MotionRecord {
-    /// `home`, `cut`, `retract`, `lift`.
+    /// `home`, `cut`, `retract`, `lift`, `back`.
     pub(crate) kind: &'static str,
     /// Index of the cut target among the path's cut targets.
     pub(crate) target: Option<usize>,
@@ -61,8 +63,47 @@ pub(crate) struct MotionRecord {
     pub(crate) orientation_error_deg: Option<f64>,
     /// Why a cut target is skipped.
     pub(crate) reason: Option<Infeasible>,
+    /// Why a cut target was entered by a plunge although the one before it was just cut.
+    pub(crate) split: Option<Infeasible>,
     /// Seconds from the start of the motion.
     pub(crate) time_s: f64,
+}
+
+/// One sample of the whole executed motion (`motion.csv`, and the keys of the scene's animation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct MotionSample {
+    /// Seconds from the start of the motion.
+    pub(crate) time_s: f64,
+    /// The move it belongs to: `cut`, `back`, `retract`, `plunge` (straight, needle in the
+    /// material), `transit` (joint space, outside) or `turn` (the table); `home` for the start.
+    pub(crate) kind: &'static str,
+    /// The move's number, 1 the first move from home (0 the start).
+    pub(crate) segment: usize,
+    /// Arm and table.
+    pub(crate) pose: Pose,
+    /// Needle tip and axis, robot frame.
+    pub(crate) tip: Point3<f64>,
+    pub(crate) axis: Vector3<f64>,
+    /// The start or end of a move, or a sample of a straight move: a joint move between two of
+    /// these is linear in every joint, so an animation needs no other keys.
+    pub(crate) key: bool,
+}
+
+/// Straight moves that could not be taken between targets cut one after the other, by reason.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Splits {
+    /// Every such split.
+    pub(crate) total: usize,
+    /// Through the wrist singularity.
+    pub(crate) singular: usize,
+    /// Off the branch: a jump of the joints, or no pose of the run's branch at the next target.
+    pub(crate) branch: usize,
+    /// A joint out of range.
+    pub(crate) range: usize,
+    /// A link or the needle in the object, or the floor.
+    pub(crate) collision: usize,
+    /// Out of reach.
+    pub(crate) reach: usize,
 }
 
 /// The tracking of one object: the metrics and the executed motion.
@@ -70,16 +111,21 @@ pub(crate) struct MotionRecord {
 pub(crate) struct Tracking {
     /// The executed motion, skipped targets in path order among it.
     pub(crate) records: Vec<MotionRecord>,
+    /// Every sample of the executed motion, in order.
+    pub(crate) samples: Vec<MotionSample>,
     /// Number of cut targets.
     pub(crate) targets: usize,
     /// Cut targets executed.
     pub(crate) executed: usize,
-    /// Skipped cut targets by reason: reach, range (and tilt), collision (and floor).
+    /// Skipped cut targets by reason: reach, range (tilt and singular too), collision (and floor)
+    /// at the target, and access (feasible at the target, no clear way in or out).
     pub(crate) infeasible_reach: usize,
     /// See `infeasible_reach`.
     pub(crate) infeasible_range: usize,
     /// See `infeasible_reach`.
     pub(crate) infeasible_collision: usize,
+    /// See `infeasible_reach`.
+    pub(crate) infeasible_access: usize,
     /// Over executed cut targets, millimetres; NaN when there are none.
     pub(crate) mean_tool_distance_mm: f64,
     /// See `mean_tool_distance_mm`.
@@ -92,13 +138,27 @@ pub(crate) struct Tracking {
     pub(crate) mean_orientation_error_deg: f64,
     /// See `mean_orientation_error_deg`.
     pub(crate) max_orientation_error_deg: f64,
-    /// Joints outside their range over the executed waypoints.
+    /// Over every straight move, at its samples and midway between them (where the arm
+    /// interpolates in joint space), millimetres: the tip's largest distance from the segment.
+    pub(crate) max_path_deviation_mm: f64,
+    /// The same, weighted by the length of the tip's segment.
+    pub(crate) mean_path_deviation_mm: f64,
+    /// The same points: the largest distance from the cut plane of a needle point inside the
+    /// object, millimetres.
+    pub(crate) max_plane_deviation_mm: f64,
+    /// The same points: the largest angle between the needle and the desired direction (the
+    /// targets' directions turned uniformly between them), degrees.
+    pub(crate) max_direction_error_deg: f64,
+    /// Straight moves between consecutive targets that split the loop.
+    pub(crate) splits: Splits,
+    /// Joints outside their range over the samples of the executed motion.
     pub(crate) limit_violations: usize,
-    /// Executed cut poses with a link or the needle shaft in the object.
+    /// Executed cut poses with a link or the needle in the object.
     pub(crate) collisions: usize,
     /// Colliding samples over the executed motion.
     pub(crate) colliding_poses: usize,
-    /// Duration of the motion at the joint (and table) speed limits, seconds.
+    /// Duration of the sampled motion, seconds: straight moves at the cut speed or slower where a
+    /// joint's speed limit needs it, joint moves at the slowest joint's (or the table's) limit.
     pub(crate) cycle_time_s: f64,
     /// Cut targets that the closed form executes (whichever method is executed).
     pub(crate) analytic_executed: usize,
@@ -217,12 +277,100 @@ pub(crate) fn track(
     tracking
 }
 
+/// The move that ends at waypoint `to` from `from`, by what the two are: a straight move with
+/// the needle in the material, or a joint move outside it.
+fn move_kind(from: &Waypoint, to: &Waypoint, straight: bool) -> &'static str {
+    match (straight, from.kind, to.kind) {
+        (true, WaypointKind::Retract, WaypointKind::Cut) => "plunge",
+        (true, _, WaypointKind::Cut) => "cut",
+        (true, _, WaypointKind::Back) => "back",
+        (_, _, WaypointKind::Return) => "return",
+        (true, _, _) => "retract",
+        (false, _, _) if from.pose.table != to.pose.table => "turn",
+        (false, _, _) => "transit",
+    }
+}
+
+/// Distance from `p` to the segment `a → b`.
+fn segment_distance(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+    let ab = b - a;
+    let t =
+        if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).norm()
+}
+
+/// The figures of the executed straight moves, measured at every sample and midway between two.
+#[derive(Debug, Default)]
+struct AlongCut {
+    max_path: f64,
+    /// Σ deviation × length and Σ length of the tip's segments.
+    weighted_path: f64,
+    length: f64,
+    max_plane: f64,
+    max_direction: f64,
+    measured: bool,
+}
+
+/// What one pose of a straight move gives: the tip's distance from the segment, the needle's
+/// largest distance from the cut plane inside the object, and the needle's angle from the
+/// desired direction (radians).
+struct Deviation {
+    path: f64,
+    plane: f64,
+    direction: f64,
+}
+
+impl AlongCut {
+    /// Adds `motion`, whose tip is on the cut (cut and back moves: `tip_in`) or goes in and out
+    /// of it (plunge and retract).
+    fn add(&mut self, planner: &Planner, motion: &LinearMove, tip_in: bool) {
+        let robot = planner.robot();
+        let solid = planner.solid(planner.angle_index(motion.table));
+        let line = &motion.line;
+        let at = |q: &Joints, s: f64| {
+            let frames = robot.chain.forward(q);
+            let tip = frames.tool_tip(robot.tool_length);
+            let needle =
+                Capsule { a: frames.flange() * Point3::origin(), b: tip, radius: robot.needle_radius };
+            Deviation {
+                path: segment_distance(&tip, &line.from, &line.to),
+                plane: solid.needle_plane_deviation(&needle, tip_in),
+                direction: frames.tool_axis().dot(&line.goal(s)).clamp(-1.0, 1.0).acos(),
+            }
+        };
+        let length = line.length();
+        let mut previous = at(&motion.q[0], 0.0);
+        self.note(&previous);
+        for k in 1..motion.q.len() {
+            let (q0, q1) = (motion.q[k - 1], motion.q[k]);
+            let (s0, s1) = (motion.s[k - 1], motion.s[k]);
+            // Midway in joint space: where the arm is between two samples.
+            let middle = at(&std::array::from_fn(|j| 0.5 * (q0[j] + q1[j])), 0.5 * (s0 + s1));
+            let next = at(&q1, s1);
+            let step = (s1 - s0) * length;
+            self.weighted_path += step * (previous.path + 2.0 * middle.path + next.path) / 4.0;
+            self.length += step;
+            self.note(&middle);
+            self.note(&next);
+            previous = next;
+        }
+        self.measured = true;
+    }
+
+    fn note(&mut self, d: &Deviation) {
+        self.max_path = self.max_path.max(d.path);
+        self.max_plane = self.max_plane.max(d.plane);
+        self.max_direction = self.max_direction.max(d.direction);
+    }
+}
+
 /// The metrics of an executed plan.
 fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
     let robot = planner.robot();
     let mut records = Vec::with_capacity(plan.waypoints.len());
+    let mut samples: Vec<MotionSample> = Vec::new();
+    let mut along = AlongCut::default();
     let mut time = 0.0;
-    let mut previous: Option<&Waypoint> = None;
     let mut next_target = 0;
     let skipped_record = |i: usize, reason: Infeasible, time_s: f64| MotionRecord {
         kind: "cut",
@@ -234,14 +382,48 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
         distance: None,
         orientation_error_deg: None,
         reason: Some(reason),
+        split: None,
         time_s,
     };
-    for w in &plan.waypoints {
-        if let Some(p) = previous {
-            time += planner.move_time(&p.pose, &w.pose);
+    let sample = |time_s: f64, kind: &'static str, segment: usize, pose: Pose, key: bool| {
+        let frames = robot.chain.forward(&pose.q);
+        MotionSample {
+            time_s,
+            kind,
+            segment,
+            pose,
+            tip: frames.tool_tip(robot.tool_length),
+            axis: frames.tool_axis(),
+            key,
         }
-        previous = Some(w);
-        if let Some(i) = w.target.filter(|_| w.kind == super::plan::WaypointKind::Cut) {
+    };
+    for (k, w) in plan.waypoints.iter().enumerate() {
+        if k == 0 {
+            samples.push(sample(0.0, "home", 0, w.pose, true));
+        } else {
+            let from = &plan.waypoints[k - 1];
+            let kind = move_kind(from, w, w.line.is_some());
+            match plan.line_to(k) {
+                Some(motion) => {
+                    let steps = planner.linear_steps(motion);
+                    for (m, dt) in steps.iter().enumerate() {
+                        time += dt;
+                        samples.push(sample(time, kind, k, motion.pose(m + 1), true));
+                    }
+                    along.add(planner, motion, matches!(kind, "cut" | "back"));
+                }
+                None => {
+                    let poses = planner.ordered_samples(&from.pose, &w.pose);
+                    let duration = planner.move_time(&from.pose, &w.pose);
+                    let n = poses.len() - 1;
+                    for (m, pose) in poses.into_iter().enumerate().skip(1) {
+                        samples.push(sample(time + duration * m as f64 / n as f64, kind, k, pose, m == n));
+                    }
+                    time += duration;
+                }
+            }
+        }
+        if let Some(i) = w.target.filter(|_| w.kind == WaypointKind::Cut) {
             // Skipped targets before this one take their place in path order.
             while next_target < i {
                 if let Err(reason) = plan.outcomes[next_target] {
@@ -253,7 +435,7 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
         }
         let frames = robot.chain.forward(&w.pose.q);
         let tip = frames.tool_tip(robot.tool_length);
-        let goal = (w.kind == super::plan::WaypointKind::Cut)
+        let goal = (w.kind == WaypointKind::Cut)
             .then(|| w.target.map(|i| planner.target_at(&targets[i], planner.angle_index(w.pose.table))))
             .flatten();
         let distance = goal.map(|(p, _)| (tip - p).norm());
@@ -268,6 +450,7 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
             distance,
             orientation_error_deg: orientation,
             reason: None,
+            split: w.split,
             time_s: time,
         });
     }
@@ -284,29 +467,54 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
     let count =
         |f: fn(&Infeasible) -> bool| plan.outcomes.iter().filter(|o| o.as_ref().err().is_some_and(f)).count();
     let reached = executed.iter().filter(|r| r.distance.is_some_and(|d| d <= REACHED_DISTANCE)).count();
+    let mut splits = Splits::default();
+    for reason in plan.waypoints.iter().filter_map(|w| w.split) {
+        splits.total += 1;
+        match reason {
+            Infeasible::Singular => splits.singular += 1,
+            Infeasible::Branch => splits.branch += 1,
+            Infeasible::Range(_) | Infeasible::Tilt => splits.range += 1,
+            Infeasible::Collision(_) | Infeasible::Floor(_) | Infeasible::Access(_) => splits.collision += 1,
+            Infeasible::Reach => splits.reach += 1,
+        }
+    }
     let n = targets.len();
+    let measured = |x: f64| if along.measured { x } else { f64::NAN };
     Tracking {
         targets: n,
         executed: executed.len(),
         infeasible_reach: count(|r| matches!(r, Infeasible::Reach)),
-        infeasible_range: count(|r| matches!(r, Infeasible::Range(_) | Infeasible::Tilt)),
+        infeasible_range: count(|r| {
+            matches!(r, Infeasible::Range(_) | Infeasible::Tilt | Infeasible::Singular | Infeasible::Branch)
+        }),
         infeasible_collision: count(|r| matches!(r, Infeasible::Collision(_) | Infeasible::Floor(_))),
+        infeasible_access: count(|r| matches!(r, Infeasible::Access(_))),
         mean_tool_distance_mm: mean(&mm),
         max_tool_distance_mm: mm.last().copied().unwrap_or(f64::NAN),
         p95_tool_distance_mm: percentile(&mm, 95.0),
         reached_pct: if n == 0 { f64::NAN } else { 100.0 * reached as f64 / n as f64 },
         mean_orientation_error_deg: mean(&orientation),
         max_orientation_error_deg: orientation.iter().copied().fold(f64::NAN, f64::max),
-        limit_violations: plan.waypoints.iter().map(|w| robot.chain.violations(&w.pose.q)).sum(),
+        max_path_deviation_mm: measured(along.max_path * 1e3),
+        mean_path_deviation_mm: measured(if along.length > 0.0 {
+            1e3 * along.weighted_path / along.length
+        } else {
+            0.0
+        }),
+        max_plane_deviation_mm: measured(along.max_plane * 1e3),
+        max_direction_error_deg: measured(along.max_direction.to_degrees()),
+        splits,
+        limit_violations: samples.iter().map(|s| robot.chain.violations(&s.pose.q)).sum(),
         collisions: plan
             .waypoints
             .iter()
-            .filter(|w| w.kind == super::plan::WaypointKind::Cut)
+            .filter(|w| w.kind == WaypointKind::Cut)
             .filter(|w| planner.pose_collides(&w.pose))
             .count(),
-        colliding_poses: planner.colliding_poses(&plan.waypoints),
+        colliding_poses: planner.colliding_poses(plan),
         cycle_time_s: time,
         records,
+        samples,
         analytic_executed: 0,
         ccd_feasible: 0,
         ccd_loss: 0,
@@ -319,7 +527,7 @@ fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
 pub(crate) mod tests {
     use super::*;
     use crate::robot::collision::tests::{box_mesh, sphere_mesh};
-    use crate::robot::plan::{Cell, PlanOptions, WaypointKind};
+    use crate::robot::plan::{Cell, PlanOptions};
     use crate::robot::{Collider, Robot, HOME};
 
     /// A vertical circle of `m` targets on a sphere of radius `r` about the canonical origin, the
@@ -337,7 +545,8 @@ pub(crate) mod tests {
     /// A 0.15 m sphere at (0.35, 0.1, 0.25), cut around a vertical circle, tracked by the plan.
     pub(crate) fn tracked_sphere() -> (Vec<CutTarget>, Tracking) {
         let (v, t) = sphere_mesh(Point3::origin(), 0.075, 32);
-        let solid = Collider::new(&v, &t).expect("closed sphere");
+        // Cut along y = 0, the plane of the circle.
+        let solid = Collider::new(&v, &t).expect("closed sphere").with_slit(&Vector3::y(), 0.0);
         let robot = Robot::default();
         let cell = Cell { robot: &robot, solid: &solid, centre: Point3::new(0.35, 0.1, 0.25), yaw: 0.0 };
         let planner = Planner::new(cell, PlanOptions::default());
@@ -366,9 +575,19 @@ pub(crate) mod tests {
         assert!(tr.max_tool_distance_mm < 1e-6, "{} mm", tr.max_tool_distance_mm);
         assert!(tr.max_orientation_error_deg < 0.1, "{}°", tr.max_orientation_error_deg);
         assert_eq!(
-            tr.executed + tr.infeasible_reach + tr.infeasible_range + tr.infeasible_collision,
+            tr.executed
+                + tr.infeasible_reach
+                + tr.infeasible_range
+                + tr.infeasible_collision
+                + tr.infeasible_access,
             tr.targets
         );
+        // Between the targets too: the straight moves keep the tip on the segments, the needle in
+        // the cut plane and on its direction (at every sample and midway between two).
+        assert!(tr.max_path_deviation_mm < 1e-3, "{} mm", tr.max_path_deviation_mm);
+        assert!(tr.mean_path_deviation_mm <= tr.max_path_deviation_mm);
+        assert!(tr.max_plane_deviation_mm < 1e-3, "{} mm", tr.max_plane_deviation_mm);
+        assert!(tr.max_direction_error_deg < 0.01, "{}°", tr.max_direction_error_deg);
         assert!(
             tr.ccd_loss * 50 <= tr.analytic_executed,
             "CCD loses {} of {}",
@@ -407,7 +626,7 @@ pub(crate) mod tests {
     #[test]
     fn the_cube_bottom_with_the_needle_up_is_infeasible_for_a_reason() {
         let (v, t) = box_mesh(Point3::origin(), Vector3::repeat(0.075));
-        let solid = Collider::new(&v, &t).expect("closed cube");
+        let solid = Collider::new(&v, &t).expect("closed cube").with_slit(&Vector3::y(), 0.0);
         let robot = Robot::default();
         let planner = cube_planner(&robot, &solid);
         for x in [-0.05, 0.0, 0.05] {
@@ -446,20 +665,14 @@ pub(crate) mod tests {
         let hit = planner.sweep(&a, &b).expect("the straight joint move crosses the cube");
         assert!(matches!(hit, Infeasible::Collision(_)), "{hit}");
         assert!(
-            planner.colliding_poses(&[
-                crate::robot::plan::Waypoint {
-                    pose: a,
-                    kind: WaypointKind::Retract,
-                    target: None,
-                    branch: None
-                },
-                crate::robot::plan::Waypoint {
-                    pose: b,
-                    kind: WaypointKind::Retract,
-                    target: None,
-                    branch: None
-                },
-            ]) > 0
+            planner.colliding_poses(&Plan {
+                waypoints: vec![
+                    Waypoint::joint(a, WaypointKind::Retract, None, None),
+                    Waypoint::joint(b, WaypointKind::Retract, None, None),
+                ],
+                outcomes: Vec::new(),
+                lines: Vec::new(),
+            }) > 0
         );
     }
 }

@@ -15,6 +15,7 @@ use super::Placement;
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, PathOptions, ToolPose};
+use crate::plane::Plane;
 use crate::robot::{Collider, FeasibilityOptions, Robot};
 use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
 
@@ -47,10 +48,13 @@ impl SearchObject {
     }
 
     /// From a prepared (closed, outward) mesh, scaled and centred as `base` says.
-    pub fn from_prepared(prepared: &PreparedMesh, base: Placement) -> Result<Self, String> {
+    pub fn from_prepared(prepared: &PreparedMesh, base: Placement, plane: &Plane) -> Result<Self, String> {
         let vertices: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| base.canonical(p)).collect();
         let collider = Collider::of_outward_solid(&vertices, &prepared.mesh.triangles, Point3::origin())
             .map_err(|e| format!("collision model: {e}"))?;
+        // The cut plane in the canonical frame: the same normal, the offset of a file point on it.
+        let on_plane = Point3::from(plane.normal * plane.offset);
+        let collider = collider.with_slit(&plane.normal, plane.normal.dot(&base.canonical(&on_plane).coords));
         Ok(Self::new(base, collider, &vertices))
     }
 }
@@ -381,7 +385,7 @@ mod tests {
         let cut = cut_mesh(&prepared, &search.plane, DEFAULT_ON_PLANE_EPSILON).expect("cuts");
         let base = Placement::new(&prepared, 0.15, Point3::from(DEFAULT_OBJECT_CENTRE));
         let targets = canonical_targets(&base, &cut, &search.plane.normal, DEFAULT_SPACING);
-        (SearchObject::from_prepared(&prepared, base).expect("solid"), targets)
+        (SearchObject::from_prepared(&prepared, base, &search.plane).expect("solid"), targets)
     }
 
     const SHIPPED: [&str; 7] =

@@ -1,8 +1,9 @@
 //! The robot of a scene and its motion: the DH chain as joint and link nodes with the collision
-//! capsules as geometry, the turntable as a node the object hangs on, and one glTF animation whose
-//! keys are the executed waypoints at their `time_s`. The motion between waypoints is linear in
-//! joint space, and a LINEAR rotation channel about one fixed axis is linear in the angle as long as
-//! a step turns less than 180° (slerp takes the short way), so longer moves get extra keys.
+//! capsules as geometry, the turntable as a node the object hangs on, and one glTF animation keyed
+//! from the sampled motion (`motion.csv`) at its `time_s`, so a viewer replays what was measured.
+//! Between two keys the motion is linear in joint space, and a LINEAR rotation channel about one
+//! fixed axis is linear in the angle as long as a step turns less than 180° (slerp takes the short
+//! way), so longer moves get extra keys.
 
 use gltf_json::mesh::Mode;
 use gltf_json::{Animation, Index, Node};
@@ -12,7 +13,7 @@ use super::glb::{node, GlbWriter, Part};
 use super::shapes::capsule;
 use super::{colours, quaternion, to_f32, ObjectScene, SceneMotion, NEEDLE_DRAWN_RADIUS};
 use crate::robot::dh::JOINTS;
-use crate::robot::track::MotionRecord;
+use crate::robot::track::MotionSample;
 
 /// Largest turn of any axis between two animation keys, radians.
 const MAX_KEY_STEP: f64 = std::f64::consts::FRAC_PI_2;
@@ -27,16 +28,18 @@ pub(super) struct Key {
     pub(super) angles: [f64; JOINTS + 1],
 }
 
-/// The animation keys of the executed waypoints (skipped targets have no pose), with extra keys
-/// so that no axis turns more than [`MAX_KEY_STEP`] between two, and times strictly increasing
-/// in `f32` as glTF asks (a waypoint at the time of the one before adds no key).
-pub(super) fn motion_keys(records: &[MotionRecord]) -> Vec<Key> {
+/// The animation keys of the sampled motion: its key samples (the ends of every move and every
+/// sample of a straight move; between the ends of a joint move every joint turns linearly, as the
+/// channels interpolate), with extra keys so that no axis turns more than [`MAX_KEY_STEP`] between
+/// two, and times strictly increasing in `f32` as glTF asks (a sample at the time of the one
+/// before adds no key).
+pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
     let mut keys: Vec<Key> = Vec::new();
-    for record in records {
-        let Some(pose) = record.pose else { continue };
+    for sample in samples.iter().filter(|s| s.key) {
+        let pose = sample.pose;
         let mut angles = [pose.table; JOINTS + 1];
         angles[..JOINTS].copy_from_slice(&pose.q);
-        let next = Key { time: record.time_s, angles };
+        let next = Key { time: sample.time_s, angles };
         let Some(last) = keys.last().copied() else {
             keys.push(next);
             continue;
@@ -71,7 +74,7 @@ pub(super) fn add_robot_and_animation(
     scene: &ObjectScene,
 ) -> anyhow::Result<()> {
     let robot = motion.robot;
-    let keys = motion_keys(&motion.tracking.records);
+    let keys = motion_keys(&motion.tracking.samples);
     let start = keys.first().map_or_else(
         || {
             let mut angles = [0.0; JOINTS + 1];
@@ -178,30 +181,27 @@ mod tests {
     use super::*;
     use crate::robot::Pose;
 
-    fn record(time_s: f64, q1: f64, table: f64) -> MotionRecord {
-        MotionRecord {
-            kind: "cut",
-            target: None,
-            pose: Some(Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], table }),
-            branch: None,
-            goal: None,
-            tip: None,
-            distance: None,
-            orientation_error_deg: None,
-            reason: None,
+    fn sample(time_s: f64, q1: f64, table: f64, key: bool) -> MotionSample {
+        MotionSample {
             time_s,
+            kind: "transit",
+            segment: 0,
+            pose: Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], table },
+            tip: nalgebra::Point3::origin(),
+            axis: Vector3::z(),
+            key,
         }
     }
 
     #[test]
     fn long_turns_get_extra_keys_and_times_strictly_increase() {
-        let skipped = MotionRecord { pose: None, ..record(1.0, 9.0, 9.0) };
         let records = [
-            record(0.0, 0.0, 0.0),
-            skipped,
-            record(1.0, 3.0, 0.0),
-            record(1.0, 3.0, 0.0),
-            record(2.0, 3.0, -2.0),
+            sample(0.0, 0.0, 0.0, true),
+            // Inside a joint move: the keys at its ends replay it.
+            sample(0.5, 9.0, 9.0, false),
+            sample(1.0, 3.0, 0.0, true),
+            sample(1.0, 3.0, 0.0, true),
+            sample(2.0, 3.0, -2.0, true),
         ];
         let keys = motion_keys(&records);
         // 3 rad of q1 in two steps of 1.5, then 2 rad of the table in two steps of 1.

@@ -2,19 +2,24 @@
 //! closed form (8 branches, and with a turntable every table angle): exact needle direction, joints
 //! in range, no link or needle shaft in the object. Dynamic programming along each loop picks one
 //! pose per target for the least motion time, a branch or angle change costing a reconnect. The
-//! motion is then built and every move is swept (no robot point moves more than 2 mm between
-//! checks): adjacent targets are joined directly; otherwise the needle retracts along its axis,
-//! travels outside (lifted if the direct move hits), and plunges again. A target without a
-//! feasible pose, or without a clear way in and out, is skipped with one reason. Nothing is ever
-//! reached by driving through the object or by giving up the direction.
+//! motion is then built: adjacent targets are joined by a straight cut ([`linear`], solved in
+//! closed form at samples no robot point moves more than 1 mm between); otherwise the needle
+//! retracts straight along its axis, travels outside in joint space (swept so that no robot point
+//! moves more than 2 mm between checks; lifted if the direct move hits), and plunges straight
+//! again. A target without a feasible pose is skipped with its reason, one without a clear way in
+//! or out as `access`. Nothing is ever reached by driving through the object or by giving up the
+//! direction.
 
 mod execute;
+mod linear;
 mod sweep;
+
+pub(crate) use linear::{Line, LinearMove};
 
 use std::cell::RefCell;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use rustc_hash::FxHashMap;
+use std::collections::HashMap;
 
 use super::analytic::{NeedleSolver, BRANCHES};
 use super::collision::Collider;
@@ -53,13 +58,22 @@ impl Turntable {
     }
 }
 
+/// Tip speed of straight moves when none is configured, m/s: 50 mm/s, ABB's predefined `v50`, a
+/// moderate speed for a blade or needle in foam and soft material.
+pub(crate) const DEFAULT_CUT_SPEED: f64 = 0.05;
+
 /// How the plan is made.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct PlanOptions {
     /// What a feasible pose is.
     pub(crate) feasibility: FeasibilityOptions,
-    /// Largest step of any robot point between two collision checks of a move, metres.
+    /// Largest step of any robot point between two collision checks of a joint-space move, metres.
     pub(crate) max_step: f64,
+    /// Largest step of any robot point between two samples of a straight move, metres.
+    pub(crate) max_linear_step: f64,
+    /// Speed of the tip along a straight move, m/s; a move is slower where a joint's speed limit
+    /// needs it.
+    pub(crate) cut_speed: f64,
     /// Retract distance along the needle, metres.
     pub(crate) clearance: f64,
     /// Lift along the plane normal (and then up) when a move outside the object hits it, metres.
@@ -76,6 +90,8 @@ impl Default for PlanOptions {
         Self {
             feasibility: FeasibilityOptions::default(),
             max_step: 0.002,
+            max_linear_step: 0.001,
+            cut_speed: DEFAULT_CUT_SPEED,
             clearance: crate::path::DEFAULT_CLEARANCE,
             lift: crate::path::DEFAULT_LIFT,
             reconnect_cost: 1.0,
@@ -141,6 +157,8 @@ pub(crate) enum WaypointKind {
     Lift,
     /// Back along the slit already cut, on the way to a clear retract.
     Back,
+    /// Back the way the motion came, to a pose with a clear way home.
+    Return,
 }
 
 impl WaypointKind {
@@ -152,12 +170,14 @@ impl WaypointKind {
             Self::Retract => "retract",
             Self::Lift => "lift",
             Self::Back => "back",
+            Self::Return => "return",
         }
     }
 }
 
-/// One pose of the executed motion; the robot moves between consecutive waypoints by joint-space
-/// interpolation (the table turns while the arm holds still).
+/// One pose of the executed motion. The robot moves to it from the waypoint before by the
+/// straight move `line` names, or else by joint-space interpolation (the table turns while the arm
+/// holds still).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Waypoint {
     /// Where the arm and the table are.
@@ -168,6 +188,23 @@ pub(crate) struct Waypoint {
     pub(crate) target: Option<usize>,
     /// IK branch of the arm pose (see `analytic`); `None` at home.
     pub(crate) branch: Option<usize>,
+    /// Index into [`Plan::lines`] of the straight move that ends here; `None` for a joint move.
+    pub(crate) line: Option<usize>,
+    /// Why this cut target was entered by a plunge although the target before it on the loop was
+    /// just cut: the straight move between them failed for this reason.
+    pub(crate) split: Option<Infeasible>,
+}
+
+impl Waypoint {
+    /// A waypoint reached by a joint-space move.
+    pub(crate) fn joint(
+        pose: Pose,
+        kind: WaypointKind,
+        target: Option<usize>,
+        branch: Option<usize>,
+    ) -> Self {
+        Self { pose, kind, target, branch, line: None, split: None }
+    }
 }
 
 /// The executed motion and what became of every cut target.
@@ -177,6 +214,15 @@ pub(crate) struct Plan {
     pub(crate) waypoints: Vec<Waypoint>,
     /// Per cut target: `Ok(waypoint index)` where it is cut, or why it is skipped.
     pub(crate) outcomes: Vec<Result<usize, Infeasible>>,
+    /// The straight moves the waypoints name.
+    pub(crate) lines: Vec<LinearMove>,
+}
+
+impl Plan {
+    /// The straight move that ends at waypoint `k`, if it is one.
+    pub(crate) fn line_to(&self, k: usize) -> Option<&LinearMove> {
+        self.waypoints[k].line.map(|i| &self.lines[i])
+    }
 }
 
 /// A plan and the wall time it took to make, milliseconds.
@@ -202,7 +248,7 @@ pub(crate) struct Candidate {
 }
 
 /// A sample by the bit patterns of its joints and table angle.
-type SampleKey = ([u64; 6], u64);
+pub(crate) type SampleKey = ([u64; 6], u64);
 
 /// Least cost of a plan ending at a candidate, and the (target, candidate) it came from.
 type Step = (f64, Option<(usize, usize)>);
@@ -215,7 +261,11 @@ pub(crate) struct Planner<'a> {
     solids: Vec<Collider>,
     radii: Joints,
     /// Collision answers by joints and table angle (bit patterns), see [`Planner::check`].
-    memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
+    /// std's SipHash: FxHash sent nearby joint vectors (the samples of a straight move) to few
+    /// buckets, and key comparisons took two thirds of a plan.
+    memo: RefCell<HashMap<SampleKey, Option<Infeasible>>>,
+    /// Answers of [`Planner::sweep`] by the poses at both ends.
+    sweeps: RefCell<HashMap<(SampleKey, SampleKey), Option<Infeasible>>>,
 }
 
 /// Azimuths per ring of tilted needle directions tried inside the allowed cone.
@@ -227,7 +277,8 @@ fn most_telling(reasons: impl IntoIterator<Item = Infeasible>) -> Infeasible {
     let rank = |r: &Infeasible| match r {
         Infeasible::Reach => 0,
         Infeasible::Tilt | Infeasible::Range(_) => 1,
-        Infeasible::Floor(_) | Infeasible::Collision(_) => 2,
+        Infeasible::Singular | Infeasible::Branch => 1,
+        Infeasible::Floor(_) | Infeasible::Collision(_) | Infeasible::Access(_) => 2,
     };
     reasons.into_iter().max_by_key(|r| rank(r)).unwrap_or(Infeasible::Reach)
 }
@@ -238,7 +289,7 @@ impl<'a> Planner<'a> {
         let angles = options.turntable.map_or_else(|| vec![0.0], |t| t.angles());
         let solids = angles.iter().map(|&a| cell.solid.placed(&cell.isometry(a))).collect();
         let radii = sweep_radii(cell.robot);
-        Self { cell, options, angles, solids, radii, memo: RefCell::default() }
+        Self { cell, options, angles, solids, radii, memo: RefCell::default(), sweeps: RefCell::default() }
     }
 
     /// The arm.

@@ -3,13 +3,18 @@
 //! checked (coarse to fine, so a hit is found early), and every answer is kept, since a plan
 //! asks for the same samples again (fallback candidates, the final count of colliding poses).
 
-use super::{Planner, Pose, Waypoint};
+use super::{Plan, Planner, Pose, SampleKey};
 use crate::robot::dh::Joints;
 use crate::robot::feasibility::{collision_reason, sweep_intervals, Infeasible};
 
+/// A pose by the bit patterns of its joints and table angle.
+fn sample_key(pose: &Pose) -> SampleKey {
+    (pose.q.map(f64::to_bits), pose.table.to_bits())
+}
+
 /// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
 /// index comes exactly once.
-fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
+pub(super) fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
     let mut seen = vec![false; n + 1];
     let mut order = Vec::with_capacity(n + 1);
     let mut push = |k: usize, order: &mut Vec<usize>| {
@@ -38,8 +43,8 @@ impl Planner<'_> {
     /// the first reason. Every answer is kept: the sweeps of a plan ask for the same samples
     /// again (fallback candidates, the final count), and a check near the surface costs tens of
     /// microseconds.
-    fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
-        let key = (q.map(f64::to_bits), table.to_bits());
+    pub(super) fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
+        let key = sample_key(&Pose { q: *q, table });
         if let Some(&known) = self.memo.borrow().get(&key) {
             return known;
         }
@@ -56,26 +61,43 @@ impl Planner<'_> {
         answer
     }
 
-    /// The samples of the move `a → b`: no robot point (arm moves) or object point (table turns,
-    /// the arm holding still) moves more than `max_step` between two of them. Coarse to fine: a
-    /// move that hits usually hits in its middle, so a search finds it after a few samples.
-    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
-        let (a, b) = (*a, *b);
-        let turn = a.table != b.table;
-        let n = if turn {
+    /// Number of intervals of the joint-space move `a → b`: no robot point (arm moves) or object
+    /// point (table turns, the arm holding still) moves more than `max_step` within one.
+    fn intervals(&self, a: &Pose, b: &Pose) -> usize {
+        if a.table != b.table {
             (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize)
                 .max(1)
         } else {
             sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
-        };
+        }
+    }
+
+    /// Sample `k` of `n` of the joint-space move `a → b`.
+    fn sample(a: &Pose, b: &Pose, k: usize, n: usize) -> Pose {
+        let t = k as f64 / n as f64;
+        if a.table != b.table {
+            Pose { q: a.q, table: a.table + (b.table - a.table) * t }
+        } else {
+            Pose { q: std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), table: a.table }
+        }
+    }
+
+    /// The samples of the joint-space move `a → b`, coarse to fine: a move that hits usually hits
+    /// in its middle, so a search finds it after a few samples.
+    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
+        let (a, b) = (*a, *b);
+        let n = self.intervals(&a, &b);
         coarse_to_fine(n).map(move |k| {
-            let t = k as f64 / n as f64;
-            if turn {
-                (a.q, a.table + (b.table - a.table) * t)
-            } else {
-                (std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), a.table)
-            }
+            let p = Self::sample(&a, &b, k, n);
+            (p.q, p.table)
         })
+    }
+
+    /// The samples of the joint-space move `a → b` in the order they are passed, both ends
+    /// included: what the motion export and the metrics replay.
+    pub(crate) fn ordered_samples(&self, a: &Pose, b: &Pose) -> Vec<Pose> {
+        let n = self.intervals(a, b);
+        (0..=n).map(|k| Self::sample(a, b, k, n)).collect()
     }
 
     /// The first colliding sample found on the move `a → b`, or `None` when every sample is clear.
@@ -84,18 +106,27 @@ impl Planner<'_> {
             // The table only turns while the arm holds; a plan never asks for both at once.
             return Some(Infeasible::Collision("table"));
         }
-        self.samples(a, b).find_map(|(q, table)| self.check(&q, table))
+        // A route search asks for the same legs again and again (every fallback candidate and
+        // staging pose starts from the same pose): one look-up instead of thousands of samples.
+        let key = (sample_key(a), sample_key(b));
+        if let Some(&known) = self.sweeps.borrow().get(&key) {
+            return known;
+        }
+        let answer = self.samples(a, b).find_map(|(q, table)| self.check(&q, table));
+        self.sweeps.borrow_mut().insert(key, answer);
+        answer
     }
 
-    /// Colliding samples over the whole motion, every sample of every move counted: the figure
-    /// that must be 0.
-    pub(crate) fn colliding_poses(&self, waypoints: &[Waypoint]) -> usize {
-        waypoints
-            .windows(2)
-            .map(|w| {
-                self.samples(&w[0].pose, &w[1].pose)
+    /// Colliding samples over the whole motion, every sample of every move counted (straight
+    /// moves at their solved samples): the figure that must be 0.
+    pub(crate) fn colliding_poses(&self, plan: &Plan) -> usize {
+        (1..plan.waypoints.len())
+            .map(|k| match plan.line_to(k) {
+                Some(line) => line.q.iter().filter(|q| self.check(q, line.table).is_some()).count(),
+                None => self
+                    .samples(&plan.waypoints[k - 1].pose, &plan.waypoints[k].pose)
                     .filter(|(q, table)| self.check(q, *table).is_some())
-                    .count()
+                    .count(),
             })
             .sum()
     }
