@@ -24,6 +24,10 @@ const STAGING_POSES: usize = 24;
 /// singularity a shorter way out may exist where the full one does not.
 const RETRACT_SHARES: [f64; 3] = [1.0, 1.0 / 3.0, 1.0 / 10.0];
 
+/// Shares of the clearance tried for the plunge when no way in is clear from the usual retract:
+/// with the needle in the cut plane it may slide in along its slit from farther out.
+const THROUGH_SHARES: [f64; 2] = [2.5, 4.0];
+
 /// The motion as it is built: waypoints and the straight moves they name.
 #[derive(Default)]
 struct Motion {
@@ -64,13 +68,18 @@ impl Planner<'_> {
         Line { from, to, from_axis, to_axis, from_goal, to_goal }
     }
 
-    /// The feasible pose of the same branch on the needle axis behind the tip, and the straight
-    /// move out to it.
-    fn retract(&self, target: &CutTarget, c: &Candidate) -> Result<(Pose, LinearMove), Infeasible> {
+    /// The feasible pose of the same branch on the needle axis behind the tip, the first of
+    /// `shares` of the clearance that has one, and the straight move out to it.
+    fn retract(
+        &self,
+        target: &CutTarget,
+        c: &Candidate,
+        shares: &[f64],
+    ) -> Result<(Pose, LinearMove), Infeasible> {
         let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
         let goal = self.target_at(target, c.angle).1;
         let mut first = None;
-        for share in RETRACT_SHARES {
+        for &share in shares {
             let out = tip - axis * (self.options.clearance * share);
             let attempt = self.pose(&out, &axis, c.branch, c.angle).and_then(|q| {
                 let pose = Pose { q, table: c.pose.table };
@@ -229,7 +238,7 @@ impl Planner<'_> {
                 back.push((*entry, arrived.reversed()));
                 return back;
             }
-            if let Ok((out, line)) = self.retract(&targets[i], &c) {
+            if let Ok((out, line)) = self.retract(&targets[i], &c, &RETRACT_SHARES) {
                 back.push((Waypoint::joint(out, WaypointKind::Retract, Some(i), Some(c.branch)), line));
                 return back;
             }
@@ -337,18 +346,25 @@ impl Planner<'_> {
             // Reconnect: out of the material (if in it), travel outside, plunge.
             let (way_out, from_lift) = self.leave(targets, &run, entry, &motion, lift_normal);
             let from = way_out.last().map_or_else(|| motion.last(), |(w, _)| *w);
-            // After a target with no way in from here, its neighbours get the cheaper routes only:
-            // the staging poses, tried for every one of them, were most of a plan's time and
-            // rarely found a way the first target's search had not.
+            // After a target with no way in from here, its neighbours get the cheaper search only
+            // (no staging poses, no fallback candidates): tried for every one of them, these were
+            // most of a plan's time and rarely found a way the first target's search had not.
             let staging = blocked_from != Some(from.pose);
             let mut first_reason = None;
-            for c in options.iter().take(FALLBACK_CANDIDATES) {
-                let attempt = self.retract(target, c).and_then(|(p, out)| {
-                    let plunge_from = Waypoint::joint(p, WaypointKind::Retract, Some(i), Some(c.branch));
-                    let to_lift = self.lifted(target, c, &self.lift_direction(lift_normal, c.angle));
-                    self.travel(&from, from_lift, &plunge_from, to_lift, home, staging)
-                        .map(|route| (plunge_from, route, out.reversed()))
-                });
+            // In a blocked streak only the programme's pick is tried.
+            for c in options.iter().take(if staging { FALLBACK_CANDIDATES } else { 1 }) {
+                let way_in = |shares: &[f64]| {
+                    self.retract(target, c, shares).and_then(|(p, out)| {
+                        let plunge_from = Waypoint::joint(p, WaypointKind::Retract, Some(i), Some(c.branch));
+                        let to_lift = self.lifted(target, c, &self.lift_direction(lift_normal, c.angle));
+                        self.travel(&from, from_lift, &plunge_from, to_lift, home, staging)
+                            .map(|route| (plunge_from, route, out.reversed()))
+                    })
+                };
+                // A needle lying in the cut plane may enter through material along its slit: from
+                // farther out, a way in may exist where none does from the usual retract.
+                let attempt =
+                    way_in(&RETRACT_SHARES).or_else(|first| way_in(&THROUGH_SHARES).map_err(|_| first));
                 match attempt {
                     Ok((plunge_from, route, plunge)) => {
                         for (w, line) in &way_out {

@@ -4,15 +4,15 @@
 //! move on the branch its ends were planned on, at samples halved until no robot point moves more
 //! than `max_linear_step` between two (the bound `Σ |Δq_j|·r_j` of the sweep). A move that
 //! cannot stay on its branch is refused with its reason: out of reach or range, through the wrist
-//! singularity ([`SINGULAR_MARGIN`]), or a jump of the joints ([`MAX_JOINT_JUMP`], or halving that
-//! never closes the gap).
+//! singularity ([`SINGULAR_MARGIN`]), a jump of the joints ([`MAX_JOINT_JUMP`], or halving that
+//! never closes the gap), or (tilted needles) out of the allowed cone of the desired direction.
 
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
 use super::{Planner, Pose};
 use crate::robot::analytic::{first_out_of_range, NeedleSolver};
 use crate::robot::dh::Joints;
-use crate::robot::feasibility::{sweep_intervals, Infeasible, SINGULAR_MARGIN};
+use crate::robot::feasibility::{sweep_intervals, Infeasible, MIN_TILT, SINGULAR_MARGIN};
 use crate::robot::motion::segment_time;
 
 /// Largest change of any joint between two samples of a straight move, radians (5°).
@@ -112,6 +112,12 @@ impl Planner<'_> {
     fn line_pose(&self, line: &Line, s: f64, branch: usize) -> Result<Joints, Infeasible> {
         let robot = self.robot();
         let (tip, axis) = line.at(s);
+        // Two needles tilted inside their targets' cones, turned uniformly, can leave the cone of
+        // the desired direction between them (around a corner of the loop).
+        let cone = self.options.feasibility.max_tilt.max(MIN_TILT);
+        if axis.dot(&line.goal(s)).clamp(-1.0, 1.0).acos() > cone {
+            return Err(Infeasible::Tilt);
+        }
         let q = NeedleSolver::new(&robot.chain, robot.tool_length, &tip, &axis, 0.0)
             .branch(branch)
             .ok_or(Infeasible::Reach)?;
