@@ -1,6 +1,7 @@
 //! The robot's motion checked from the outside: every executed cut target in `joints.csv` is put
 //! through an independent forward kinematics (rs-opw-kinematics' IRB 120) and compared with the
-//! target and needle direction of `path.csv`.
+//! target and needle direction of `path.csv`, and every sample of `motion.csv` with its tip, the
+//! straight cuts between the targets included.
 
 mod common;
 
@@ -26,6 +27,21 @@ fn get<'a>(csv: &'a Csv, row: &'a [String], name: &str) -> &'a str {
 
 fn num(csv: &Csv, row: &[String], name: &str) -> f64 {
     get(csv, row, name).parse().unwrap_or_else(|_| panic!("{name} is not a number"))
+}
+
+/// The needle tip and axis at `q` by the independent kinematics: a needle of `tool` metres along
+/// the flange z axis.
+fn needle(opw: &OPWKinematics, q: &[f64; 6], tool: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let flange = opw.forward(q);
+    // The flange z axis from the quaternion: the needle.
+    let r = flange.rotation;
+    let axis = Vector3::new(
+        2.0 * (r.x * r.z + r.w * r.y),
+        2.0 * (r.y * r.z - r.w * r.x),
+        1.0 - 2.0 * (r.x * r.x + r.y * r.y),
+    );
+    let t = flange.translation;
+    (Vector3::new(t.x, t.y, t.z) + axis * tool, axis)
 }
 
 /// `eval --placement fixed --export` of `objects` into a fresh folder: the folder (metrics) and
@@ -60,16 +76,7 @@ fn every_executed_cut_target_passes_an_independent_forward_kinematics() {
                 continue;
             }
             let q: [f64; 6] = std::array::from_fn(|i| num(&joints, row, &format!("q{}", i + 1)));
-            let flange = opw.forward(&q);
-            // The flange z axis from the quaternion: the needle.
-            let r = flange.rotation;
-            let axis = Vector3::new(
-                2.0 * (r.x * r.z + r.w * r.y),
-                2.0 * (r.y * r.z - r.w * r.x),
-                1.0 - 2.0 * (r.x * r.x + r.y * r.y),
-            );
-            let t = flange.translation;
-            let tip = Vector3::new(t.x, t.y, t.z) + axis * tool;
+            let (tip, axis) = needle(&opw, &q, tool);
             let k: usize = get(&joints, row, "cut_target").parse().expect("an index");
             let target = cut_rows[k];
             let goal = Point3::new(num(&path, target, "x"), num(&path, target, "y"), num(&path, target, "z"));
@@ -134,17 +141,7 @@ fn the_sampled_motion_cuts_straight_between_the_targets_and_ends_at_home() {
         .expect("cutsim runs");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let opw = OPWKinematics::new(Parameters::irb120_3_58());
-    let tip_of = |q: &[f64; 6]| {
-        let flange = opw.forward(q);
-        let r = flange.rotation;
-        let axis = Vector3::new(
-            2.0 * (r.x * r.z + r.w * r.y),
-            2.0 * (r.y * r.z - r.w * r.x),
-            1.0 - 2.0 * (r.x * r.x + r.y * r.y),
-        );
-        let t = flange.translation;
-        Vector3::new(t.x, t.y, t.z) + axis * 0.15
-    };
+    let tip_of = |q: &[f64; 6]| needle(&opw, q, 0.15).0;
     let rows = common::rows(dir.path());
     for name in ["cone", "bunny"] {
         let motion = read_csv(&export.join(format!("{name}.motion.csv")));

@@ -60,7 +60,7 @@ impl Capsule {
 /// (joints `1..=frame` move it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PosedCapsule {
-    /// Index into [`Robot::capsules`], or `robot.capsules.len()` for the needle shaft.
+    /// Index into [`Robot::capsules`], or `robot.capsules.len()` for the needle.
     pub link: usize,
     pub frame: usize,
     pub capsule: Capsule,

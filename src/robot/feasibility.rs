@@ -14,7 +14,7 @@ use super::Robot;
 use nalgebra::{Point3, Vector3};
 use std::fmt;
 
-/// Name of the needle shaft in reasons (`collision:needle`).
+/// Name of the needle in reasons (`collision:needle`).
 pub const NEEDLE: &str = "needle";
 
 /// The first reason a pose is not executable.
@@ -326,7 +326,7 @@ fn first_feasible_pose(
     open.into_iter().find(|(_, _, near)| !near.iter().any(touches)).map(|(index, q, _)| (index, q))
 }
 
-/// For each joint, a bound on the distance of any point it moves (link capsules, needle shaft and
+/// For each joint, a bound on the distance of any point it moves (link capsules, the needle and
 /// tip) from its axis: from a point on the axis (the origin of the frame carrying it) through the
 /// link offsets to the capsule's frame (triangle inequality; the joint's own `d` runs along its
 /// axis and adds nothing), plus the capsule's farthest end and its radius.

@@ -91,7 +91,7 @@ impl Robot {
         ToolPose { tip: frames.tool_tip(self.tool_length), axis: Some(frames.tool_axis()) }
     }
 
-    /// Link capsules (and optionally the needle shaft) posed by `frames`.
+    /// Link capsules (and optionally the needle, flange to tip) posed by `frames`.
     pub fn posed_capsules<'a>(
         &'a self,
         frames: &'a Frames,

@@ -455,7 +455,7 @@ mod tests {
         let cell = Cell { robot: &robot, solid: &solid, centre: Point3::new(-0.6, 0.0, 0.3), yaw: 0.0 };
         let to_cell = cell.isometry(0.0).inverse();
         let planner = Planner::new(cell, PlanOptions::default());
-        let mut bent = 0;
+        let (mut bent, mut cut, mut access) = (0, 0, 0);
         let mut rng = crate::rng::SplitMix64::new(5);
         for _ in 0..20_000 {
             let tip = Point3::new(rng.range(0.15, 0.5), rng.range(-0.3, 0.3), rng.range(0.05, 0.6));
@@ -469,11 +469,13 @@ mod tests {
             bent += 1;
             let plan = planner.plan(&[target], &HOME, &Vector3::z());
             match plan.outcomes[0] {
-                Ok(_) | Err(Infeasible::Access(_)) => {}
+                Ok(_) => cut += 1,
+                Err(Infeasible::Access(_)) => access += 1,
                 Err(reason) => panic!("a target with {} feasible poses skipped as {reason}", found.len()),
             }
             assert_eq!(plan.waypoints.last().map(|w| w.kind), Some(WaypointKind::Home));
         }
+        println!("{bent} targets with the wrist bent to 118–120°: {cut} cut, {access} skipped for access");
         assert!(bent >= 5, "only {bent} targets with the wrist bent to 118–120°");
     }
 }

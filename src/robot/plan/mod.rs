@@ -1,12 +1,12 @@
 //! Planning a cut the robot can really do. Every cut target gets its feasible poses from the
 //! closed form (8 branches, and with a turntable every table angle): exact needle direction, joints
-//! in range, no link or needle shaft in the object. Dynamic programming along each loop picks one
-//! pose per target for the least motion time, a branch or angle change costing a reconnect. The
-//! motion is then built: adjacent targets are joined by a straight cut ([`linear`], solved in
-//! closed form at samples no robot point moves more than 1 mm between); otherwise the needle
-//! retracts straight along its axis, travels outside in joint space (swept so that no robot point
-//! moves more than 2 mm between checks; lifted if the direct move hits), and plunges straight
-//! again. A target without a feasible pose is skipped with its reason, one without a clear way in
+//! in range, no link in the object and the needle in it only in the slit. Dynamic programming
+//! along each loop picks one pose per target for the least motion time, a branch or angle change
+//! costing a reconnect. The motion is then built: adjacent targets are joined by a straight cut
+//! ([`linear`], solved in closed form at samples no robot point moves more than 1 mm between);
+//! otherwise the needle retracts straight along its axis, travels outside in joint space (swept
+//! so that no robot point moves more than 2 mm between checks; lifted if the direct move hits),
+//! and plunges straight again. A target without a feasible pose is skipped with its reason, one without a clear way in
 //! or out as `access`. Nothing is ever reached by driving through the object or by giving up the
 //! direction.
 

@@ -131,7 +131,7 @@ impl Planner<'_> {
             .sum()
     }
 
-    /// True when a link or the needle shaft touches the object (or the floor) at `pose`.
+    /// True when a link or the needle (off the slit) touches the object, or the floor, at `pose`.
     pub(crate) fn pose_collides(&self, pose: &Pose) -> bool {
         self.check(&pose.q, pose.table).is_some()
     }
