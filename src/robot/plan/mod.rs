@@ -19,7 +19,7 @@ pub(crate) use linear::{Line, LinearMove};
 use std::cell::RefCell;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::analytic::{NeedleSolver, BRANCHES};
 use super::collision::Collider;
@@ -261,11 +261,9 @@ pub(crate) struct Planner<'a> {
     solids: Vec<Collider>,
     radii: Joints,
     /// Collision answers by joints and table angle (bit patterns), see [`Planner::check`].
-    /// std's SipHash: FxHash sent nearby joint vectors (the samples of a straight move) to few
-    /// buckets, and key comparisons took two thirds of a plan.
-    memo: RefCell<HashMap<SampleKey, Option<Infeasible>>>,
+    memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
     /// Answers of [`Planner::sweep`] by the poses at both ends.
-    sweeps: RefCell<HashMap<(SampleKey, SampleKey), Option<Infeasible>>>,
+    sweeps: RefCell<FxHashMap<(SampleKey, SampleKey), Option<Infeasible>>>,
 }
 
 /// Azimuths per ring of tilted needle directions tried inside the allowed cone.
