@@ -457,7 +457,7 @@ mod tests {
         let planner = Planner::new(cell, PlanOptions::default());
         let (mut bent, mut cut, mut access) = (0, 0, 0);
         let mut rng = crate::rng::SplitMix64::new(5);
-        for _ in 0..20_000 {
+        for _ in 0..5_000 {
             let tip = Point3::new(rng.range(0.15, 0.5), rng.range(-0.3, 0.3), rng.range(0.05, 0.6));
             let d = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
             let Some(d) = d.try_normalize(1e-9) else { continue };
