@@ -19,6 +19,13 @@ pub enum MeshError {
     /// Bigger than the input cap, refused before reading.
     #[error("the file is {megabytes} MB, over the input cap of {limit} MB; raise it with --max-input-mb")]
     TooLarge { megabytes: u64, limit: u64 },
+    /// A glTF buffer URI cutsim will not follow: absolute, with a scheme, leading out of the glTF's
+    /// folder, or naming something that is not a regular file there.
+    #[error("glTF buffer URI '{uri}' {reason}; a glTF may read only regular files in its own folder (relative URIs) and data: URIs: move the buffer beside the .gltf or pack the file into a .glb")]
+    BufferUri { uri: String, reason: String },
+    /// The glTF file and the external buffers it needs are together over the input cap.
+    #[error("the glTF and its buffer files are {megabytes} MB, over the input cap of {limit} MB; raise it with --max-input-mb")]
+    BuffersTooLarge { megabytes: u64, limit: u64 },
     /// Read as OBJ (nothing in it says another format), but it is not OBJ text.
     #[error(
         "not an OBJ file ({reason}); cutsim reads OBJ, STL, PLY, OFF and glTF/GLB, told apart by their content"

@@ -19,13 +19,18 @@ pub const DEFAULT_MAX_INPUT_MB: u64 = 2048;
 /// Reads the mesh file at `path`, refusing files over `max_input_mb` megabytes (10⁶ bytes).
 pub fn read_mesh(path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
     let bytes = read_capped(path, max_input_mb)?;
-    parse_bytes(&bytes, path)
+    parse_capped(&bytes, path, max_input_mb)
 }
 
 /// Parses bytes held in memory; `path` gives the extension (for content that does not settle the
-/// format) and the folder of a glTF's external buffers.
+/// format) and the folder of a glTF's external buffers, which count towards the default cap.
 pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
-    let mesh = parse(bytes, detect(bytes, path), path)?;
+    parse_capped(bytes, path, DEFAULT_MAX_INPUT_MB)
+}
+
+/// [`parse_bytes`] with the input cap that `bytes` and a glTF's buffer files share.
+fn parse_capped(bytes: &[u8], path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
+    let mesh = parse(bytes, detect(bytes, path), path, max_input_mb)?;
     check_raw(&mesh)?;
     Ok(mesh)
 }
@@ -99,7 +104,7 @@ fn read_capped_from_start(mut file: &std::fs::File, length: usize, limit: u64) -
 }
 
 /// What a file that is not regular is, for the message.
-fn kind_of(file_type: &std::fs::FileType) -> &'static str {
+pub(crate) fn kind_of(file_type: &std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;

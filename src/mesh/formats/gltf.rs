@@ -22,8 +22,9 @@ use crate::mesh::{Mesh, MeshError};
 
 const DRACO: &str = "KHR_draco_mesh_compression";
 
-/// Parses glTF JSON or GLB bytes; `path` locates external buffer files.
-pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
+/// Parses glTF JSON or GLB bytes; `path` locates external buffer files, which share the cap of
+/// `max_input_mb` with `bytes`.
+pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| malformed(Format::Gltf, e.to_string()))?;
     // Draco first: validation only calls it an unsupported extension.
@@ -31,24 +32,6 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
         return Err(draco());
     }
     validate(gltf.document.as_json())?;
-    let buffers = gltf
-        .buffers()
-        .map(|buffer| {
-            let data = buffer_data(&buffer, gltf.blob.as_deref(), path)?;
-            if data.len() < buffer.length() {
-                return Err(malformed(
-                    Format::Gltf,
-                    format!(
-                        "buffer {} holds {} of its {} bytes",
-                        buffer.index(),
-                        data.len(),
-                        buffer.length()
-                    ),
-                ));
-            }
-            Ok(data)
-        })
-        .collect::<Result<Vec<Cow<[u8]>>, MeshError>>()?;
 
     let nodes = gltf.nodes().count();
     let roots: Vec<gltf::Node> = match gltf.default_scene().or_else(|| gltf.scenes().next()) {
@@ -59,7 +42,8 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
             gltf.nodes().filter(|n| !is_child[n.index()]).collect()
         }
     };
-    let mut mesh = Mesh::default();
+    // The mesh instances with their world transforms, in the order they are appended.
+    let mut instances: Vec<(gltf::Mesh, Matrix4<f64>)> = Vec::new();
     let mut visited = vec![false; nodes];
     let mut stack: Vec<(gltf::Node, Matrix4<f64>)> =
         roots.into_iter().map(|n| (n, Matrix4::identity())).collect();
@@ -73,13 +57,227 @@ pub(crate) fn parse_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
         let local = node.transform().matrix();
         let world = parent * Matrix4::from_fn(|r, c| f64::from(local[c][r]));
         if let Some(instance) = node.mesh() {
-            for primitive in instance.primitives() {
-                append_primitive(&mut mesh, &instance, &primitive, &world, &buffers)?;
-            }
+            instances.push((instance, world));
         }
         stack.extend(node.children().map(|child| (child, world)));
     }
+    let buffers = buffers_needed(&gltf, &instances, path, bytes.len(), max_input_mb)?;
+    let mut mesh = Mesh::default();
+    for (instance, world) in &instances {
+        for primitive in instance.primitives() {
+            append_primitive(&mut mesh, instance, &primitive, world, &buffers)?;
+        }
+    }
     Ok(mesh)
+}
+
+/// The bytes of every buffer that a read accessor (POSITION, indices, their sparse parts) of an
+/// instanced mesh needs; the others stay empty and are never opened, so that a buffer naming a
+/// FIFO or a huge file costs nothing unless it is used. External files are opened and measured
+/// first, and refused together if they and the glTF (`file_bytes`) pass the cap.
+fn buffers_needed<'a>(
+    gltf: &'a gltf::Gltf,
+    instances: &[(gltf::Mesh, Matrix4<f64>)],
+    path: &Path,
+    file_bytes: usize,
+    max_input_mb: u64,
+) -> Result<Vec<Cow<'a, [u8]>>, MeshError> {
+    let mut needed = vec![false; gltf.buffers().count()];
+    let mut need = |view: Option<gltf::buffer::View>| {
+        if let Some(view) = view {
+            needed[view.buffer().index()] = true;
+        }
+    };
+    for primitive in instances.iter().flat_map(|(instance, _)| instance.primitives()) {
+        for accessor in primitive.get(&gltf::Semantic::Positions).into_iter().chain(primitive.indices()) {
+            need(accessor.view());
+            if let Some(sparse) = accessor.sparse() {
+                need(Some(sparse.indices().view()));
+                need(Some(sparse.values().view()));
+            }
+        }
+    }
+    let folder = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    // Every needed external file, opened and measured before any is read.
+    let mut files: Vec<Option<(std::fs::File, u64)>> = Vec::with_capacity(needed.len());
+    for buffer in gltf.buffers() {
+        files.push(match buffer.source() {
+            gltf::buffer::Source::Uri(uri) if needed[buffer.index()] && !uri.starts_with("data:") => {
+                Some(open_buffer_file(folder, uri)?)
+            }
+            _ => None,
+        });
+    }
+    let limit = max_input_mb.saturating_mul(1_000_000);
+    let external = files.iter().flatten().fold(0u64, |sum, (_, length)| sum.saturating_add(*length));
+    let total = external.saturating_add(file_bytes as u64);
+    if total > limit {
+        return Err(MeshError::BuffersTooLarge { megabytes: total.div_ceil(1_000_000), limit: max_input_mb });
+    }
+    // The buffers themselves, and what parsing holds per byte of them (as for the file's bytes).
+    crate::mesh::buffer::headroom(
+        usize::try_from(external).unwrap_or(usize::MAX).saturating_mul(6),
+        "glTF buffers",
+    )?;
+    let mut left = limit - file_bytes as u64;
+    gltf.buffers()
+        .zip(files)
+        .map(|(buffer, file)| {
+            if !needed[buffer.index()] {
+                return Ok(Cow::Borrowed(&[][..]));
+            }
+            let data = match file {
+                Some((file, length)) => {
+                    let data = read_buffer_file(file, length, left).map_err(|e| MeshError::Unreadable {
+                        reason: format!("its buffer {} cannot be read ({e})", buffer.index()),
+                    })?;
+                    // A file that grew since it was measured still stops at the cap.
+                    if data.len() as u64 > left {
+                        return Err(MeshError::BuffersTooLarge {
+                            megabytes: (limit + 1).div_ceil(1_000_000),
+                            limit: max_input_mb,
+                        });
+                    }
+                    left -= data.len() as u64;
+                    Cow::Owned(data)
+                }
+                None => buffer_data(&buffer, gltf.blob.as_deref())?,
+            };
+            if data.len() < buffer.length() {
+                return Err(malformed(
+                    Format::Gltf,
+                    format!(
+                        "buffer {} holds {} of its {} bytes",
+                        buffer.index(),
+                        data.len(),
+                        buffer.length()
+                    ),
+                ));
+            }
+            Ok(data)
+        })
+        .collect()
+}
+
+/// At most `left + 1` bytes of an opened buffer file that measured `length`.
+fn read_buffer_file(file: std::fs::File, length: u64, left: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut data = Vec::with_capacity(usize::try_from(length.min(left)).unwrap_or(0));
+    file.take(left.saturating_add(1)).read_to_end(&mut data)?;
+    Ok(data)
+}
+
+/// The longest part of a URI that messages quote.
+const URI_SHOWN: usize = 120;
+
+/// Opens the buffer file that relative `uri` names inside `folder`, and its length: the URI is
+/// percent-decoded, may not be absolute, carry a scheme or climb out of the folder (lexically,
+/// or through a symbolic link: the canonical path must stay under the canonical folder), and
+/// must name a regular file, checked before opening and again on the opened handle (opened
+/// without following a last link, and without blocking).
+fn open_buffer_file(folder: &Path, uri: &str) -> Result<(std::fs::File, u64), MeshError> {
+    let refuse = |reason: &str| {
+        let mut shown: String = uri.chars().take(URI_SHOWN).collect();
+        if shown.len() < uri.len() {
+            shown.push('…');
+        }
+        MeshError::BufferUri { uri: shown, reason: reason.to_string() }
+    };
+    // RFC 3986: a scheme is a letter, then letters, digits, '+', '-' or '.', then ':'.
+    let scheme = uri.split_once(':').is_some_and(|(head, _)| {
+        head.starts_with(|c: char| c.is_ascii_alphabetic())
+            && head.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
+    });
+    if scheme {
+        return Err(refuse("has a scheme; only relative paths and data: URIs are read"));
+    }
+    let decoded = percent_decode(uri).ok_or_else(|| refuse("has a '%' not followed by two hex digits"))?;
+    if decoded.first().is_some_and(|&b| b == b'/' || b == b'\\') {
+        return Err(refuse("is an absolute path"));
+    }
+    if decoded.contains(&0) {
+        return Err(refuse("contains a NUL byte"));
+    }
+    let mut depth = 0usize;
+    for segment in decoded.split(|&b| b == b'/') {
+        match segment {
+            b"" | b"." => {}
+            b".." => depth = depth.checked_sub(1).ok_or_else(|| refuse("leads out of the glTF's folder"))?,
+            _ => depth += 1,
+        }
+    }
+    if depth == 0 {
+        return Err(refuse("names no file"));
+    }
+    let relative = relative_path(decoded).ok_or_else(|| refuse("is not UTF-8"))?;
+    let root = folder
+        .canonicalize()
+        .map_err(|e| refuse(&format!("cannot be resolved: the glTF's folder {} ({e})", folder.display())))?;
+    let target = root.join(relative).canonicalize().map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => refuse("names a file that does not exist"),
+        _ => refuse(&format!("cannot be resolved ({e})")),
+    })?;
+    if !target.starts_with(&root) {
+        return Err(refuse("leads out of the glTF's folder through a symbolic link"));
+    }
+    let not_regular = |kind: &str| refuse(&format!("is not a regular file (it is a {kind})"));
+    let metadata = std::fs::metadata(&target).map_err(|e| refuse(&format!("cannot be read ({e})")))?;
+    if !metadata.is_file() {
+        return Err(not_regular(crate::mesh::load::kind_of(&metadata.file_type())));
+    }
+    let file = open_no_follow(&target).map_err(|e| refuse(&format!("cannot be opened ({e})")))?;
+    let metadata = file.metadata().map_err(|e| refuse(&format!("cannot be read ({e})")))?;
+    if !metadata.is_file() {
+        return Err(not_regular(crate::mesh::load::kind_of(&metadata.file_type())));
+    }
+    Ok((file, metadata.len()))
+}
+
+#[cfg(unix)]
+fn open_no_follow(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK).open(path)
+}
+
+#[cfg(not(unix))]
+fn open_no_follow(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::File::open(path)
+}
+
+#[cfg(unix)]
+fn relative_path(decoded: Vec<u8>) -> Option<std::path::PathBuf> {
+    use std::os::unix::ffi::OsStringExt;
+    Some(std::ffi::OsString::from_vec(decoded).into())
+}
+
+#[cfg(not(unix))]
+fn relative_path(decoded: Vec<u8>) -> Option<std::path::PathBuf> {
+    String::from_utf8(decoded).ok().map(Into::into)
+}
+
+/// `uri` with each `%XX` turned into its byte, or `None` at a `%` without two hex digits.
+fn percent_decode(uri: &str) -> Option<Vec<u8>> {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes.get(i + 1..i + 3)?;
+            let text = std::str::from_utf8(hex).ok()?;
+            if !text.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return None;
+            }
+            out.push(u8::from_str_radix(text, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    Some(out)
 }
 
 /// The `gltf` crate's validation, after the one check it assumes: its POSITION rule indexes the
@@ -117,30 +315,21 @@ fn draco() -> MeshError {
     }
 }
 
-/// The bytes of one buffer: the GLB's binary chunk, a `data:` URI, or a file beside `path`.
-fn buffer_data<'a>(
-    buffer: &gltf::Buffer,
-    blob: Option<&'a [u8]>,
-    path: &Path,
-) -> Result<Cow<'a, [u8]>, MeshError> {
+/// The bytes of one buffer held in the file itself: the GLB's binary chunk or a `data:` URI.
+fn buffer_data<'a>(buffer: &gltf::Buffer, blob: Option<&'a [u8]>) -> Result<Cow<'a, [u8]>, MeshError> {
     match buffer.source() {
         gltf::buffer::Source::Bin => blob
             .map(Cow::Borrowed)
             .ok_or_else(|| malformed(Format::Gltf, "a buffer refers to a GLB binary chunk that is missing")),
-        gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+        gltf::buffer::Source::Uri(uri) => {
             let data = uri
-                .split_once(";base64,")
+                .strip_prefix("data:")
+                .and_then(|u| u.split_once(";base64,"))
                 .map(|(_, d)| d)
                 .ok_or_else(|| malformed(Format::Gltf, "a data: URI buffer is not base64"))?;
             decode_base64(data)
                 .map(Cow::Owned)
                 .map_err(|e| malformed(Format::Gltf, format!("a data: URI buffer is not base64 ({e})")))
-        }
-        gltf::buffer::Source::Uri(uri) => {
-            let file = path.parent().unwrap_or(Path::new(".")).join(uri);
-            std::fs::read(&file).map(Cow::Owned).map_err(|e| MeshError::Unreadable {
-                reason: format!("its buffer file {} cannot be read ({e})", file.display()),
-            })
         }
     }
 }
@@ -186,6 +375,9 @@ fn append_primitive(
         });
     }
     readable(&positions).map_err(|why| malformed(Format::Gltf, format!("{}: POSITION {why}", name())))?;
+    // An accessor without a buffer view is `count` zeros (before its sparse values): what it
+    // costs is not bounded by the file's size, so it is asked for.
+    crate::mesh::buffer::headroom(positions.count().saturating_mul(24), "glTF positions")?;
     match packed(&positions, buffers) {
         Some(bytes) => mesh.positions.par_extend(
             bytes.par_chunks_exact(12).map(|c| to_world(std::array::from_fn(|k| f32_at(c, 4 * k)))),
@@ -278,8 +470,10 @@ fn packed<'a>(accessor: &gltf::Accessor, buffers: &'a [Cow<[u8]>]) -> Option<&'a
     buffers.get(view.buffer().index())?.get(start..start.checked_add(length)?)
 }
 
-/// Refuses an element stride shorter than the element, in the accessor's view or its sparse views,
-/// which the `gltf` reader would panic on (it slices each element at the stride).
+/// Refuses what the `gltf` reader would panic on, or do wrapping arithmetic on: an element stride
+/// shorter than the element (it slices each element at the stride), a count of 0 (it computes
+/// `offset + stride·(count − 1) + size` unchecked), spans past `usize`, and more elements than
+/// its u32 counter holds; in the accessor's view and in its sparse views.
 fn readable(accessor: &gltf::Accessor) -> Result<(), String> {
     let narrow = |view: Option<gltf::buffer::View>, size: usize| match view
         .and_then(|v| v.stride().map(|stride| (v.index(), stride)))
@@ -289,10 +483,32 @@ fn readable(accessor: &gltf::Accessor) -> Result<(), String> {
         }
         _ => Ok(()),
     };
+    let span = |view: gltf::buffer::View, offset: usize, count: usize, size: usize| {
+        let stride = view.stride().unwrap_or(size);
+        let end = stride.checked_mul(count - 1).and_then(|s| s.checked_add(offset)?.checked_add(size));
+        match (end, view.offset().checked_add(view.length())) {
+            (Some(_), Some(_)) => Ok(()),
+            _ => Err(format!("spans more bytes than can be addressed in buffer view {}", view.index())),
+        }
+    };
+    let count = accessor.count();
+    if count == 0 || u32::try_from(count).is_err() {
+        return Err(format!("has count {count}, outside 1..=4294967295"));
+    }
     narrow(accessor.view(), accessor.size())?;
+    if let Some(view) = accessor.view() {
+        span(view, accessor.offset(), count, accessor.size())?;
+    }
     if let Some(sparse) = accessor.sparse() {
-        narrow(Some(sparse.indices().view()), sparse.indices().index_type().size())?;
-        narrow(Some(sparse.values().view()), accessor.size())?;
+        let (indices, values) = (sparse.indices(), sparse.values());
+        narrow(Some(indices.view()), indices.index_type().size())?;
+        narrow(Some(values.view()), accessor.size())?;
+        let sparse_count = sparse.count();
+        if sparse_count == 0 {
+            return Err("has a sparse count of 0".to_string());
+        }
+        span(indices.view(), indices.offset(), sparse_count, indices.index_type().size())?;
+        span(values.view(), values.offset(), sparse_count, accessor.size())?;
     }
     Ok(())
 }

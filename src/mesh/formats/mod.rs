@@ -82,8 +82,9 @@ pub(crate) fn from_extension(path: &Path) -> Option<Format> {
     })
 }
 
-/// Reads `bytes` as `format`. `path` locates a glTF's external buffers.
-pub(crate) fn parse(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, MeshError> {
+/// Reads `bytes` as `format`. `path` locates a glTF's external buffers, which share the cap of
+/// `max_input_mb` with `bytes`.
+pub(crate) fn parse(bytes: &[u8], format: Format, path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
     // Parsing holds up to this many bytes per file byte besides the file (measured on the
     // 327,680-triangle icosphere: 3.9 for GLB, whose f32 positions become f64, 1.55 for OBJ, at
     // most 1.7 for the rest), with a margin.
@@ -94,7 +95,7 @@ pub(crate) fn parse(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, M
         Format::Stl => stl::parse_stl(bytes),
         Format::Ply => ply::parse_ply(bytes),
         Format::Off => off::parse_off(bytes),
-        Format::Gltf => gltf::parse_gltf(bytes, path),
+        Format::Gltf => gltf::parse_gltf(bytes, path, max_input_mb),
     }
 }
 

@@ -474,6 +474,44 @@ fn gltf_hostile_field_values_are_errors_not_panics() {
     }
 }
 
+/// The fields the `gltf` reader does unchecked arithmetic on (`offset + stride·(count − 1) +
+/// size`): an index accessor of count 0 with a stride (the hostile case that overflowed), counts
+/// and offsets past `usize` and a sparse count of 0. Each is an error before the reader runs; the
+/// crate is built with overflow checks in every profile (Cargo.toml), so a wrap would panic here.
+#[test]
+fn gltf_accessor_fields_the_reader_computes_with_are_checked_first() {
+    let (json, bin) = glb_parts(&write::glb(&cube(), None));
+    let cases: [(&str, usize, &str, serde_json::Value); 5] = [
+        ("accessors", 1, "count", 0.into()),
+        ("accessors", 0, "count", 0.into()),
+        ("accessors", 1, "count", (1u64 << 62).into()),
+        ("accessors", 0, "byteOffset", u64::MAX.into()),
+        ("bufferViews", 1, "byteOffset", u64::MAX.into()),
+    ];
+    for (list, index, field, value) in cases {
+        for stride in [None, Some(95)] {
+            let mut hostile = json.clone();
+            hostile[list][index][field] = value.clone();
+            if let Some(stride) = stride {
+                hostile["bufferViews"][1]["byteStride"] = stride.into();
+            }
+            let bytes = glb_from(&hostile, &bin);
+            let read = std::panic::catch_unwind(|| parse_bytes(&bytes, Path::new("hostile.glb")));
+            let read = read
+                .unwrap_or_else(|_| panic!("{list}[{index}].{field} = {value}, stride {stride:?} panicked"));
+            assert!(read.is_err(), "{list}[{index}].{field} = {value}, stride {stride:?}");
+        }
+    }
+    let mut sparse = json.clone();
+    sparse["accessors"][0]["sparse"] = serde_json::json!({
+        "count": 0,
+        "indices": { "bufferView": 1, "componentType": 5125 },
+        "values": { "bufferView": 0 }
+    });
+    let read = std::panic::catch_unwind(|| parse_bytes(&glb_from(&sparse, &bin), Path::new("s.glb")));
+    assert!(read.expect("no panic").is_err());
+}
+
 /// Every format's cube with one to four bytes replaced, inserted or removed, or cut short, 4,000
 /// times per file: each is read and prepared, or refused, and nothing panics. The bytes are
 /// those that matter to the readers (digits, signs, line ends, comment and separator bytes,
