@@ -4,6 +4,8 @@
 //! floats in Rust's shortest round-trip form (`1e-12`, `0.1`, `0.0` for `-0.0`), never rounded.
 //! Empty text (no error, no warnings) is [`EMPTY_TEXT`], not an empty cell: a column whose cells
 //! are all empty reads as numbers full of NaN in pandas, and `error` is empty in every good run.
+//! Text that starts with `=`, `+`, `-`, `@`, tab or carriage return (an object named `=cmd()`)
+//! gets a leading `'`, so that a spreadsheet shows it instead of running it as a formula.
 
 use serde_json::Value;
 
@@ -52,9 +54,11 @@ fn cell(value: &Value) -> String {
             _ => n.to_string(),
         },
         Value::String(s) if s.is_empty() => EMPTY_TEXT.to_string(),
-        Value::String(s) => s.clone(),
+        Value::String(s) => crate::text::csv_text(s).into_owned(),
         Value::Array(items) if items.is_empty() => EMPTY_TEXT.to_string(),
-        Value::Array(items) => items.iter().map(cell).collect::<Vec<_>>().join("; "),
+        Value::Array(items) => {
+            crate::text::csv_text(&items.iter().map(cell).collect::<Vec<_>>().join("; ")).into_owned()
+        }
         Value::Object(_) => value.to_string(),
     }
 }

@@ -33,8 +33,8 @@ pub(crate) fn render(run: &RunRecord) -> String {
     let _ = writeln!(
         out,
         "{} {}: {} objects, {ok} ok, {failed} failed.\n",
-        run.tool,
-        run.version,
+        text(&run.tool),
+        text(&run.version),
         run.objects.len()
     );
 
@@ -46,7 +46,7 @@ pub(crate) fn render(run: &RunRecord) -> String {
     } else {
         out.push_str("| setting | value |\n|---|---|\n");
         for (key, value) in settings {
-            let _ = writeln!(out, "| `{}` | {} |", key, escape(&value));
+            let _ = writeln!(out, "| {} | {} |", code(&key).replace('|', "\\|"), escape(&value));
         }
         out.push('\n');
     }
@@ -172,7 +172,7 @@ fn problem_lists(out: &mut String, rows: &[Row]) {
     if !failed.is_empty() {
         out.push_str("## Errors\n\n");
         for row in failed {
-            let _ = writeln!(out, "- `{}` ({}): {}", row.object, row.file, one_line(&row.error));
+            let _ = writeln!(out, "- {} ({}): {}", code(&row.object), text(&row.file), text(&row.error));
         }
         out.push('\n');
     }
@@ -180,7 +180,7 @@ fn problem_lists(out: &mut String, rows: &[Row]) {
     if !warned.is_empty() {
         out.push_str("## Warnings\n\n");
         for row in warned {
-            let _ = writeln!(out, "- `{}`: {}", row.object, one_line(&row.warnings.join("; ")));
+            let _ = writeln!(out, "- {}: {}", code(&row.object), text(&row.warnings.join("; ")));
         }
         out.push('\n');
     }
@@ -236,8 +236,29 @@ fn flatten_config(prefix: &str, value: &Value, out: &mut Vec<(String, String)>) 
 }
 
 /// Table cells cannot hold `|` or line breaks.
-fn escape(text: &str) -> String {
-    one_line(text).replace('|', "\\|")
+/// A table cell's text: one line, HTML's `&`, `<` and `>` as entities (Markdown renderers pass raw
+/// HTML through, so a name must not carry a tag), and `|` escaped.
+fn escape(value: &str) -> String {
+    text(value).replace('|', "\\|")
+}
+
+/// Text from an input on one line, with `&`, `<` and `>` as entities.
+fn text(value: &str) -> String {
+    one_line(value).replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// `value` on one line as a code span that it cannot end early: fenced by one backtick more than
+/// its longest run of them, with spaces inside when it starts or ends with one. Inside a code
+/// span nothing is markup.
+fn code(value: &str) -> String {
+    let value = one_line(value);
+    let longest = value.split(|c| c != '`').map(str::len).max().unwrap_or(0);
+    let fence = "`".repeat(longest + 1);
+    if value.starts_with('`') || value.ends_with('`') {
+        format!("{fence} {value} {fence}")
+    } else {
+        format!("{fence}{value}{fence}")
+    }
 }
 
 fn one_line(text: &str) -> String {

@@ -93,10 +93,12 @@ pub(crate) fn render(run: &RunRecord) -> anyhow::Result<String> {
             let colour = PALETTE[i % PALETTE.len()];
             chart
                 .draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, colour.filled())))?
-                .label(method)
+                .label(crate::text::xml_chars(method))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
             let font = ("sans-serif", 11).into_font().color(&colour);
-            chart.draw_series(points.iter().map(|p| Text::new(p.2.clone(), (p.0, p.1), font.clone())))?;
+            chart.draw_series(
+                points.iter().map(|p| Text::new(crate::text::xml_chars(&p.2), (p.0, p.1), font.clone())),
+            )?;
         }
         chart
             .draw_series(LineSeries::new(thesis.iter().copied(), THESIS_COLOUR.stroke_width(2)))?
@@ -127,7 +129,7 @@ fn with_titles(svg: &str, labels: impl Iterator<Item = String>) -> String {
         let Some(end) = rest[start..].find("/>").map(|e| start + e) else { break };
         out.push_str(&rest[..end]);
         out.push_str("><title>");
-        out.push_str(&label.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;"));
+        out.push_str(&crate::text::escape_markup(&label));
         out.push_str("</title></circle>");
         rest = &rest[end + 2..];
     }

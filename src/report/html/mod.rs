@@ -55,9 +55,9 @@ pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&
 /// Text made safe for HTML and SVG, in elements and in quoted attributes.
 pub(super) use crate::text::escape_markup as escape;
 
-/// An id made of letters, digits and `-` for an object name.
+/// An id made of letters, digits and `-` for an object name, different for different names.
 fn anchor(object: &str) -> String {
-    object.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
+    crate::text::element_id(object)
 }
 
 /// The whole page.
@@ -306,6 +306,18 @@ mod tests {
         for heading in ["Results", "Plots", "Halving-plane search time", "RE_V", "feasible share"] {
             assert!(html.contains(heading), "no {heading}");
         }
+    }
+
+    #[test]
+    fn objects_whose_names_differ_only_in_punctuation_get_their_own_ids() {
+        let run = sample_run();
+        let scenes: Vec<EmbeddedScene> = ["a-b", "a_b", "a b"]
+            .map(|n| EmbeddedScene { object: n.into(), glb: n.as_bytes().to_vec() })
+            .into();
+        let html = render(&run, &scenes);
+        let ids: std::collections::BTreeSet<&str> =
+            html.match_indices("id=\"glb-").map(|(at, _)| html[at..].split('"').nth(1).unwrap()).collect();
+        assert_eq!(ids.len(), 3, "{ids:?}");
     }
 
     #[test]

@@ -191,7 +191,10 @@
           seen.add(m.name);
           const c = m.pbrMetallicRoughness.baseColorFactor.slice(0, 3).map((v) => Math.round(v * 255));
           const item = document.createElement("span");
-          item.innerHTML = `<i style="background:rgb(${c})"></i>${m.name.replace(/_/g, " ")}`;
+          // The name comes from the file: text, never markup.
+          const swatch = document.createElement("i");
+          swatch.style.background = `rgb(${c.map((v) => (Number.isFinite(v) ? v : 0)).join(",")})`;
+          item.append(swatch, String(m.name ?? "").replace(/_/g, " "));
           legend.appendChild(item);
         }
       }
