@@ -27,12 +27,8 @@ struct Appended {
 
 impl Appended {
     fn create(path: PathBuf) -> Result<Self> {
-        let file = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)
-            .and_then(|file| file.set_len(0).map(|()| file))
-            .map_err(|e| io_failure("create", &path, e))?;
+        let file = super::open_output(OpenOptions::new().create(true).append(true), &path)?;
+        file.set_len(0).map_err(|e| io_failure("create", &path, e))?;
         Ok(Self { path, file, len: 0 })
     }
 }

@@ -30,13 +30,10 @@ impl FolderLock {
     pub(crate) fn acquire(dir: &Path) -> Result<Self> {
         fs::create_dir_all(dir).map_err(|e| io_failure("create the results directory", dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| io_failure("create", &path, e))?;
+        let mut file = super::open_output(
+            OpenOptions::new().read(true).write(true).create(true).truncate(false),
+            &path,
+        )?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {

@@ -127,3 +127,29 @@ mod write_and_read {
         assert_eq!(read_run(&out.join("metrics.json")).unwrap(), run);
     }
 }
+
+#[cfg(unix)]
+mod planted_links {
+    use crate::report::write_replacing;
+
+    /// A link planted where the temporary of the old naming (`.NAME.tmp-PID`) would be, and one
+    /// at the file itself: neither target is written, and the second write is refused.
+    #[test]
+    fn write_replacing_never_writes_through_a_link() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim");
+        std::fs::write(&victim, "kept").unwrap();
+        let planted = dir.path().join(format!(".metrics.json.tmp-{}", std::process::id()));
+        std::os::unix::fs::symlink(&victim, planted).unwrap();
+        let path = dir.path().join("metrics.json");
+        write_replacing(&path, b"{}").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "{}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "kept");
+
+        let linked = dir.path().join("report.md");
+        std::os::unix::fs::symlink(&victim, &linked).unwrap();
+        let error = write_replacing(&linked, b"# report").unwrap_err().to_string();
+        assert!(error.contains("symbolic link") && error.contains("report.md"), "{error}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "kept");
+    }
+}
