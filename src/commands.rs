@@ -123,6 +123,7 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
         let run = read_run(&metrics)?;
         shards.push((dir.clone(), run));
     }
+    refuse_out_in_a_shard(&args.out, &args.shards)?;
     let merged = merge_runs(&shards, args.allow_missing)?;
     let lock = FolderLock::acquire(&args.out)?;
     report::remove_stale_temporaries(lock.dir());
@@ -138,6 +139,58 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
         args.out.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// An error when `out` is one of the shard folders or inside one (or the folder of a shard given
+/// as its metrics.json): the merge would overwrite the rows it reads, or mix its files in a shard.
+fn refuse_out_in_a_shard(out: &Path, shards: &[PathBuf]) -> Result<()> {
+    let out_resolved = resolved(out);
+    for shard in shards {
+        let (folder, inside_counts) = if shard.is_dir() {
+            (shard.as_path(), true)
+        } else {
+            (shard.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")), false)
+        };
+        let folder_resolved = resolved(folder);
+        let clash = if inside_counts {
+            out_resolved.starts_with(&folder_resolved)
+        } else {
+            out_resolved == folder_resolved
+        };
+        if clash {
+            anyhow::bail!(
+                "--out {} is the shard {} or inside it: the merge would overwrite the files it reads; give another --out",
+                out.display(),
+                shard.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `path` absolute, with the part of it that exists resolved (links, `.`, `..`) and the rest
+/// appended, so that folders which do not exist yet compare too.
+fn resolved(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut existing = absolute.clone();
+    let mut rest = Vec::new();
+    let base = loop {
+        if let Ok(canonical) = existing.canonicalize() {
+            break canonical;
+        }
+        match existing.file_name() {
+            Some(name) => {
+                rest.push(name.to_os_string());
+                existing.pop();
+            }
+            // A trailing `..` or the root: nothing exists to resolve.
+            None => break existing,
+        }
+    };
+    rest.into_iter().rev().fold(base, |mut p, name| {
+        p.push(name);
+        p
+    })
 }
 
 fn completions(args: &CompletionsArgs) -> Result<ExitCode> {
