@@ -1,6 +1,6 @@
 //! The mesh file formats cutsim reads, and how it tells them apart. The content decides first
-//! (a GLB's `glTF` magic, `ply`, `OFF`, a binary STL's size of exactly 84 + 50·n bytes, `solid …
-//! facet`, a glTF JSON object), because extensions lie: binary STLs often begin with `solid`, and
+//! (a GLB's `glTF` magic with its length field equal to the file's, a binary STL's size of
+//! exactly 84 + 50·n bytes, then `ply`, `OFF`, `solid … facet`, a glTF JSON object), because extensions lie: binary STLs often begin with `solid`, and
 //! datasets rename files. Only a file the content does not settle goes by its extension, and
 //! anything else is read as OBJ. Each reader turns bytes into a raw [`Mesh`] and nothing more.
 
@@ -51,15 +51,20 @@ impl Format {
 pub(crate) fn detect(bytes: &[u8], path: &Path) -> Format {
     let start = text::strip_bom(bytes);
     let text_start = start.trim_ascii_start();
-    if bytes.starts_with(b"glTF") {
+    // A GLB's length field is the file's length; a binary STL's size is exactly 84 + 50·n for the
+    // count n it declares. Either settles the format before any header text does: an STL's 80
+    // free header bytes may begin with `ply`, `OFF` or `glTF`.
+    let glb_length = bytes.get(8..12).map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]) as usize);
+    if bytes.starts_with(b"glTF") && glb_length == Some(bytes.len()) {
         Format::Gltf
+    } else if stl::is_binary_stl(bytes) {
+        Format::Stl
     } else if start.starts_with(b"ply") && matches!(start.get(3), Some(b'\n' | b'\r')) {
         Format::Ply
     } else if off::has_off_header(text_start) {
         Format::Off
-    } else if stl::is_binary_stl(bytes)
-        || (text_start.starts_with(b"solid")
-            && memchr::memmem::find(&start[..start.len().min(4096)], b"facet").is_some())
+    } else if text_start.starts_with(b"solid")
+        && memchr::memmem::find(&start[..start.len().min(4096)], b"facet").is_some()
     {
         Format::Stl
     } else if text_start.starts_with(b"{") && memchr::memmem::find(start, b"\"asset\"").is_some() {
