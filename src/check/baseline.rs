@@ -117,7 +117,7 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
     }
     let tolerance = options.tolerance_pct;
     for ((metric, now), (_, before)) in row_fields(new).into_iter().zip(row_fields(old)) {
-        if NOT_COMPARED.contains(&metric) || before.is_null() {
+        if NOT_COMPARED.contains(&metric) {
             continue;
         }
         if is_timing(metric) {
@@ -135,6 +135,16 @@ fn compare_rows(old: &Row, new: &Row, options: &CheckOptions, report: &mut Check
                     show_f64(TIMING_FLOOR_MS)
                 );
                 report.fail(&new.object, metric, show(&now), limit, FailureKind::TimingRegressed);
+            }
+            continue;
+        }
+        if before.is_null() {
+            // A value the baseline did not have is a change too: dropping it silently let a run
+            // pass whose every other check was missing from the baseline.
+            if !now.is_null() {
+                report.checked += 1;
+                let limit = "= baseline null (not measured there)";
+                report.fail(&new.object, metric, show(&now), limit, FailureKind::Changed);
             }
             continue;
         }

@@ -64,6 +64,42 @@ pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, r
     }
 }
 
+/// Metrics that cannot be negative whatever the thresholds say: a negative value is a corrupt or
+/// forged row. (Counts are unsigned in the row and cannot even be read negative.)
+pub(super) const PHYSICAL_MINIMA: [&str; 11] = [
+    "re_v_pct",
+    "volume",
+    "cap_area",
+    "feasible_pct",
+    "reached_pct",
+    "mean_tool_distance_mm",
+    "max_tool_distance_mm",
+    "p95_tool_distance_mm",
+    "mean_orientation_error_deg",
+    "max_orientation_error_deg",
+    "cycle_time_s",
+];
+
+/// The built-in bounds of every row: [`PHYSICAL_MINIMA`] and timings at least 0, NaN nowhere.
+/// They are counted as checks only when one fails, so that a report's count is its thresholds'.
+pub(super) fn check_physical(row: &Row, report: &mut CheckReport) {
+    for (metric, value) in row_fields(row) {
+        if !(PHYSICAL_MINIMA.contains(&metric) || super::baseline::is_timing(metric)) {
+            continue;
+        }
+        if let Some(x) = value.as_f64().filter(|x| x.is_nan() || *x < 0.0) {
+            report.checked += 1;
+            report.fail(
+                &row.object,
+                metric,
+                show_f64(x),
+                "min 0 (built in: it cannot be negative)",
+                FailureKind::BelowMin,
+            );
+        }
+    }
+}
+
 fn same_value(a: &Value, b: &Value) -> bool {
     match (a.as_f64(), b.as_f64()) {
         (Some(x), Some(y)) => x == y,

@@ -132,7 +132,11 @@ pub(crate) fn check_files(
         let message = "the run has no objects, so no threshold is checked".to_string();
         return Err(CheckError::Empty { path: metrics.to_path_buf(), message });
     }
+    refuse_duplicates(&run, metrics)?;
     let old = baseline.map(load_run).transpose()?;
+    if let (Some(old), Some(path)) = (&old, baseline) {
+        refuse_duplicates(old, path)?;
+    }
     let mut report = check_run(&run, &limits, old.as_ref(), options).map_err(|problem| {
         CheckError::Thresholds { path: thresholds.to_path_buf(), line: lines.of_error(&problem), problem }
     })?;
@@ -147,6 +151,22 @@ pub(crate) fn check_files(
         );
     }
     Ok(report)
+}
+
+/// An error when two rows of `run` share an object name: thresholds, the baseline and the
+/// report all find an object by its name, so the second row would go unchecked.
+fn refuse_duplicates(run: &RunRecord, path: &Path) -> Result<(), CheckError> {
+    let mut seen = std::collections::BTreeSet::new();
+    match run.objects.iter().find(|row| !seen.insert(row.object.as_str())) {
+        Some(row) => Err(CheckError::Metrics {
+            path: path.to_path_buf(),
+            message: format!(
+                "the object '{}' has more than one row; object names are unique in a run (merge the shards with `cutsim merge`, which refuses overlaps)",
+                row.object
+            ),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The object name of failures about the whole run rather than one object.
@@ -172,6 +192,7 @@ pub(crate) fn check_run(
     };
     for row in &run.objects {
         bounds::check_bounds(row, &thresholds.for_object(&row.object), &mut report);
+        bounds::check_physical(row, &mut report);
     }
     if let Some(baseline) = baseline {
         baseline::compare_baseline(run, baseline, options, &mut report);
