@@ -238,6 +238,9 @@ fn chain_loops_leftmost(
     p2: &impl Fn(u32) -> Vector2<f64>,
 ) -> Result<Vec<Vec<u32>>, String> {
     chain_loops(edges.to_vec(), |previous, at, ends| {
+        if ends.len() == 1 {
+            return 0;
+        }
         let incoming = p2(at) - p2(previous);
         let turn = |end: u32| {
             let out = p2(end) - p2(at);
@@ -252,11 +255,9 @@ fn chain_loops_leftmost(
 /// Directed edges of the counter-clockwise cap triangles that are not cancelled inside the cap
 /// must be exactly the loop edges; returns how many edges break that.
 fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
-    let mut net: BTreeMap<(usize, usize), i32> = BTreeMap::new();
-    let mut add = |a: usize, b: usize, w: i32| {
-        let (key, sign) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
-        *net.entry(key).or_default() += sign * w;
-    };
+    // Sorted rather than a map: the cone's section has 10⁵ edges, and this runs on every cut.
+    let mut signed: Vec<(usize, usize, i32)> = Vec::with_capacity(3 * triangles.len() + loop_edges.len());
+    let mut add = |a: usize, b: usize, w: i32| signed.push(if a < b { (a, b, w) } else { (b, a, -w) });
     for t in triangles {
         for k in 0..3 {
             add(t[k], t[(k + 1) % 3], 1);
@@ -265,7 +266,11 @@ fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
     for &[a, b] in loop_edges {
         add(a, b, -1);
     }
-    net.values().filter(|&&v| v != 0).count()
+    rayon::slice::ParallelSliceMut::par_sort_unstable(&mut signed[..]);
+    signed
+        .chunk_by(|x, y| (x.0, x.1) == (y.0, y.1))
+        .filter(|g| g.iter().map(|e| e.2).sum::<i32>() != 0)
+        .count()
 }
 
 /// The signed area (shoelace) of a closed 2D polygon.

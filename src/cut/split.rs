@@ -5,8 +5,6 @@
 //! share it, computed once from the edge's lower-numbered end. A triangle lying in the plane
 //! belongs to the half whose material it bounds (facing `+n`: below).
 
-use std::collections::HashMap;
-
 use nalgebra::Point3;
 
 use crate::mesh::Mesh;
@@ -55,7 +53,8 @@ pub(crate) fn split_mesh(mesh: &Mesh, plane: &Plane, epsilon: f64) -> Split {
         below: Vec::with_capacity(mesh.triangles.len() / 2 + 16),
         cut_vertices: 0,
     };
-    let mut cut_of_edge: HashMap<(u32, u32), u32> = HashMap::new();
+    // Only looked up, never iterated: the cut vertices are numbered in triangle order.
+    let mut cut_of_edge: rustc_hash::FxHashMap<(u32, u32), u32> = rustc_hash::FxHashMap::default();
     let mut cut = |split: &mut Split, a: u32, b: u32| -> u32 {
         let (a, b) = if a < b { (a, b) } else { (b, a) };
         *cut_of_edge.entry((a, b)).or_insert_with(|| {
