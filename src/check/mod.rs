@@ -7,7 +7,10 @@
 //! The gate cannot be fooled by what checks nothing: a thresholds file without bounds, a run
 //! without objects, NaN bounds and another tool's JSON are errors, and a run that did not finish
 //! (`complete: false`) fails, unless the caller says it means it (`--allow-empty`,
-//! `--allow-incomplete`). [`format`] writes the verdict as text, JSON or JUnit XML.
+//! `--allow-incomplete`). A run or baseline that lists an object twice is refused, values that
+//! cannot be negative (RE_V, distances, shares, times) are bounded at 0 whatever the thresholds
+//! say, and a baseline `null` against a number counts as a change. [`format`] writes the verdict
+//! as text, JSON or JUnit XML.
 
 mod baseline;
 mod bounds;
