@@ -92,6 +92,7 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     }
     if let Some(dir) = &config.export_dir {
         export_cut(dir, &row.object, &plane, &cut).map_err(|e| format!("{e:#}"))?;
+        row.warnings.extend(crate::report::stem::shortened_note(&row.object));
     }
     if let Some(settings) = &config.robot {
         super::cell::run_robot(&prepared, &plane, &cut, settings, config.export_dir.as_deref(), row)?;

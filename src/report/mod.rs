@@ -17,6 +17,7 @@ mod objects;
 mod output;
 pub(crate) mod plot;
 mod scene;
+pub(crate) mod stem;
 pub(crate) mod thesis;
 
 use std::fs;

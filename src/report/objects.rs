@@ -9,6 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::stem::export_stem;
 use super::write_replacing;
 use crate::cut::CutResult;
 use crate::mesh::obj::write_obj;
@@ -28,15 +29,15 @@ pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResul
         );
         let mut bytes = Vec::new();
         write_obj(mesh, &comment, &mut bytes)?;
-        write_replacing(&dir.join(format!("{object}.{side}.obj")), &bytes)?;
+        write_replacing(&dir.join(format!("{}.{side}.obj", export_stem(object))), &bytes)?;
     }
-    write_replacing(&dir.join(format!("{object}.loops.csv")), &loops_csv(cut)?)
+    write_replacing(&dir.join(format!("{}.loops.csv", export_stem(object))), &loops_csv(cut)?)
 }
 
 /// Writes `<object>.path.csv` and `<object>.joints.csv` into `dir`.
 pub(crate) fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
-    write_replacing(&dir.join(format!("{object}.path.csv")), &path_csv(path)?)?;
-    write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)
+    write_replacing(&dir.join(format!("{}.path.csv", export_stem(object))), &path_csv(path)?)?;
+    write_replacing(&dir.join(format!("{}.joints.csv", export_stem(object))), &joints_csv(tracking)?)
 }
 
 /// One point of a cut loop (`loops.csv`), file coordinates.

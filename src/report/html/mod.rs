@@ -42,7 +42,7 @@ pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&
     let mut scenes = Vec::new();
     if let Some(dir) = export_dir {
         for row in run.objects.iter().filter(|r| r.status == Status::Ok) {
-            let path = dir.join(format!("{}.glb", row.object));
+            let path = dir.join(format!("{}.glb", super::stem::export_stem(&row.object)));
             if path.is_file() {
                 let glb = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
                 scenes.push(EmbeddedScene { object: row.object.clone(), glb });

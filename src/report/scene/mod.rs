@@ -76,7 +76,7 @@ pub(crate) struct SceneMotion<'a> {
 pub(crate) fn export_scene(dir: &Path, scene: &ObjectScene) -> anyhow::Result<()> {
     let bytes =
         scene_glb(scene).with_context(|| format!("cannot build the glTF scene of {}", scene.object))?;
-    write_replacing(&dir.join(format!("{}.glb", scene.object)), &bytes)
+    write_replacing(&dir.join(format!("{}.glb", super::stem::export_stem(scene.object))), &bytes)
 }
 
 /// The GLB bytes of `scene`.
