@@ -6,7 +6,9 @@
 //! with its node's world transform applied, in f64; a mirroring transform flips the winding back
 //! so that the solid still faces out. Draco-compressed geometry, quantized positions, point or
 //! line primitives, non-integer indices and strides shorter than their elements are refused with
-//! a message that says what to do.
+//! a message that says what to do. A buffer file is read only when an accessor read here needs
+//! it, and only if its URI is relative, percent-decoded, inside the glTF's folder (also once links
+//! are resolved) and a regular file; it counts against the input cap with the glTF itself.
 
 use std::borrow::Cow;
 use std::path::Path;
