@@ -9,6 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::stem::export_stem;
 use super::write_replacing;
 use crate::cut::CutResult;
 use crate::mesh::obj::write_obj;
@@ -28,16 +29,17 @@ pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResul
         );
         let mut bytes = Vec::new();
         write_obj(mesh, &comment, &mut bytes)?;
-        write_replacing(&dir.join(format!("{object}.{side}.obj")), &bytes)?;
+        write_replacing(&dir.join(format!("{}.{side}.obj", export_stem(object))), &bytes)?;
     }
-    write_replacing(&dir.join(format!("{object}.loops.csv")), &loops_csv(cut)?)
+    write_replacing(&dir.join(format!("{}.loops.csv", export_stem(object))), &loops_csv(cut)?)
 }
 
 /// Writes `<object>.path.csv`, `<object>.joints.csv` and `<object>.motion.csv` into `dir`.
 pub(crate) fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
-    write_replacing(&dir.join(format!("{object}.path.csv")), &path_csv(path)?)?;
-    write_replacing(&dir.join(format!("{object}.joints.csv")), &joints_csv(tracking)?)?;
-    write_replacing(&dir.join(format!("{object}.motion.csv")), &motion_csv(tracking)?)
+    let stem = export_stem(object);
+    write_replacing(&dir.join(format!("{stem}.path.csv")), &path_csv(path)?)?;
+    write_replacing(&dir.join(format!("{stem}.joints.csv")), &joints_csv(tracking)?)?;
+    write_replacing(&dir.join(format!("{stem}.motion.csv")), &motion_csv(tracking)?)
 }
 
 /// One point of a cut loop (`loops.csv`), file coordinates.
