@@ -9,34 +9,17 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use nalgebra::Point3;
 
 use cutsim::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
-use cutsim::mesh::{self, Mesh};
+use cutsim::generate::hostile::fan_cone;
+use cutsim::mesh;
 use cutsim::plane::{find_halving_plane, PlaneMethod};
-
-/// A cone of `2n` triangles: `n` around the base centre, `n` around the apex.
-fn cone(n: u32) -> Mesh {
-    let step = std::f64::consts::TAU / f64::from(n);
-    let mut positions: Vec<Point3<f64>> =
-        (0..n).map(|i| Point3::new((f64::from(i) * step).cos(), (f64::from(i) * step).sin(), 0.0)).collect();
-    positions.push(Point3::new(0.0, 0.0, 0.0));
-    positions.push(Point3::new(0.0, 0.0, 1.5));
-    let (centre, apex) = (n, n + 1);
-    let triangles = (0..n)
-        .flat_map(|i| {
-            let j = (i + 1) % n;
-            [[i, j, apex], [centre, j, i]]
-        })
-        .collect();
-    Mesh::new(positions, triangles)
-}
 
 fn cut_fans(c: &mut Criterion) {
     let mut group = c.benchmark_group("cut_fan");
     group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3)).sample_size(10);
     for triangles in [10_000u32, 100_000, 1_000_000] {
-        let prepared = mesh::prepare(cone(triangles / 2)).expect("the cone is closed");
+        let prepared = mesh::prepare(fan_cone(triangles / 2)).expect("the cone is closed");
         let plane = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 1).plane;
         group.bench_function(BenchmarkId::from_parameter(triangles), |b| {
             b.iter(|| cut_mesh(black_box(&prepared), &plane, DEFAULT_ON_PLANE_EPSILON).expect("cuts"))

@@ -7,31 +7,13 @@
 
 use std::time::{Duration, Instant};
 
-use nalgebra::Point3;
-
 use cutsim::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
-use cutsim::mesh::{self, Mesh, PreparedMesh};
+use cutsim::generate::hostile::fan_cone;
+use cutsim::mesh::{self, PreparedMesh};
 use cutsim::plane::{find_halving_plane, Plane, PlaneMethod};
 
-/// A cone of `2n` triangles: `n` around the base centre, `n` around the apex.
-fn cone(n: u32) -> Mesh {
-    let step = std::f64::consts::TAU / f64::from(n);
-    let mut positions: Vec<Point3<f64>> =
-        (0..n).map(|i| Point3::new((f64::from(i) * step).cos(), (f64::from(i) * step).sin(), 0.0)).collect();
-    positions.push(Point3::new(0.0, 0.0, 0.0));
-    positions.push(Point3::new(0.0, 0.0, 1.5));
-    let (centre, apex) = (n, n + 1);
-    let triangles = (0..n)
-        .flat_map(|i| {
-            let j = (i + 1) % n;
-            [[i, j, apex], [centre, j, i]]
-        })
-        .collect();
-    Mesh::new(positions, triangles)
-}
-
 fn prepared_cone(triangles: u32) -> (PreparedMesh, Plane) {
-    let prepared = mesh::prepare(cone(triangles / 2)).expect("the cone is closed");
+    let prepared = mesh::prepare(fan_cone(triangles / 2)).expect("the cone is closed");
     let plane = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 1).plane;
     (prepared, plane)
 }

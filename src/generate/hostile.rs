@@ -189,3 +189,21 @@ pub fn tilted_plates(count: u32) -> Mesh {
         .collect();
     merge(&plates)
 }
+
+/// A cone of `2n` triangles: `n` around the base centre, `n` around the apex. Both the centre and
+/// the apex have valence `n`: a cut plane through them crosses a fan of `n` triangles.
+pub fn fan_cone(n: u32) -> Mesh {
+    let step = std::f64::consts::TAU / f64::from(n);
+    let mut positions: Vec<Point3<f64>> =
+        (0..n).map(|i| Point3::new((f64::from(i) * step).cos(), (f64::from(i) * step).sin(), 0.0)).collect();
+    positions.push(Point3::new(0.0, 0.0, 0.0));
+    positions.push(Point3::new(0.0, 0.0, 1.5));
+    let (centre, apex) = (n, n + 1);
+    let triangles = (0..n)
+        .flat_map(|i| {
+            let j = (i + 1) % n;
+            [[i, j, apex], [centre, j, i]]
+        })
+        .collect();
+    Mesh::new(positions, triangles)
+}

@@ -13,6 +13,7 @@ pub(crate) mod dh;
 mod distance_field;
 pub mod feasibility;
 pub(crate) mod irb120;
+mod measure;
 pub(crate) mod motion;
 pub(crate) mod plan;
 mod segment_mesh;

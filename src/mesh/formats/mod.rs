@@ -9,6 +9,7 @@ use std::path::Path;
 use super::{Mesh, MeshError};
 
 mod gltf;
+mod gltf_buffers;
 pub(crate) mod obj;
 mod off;
 mod ply;

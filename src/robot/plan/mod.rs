@@ -6,12 +6,16 @@
 //! ([`linear`], solved in closed form at samples no robot point moves more than 1 mm between);
 //! otherwise the needle retracts straight along its axis, travels outside in joint space (swept
 //! so that no robot point moves more than 2 mm between checks; lifted if the direct move hits),
-//! and plunges straight again. A target without a feasible pose is skipped with its reason, one without a clear way in
-//! or out as `access`. Nothing is ever reached by driving through the object or by giving up the
-//! direction.
+//! and plunges straight again. A target without a feasible pose is skipped with its reason, one
+//! without a clear way in or out as `access`. Nothing is ever reached by driving through the
+//! object or by giving up the direction. Files: [`candidates`] (the poses of a target),
+//! [`programme`] (the choice along a loop), [`execute`] (the motion), [`linear`] and [`sweep`]
+//! (the moves and their checks).
 
+mod candidates;
 mod execute;
 mod linear;
+mod programme;
 mod sweep;
 
 pub(crate) use linear::{Line, LinearMove};
@@ -21,11 +25,9 @@ use std::cell::RefCell;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rustc_hash::FxHashMap;
 
-use super::analytic::{NeedleSolver, BRANCHES};
 use super::collision::Collider;
 use super::dh::{JointRange, Joints};
-use super::feasibility::{pose_reason, sweep_radii, FeasibilityOptions, Infeasible};
-use super::motion::segment_time;
+use super::feasibility::{sweep_radii, FeasibilityOptions, Infeasible};
 use super::Robot;
 
 /// A seventh axis: the object turns about the vertical through its placed centroid.
@@ -250,9 +252,6 @@ pub(crate) struct Candidate {
 /// A sample by the bit patterns of its joints and table angle.
 pub(crate) type SampleKey = ([u64; 6], u64);
 
-/// Least cost of a plan ending at a candidate, and the (target, candidate) it came from.
-type Step = (f64, Option<(usize, usize)>);
-
 /// Everything the planner reuses: placed solids per table angle and the sweep radii.
 pub(crate) struct Planner<'a> {
     cell: Cell<'a>,
@@ -264,21 +263,6 @@ pub(crate) struct Planner<'a> {
     memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
     /// Answers of [`Planner::sweep`] by the poses at both ends.
     sweeps: RefCell<FxHashMap<(SampleKey, SampleKey), Option<Infeasible>>>,
-}
-
-/// Azimuths per ring of tilted needle directions tried inside the allowed cone.
-const CONE_AZIMUTHS: usize = 8;
-
-/// The reason that says the most about a target none of whose poses works: a collision means
-/// reach and range were fine for that pose, so it wins over a range, which wins over reach.
-fn most_telling(reasons: impl IntoIterator<Item = Infeasible>) -> Infeasible {
-    let rank = |r: &Infeasible| match r {
-        Infeasible::Reach => 0,
-        Infeasible::Tilt | Infeasible::Range(_) => 1,
-        Infeasible::Singular | Infeasible::Branch => 1,
-        Infeasible::Floor(_) | Infeasible::Collision(_) | Infeasible::Access(_) => 2,
-    };
-    reasons.into_iter().max_by_key(|r| rank(r)).unwrap_or(Infeasible::Reach)
 }
 
 impl<'a> Planner<'a> {
@@ -304,188 +288,6 @@ impl<'a> Planner<'a> {
     pub(crate) fn target_at(&self, target: &CutTarget, angle: usize) -> (Point3<f64>, Vector3<f64>) {
         let iso = self.cell.isometry(self.angles[angle]);
         (iso * target.position, iso * target.direction)
-    }
-
-    /// The pose of branch `branch` that puts the tip at `tip` with the needle along `axis`, if it is
-    /// feasible against the solid at `angle`.
-    fn pose(
-        &self,
-        tip: &Point3<f64>,
-        axis: &Vector3<f64>,
-        branch: usize,
-        angle: usize,
-    ) -> Result<Joints, Infeasible> {
-        let robot = self.robot();
-        let q = NeedleSolver::new(&robot.chain, robot.tool_length, tip, axis, 0.0)
-            .branch(branch)
-            .ok_or(Infeasible::Reach)?;
-        match pose_reason(robot, Some(&self.solids[angle]), &q, tip, axis, &self.options.feasibility) {
-            None => Ok(q),
-            Some(reason) => Err(reason),
-        }
-    }
-
-    /// Every feasible pose of `target` with the exact needle direction; only when there is none,
-    /// those with the needle tilted inside the allowed cone (half and all of `max_tilt`, 8
-    /// azimuths each). Or the most telling reason why there is none at all.
-    pub(crate) fn candidates(&self, target: &CutTarget) -> Result<Vec<Candidate>, Infeasible> {
-        let mut reasons = Vec::new();
-        let tilt = self.options.feasibility.max_tilt;
-        // Rings of directions: the exact one, then half the cone, then all of it.
-        let mut rings = vec![vec![target.direction]];
-        if tilt > 0.0 {
-            let d = target.direction;
-            let helper = if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-            let u = d.cross(&helper).normalize();
-            let v = d.cross(&u);
-            for theta in [tilt / 2.0, tilt] {
-                rings.push(
-                    (0..CONE_AZIMUTHS)
-                        .map(|k| {
-                            let phi = std::f64::consts::TAU * k as f64 / CONE_AZIMUTHS as f64;
-                            d * theta.cos() + (u * phi.cos() + v * phi.sin()) * theta.sin()
-                        })
-                        .collect(),
-                );
-            }
-        }
-        for ring in &rings {
-            let mut found = Vec::new();
-            for direction in ring {
-                for angle in 0..self.angles.len() {
-                    let (tip, axis) = self.aim_at(target, direction, angle);
-                    for branch in 0..BRANCHES {
-                        match self.pose(&tip, &axis, branch, angle) {
-                            Ok(q) => found.push(Candidate {
-                                branch,
-                                angle,
-                                direction: *direction,
-                                pose: Pose { q, table: self.angles[angle] },
-                            }),
-                            Err(reason) => reasons.push(reason),
-                        }
-                    }
-                }
-            }
-            if !found.is_empty() {
-                return Ok(found);
-            }
-        }
-        Err(most_telling(reasons))
-    }
-
-    /// Tip and needle axis, robot frame at table angle index `angle`, for `target` approached
-    /// along `direction` (canonical frame).
-    fn aim_at(
-        &self,
-        target: &CutTarget,
-        direction: &Vector3<f64>,
-        angle: usize,
-    ) -> (Point3<f64>, Vector3<f64>) {
-        let iso = self.cell.isometry(self.angles[angle]);
-        (iso * target.position, iso * direction)
-    }
-
-    /// Motion time between two poses: the arm's slowest joint, or the table.
-    pub(crate) fn move_time(&self, a: &Pose, b: &Pose) -> f64 {
-        let arm = segment_time(&self.robot().chain, &a.q, &b.q);
-        let table = self.options.turntable.map_or(0.0, |t| (b.table - a.table).abs() / t.speed);
-        arm.max(table)
-    }
-
-    /// Branch and angle per target of one loop by dynamic programming: least motion time, a
-    /// reconnect (a gap of skipped targets, or a change of branch or angle) costing its travel
-    /// plus [`PlanOptions::reconnect_cost`]. `candidates[i]` belongs to the loop's `i`-th target.
-    pub(crate) fn choose(&self, candidates: &[Option<Vec<Candidate>>]) -> Vec<Option<Candidate>> {
-        // best[i][k]: least cost of a plan ending at candidate k of target i, with its predecessor.
-        let mut best: Vec<Vec<Step>> = Vec::with_capacity(candidates.len());
-        let mut last: Option<usize> = None;
-        for (i, cands) in candidates.iter().enumerate() {
-            let Some(cands) = cands else {
-                best.push(Vec::new());
-                continue;
-            };
-            let row = cands
-                .iter()
-                .map(|c| {
-                    let Some(p) = last else { return (0.0, None) };
-                    let previous = candidates[p].as_ref().map_or(&[][..], Vec::as_slice);
-                    previous
-                        .iter()
-                        .enumerate()
-                        .map(|(k, pc)| {
-                            let continuous = p + 1 == i && pc.branch == c.branch && pc.angle == c.angle;
-                            let step = self.move_time(&pc.pose, &c.pose)
-                                + if continuous { 0.0 } else { self.options.reconnect_cost };
-                            (best[p][k].0 + step, Some((p, k)))
-                        })
-                        .fold((f64::INFINITY, None), |acc, x| if x.0 < acc.0 { x } else { acc })
-                })
-                .collect();
-            best.push(row);
-            last = Some(i);
-        }
-        let mut chosen = vec![None; candidates.len()];
-        let Some(end) = last else { return chosen };
-        let mut at = best[end]
-            .iter()
-            .enumerate()
-            .fold((f64::INFINITY, 0), |acc, (k, x)| if x.0 < acc.0 { (x.0, k) } else { acc })
-            .1;
-        let mut i = end;
-        loop {
-            chosen[i] = candidates[i].as_ref().map(|c| c[at]);
-            match best[i][at].1 {
-                Some((p, k)) => (i, at) = (p, k),
-                None => break,
-            }
-        }
-        chosen
-    }
-
-    /// The plan by the closed form: candidates, dynamic programming per loop, execution.
-    pub(crate) fn plan(&self, targets: &[CutTarget], home: &Joints, lift_normal: &Vector3<f64>) -> Plan {
-        let found: Vec<Result<Vec<Candidate>, Infeasible>> =
-            targets.iter().map(|t| self.candidates(t)).collect();
-        let mut chosen: Vec<Result<Vec<Candidate>, Infeasible>> = Vec::with_capacity(targets.len());
-        let mut start = 0;
-        while start < targets.len() {
-            let id = targets[start].loop_id;
-            let end = (start..targets.len()).find(|&k| targets[k].loop_id != id).unwrap_or(targets.len());
-            let per_target: Vec<Option<Vec<Candidate>>> =
-                found[start..end].iter().map(|f| f.as_ref().ok().cloned()).collect();
-            let picks = self.choose(&per_target);
-            for (k, pick) in picks.into_iter().enumerate() {
-                chosen.push(match (&found[start + k], pick) {
-                    (Err(reason), _) => Err(*reason),
-                    // The programme's pick first, then the others nearest to it, as fallbacks.
-                    (Ok(all), Some(c)) => {
-                        let mut order = all.clone();
-                        order.sort_by(|a, b| {
-                            let key = |x: &Candidate| (x != &c, self.move_time(&c.pose, &x.pose));
-                            let (ka, kb) = (key(a), key(b));
-                            ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
-                        });
-                        Ok(order)
-                    }
-                    (Ok(all), None) => Ok(all.clone()),
-                });
-            }
-            start = end;
-        }
-        self.execute(targets, &chosen, home, lift_normal)
-    }
-
-    /// [`Planner::plan`], timed.
-    pub(crate) fn timed_plan(
-        &self,
-        targets: &[CutTarget],
-        home: &Joints,
-        lift_normal: &Vector3<f64>,
-    ) -> TimedPlan {
-        let started = std::time::Instant::now();
-        let plan = self.plan(targets, home, lift_normal);
-        TimedPlan { plan, ms: started.elapsed().as_secs_f64() * 1e3 }
     }
 
     /// A robot-frame direction at table angle index `angle` in the canonical frame.
