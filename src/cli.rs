@@ -253,8 +253,9 @@ pub(crate) struct EvalArgs {
     #[arg(long, default_value = "results")]
     pub(crate) out: PathBuf,
 
-    /// Reuse the rows of the earlier run in --out whose status is ok and whose input (path,
-    /// size, SHA-256) and config are unchanged; evaluate the rest.
+    /// Reuse the rows of the earlier run in --out whose status is ok, whose input (path, size,
+    /// SHA-256) and config are unchanged, and whose journal line's seal (row_sha256 in
+    /// metrics.jsonl) verifies; evaluate the rest (a row edited since, with a warning).
     #[arg(long)]
     pub(crate) resume: bool,
 

@@ -244,6 +244,14 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     if let Some(note) = &resume.note {
         eprintln!("resume: {note}");
     }
+    if !resume.unverified.is_empty() {
+        eprintln!(
+            "warning: resume: the journal rows of {} do not verify (edited since they were written, or \
+             written by an older cutsim); evaluating them again: {}",
+            plural(resume.unverified.len(), "object"),
+            resume.unverified.join(", ")
+        );
+    }
     let mut run = RunRecord::new(config_json, Vec::new());
     run.started = Some(now_utc());
     run.shard = shard;

@@ -79,7 +79,8 @@ fn csv_without_timings(path: &Path) -> String {
 fn without_timings(row: &Value) -> Value {
     let mut row = row.clone();
     if let Some(map) = row.as_object_mut() {
-        map.retain(|k, _| !k.ends_with("_ms"));
+        // The journal's seal covers the timings too, so it changes with them.
+        map.retain(|k, _| !k.ends_with("_ms") && k != "row_sha256");
     }
     row
 }
@@ -203,6 +204,39 @@ fn a_killed_run_is_incomplete_and_resume_finishes_it_as_a_fresh_run_would() {
         .output()
         .expect("runs");
     assert!(!stderr_of(&again).contains("reused"), "{}", stderr_of(&again));
+}
+
+#[test]
+fn a_journal_row_edited_by_hand_is_evaluated_again_with_a_warning() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let eval = |extra: &[&str]| {
+        cutsim()
+            .arg("eval")
+            .args(["objects/cube.obj", "objects/uv_sphere.obj", "--no-robot", "-q", "--out"])
+            .arg(dir.path())
+            .args(extra)
+            .output()
+            .expect("runs")
+    };
+    assert!(eval(&[]).status.success());
+    let written = metrics(dir.path());
+    // The input is untouched; only the recorded volume of the cube is changed, as an editor would.
+    let journal = dir.path().join("metrics.jsonl");
+    let text = std::fs::read_to_string(&journal).expect("journal");
+    let volume = written["objects"][0]["volume"].to_string();
+    let edited = text.replacen(&format!("\"volume\":{volume}"), "\"volume\":2.5", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&journal, edited).expect("write");
+
+    let resumed = eval(&["--resume"]);
+    assert!(resumed.status.success(), "{}", stderr_of(&resumed));
+    let summary = stderr_of(&resumed);
+    assert!(
+        summary.contains("journal rows of 1 object do not verify") && summary.contains(": cube"),
+        "{summary}"
+    );
+    assert!(summary.contains("1 reused"), "the sphere's row verifies and is reused: {summary}");
+    assert_eq!(metrics(dir.path())["objects"][0]["volume"], written["objects"][0]["volume"]);
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! Symbolic links planted in the output folders by someone who wants cutsim to overwrite another
 //! file: `metrics.csv`, `metrics.jsonl`, `metrics.json`, `report.md`, `.cutsim.lock` in `--out`,
-//! and an export file in `--export`, each a link to a victim file. The run is refused with exit
-//! 2 and a message that names the link, and the victim keeps its bytes.
+//! an export file in `--export`, and a generated object in `generate`'s folder, each a link to a
+//! victim file. The run is refused with exit 2 and a message that names the link, and the victim
+//! keeps its bytes.
 
 mod common;
 
@@ -65,4 +66,20 @@ fn links_planted_in_the_export_folder_are_refused_and_their_targets_untouched() 
         let stderr = refused_with(planted);
         assert!(stderr.contains("symbolic link") || stderr.contains("failed"), "{planted}: {stderr}");
     }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_link_planted_where_generate_writes_is_refused_and_its_target_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let victim = dir.path().join("victim.txt");
+    std::fs::write(&victim, VICTIM).unwrap();
+    let out = dir.path().join("set");
+    std::fs::create_dir(&out).unwrap();
+    symlink(&victim, &out.join("cube.obj"));
+    let output = cutsim().arg("generate").arg(&out).args(["--family", "cube"]).output().expect("cutsim runs");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("symbolic link") && stderr.contains("cube.obj"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), VICTIM, "cube.obj was written through");
 }

@@ -1,9 +1,10 @@
 //! `--resume`: finish a batch that was killed (or extend one) without evaluating again what is
-//! already done. A previous row is reused when it is `ok`, its input's path, size and SHA-256
-//! are unchanged, and the previous run had the same config; every other input is evaluated.
-//! The rows come from the journal (`metrics.jsonl`), which a killed run leaves whole up to its
-//! last finished object; the config from `metrics.json`, which every run writes before its first
-//! object. Reused rows keep their old timings; everything else is what a fresh run writes.
+//! already done. A previous row is reused when it is `ok`, its journal line's seal verifies (the
+//! line is as this config's run wrote it), its input's path, size and SHA-256 are unchanged, and
+//! the previous run had the same config; every other input is evaluated. The rows come from the
+//! journal (`metrics.jsonl`), which a killed run leaves whole up to its last finished object; the
+//! config from `metrics.json`, which every run writes before its first object. Reused rows keep
+//! their old timings; everything else is what a fresh run writes.
 
 use std::path::Path;
 
@@ -13,7 +14,7 @@ use serde_json::Value;
 
 use super::batch::Input;
 use super::identity::InputIdentity;
-use crate::record::{read_journal, read_run, Row, Status};
+use crate::record::{read_journal, read_run, JournalRow, Row, Status};
 use crate::report::Format;
 
 /// The reusable rows of an earlier run in the same folder.
@@ -24,6 +25,9 @@ pub(crate) struct Resume {
     by_object: FxHashMap<String, usize>,
     /// Why nothing can be reused, when that is so.
     pub note: Option<String>,
+    /// The objects whose journal rows do not verify (edited, or of an older cutsim): they are
+    /// evaluated again.
+    pub unverified: Vec<String>,
 }
 
 impl Resume {
@@ -42,24 +46,36 @@ impl Resume {
             )));
         }
         let journal = dir.join(Format::Jsonl.file_name());
-        let rows = match read_journal(&journal) {
-            Ok(rows) => rows,
-            // A run of a cutsim before the journal: its metrics.json has the rows.
-            Err(_) => previous.objects,
+        let Ok(rows) = read_journal(&journal, config) else {
+            // Only the journal's rows carry seals: metrics.json alone gives nothing to reuse.
+            return Ok(Self::nothing(format!(
+                "no journal {} to reuse rows from; evaluating every object",
+                journal.display()
+            )));
         };
         // Later lines win: a journal carried through an earlier resume may have an object twice.
-        let mut carried: Vec<Row> = Vec::new();
-        let mut by_object: FxHashMap<String, usize> = FxHashMap::default();
-        for row in rows.into_iter().filter(|r| r.status == Status::Ok) {
-            match by_object.get(&row.object) {
-                Some(&k) => carried[k] = row,
+        let mut latest: Vec<JournalRow> = Vec::new();
+        let mut place: FxHashMap<String, usize> = FxHashMap::default();
+        for read in rows {
+            match place.get(&read.row.object) {
+                Some(&k) => latest[k] = read,
                 None => {
-                    by_object.insert(row.object.clone(), carried.len());
-                    carried.push(row);
+                    place.insert(read.row.object.clone(), latest.len());
+                    latest.push(read);
                 }
             }
         }
-        Ok(Self { carried, by_object, note: None })
+        let mut carried: Vec<Row> = Vec::new();
+        let mut unverified: Vec<String> = Vec::new();
+        for read in latest.into_iter().filter(|r| r.row.status == Status::Ok) {
+            if read.verified {
+                carried.push(read.row);
+            } else {
+                unverified.push(read.row.object);
+            }
+        }
+        let by_object = carried.iter().enumerate().map(|(k, row)| (row.object.clone(), k)).collect();
+        Ok(Self { carried, by_object, note: None, unverified })
     }
 
     /// The earlier rows that may be reused, to keep in the new journal from its start.

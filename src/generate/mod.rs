@@ -49,6 +49,9 @@ pub(crate) enum GenerateError {
     NotADirectory(PathBuf),
     #[error("cannot write '{}': {message}", path.display())]
     Io { path: PathBuf, kind: std::io::ErrorKind, message: String },
+    /// The file could not be written or replaced (a planted link is refused); the message names it.
+    #[error("{0}")]
+    Write(String),
 }
 
 impl GenerateError {
@@ -172,7 +175,9 @@ pub(crate) fn write_set(
             let mut text = Vec::new();
             write_obj(&g.mesh, &provenance(g, seed, resolution), &mut text)
                 .map_err(|e| GenerateError::io(&path, e))?;
-            std::fs::write(&path, text).map_err(|e| GenerateError::io(&path, e))?;
+            // Through a fresh temporary and a rename, never through a link planted at `path`.
+            crate::report::write_replacing(&path, &text)
+                .map_err(|e| GenerateError::Write(format!("{e:#}")))?;
             Ok(path)
         })
         .collect()

@@ -6,6 +6,7 @@
 mod fields;
 mod merge;
 mod row;
+mod seal;
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +15,9 @@ use serde::{Deserialize, Serialize};
 pub(crate) use fields::{row_field_names, row_fields, without_negative_zeros};
 pub(crate) use merge::merge_runs;
 pub(crate) use row::{Row, Status};
+#[cfg(test)]
+pub(crate) use seal::SEAL_KEY;
+pub(crate) use seal::{sealed_line, JournalRow};
 
 /// The name every `metrics.json` carries in its `tool` field.
 pub(crate) const TOOL: &str = "cutsim";
@@ -161,11 +165,12 @@ pub(crate) fn read_run(path: &Path) -> Result<RunRecord, ReadRunError> {
     Ok(run)
 }
 
-/// The rows of a `metrics.jsonl` journal, in the order they were written. A torn last line (the
-/// writer was killed mid-line) is left out: it is an object that was in flight.
-pub(crate) fn read_journal(path: &Path) -> std::io::Result<Vec<Row>> {
+/// The rows of a `metrics.jsonl` journal, in the order they were written, each with whether its
+/// seal verifies for `config` (see [`seal`]). A torn last line (the writer was killed mid-line)
+/// is left out: it is an object that was in flight.
+pub(crate) fn read_journal(path: &Path, config: &serde_json::Value) -> std::io::Result<Vec<JournalRow>> {
     let text = std::fs::read_to_string(path)?;
-    Ok(text.lines().filter_map(|line| serde_json::from_str(line).ok()).collect())
+    Ok(text.lines().filter_map(|line| seal::open_line(line, config)).collect())
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
+use serde_json::Value;
 
 use super::{csv, io_failure, jsonl, Format};
 use crate::record::Row;
@@ -16,6 +17,8 @@ use crate::record::Row;
 /// The two appended files of one run.
 pub(crate) struct Journal {
     files: [Appended; 2],
+    /// The run's config, which every `metrics.jsonl` line's seal covers.
+    config: Value,
 }
 
 struct Appended {
@@ -34,20 +37,20 @@ impl Appended {
 }
 
 impl Journal {
-    /// Starts both files empty in `dir` (the CSV with its header).
-    pub(crate) fn create(dir: &Path) -> Result<Self> {
+    /// Starts both files empty in `dir` (the CSV with its header) for a run with `config`.
+    pub(crate) fn create(dir: &Path, config: &Value) -> Result<Self> {
         let files = [
             Appended::create(dir.join(Format::Jsonl.file_name()))?,
             Appended::create(dir.join(Format::Csv.file_name()))?,
         ];
-        let mut journal = Self { files };
+        let mut journal = Self { files, config: config.clone() };
         journal.write(&[Vec::new(), csv::header_line()?])?;
         Ok(journal)
     }
 
     /// Appends `row` to both files, or to neither.
     pub(crate) fn append(&mut self, row: &Row) -> Result<()> {
-        self.write(&[jsonl::row_line(row)?, csv::row_line(row)?])
+        self.write(&[jsonl::row_line(row, &self.config)?, csv::row_line(row)?])
     }
 
     fn write(&mut self, lines: &[Vec<u8>; 2]) -> Result<()> {
@@ -77,7 +80,7 @@ mod tests {
     fn appended_rows_are_the_whole_run_files() {
         let dir = tempfile::tempdir().unwrap();
         let run = sample_run();
-        let mut journal = Journal::create(dir.path()).unwrap();
+        let mut journal = Journal::create(dir.path(), &run.config).unwrap();
         for row in &run.objects {
             journal.append(row).unwrap();
         }

@@ -39,7 +39,7 @@ impl RunOutput {
     /// config is on disk before the first object.
     pub(crate) fn create(lock: FolderLock, run: &RunRecord, carried: &[Row]) -> Result<Self> {
         remove_stale_temporaries(lock.dir());
-        let mut journal = Journal::create(lock.dir())?;
+        let mut journal = Journal::create(lock.dir(), &run.config)?;
         for row in carried {
             journal.append(row)?;
         }
@@ -104,14 +104,19 @@ mod tests {
         let lock = FolderLock::acquire(dir.path()).unwrap();
         let mut output = RunOutput::create(lock, &run.with_objects(Vec::new()), carried).unwrap();
         let journal = dir.path().join(Format::Jsonl.file_name());
-        assert_eq!(read_journal(&journal).unwrap(), carried);
+        let rows = |path: &Path| -> Vec<Row> {
+            let read = read_journal(path, &run.config).unwrap();
+            assert!(read.iter().all(|r| r.verified));
+            read.into_iter().map(|r| r.row).collect()
+        };
+        assert_eq!(rows(&journal), carried);
         output.append(&run.objects[0], true).unwrap();
         output.append(&run.objects[3], false).unwrap();
-        let rows = read_journal(&journal).unwrap();
-        assert_eq!(rows.len(), 3);
-        assert_eq!(rows[2], run.objects[3]);
+        let appended = rows(&journal);
+        assert_eq!(appended.len(), 3);
+        assert_eq!(appended[2], run.objects[3]);
         // Appended "in order", but after carried rows: the end still rewrites the journal whole.
         output.finish(&run, true).unwrap();
-        assert_eq!(read_journal(&journal).unwrap(), run.objects);
+        assert_eq!(rows(&journal), run.objects);
     }
 }
