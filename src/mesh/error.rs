@@ -64,6 +64,16 @@ pub enum MeshError {
     /// Coordinates whose size, or the object's volume, f64 cannot carry.
     #[error("{reason}; rescale the file's coordinates (to metres or millimetres, say)")]
     OutOfRange { reason: String },
+    /// An open surface whose holes are too big to be a solid's missing patches.
+    #[error(
+        "not a closed solid: an open surface with {boundary_edges} boundary edges in {loops} loops, and closing \
+         them would invent {invented_pct:.1} % of its surface (cutsim fills holes up to {limit_pct} %); a range \
+         scan, a cloth or a single sheet bounds no volume to halve: give a closed solid, or close it in a modelling tool"
+    )]
+    NotASolid { boundary_edges: usize, loops: usize, invented_pct: f64, limit_pct: f64 },
+    /// The solid of a self-intersecting or overlapping surface could not be rebuilt.
+    #[error("the surface intersects itself and its solid could not be resolved: {reason}; repair the mesh in a modelling tool")]
+    Unresolvable { reason: String },
     /// A boundary loop that hole filling cannot close.
     #[error("a hole cannot be closed: {reason}; close the mesh in a modelling tool")]
     HoleNotClosable { reason: String },

@@ -3,6 +3,7 @@
 
 use nalgebra::Point3;
 
+mod boundary_weld;
 mod buckets;
 mod buffer;
 mod error;
@@ -13,6 +14,7 @@ pub(crate) mod nesting;
 pub(crate) mod obj;
 pub(crate) mod prepare;
 pub(crate) mod repair;
+pub(crate) mod resolve;
 pub(crate) mod t_junction;
 pub(crate) mod topology;
 pub(crate) mod volume;
@@ -26,7 +28,7 @@ pub use error::MeshError;
 pub use frame::Frame;
 pub use load::{parse_bytes, read_mesh, DEFAULT_MAX_INPUT_MB};
 pub use obj::save_obj;
-pub use prepare::{load, prepare, PreparedMesh};
+pub use prepare::{load, prepare, resolve, PreparedMesh, MAX_INVENTED_SURFACE};
 pub use volume::bounding_box;
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh

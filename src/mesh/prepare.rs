@@ -4,8 +4,10 @@
 
 use std::path::Path;
 
+use super::boundary_weld::snap_near_boundary_vertices;
 use super::nesting::orient_by_nesting;
 use super::repair::fill_holes;
+use super::resolve::Soup;
 use super::t_junction::split_t_junctions;
 use super::topology::{analyse, orient_consistently};
 use super::volume::{mass_properties, MassProperties};
@@ -27,8 +29,14 @@ pub struct PreparedMesh {
     pub mass: MassProperties,
     /// Every repair and suspicion, one sentence each.
     pub warnings: Vec<String>,
-    /// Pairs of shells that overlap without nesting (their overlap counts twice).
+    /// Pairs of shells that overlap without nesting (their overlap counts twice); empty once
+    /// resolved.
     pub crossing_shells: Vec<(usize, usize)>,
+    /// The surface was resolved into the solid it bounds (see `resolve`).
+    pub resolved: bool,
+    /// The surface was repaired (seams merged, T-junctions split, holes filled) or has
+    /// non-manifold edges, so it may intersect itself and is checked.
+    pub(crate) check_intersections: bool,
     /// Shell of every triangle.
     pub shell_of: Vec<u32>,
     /// The solid each shell bounds: an outer shell (even nesting depth) is its own solid, a cavity
@@ -42,12 +50,104 @@ pub fn load(path: &Path) -> Result<PreparedMesh, MeshError> {
 }
 
 /// Prepares a raw mesh (see the module docs). It takes the mesh to weld it in place: its buffers
-/// become the prepared mesh's, so a million-triangle file costs no second copy.
+/// become the prepared mesh's, so a million-triangle file costs no second copy. Crossing shells,
+/// and a repaired or non-manifold surface that intersects itself, are resolved into the solid
+/// they bound ([`resolve`]); a clean closed mesh is never sent there.
 pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
+    let surface = prepare_surface(raw)?;
+    if !surface.crossing_shells.is_empty() {
+        return resolve(surface);
+    }
+    if !surface.check_intersections {
+        return Ok(surface);
+    }
+    match Soup::new(&surface.mesh) {
+        Ok(soup) if soup.intersects_itself() => resolve_soup(surface, &soup),
+        Ok(_) => Ok(surface),
+        Err(reason) => {
+            let mut surface = surface;
+            surface
+                .warnings
+                .push(format!("could not check the repaired surface for self-intersections: {reason}"));
+            Ok(surface)
+        }
+    }
+}
+
+/// The solid that `prepared`'s surface bounds, by winding number (see `resolve`), prepared
+/// afresh: its volume is the union's, and the warnings say what was resolved. For a mesh whose
+/// shells cross, or whose section at a plane shows that it intersects itself.
+pub fn resolve(prepared: PreparedMesh) -> Result<PreparedMesh, MeshError> {
+    let soup = Soup::new(&prepared.mesh).map_err(|reason| MeshError::Unresolvable { reason })?;
+    resolve_soup(prepared, &soup)
+}
+
+fn resolve_soup(surface: PreparedMesh, soup: &Soup) -> Result<PreparedMesh, MeshError> {
+    let what = if surface.crossing_shells.is_empty() {
+        "the surface intersects itself".to_string()
+    } else {
+        let pairs: Vec<String> =
+            surface.crossing_shells.iter().map(|(a, b)| format!("{}&{}", a + 1, b + 1)).collect();
+        format!("{} cross each other", counted(&pairs, "the pair of shells", "pairs of shells"))
+    };
+    let solid = soup.solid().map_err(|reason| MeshError::Unresolvable { reason })?;
+    let mut resolved = prepare_surface(solid)?;
+    if !resolved.crossing_shells.is_empty() {
+        return Err(MeshError::Unresolvable { reason: "shells still cross after the rebuild".to_string() });
+    }
+    let change = (resolved.mass.volume / surface.mass.volume - 1.0) * 100.0;
+    let mut warnings: Vec<String> =
+        surface.warnings.into_iter().filter(|w| !w.ends_with(COUNTED_TWICE)).collect();
+    warnings.push(format!(
+        "{what}: resolved into the solid the surface bounds (winding number, one union), {} triangles \
+         instead of {}; its volume is {change:+.4} % from the surface's signed volume",
+        resolved.mesh.triangles.len(),
+        surface.mesh.triangles.len()
+    ));
+    // What preparing the rebuilt mesh itself reports (its own rounding) is not about the file.
+    resolved.warnings = warnings;
+    resolved.closed = surface.closed;
+    resolved.repaired = true;
+    resolved.resolved = true;
+    Ok(resolved)
+}
+
+/// The largest share of a surface's area that hole filling may add. A CAD part or a scanned
+/// object with a few missing patches needs about 1 % (an arm link's three gaps: 0.85 %); the Utah
+/// teapot, which has no bottom, 23 %. A single sheet or a cloth needs as much as it has (100 %),
+/// an open bowl or a one-sided range scan about half of it or more: none of these is a solid
+/// whose volume could be halved.
+pub const MAX_INVENTED_SURFACE: f64 = 0.4;
+
+/// The area of `mesh`'s triangles in `range`.
+fn area(mesh: &Mesh, range: std::ops::Range<usize>) -> f64 {
+    range
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            (b - a).cross(&(c - a)).norm() / 2.0
+        })
+        .sum()
+}
+
+/// The end of the warning for crossing shells that are not resolved.
+const COUNTED_TWICE: &str = "their overlap is counted twice in the volume";
+
+/// Weld, clean, orient, close and nest: the surface as the file gives it, made consistent.
+fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
-    let (mut mesh, topology, welded) = weld(raw)?;
+    let (mut mesh, mut topology, mut welded) = weld(raw)?;
     if mesh.triangles.is_empty() {
         return Err(MeshError::AllDegenerate { dropped: welded.degenerate + welded.duplicate });
+    }
+    // Before any other repair: an exporter's rounding seams are no holes to fill.
+    let snapped = if topology.is_closed() { 0 } else { snap_near_boundary_vertices(&mut mesh) };
+    if snapped > 0 {
+        let first = welded;
+        (mesh, topology, welded) = weld(mesh)?;
+        // The snapped vertices are reported as seams, not as coincident positions.
+        welded.welded = first.welded + welded.welded.saturating_sub(snapped);
+        welded.degenerate += first.degenerate;
+        welded.duplicate += first.duplicate;
     }
     if welded.welded > 0 {
         warnings.push(format!("welded {} coincident positions (seams or a triangle soup)", welded.welded));
@@ -64,12 +164,18 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     if welded.duplicate > 0 {
         warnings.push(format!("dropped {} duplicate triangles", welded.duplicate));
     }
+    if snapped > 0 {
+        warnings.push(format!(
+            "closed seams by merging {snapped} boundary vertices lying within {NEAR_DUPLICATE_TOLERANCE:e} of the size of another one (exporter rounding)"
+        ));
+    }
 
     let orientation = orient_consistently(&mut mesh, &topology);
     if orientation.non_orientable > 0 {
         return Err(MeshError::NonOrientable { shells: orientation.non_orientable });
     }
-    let mut repaired = orientation.flipped > 0;
+    let mut repaired = orientation.flipped > 0 || snapped > 0;
+    let mut check_intersections = snapped > 0 || topology.non_manifold_edges > 0;
     if orientation.flipped > 0 {
         warnings.push(format!("turned {} triangles to agree with their neighbours", orientation.flipped));
     }
@@ -82,11 +188,14 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
 
     // Turning triangles changes edge directions, so closedness is known only after it.
     let closed = if orientation.flipped == 0 { topology.is_closed() } else { analyse(&mesh).is_closed() };
+    // Seams closed by merging count as open: the file itself was not closed.
+    let closed_as_loaded = closed && snapped == 0;
     let mut topology = topology;
     if !closed {
         let inserted = split_t_junctions(&mut mesh);
         if inserted > 0 {
             repaired = true;
+            check_intersections = true;
             warnings.push(format!(
                 "split edges at {inserted} T-junctions (vertices lying on another face's edge)"
             ));
@@ -96,6 +205,7 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let topology = if closed || topology.is_closed() {
         topology
     } else {
+        let surface = mesh.triangles.len();
         let lengths = fill_holes(&mut mesh).map_err(|reason| MeshError::HoleNotClosable { reason })?;
         let after = analyse(&mesh);
         if !after.is_closed() {
@@ -103,11 +213,22 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
                 reason: format!("{} edges are still open after filling", after.boundary_edges),
             });
         }
+        let invented = area(&mesh, surface..mesh.triangles.len()) / area(&mesh, 0..surface);
+        if !(invented <= MAX_INVENTED_SURFACE) {
+            return Err(MeshError::NotASolid {
+                boundary_edges: lengths.iter().sum(),
+                loops: lengths.len(),
+                invented_pct: invented * 100.0,
+                limit_pct: MAX_INVENTED_SURFACE * 100.0,
+            });
+        }
         repaired = true;
+        check_intersections = true;
         warnings.push(format!(
-            "open mesh: filled {} holes (boundary loops of {} edges)",
+            "open mesh: filled {} holes (boundary loops of {} edges), {:.2} % of the surface",
             lengths.len(),
-            list(&lengths)
+            list(&lengths),
+            invented * 100.0
         ));
         after
     };
@@ -124,7 +245,7 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
         let pairs: Vec<String> =
             nesting.crossing.iter().map(|(a, b)| format!("{}&{}", a + 1, b + 1)).collect();
         warnings.push(format!(
-            "{} cross each other: their overlap is counted twice in the volume",
+            "{} cross each other: {COUNTED_TWICE}",
             counted(&pairs, "the pair of shells", "pairs of shells")
         ));
     }
@@ -150,11 +271,13 @@ pub fn prepare(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     Ok(PreparedMesh {
         mesh,
         shells: topology.shells,
-        closed,
+        closed: closed_as_loaded,
         repaired,
         mass,
         warnings,
         crossing_shells: nesting.crossing,
+        resolved: false,
+        check_intersections,
         shell_of: topology.shell_of,
         solid_of_shell,
     })
@@ -207,9 +330,77 @@ mod tests {
         assert!(!p.closed && p.repaired);
         assert_relative_eq!(p.mass.volume, 1.0, epsilon = 1e-15);
         assert!(
-            p.warnings.iter().any(|w| w == "open mesh: filled 1 holes (boundary loops of 4 edges)"),
+            p.warnings
+                .iter()
+                .any(|w| w == "open mesh: filled 1 holes (boundary loops of 4 edges), 20.00 % of the surface"),
             "{:?}",
             p.warnings
+        );
+    }
+
+    #[test]
+    fn crossing_shells_are_resolved_into_the_union_an_independent_boolean_finds() {
+        use manifold_rust::manifold::Manifold;
+        let teapot = Path::new(env!("CARGO_MANIFEST_DIR")).join("objects/teapot.obj");
+        let raw = read_mesh(&teapot, DEFAULT_MAX_INPUT_MB).unwrap();
+        let surface = prepare_surface(raw.clone()).unwrap();
+        assert!(!surface.crossing_shells.is_empty());
+        // Independent of the robust rebuild: Manifold's exact boolean (symbolic perturbation),
+        // shell by shell.
+        let union = (0..surface.shells as u32)
+            .map(|s| {
+                let triangles = (0..surface.mesh.triangles.len())
+                    .filter(|&t| surface.shell_of[t] == s)
+                    .map(|t| surface.mesh.triangles[t])
+                    .collect();
+                let shell = Mesh::new(surface.mesh.positions.clone(), triangles);
+                let manifold = Manifold::from_mesh_gl64(&crate::mesh::resolve::mesh_gl(&shell));
+                assert_eq!(manifold.status(), manifold_rust::types::Error::NoError, "shell {s}");
+                manifold
+            })
+            .reduce(|a, b| a.union(&b))
+            .unwrap();
+        let prepared = prepare(raw).unwrap();
+        assert!(prepared.resolved && prepared.crossing_shells.is_empty());
+        assert!(prepared.mass.volume < surface.mass.volume);
+        assert_relative_eq!(prepared.mass.volume, union.volume(), max_relative = 1e-9);
+        let warning = prepared.warnings.iter().find(|w| w.contains("resolved")).expect("a warning");
+        assert!(warning.starts_with("2 pairs of shells (1&2 and 1&3) cross each other"), "{warning}");
+        assert!(prepared.warnings.iter().all(|w| !w.contains("counted twice")), "{:?}", prepared.warnings);
+    }
+
+    #[test]
+    fn a_clean_closed_mesh_is_not_resolved() {
+        let p = prepare(cube()).unwrap();
+        assert!(!p.resolved && !p.check_intersections);
+    }
+
+    #[test]
+    fn a_sheet_or_an_open_bowl_is_not_a_solid() {
+        let p = |x: f64, y: f64, z: f64| nalgebra::Point3::new(x, y, z);
+        let sheet = Mesh::new(
+            vec![p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(1.0, 1.0, 0.0), p(0.0, 1.0, 0.0)],
+            vec![[0, 1, 2], [0, 2, 3]],
+        );
+        // A cube without its top and one side: one boundary loop of 6 edges, whose fan from its
+        // centroid is not flat (1.95 of the 4 faces left).
+        let mut bowl = with_open_top(cube());
+        bowl.triangles.retain(|t| !t.iter().all(|&v| bowl.positions[v as usize].x == 0.0));
+        for (mesh, invented) in [(sheet, 100.0), (bowl, 48.680_160_441_364_826)] {
+            match prepare(mesh) {
+                Err(MeshError::NotASolid { invented_pct, limit_pct, .. }) => {
+                    assert_relative_eq!(invented_pct, invented, max_relative = 1e-9);
+                    assert_eq!(limit_pct, 40.0);
+                }
+                other => panic!("expected NotASolid, got {other:?}"),
+            }
+        }
+        let message =
+            MeshError::NotASolid { boundary_edges: 4, loops: 1, invented_pct: 100.0, limit_pct: 40.0 }
+                .to_string();
+        assert!(
+            message.starts_with("not a closed solid") && !message.contains("repair the mesh"),
+            "{message}"
         );
     }
 

@@ -1,0 +1,106 @@
+//! Real solids as CAD exporters and scanners write them (`tests/fixtures/real/`, see its
+//! SOURCES.md): a chassis whose float32 seams leave slivers of holes and whose plane runs through
+//! its vertices, an arm link that leaks and intersects itself once its holes are closed, the
+//! teapot's crossing shells, and open surfaces that are no solid. Each evaluates `ok` with halves
+//! that an independent engine (manifold-rust's strict import, which accepts only closed
+//! 2-manifolds) accepts, or fails with an error that says what the file is.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cutsim, f, fixture, row, rows};
+use manifold_rust::manifold::Manifold;
+use manifold_rust::types::{Error as ManifoldError, MeshGL64};
+
+/// A half as the strict import of manifold-rust reads it.
+fn strict(path: &Path) -> Manifold {
+    let mesh = cutsim::mesh::read_mesh(path, 1 << 10).expect("the half reads back");
+    let gl = MeshGL64 {
+        num_prop: 3,
+        vert_properties: mesh.positions.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+        tri_verts: mesh.triangles.iter().flat_map(|t| t.map(u64::from)).collect(),
+        ..MeshGL64::default()
+    };
+    Manifold::from_mesh_gl64(&gl)
+}
+
+#[test]
+fn real_cad_parts_cut_into_halves_an_independent_engine_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let export = dir.path().join("halves");
+    let output = cutsim()
+        .arg("eval")
+        .arg(fixture("real/racecar_chassis.stl"))
+        .arg(fixture("real/xarm6_link5.stl"))
+        .args(["--no-robot", "-q", "--out"])
+        .arg(dir.path())
+        .arg("--export")
+        .arg(&export)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let rows = rows(dir.path());
+    for (name, resolved) in [("racecar_chassis", false), ("xarm6_link5", true)] {
+        let r = row(&rows, name);
+        assert_eq!(r["status"], "ok", "{r}");
+        assert!(f(r, "re_v_pct") <= 1e-6, "{r}");
+        let warnings = r["warnings"].to_string();
+        assert_eq!(warnings.contains("resolved into the solid"), resolved, "{warnings}");
+        let volume = f(r, "volume");
+        let mut halves = 0.0;
+        for side in ["above", "below"] {
+            let half = strict(&export.join(format!("{name}.{side}.obj")));
+            assert_eq!(half.status(), ManifoldError::NoError, "{name}.{side} is no closed 2-manifold");
+            halves += half.volume();
+        }
+        assert!((halves - volume).abs() <= 1e-9 * volume, "{name}: halves {halves} vs volume {volume}");
+    }
+    // The chassis' seams are float32 rounding (0 and 5e-18), closed by merging, not filled.
+    let chassis = row(&rows, "racecar_chassis")["warnings"].to_string();
+    assert!(chassis.contains("closed seams by merging 12 boundary vertices"), "{chassis}");
+    assert!(!chassis.contains("filled"), "{chassis}");
+}
+
+#[test]
+fn open_surfaces_are_no_solid_and_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    // A grid sheet as an OBJ exporter writes a plane, and a one-sided "range scan": a bumpy
+    // height field.
+    let mut sheet = String::from("# Blender plane\no Plane\n");
+    let mut scan = String::from("# range scan\n");
+    let n = 20;
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+            sheet.push_str(&format!("v {x:.6} {y:.6} 0.000000\n"));
+            scan.push_str(&format!("v {x:.6} {y:.6} {:.6}\n", 0.05 * (7.0 * x).sin() * (5.0 * y).cos()));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let v = |di: u32, dj: u32| (j + dj) * (n + 1) + i + di + 1;
+            let face = format!("f {} {} {} {}\n", v(0, 0), v(1, 0), v(1, 1), v(0, 1));
+            sheet.push_str(&face);
+            scan.push_str(&face);
+        }
+    }
+    std::fs::write(dir.path().join("sheet.obj"), sheet).unwrap();
+    std::fs::write(dir.path().join("scan.obj"), scan).unwrap();
+    let output = cutsim()
+        .arg("eval")
+        .arg(dir.path().join("sheet.obj"))
+        .arg(dir.path().join("scan.obj"))
+        .args(["--no-robot", "-q", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let rows = rows(&dir.path().join("out"));
+    for name in ["sheet", "scan"] {
+        let error = row(&rows, name)["error"].as_str().unwrap().to_string();
+        assert!(error.contains("not a closed solid") && error.contains("80 boundary edges"), "{error}");
+        assert!(!error.contains("repair the mesh"), "{error}");
+    }
+}
