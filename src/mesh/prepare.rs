@@ -190,7 +190,6 @@ fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let closed = if orientation.flipped == 0 { topology.is_closed() } else { analyse(&mesh).is_closed() };
     // Seams closed by merging count as open: the file itself was not closed.
     let closed_as_loaded = closed && snapped == 0;
-    let mut topology = topology;
     if !closed {
         let inserted = split_t_junctions(&mut mesh);
         if inserted > 0 {
@@ -214,7 +213,8 @@ fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
             });
         }
         let invented = area(&mesh, surface..mesh.triangles.len()) / area(&mesh, 0..surface);
-        if !(invented <= MAX_INVENTED_SURFACE) {
+        // A NaN share (no area left) is refused too.
+        if invented.is_nan() || invented > MAX_INVENTED_SURFACE {
             return Err(MeshError::NotASolid {
                 boundary_edges: lengths.iter().sum(),
                 loops: lengths.len(),
