@@ -1,7 +1,8 @@
 //! Real solids as CAD exporters and scanners write them (`tests/fixtures/real/`, see its
 //! SOURCES.md): a chassis whose float32 seams leave slivers of holes and whose plane runs through
 //! its vertices, an arm link that leaks and intersects itself once its holes are closed, the
-//! teapot's crossing shells, and open surfaces that are no solid. Each evaluates `ok` with halves
+//! teapot's crossing shells, a closed surface that passes through itself, and open surfaces that
+//! are no solid. Each evaluates `ok` with halves
 //! that an independent engine (manifold-rust's strict import, which accepts only closed
 //! 2-manifolds) accepts, or fails with an error that says what the file is.
 
@@ -102,5 +103,57 @@ fn open_surfaces_are_no_solid_and_say_so() {
         let error = row(&rows, name)["error"].as_str().unwrap().to_string();
         assert!(error.contains("not a closed solid") && error.contains("80 boundary edges"), "{error}");
         assert!(!error.contains("repair the mesh"), "{error}");
+    }
+}
+
+/// A UV sphere whose north pole is pulled through the south pole, as a modeller's mistake leaves
+/// it: closed and 2-manifold, so nothing flags it until the section at the halving plane has
+/// loops that cross. The solid is then resolved, the plane found again, and the cut goes on.
+#[test]
+fn a_closed_surface_through_itself_is_resolved_when_its_section_shows_it() {
+    let (n, m) = (24, 12);
+    let mut text = String::from("# UV sphere whose north pole is pulled through the south pole\nv 0 0 -2\n");
+    for i in 1..m {
+        let theta = std::f64::consts::PI * f64::from(i) / f64::from(m);
+        for j in 0..n {
+            let phi = std::f64::consts::TAU * f64::from(j) / f64::from(n);
+            let (x, y, z) = (theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            text.push_str(&format!("v {x:.6} {y:.6} {z:.6}\n"));
+        }
+    }
+    text.push_str("v 0 0 -1\n");
+    let ring = |i: u32, j: u32| 2 + (i - 1) * n + j % n;
+    for j in 0..n {
+        text.push_str(&format!("f 1 {} {}\n", ring(1, j), ring(1, j + 1)));
+    }
+    for i in 1..m - 1 {
+        for j in 0..n {
+            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
+            text.push_str(&format!("f {a} {d} {c}\nf {a} {c} {b}\n"));
+        }
+    }
+    let south = 2 + (m - 1) * n;
+    for j in 0..n {
+        text.push_str(&format!("f {south} {} {}\n", ring(m - 1, j + 1), ring(m - 1, j)));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("pulled.obj"), text).unwrap();
+    let export = dir.path().join("halves");
+    let output = cutsim()
+        .arg("eval")
+        .arg(dir.path().join("pulled.obj"))
+        .args(["--no-robot", "-q", "--out"])
+        .arg(dir.path())
+        .arg("--export")
+        .arg(&export)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let rows = rows(dir.path());
+    let r = row(&rows, "pulled");
+    assert!(r["warnings"].to_string().contains("the surface intersects itself: resolved"), "{r}");
+    assert!(f(r, "re_v_pct") <= 1e-6, "{r}");
+    for side in ["above", "below"] {
+        assert_eq!(strict(&export.join(format!("pulled.{side}.obj"))).status(), ManifoldError::NoError);
     }
 }

@@ -5,9 +5,10 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::EvalConfig;
-use crate::cut::{cut_mesh, LoopKind};
+use crate::cut::{cut_mesh, CutError, CutResult, LoopKind};
 use crate::mesh::{self, Frame};
-use crate::plane::find_halving_plane;
+use crate::plane::retry::retry_planes;
+use crate::plane::{find_halving_plane, PlaneSearch};
 use crate::record::{without_negative_zeros, Row};
 use crate::report::{export_cut, export_scene, ObjectScene};
 
@@ -35,6 +36,73 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
     without_negative_zeros(row)
 }
 
+/// The halving plane and the cut along it. A plane whose section is degenerate (loops that
+/// cross, cut vertices that coincide, a cap that does not close) is not the end: the solid is
+/// resolved first if it was not (the section showed the surface intersects itself), then the
+/// candidates of `plane::retry` are tried in their order. Returns the search of the plane that
+/// cut and how many planes failed before it; when every one fails, the error lists them.
+fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Result<PlaneCut, String> {
+    let cut = |prepared: &mesh::PreparedMesh, search: PlaneSearch, retries: u64| {
+        let started = Instant::now();
+        let cut = cut_mesh(prepared, &search.plane, config.on_plane_epsilon)?;
+        let cut_ms = started.elapsed().as_secs_f64() * 1e3;
+        Ok::<_, CutError>(PlaneCut { search, cut, cut_ms, retries })
+    };
+    let search = find_halving_plane(&prepared.mesh, &prepared.mass, config.plane, config.seed);
+    let mut first = search.plane;
+    let mut failure = match cut(prepared, search, 0) {
+        Ok(done) => return Ok(done),
+        Err(e) if retryable(&e) => e,
+        Err(e) => return Err(e.to_string()),
+    };
+    if !prepared.resolved {
+        *prepared = mesh::resolve(prepared.clone()).map_err(|e| format!("{failure}; then: {e}"))?;
+        let search = find_halving_plane(&prepared.mesh, &prepared.mass, config.plane, config.seed);
+        first = search.plane;
+        failure = match cut(prepared, search, 0) {
+            Ok(done) => return Ok(done),
+            Err(e) => e,
+        };
+    }
+    let mut tried = vec![format!("the {} plane: {failure}", config.plane.name())];
+    let candidates = retry_planes(&prepared.mesh, &prepared.mass, config.plane, &first);
+    for (k, candidate) in candidates.into_iter().enumerate() {
+        let what = candidate.what;
+        match cut(prepared, candidate.search, k as u64 + 1) {
+            Ok(done) => return Ok(done),
+            Err(e) => tried.push(format!("{what}: {e}")),
+        }
+    }
+    Err(format!("no halving plane gives a closed cut; tried {}", tried.join("; ")))
+}
+
+/// The plane that cut, its cut, and how many planes failed before it.
+struct PlaneCut {
+    search: PlaneSearch,
+    cut: CutResult,
+    cut_ms: f64,
+    retries: u64,
+}
+
+/// The row's mesh columns and warnings from `prepared` (unit frame); returns the volume in file
+/// units.
+fn describe_solid(row: &mut Row, prepared: &mesh::PreparedMesh, frame: &Frame) -> Result<f64, String> {
+    row.triangles = Some(prepared.mesh.triangles.len() as u64);
+    row.vertices = Some(prepared.mesh.positions.len() as u64);
+    row.shells = Some(prepared.shells as u64);
+    row.closed = Some(prepared.closed);
+    row.repaired = Some(prepared.repaired);
+    row.warnings.clone_from(&prepared.warnings);
+    let volume = frame.checked_volume(prepared.mass.volume).map_err(|e| e.to_string())?;
+    row.volume = Some(volume);
+    Ok(volume)
+}
+
+/// Errors of a degenerate section, which another plane (or the resolved solid) may not have.
+fn retryable(error: &CutError) -> bool {
+    !matches!(error, CutError::OneSideEmpty { .. })
+}
+
 /// What welding, repair, the plane search and the cut hold at their peak beyond the raw mesh, per
 /// raw triangle and vertex, with a margin: measured 106 B per triangle and 13 B per vertex on the
 /// 1.31M-triangle icosphere, indexed and as an STL soup.
@@ -53,16 +121,11 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     frame.mesh_to_unit(&mut raw);
     let mut prepared = mesh::prepare(raw).map_err(|e| e.to_string())?;
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
-    row.triangles = Some(prepared.mesh.triangles.len() as u64);
-    row.vertices = Some(prepared.mesh.positions.len() as u64);
-    row.shells = Some(prepared.shells as u64);
-    row.closed = Some(prepared.closed);
-    row.repaired = Some(prepared.repaired);
-    row.warnings.extend(prepared.warnings.iter().cloned());
-    let volume = frame.checked_volume(prepared.mass.volume).map_err(|e| e.to_string())?;
-    row.volume = Some(volume);
+    describe_solid(row, &prepared, &frame)?;
+    let PlaneCut { search, mut cut, cut_ms, retries } = plane_and_cut(&mut prepared, config)?;
+    // The cut may have resolved the solid.
+    let volume = describe_solid(row, &prepared, &frame)?;
 
-    let search = find_halving_plane(&prepared.mesh, &prepared.mass, config.plane, config.seed);
     let plane = search.plane.to_file(&frame);
     row.plane_method = Some(config.plane.name());
     row.plane_nx = Some(plane.normal.x);
@@ -70,12 +133,10 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     row.plane_nz = Some(plane.normal.z);
     row.plane_d = Some(plane.offset);
     row.plane_evaluations = Some(search.evaluations as u64);
+    row.plane_retries = Some(retries);
     row.plane_ms = Some(search.elapsed_ms);
     row.re_v_pct = Some(search.relative_error * 100.0);
-
-    let started = Instant::now();
-    let mut cut = cut_mesh(&prepared, &search.plane, config.on_plane_epsilon).map_err(|e| e.to_string())?;
-    row.cut_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+    row.cut_ms = Some(cut_ms);
     cut.to_file(&frame);
     prepared.to_file(&frame).map_err(|e| e.to_string())?;
     // RE_V (eq. 4) from the two closed halves, not from the search.

@@ -8,6 +8,7 @@
 pub(crate) mod box_complex;
 pub(crate) mod clip;
 pub(crate) mod exact;
+pub mod retry;
 pub(crate) mod root;
 pub(crate) mod volume_tree;
 

@@ -52,6 +52,8 @@ pub(crate) struct Row {
     pub plane_nz: Option<f64>,
     pub plane_d: Option<f64>,
     pub plane_evaluations: Option<u64>,
+    /// Planes tried after the chosen one could not be cut (`plane::retry`); 0 when it could.
+    pub plane_retries: Option<u64>,
     pub plane_ms: Option<f64>,
     /// |V1 − V2| / V in %, thesis eq. 4.
     pub re_v_pct: Option<f64>,
