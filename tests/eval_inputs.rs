@@ -39,10 +39,11 @@ fn teapot_is_repaired_with_a_warning() {
     let teapot = row(&rows, "teapot");
     assert_eq!(teapot["closed"], false);
     assert_eq!(teapot["repaired"], true);
-    assert_eq!(teapot["shells"], 4);
+    // Four crossing shells as loaded; resolved into one union.
+    assert_eq!(teapot["shells"], 1);
     let warnings = teapot["warnings"].to_string();
     assert!(warnings.contains("open mesh: filled 6 holes"), "{warnings}");
-    assert!(warnings.contains("cross each other"), "{warnings}");
+    assert!(warnings.contains("cross each other: resolved into the solid"), "{warnings}");
     assert!(f(teapot, "re_v_pct") <= 1e-10);
 }
 

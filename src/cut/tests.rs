@@ -314,12 +314,14 @@ fn loops_do_not_depend_on_the_triangle_order() {
 #[test]
 fn loop_inside_another_solid_is_marked_inside() {
     // A rod through a big box, as separate shells that cross: the rod's section lies within the
-    // box's material.
+    // box's material. `prepare` resolves such shells into their union (next test); the cut
+    // itself, given them unresolved, still marks the rod's loop as unreachable.
     let raw = merge(&[
         box_mesh(point(0.0, 0.0, 0.0), point(2.0, 2.0, 2.0)),
         box_mesh(point(0.8, 0.7, -1.0), point(1.2, 1.3, 3.0)),
     ]);
-    let (p, cut) = cut_checked(&raw, &plane([0.0, 0.0, 1.0], 1.0));
+    let p = mesh::prepare::prepare_surface(raw).unwrap();
+    let cut = cut_mesh(&p, &plane([0.0, 0.0, 1.0], 1.0), DEFAULT_ON_PLANE_EPSILON).unwrap();
     assert_eq!(p.crossing_shells, [(0, 1)]);
     assert_eq!(kinds(&cut), [LoopKind::Outer, LoopKind::Inside]);
     let inside = cut.loops.iter().find(|l| l.kind == LoopKind::Inside).unwrap();
@@ -327,6 +329,19 @@ fn loop_inside_another_solid_is_marked_inside() {
     assert_ne!(inside.solid, outer.solid);
     // Each solid is capped on its own: the overlap counts twice, as in the volume.
     assert_area(&cut, 4.0 + 0.4 * 0.6);
+}
+
+#[test]
+fn a_rod_through_a_box_is_cut_as_their_union() {
+    let raw = merge(&[
+        box_mesh(point(0.0, 0.0, 0.0), point(2.0, 2.0, 2.0)),
+        box_mesh(point(0.8, 0.7, -1.0), point(1.2, 1.3, 3.0)),
+    ]);
+    let (p, cut) = cut_checked(&raw, &plane([0.0, 0.0, 1.0], 1.0));
+    assert!(p.resolved && p.crossing_shells.is_empty());
+    assert!(relative(p.mass.volume, 8.0 + 2.0 * 0.4 * 0.6) < 1e-12, "{}", p.mass.volume);
+    assert_eq!(kinds(&cut), [LoopKind::Outer]);
+    assert_area(&cut, 4.0);
 }
 
 #[test]
@@ -338,8 +353,13 @@ fn crossing_loops_of_one_shell_are_self_intersecting_and_name_the_plane() {
         200f64.to_radians(),
         point(1.0, 1.0, 0.0),
     );
-    let prepared = prepare(merge(&[cube(), wing])).unwrap();
+    // Unresolved, as the surface is: `prepare` would resolve it (a non-manifold edge is checked
+    // for self-intersections), and its union cuts.
+    let raw = merge(&[cube(), wing]);
+    let prepared = mesh::prepare::prepare_surface(raw.clone()).unwrap();
     assert_eq!(prepared.shells, 1);
+    let (resolved, _) = cut_checked(&raw, &plane([0.0, 0.0, 1.0], 0.5));
+    assert!(resolved.resolved);
     let error = cut_mesh(&prepared, &plane([0.0, 0.0, 1.0], 0.5), DEFAULT_ON_PLANE_EPSILON).unwrap_err();
     match &error {
         CutError::SelfIntersecting { plane, conflicts, .. } => {

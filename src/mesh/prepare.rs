@@ -132,8 +132,9 @@ fn area(mesh: &Mesh, range: std::ops::Range<usize>) -> f64 {
 /// The end of the warning for crossing shells that are not resolved.
 const COUNTED_TWICE: &str = "their overlap is counted twice in the volume";
 
-/// Weld, clean, orient, close and nest: the surface as the file gives it, made consistent.
-fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
+/// Weld, clean, orient, close and nest: the surface as the file gives it, made consistent, with
+/// crossing shells flagged but not resolved.
+pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
     let (mut mesh, mut topology, mut welded) = weld(raw)?;
     if mesh.triangles.is_empty() {
