@@ -224,7 +224,11 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    let inputs = collect_inputs(&args.inputs())?;
+    let collected = collect_inputs(&args.inputs())?;
+    if let Some(line) = collected.skipped_line() {
+        eprintln!("{line}");
+    }
+    let inputs = collected.inputs;
     if inputs.is_empty() {
         anyhow::bail!(
             "no mesh files (.obj, .stl, .ply, .off, .gltf, .glb) in {}; give mesh files or directories of them",

@@ -15,6 +15,7 @@ use super::identity::{identify, InputIdentity};
 use super::{evaluate_object, EvalConfig};
 use crate::record::{now_utc, Row, RunRecord};
 use crate::report::RunOutput;
+use crate::text::plural;
 
 /// One input file and the object name it gets in the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -23,22 +24,55 @@ pub(crate) struct Input {
     pub object: String,
 }
 
+/// The inputs of a batch, and the files its directories held that cutsim does not read.
+#[derive(Debug, Default, PartialEq, Eq)]
+pub(crate) struct Collected {
+    pub inputs: Vec<Input>,
+    /// Extension (lower case, with its dot; empty for none) and how many files had it, the most
+    /// frequent first, ties by extension (none last).
+    pub skipped: Vec<(String, usize)>,
+}
+
+impl Collected {
+    /// `skipped 3 files: 2 .urdf, 1 .dae`, or `None` when nothing was skipped.
+    pub(crate) fn skipped_line(&self) -> Option<String> {
+        let total: usize = self.skipped.iter().map(|(_, n)| n).sum();
+        let kinds: Vec<String> = self
+            .skipped
+            .iter()
+            .map(
+                |(ext, n)| {
+                    if ext.is_empty() {
+                        format!("{n} without extension")
+                    } else {
+                        format!("{n} {ext}")
+                    }
+                },
+            )
+            .collect();
+        (total > 0).then(|| format!("skipped {}: {}", plural(total, "file"), kinds.join(", ")))
+    }
+}
+
 /// Expands files and directories into inputs with unique object names. A directory is searched
 /// recursively for every mesh extension cutsim reads (any case), in sorted order; symlinked
-/// directories are not followed (they could loop). A path that does not exist, or is not a
+/// directories are not followed (they could loop). Its other files are counted by extension,
+/// except hidden ones and those in hidden folders. A path that does not exist, or is not a
 /// regular file, is kept, so that its row says so.
 ///
 /// A file given directly is named by its stem (`objects/bunny.obj` → `bunny`); a file found in a
 /// directory by its path relative to that directory, without the extension, with `__` between
 /// folders (`chairs/0001.off` → `chairs__0001`), so that names stay valid file names for
 /// `--export`. Characters that need quoting in CSV (`,`, `"`, control characters) become `_`.
-/// A name already taken gets `-2`, `-3`, … in input order.
-pub(crate) fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
+/// Files whose names are equal but whose extensions differ keep their extensions
+/// (`monkey.glb`, `monkey.ply`); a name still taken gets `-2`, `-3`, … in input order.
+pub(crate) fn collect_inputs(paths: &[PathBuf]) -> Result<Collected> {
     let mut named: Vec<(PathBuf, String)> = Vec::new();
+    let mut skipped = std::collections::BTreeMap::<String, usize>::new();
     for path in paths {
         if path.is_dir() {
             let mut found = Vec::new();
-            find_meshes(path, &mut found)?;
+            find_meshes(path, &mut found, &mut skipped)?;
             found.sort();
             named.extend(found.into_iter().map(|file| {
                 let relative = file.strip_prefix(path).unwrap_or(&file).with_extension("");
@@ -51,33 +85,66 @@ pub(crate) fn collect_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
             named.push((path.clone(), object_name(path)));
         }
     }
-    let mut inputs: Vec<Input> = Vec::with_capacity(named.len());
-    let mut taken = rustc_hash::FxHashSet::default();
-    for (path, stem) in named {
-        let mut object = stem.clone();
-        let mut k = 2;
-        while taken.contains(&object) {
-            object = format!("{stem}-{k}");
-            k += 1;
-        }
-        taken.insert(object.clone());
-        inputs.push(Input { path, object });
-    }
-    Ok(inputs)
+    let mut skipped: Vec<(String, usize)> = skipped.into_iter().collect();
+    skipped.sort_by_key(|(ext, n)| (std::cmp::Reverse(*n), ext.is_empty(), ext.clone()));
+    Ok(Collected { inputs: unique_names(named), skipped })
 }
 
-/// Every file under `dir` with a mesh extension.
-fn find_meshes(dir: &Path, found: &mut Vec<PathBuf>) -> Result<()> {
+/// Names made unique: a name shared by files of different extensions gets each file's extension,
+/// then a name still taken gets `-2`, `-3`, … in input order.
+fn unique_names(named: Vec<(PathBuf, String)>) -> Vec<Input> {
+    let extension = |path: &Path| path.extension().map(|e| safe_name(&e.to_string_lossy()));
+    let mut extensions = rustc_hash::FxHashMap::<&str, rustc_hash::FxHashSet<Option<String>>>::default();
+    for (path, name) in &named {
+        extensions.entry(name).or_default().insert(extension(path));
+    }
+    let names: Vec<String> = named
+        .iter()
+        .map(|(path, name)| match extension(path) {
+            Some(ext) if extensions[name.as_str()].len() > 1 => format!("{name}.{ext}"),
+            _ => name.clone(),
+        })
+        .collect();
+    let mut taken = rustc_hash::FxHashSet::default();
+    named
+        .into_iter()
+        .zip(names)
+        .map(|((path, _), stem)| {
+            let mut object = stem.clone();
+            let mut k = 2;
+            while taken.contains(&object) {
+                object = format!("{stem}-{k}");
+                k += 1;
+            }
+            taken.insert(object.clone());
+            Input { path, object }
+        })
+        .collect()
+}
+
+/// Every file under `dir` with a mesh extension; the others, unless hidden, counted in `skipped`
+/// by their lower-case extension.
+fn find_meshes(
+    dir: &Path,
+    found: &mut Vec<PathBuf>,
+    skipped: &mut std::collections::BTreeMap<String, usize>,
+) -> Result<()> {
     let entries =
         std::fs::read_dir(dir).with_context(|| format!("cannot list the directory {}", dir.display()))?;
     for entry in entries {
         let entry = entry.with_context(|| format!("cannot list the directory {}", dir.display()))?;
         let path = entry.path();
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        let hidden = entry.file_name().to_string_lossy().starts_with('.');
         if is_dir {
-            find_meshes(&path, found)?;
+            // Meshes in a hidden folder are still read; its other files are its own business.
+            let mut ignored = std::collections::BTreeMap::new();
+            find_meshes(&path, found, if hidden { &mut ignored } else { skipped })?;
         } else if is_mesh_extension(&path) {
             found.push(path);
+        } else if !hidden {
+            let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy().to_lowercase()));
+            *skipped.entry(ext.unwrap_or_default()).or_default() += 1;
         }
     }
     Ok(())
@@ -187,4 +254,48 @@ fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
         bar.set_style(style);
     }
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(paths: &[&str]) -> Vec<String> {
+        let named = paths.iter().map(|p| (PathBuf::from(p), object_name(Path::new(p)))).collect();
+        unique_names(named).into_iter().map(|i| i.object).collect()
+    }
+
+    #[test]
+    fn files_that_share_a_stem_keep_their_extensions() {
+        assert_eq!(
+            names(&["m/monkey.glb", "m/monkey.ply", "m/monkey.stl", "m/cube.obj"]),
+            ["monkey.glb", "monkey.ply", "monkey.stl", "cube"]
+        );
+        // Equal names of the same extension still count up, after the extension is added.
+        assert_eq!(names(&["a/x.obj", "b/x.obj"]), ["x", "x-2"]);
+        assert_eq!(names(&["a/x.obj", "b/x.obj", "x.glb"]), ["x.obj", "x.obj-2", "x.glb"]);
+        // A name the extension makes is taken like any other.
+        assert_eq!(names(&["x.glb.obj", "x.glb", "x.ply"]), ["x.glb", "x.glb-2", "x.ply"]);
+    }
+
+    #[test]
+    fn skipped_files_are_summed_up_by_count_then_extension() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path();
+        for file in
+            ["a.urdf", "b.URDF", "c.dae", "sub/d.png", "sub/e.obj", "README", ".hidden", ".git/f.pack"]
+        {
+            let path = root.join(file);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, b"").unwrap();
+        }
+        let collected = collect_inputs(&[root.to_path_buf()]).unwrap();
+        assert_eq!(collected.inputs.len(), 1);
+        assert_eq!(
+            collected.skipped_line().as_deref(),
+            Some("skipped 5 files: 2 .urdf, 1 .dae, 1 .png, 1 without extension")
+        );
+        let none = collect_inputs(&[root.join("sub/e.obj")]).unwrap();
+        assert_eq!(none.skipped_line(), None);
+    }
 }

@@ -1,0 +1,60 @@
+//! The object as the user has it: files of one stem keep their extensions in their names, and the
+//! files a folder holds that cutsim does not read are summed up on stderr.
+
+mod common;
+
+use common::eval;
+use cutsim::mesh::formats::write;
+use cutsim::mesh::Mesh;
+use nalgebra::Point3;
+
+/// A box with a notch: the L of (0,0) (3,0) (3,1) (2,1) (2,2) (0,2) in xy, 1.25 high, its corners
+/// times `scale` (exact in f32, as GLB stores them), z-up and outward. It has no symmetry, so a
+/// wrong up axis moves its plane and its placement.
+fn notched_box(scale: f64) -> Mesh {
+    let outline = [[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [2.0, 1.0], [2.0, 2.0], [0.0, 2.0]];
+    let n = outline.len() as u32;
+    let positions = [0.0, 1.25]
+        .iter()
+        .flat_map(|&z| outline.iter().map(move |&[x, y]| Point3::new(x * scale, y * scale, z * scale)))
+        .collect();
+    // The L fanned from its reflex corner (3), below turned down, above up, and the sides.
+    let fan = [[3, 4, 5], [3, 5, 0], [3, 0, 1], [3, 1, 2]];
+    let mut triangles: Vec<[u32; 3]> = fan.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    triangles.extend(fan.iter().map(|&[a, b, c]| [a + n, b + n, c + n]));
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.extend([[i, j, j + n], [i, j + n, i + n]]);
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// `mesh` (z-up) as Blender's glTF exporter writes it, y-up: (x, y, z) → (x, z, −y).
+fn y_up(mesh: &Mesh) -> Mesh {
+    let positions = mesh.positions.iter().map(|p| Point3::new(p.x, p.z, -p.y)).collect();
+    Mesh::new(positions, mesh.triangles.clone())
+}
+
+#[test]
+fn files_of_one_stem_keep_their_extensions_and_skipped_files_are_summed_up() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let model = notched_box(0.0625);
+    for (name, bytes) in [
+        ("monkey.glb", write::glb(&y_up(&model), None)),
+        ("monkey.ply", write::ply(&model, write::PlyEncoding::Ascii)),
+        ("monkey.stl", write::binary_stl(&model)),
+        ("arm.urdf", b"<robot/>".to_vec()),
+        ("gripper.urdf", b"<robot/>".to_vec()),
+        ("link.dae", b"<COLLADA/>".to_vec()),
+        (".hidden", b"".to_vec()),
+    ] {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let (output, rows, _out) = eval(&[dir.path().to_path_buf()], &["--no-robot"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let names: Vec<&str> = rows.iter().filter_map(|r| r["object"].as_str()).collect();
+    assert_eq!(names, ["monkey.glb", "monkey.ply", "monkey.stl"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let skipped: Vec<&str> = stderr.lines().filter(|l| l.starts_with("skipped")).collect();
+    assert_eq!(skipped, ["skipped 3 files: 2 .urdf, 1 .dae"], "{stderr}");
+}
