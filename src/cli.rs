@@ -14,6 +14,7 @@ use crate::eval::{
     DEFAULT_SIZE,
 };
 use crate::generate::DEFAULT_RESOLUTION;
+use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
@@ -84,8 +85,11 @@ pub(crate) struct CutArgs {
     #[command(flatten)]
     pub(crate) plane: PlaneArgs,
 
+    #[command(flatten)]
+    pub(crate) up: UpArgs,
+
     /// Directory (created if missing) for <object>.above.obj and <object>.below.obj (the closed
-    /// halves, file coordinates) and <object>.loops.csv (the cut loops).
+    /// halves, file coordinates turned z-up) and <object>.loops.csv (the cut loops).
     #[arg(long, default_value = "results/cut")]
     pub(crate) out: PathBuf,
 }
@@ -97,6 +101,7 @@ impl CutArgs {
             seed: self.plane.seed,
             robot: None,
             export_dir: Some(self.out.clone()),
+            up: self.up.up,
             ..EvalConfig::default()
         }
     }
@@ -239,6 +244,9 @@ pub(crate) struct EvalArgs {
     pub(crate) max_input_mb: u64,
 
     #[command(flatten)]
+    pub(crate) up: UpArgs,
+
+    #[command(flatten)]
     pub(crate) plane: PlaneArgs,
 
     /// Worker threads (objects are evaluated in parallel; results are identical for any value).
@@ -297,6 +305,16 @@ impl fmt::Display for Xyz {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{},{},{}", self.0[0], self.0[1], self.0[2])
     }
+}
+
+#[derive(Debug, Args)]
+pub(crate) struct UpArgs {
+    /// The input files' up axis: x, y or z. Each file is turned on reading so that it points up
+    /// the robot's z (a quarter turn: y-up (x, y, z) → (x, −z, y), x-up → (−z, y, x)); the plane,
+    /// the halves and the transform are in those z-up coordinates. Default: each format's own,
+    /// y for glTF/GLB (by its specification), z for OBJ, STL, PLY and OFF.
+    #[arg(long, value_name = "AXIS", value_parser = parse_named::<Axis>)]
+    pub(crate) up: Option<Axis>,
 }
 
 #[derive(Debug, Args)]
@@ -440,6 +458,7 @@ impl EvalArgs {
             robot: self.robot.settings()?,
             export_dir: self.export.clone(),
             max_input_mb: self.max_input_mb,
+            up: self.up.up,
             ..EvalConfig::default()
         })
     }
@@ -511,6 +530,20 @@ mod tests {
         assert_eq!(args.config().unwrap().robot, None);
     }
 
+    /// The config of `cutsim eval ARGS`, or its usage error.
+    fn eval_config(args: &[&str]) -> Result<EvalConfig, String> {
+        let argv: Vec<&str> = ["eval"].iter().chain(args).copied().collect();
+        let Command::Eval(args) = parse(&argv) else { panic!("not eval") };
+        args.config()
+    }
+
+    #[test]
+    fn the_up_axis_reaches_the_config() {
+        assert_eq!(eval_config(&["--up", "y"]).unwrap().up, Some(Axis::Y));
+        let Command::Cut(args) = parse(&["cut", "a.glb", "--up", "z"]) else { panic!("not cut") };
+        assert_eq!(args.config().up, Some(Axis::Z));
+    }
+
     #[test]
     fn a_placement_out_of_reach_names_the_flag() {
         let Command::Eval(args) = parse(&["eval", "--at", "2,0,0.3"]) else { panic!("not eval") };
@@ -522,6 +555,7 @@ mod tests {
     fn bad_values_are_usage_errors() {
         for args in [
             &["eval", "--size", "-1"][..],
+            &["eval", "--up", "w"],
             &["eval", "--at", "1,2"],
             &["eval", "--plane", "sideways"],
             &["eval", "--jobs", "0"],

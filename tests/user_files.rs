@@ -1,12 +1,14 @@
-//! The object as the user has it: files of one stem keep their extensions in their names, and the
-//! files a folder holds that cutsim does not read are summed up on stderr.
+//! The object as the user has it: a glTF is turned z-up from y-up (or from `--up`), files of one
+//! stem keep their extensions in their names, and the files a folder holds that cutsim does not
+//! read are summed up on stderr.
 
 mod common;
 
-use common::eval;
+use common::{eval, f, row};
 use cutsim::mesh::formats::write;
 use cutsim::mesh::Mesh;
 use nalgebra::Point3;
+use serde_json::Value;
 
 /// A box with a notch: the L of (0,0) (3,0) (3,1) (2,1) (2,2) (0,2) in xy, 1.25 high, its corners
 /// times `scale` (exact in f32, as GLB stores them), z-up and outward. It has no symmetry, so a
@@ -33,6 +35,43 @@ fn notched_box(scale: f64) -> Mesh {
 fn y_up(mesh: &Mesh) -> Mesh {
     let positions = mesh.positions.iter().map(|p| Point3::new(p.x, p.z, -p.y)).collect();
     Mesh::new(positions, mesh.triangles.clone())
+}
+
+/// A row without what may differ between two files of one model: names, the file, timings.
+fn comparable(row: &Value) -> Value {
+    let mut row = row.clone();
+    let map = row.as_object_mut().expect("a row is an object");
+    map.retain(|key, _| {
+        !(key == "object" || key == "file" || key.starts_with("input_") || key.ends_with("_ms"))
+    });
+    row
+}
+
+#[test]
+fn the_same_model_as_y_up_glb_and_z_up_ply_gives_the_same_row() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let model = notched_box(0.0625);
+    let (glb, ply) = (dir.path().join("notch.glb"), dir.path().join("notch.ply"));
+    std::fs::write(&glb, write::glb(&y_up(&model), None)).unwrap();
+    std::fs::write(&ply, write::ply(&model, write::PlyEncoding::BinaryLittleEndian)).unwrap();
+
+    let (output, rows, _out) = eval(&[glb.clone(), ply], &["-q"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let (from_glb, from_ply) = (row(&rows, "notch.glb"), row(&rows, "notch.ply"));
+    assert_eq!((&from_glb["input_up"], &from_ply["input_up"]), (&"y".into(), &"z".into()));
+    assert!(f(from_ply, "targets") > 0.0 && f(from_ply, "feasible_pct") > 0.0, "{from_ply}");
+    assert_eq!(comparable(from_glb), comparable(from_ply));
+
+    // Read in its own axes, the GLB is another object: the plane and the placement move.
+    let (output, rows, _out) = eval(&[glb], &["-q", "--up", "z"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let lying = row(&rows, "notch");
+    assert_eq!(lying["input_up"], "z");
+    assert_ne!(comparable(lying), comparable(from_ply));
+    assert_ne!(
+        (f(lying, "plane_ny"), f(lying, "plane_nz")),
+        (f(from_ply, "plane_ny"), f(from_ply, "plane_nz"))
+    );
 }
 
 #[test]

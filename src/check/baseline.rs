@@ -71,9 +71,9 @@ pub(super) fn is_timing(metric: &str) -> bool {
     metric.ends_with("_ms")
 }
 
-/// Identity and free text: never compared against a baseline.
-const NOT_COMPARED: [&str; 7] =
-    ["object", "file", "input_bytes", "input_sha256", "status", "error", "warnings"];
+/// Identity of the input and free text: never compared against a baseline.
+const NOT_COMPARED: [&str; 8] =
+    ["object", "file", "input_bytes", "input_sha256", "input_up", "status", "error", "warnings"];
 
 pub(super) fn compare_baseline(
     run: &RunRecord,

@@ -282,7 +282,7 @@ mod tests {
         assert!(valid.contains("re_v_pct") && valid.contains("mean_tool_distance_mm"));
         assert!(err
             .to_string()
-            .starts_with("unknown metric `re_v` in [default]; valid metrics: object, file, input_bytes, input_sha256, status"));
+            .starts_with("unknown metric `re_v` in [default]; valid metrics: object, file, input_bytes, input_sha256, input_up, status"));
 
         let err = Thresholds::parse("[objects.cube]\nvolume_ratio = 1\n").unwrap_err();
         assert!(matches!(err, ThresholdsError::UnknownMetric { ref table, .. } if table == "objects.cube"));

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use crate::cut::DEFAULT_ON_PLANE_EPSILON;
+use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::IkMethod;
@@ -30,6 +31,8 @@ pub(crate) struct EvalConfig {
     pub export_dir: Option<PathBuf>,
     /// Input files over this many MB are refused before they are read (`--max-input-mb`).
     pub max_input_mb: u64,
+    /// The files' up axis (`--up`); `None`: each format's own (y for glTF, z for the rest).
+    pub up: Option<Axis>,
 }
 
 impl Default for EvalConfig {
@@ -41,6 +44,7 @@ impl Default for EvalConfig {
             robot: Some(RobotSettings::default()),
             export_dir: None,
             max_input_mb: crate::mesh::DEFAULT_MAX_INPUT_MB,
+            up: None,
         }
     }
 }

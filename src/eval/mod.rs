@@ -7,6 +7,7 @@ mod batch;
 mod cell;
 mod config;
 mod identity;
+mod input;
 mod object;
 pub mod placement;
 mod resume;

@@ -43,7 +43,7 @@ const PIPELINE_BYTES_PER_VERTEX: usize = 24;
 
 fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {
     let started = Instant::now();
-    let mut raw = mesh::read_mesh(path, config.max_input_mb).map_err(|e| e.to_string())?;
+    let mut raw = super::input::read_z_up(path, config, row)?;
     let pipeline =
         PIPELINE_BYTES_PER_TRIANGLE * raw.triangles.len() + PIPELINE_BYTES_PER_VERTEX * raw.positions.len();
     mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")

@@ -1,7 +1,7 @@
 //! Reading a mesh file into a raw [`Mesh`]: refuse what is not a regular file or is over the size
 //! cap before a byte is read, read the bytes, tell the format from them, parse, and check what
-//! every format shares (faces exist, indices are in range, coordinates are finite). Nothing is
-//! repaired here; this only turns bytes into numbers or says why it cannot.
+//! every format shares (faces exist, indices are in range, coordinates are finite), then turn the
+//! mesh z-up. Nothing is repaired here; this only turns bytes into numbers or says why it cannot.
 
 use std::io::Read;
 use std::path::Path;
@@ -9,28 +9,40 @@ use std::path::Path;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::formats::{detect, parse};
-use super::{Mesh, MeshError};
+use super::formats::{detect, parse, Format};
+use super::{Axis, Mesh, MeshError};
 
 /// The default input cap, MB (`--max-input-mb`): far above any real mesh (a 1.3M-triangle OBJ is
 /// 53 MB), low enough that a mistaken multi-gigabyte file is refused instead of exhausting memory.
 pub const DEFAULT_MAX_INPUT_MB: u64 = 2048;
 
-/// Reads the mesh file at `path`, refusing files over `max_input_mb` megabytes (10⁶ bytes).
+/// Reads the mesh file at `path`, refusing files over `max_input_mb` megabytes (10⁶ bytes), and
+/// turns it z-up from its format's up axis.
 pub fn read_mesh(path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
+    read_mesh_z_up(path, max_input_mb, None).map(|(mesh, _)| mesh)
+}
+
+/// [`read_mesh`] with the file's up axis given (`None`: its format's), and the up axis it was
+/// turned from.
+pub fn read_mesh_z_up(path: &Path, max_input_mb: u64, up: Option<Axis>) -> Result<(Mesh, Axis), MeshError> {
     let bytes = read_capped(path, max_input_mb)?;
-    parse_capped(&bytes, path, max_input_mb)
+    let format = detect(&bytes, path);
+    let mut mesh = parse_capped(&bytes, format, path, max_input_mb)?;
+    let up = up.unwrap_or(format.up());
+    up.turn_to_z_up(&mut mesh);
+    Ok((mesh, up))
 }
 
-/// Parses bytes held in memory; `path` gives the extension (for content that does not settle the
-/// format) and the folder of a glTF's external buffers, which count towards the default cap.
+/// Parses bytes held in memory, in the file's own axes (not turned z-up); `path` gives the
+/// extension (for content that does not settle the format) and the folder of a glTF's external
+/// buffers, which count towards the default cap.
 pub fn parse_bytes(bytes: &[u8], path: &Path) -> Result<Mesh, MeshError> {
-    parse_capped(bytes, path, DEFAULT_MAX_INPUT_MB)
+    parse_capped(bytes, detect(bytes, path), path, DEFAULT_MAX_INPUT_MB)
 }
 
-/// [`parse_bytes`] with the input cap that `bytes` and a glTF's buffer files share.
-fn parse_capped(bytes: &[u8], path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
-    let mesh = parse(bytes, detect(bytes, path), path, max_input_mb)?;
+/// Parses `bytes` as `format` under the input cap that they and a glTF's buffer files share.
+fn parse_capped(bytes: &[u8], format: Format, path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
+    let mesh = parse(bytes, format, path, max_input_mb)?;
     check_raw(&mesh)?;
     Ok(mesh)
 }
@@ -198,6 +210,28 @@ mod tests {
             assert!(read_whole(&file, stale, u64::MAX).unwrap() == bytes, "{stale}");
         }
         assert_eq!(read_whole(&file, bytes.len() - 1000, 100).unwrap().len(), 101);
+    }
+
+    #[test]
+    fn gltf_is_turned_from_y_up_and_any_format_on_request() {
+        use crate::mesh::formats::write;
+        let dir = tempfile::tempdir().unwrap();
+        // A box 1 wide (x), 2 deep (y), 3 high (z), written in each format's own axes.
+        let tall = crate::mesh::test_shapes::box_mesh(Point3::origin(), Point3::new(1.0, 2.0, 3.0));
+        let extent = |mesh: &Mesh| {
+            let (lo, hi) = crate::mesh::bounding_box(&mesh.positions);
+            [hi.x - lo.x, hi.y - lo.y, hi.z - lo.z]
+        };
+        let (glb, off) = (dir.path().join("box.glb"), dir.path().join("box.off"));
+        std::fs::write(&glb, write::glb(&tall, None)).unwrap();
+        std::fs::write(&off, write::off(&tall)).unwrap();
+        // The GLB's y is up: its 2 become the height.
+        assert_eq!(extent(&read_mesh(&glb, 10).unwrap()), [1.0, 3.0, 2.0]);
+        let (raw, up) = read_mesh_z_up(&glb, 10, Some(Axis::Z)).unwrap();
+        assert_eq!((extent(&raw), up), ([1.0, 2.0, 3.0], Axis::Z));
+        assert_eq!(read_mesh_z_up(&off, 10, None).unwrap().1, Axis::Z);
+        let (x_up, up) = read_mesh_z_up(&off, 10, Some(Axis::X)).unwrap();
+        assert_eq!((extent(&x_up), up), ([3.0, 2.0, 1.0], Axis::X));
     }
 
     #[test]

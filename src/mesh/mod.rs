@@ -1,5 +1,5 @@
 //! The triangle mesh and everything about it that does not depend on a plane: reading OBJ, STL,
-//! PLY, OFF and glTF, saving OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
+//! PLY, OFF and glTF (turned z-up), saving OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
 
 use nalgebra::Point3;
 
@@ -17,6 +17,7 @@ pub(crate) mod repair;
 pub(crate) mod resolve;
 pub(crate) mod t_junction;
 pub(crate) mod topology;
+mod up;
 pub(crate) mod volume;
 pub(crate) mod weld;
 
@@ -26,9 +27,10 @@ pub(crate) mod test_shapes;
 pub(crate) use buffer::headroom;
 pub use error::MeshError;
 pub use frame::Frame;
-pub use load::{parse_bytes, read_mesh, DEFAULT_MAX_INPUT_MB};
+pub use load::{parse_bytes, read_mesh, read_mesh_z_up, DEFAULT_MAX_INPUT_MB};
 pub use obj::save_obj;
 pub use prepare::{load, prepare, resolve, PreparedMesh, MAX_INVENTED_SURFACE};
+pub use up::Axis;
 pub use volume::bounding_box;
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside when the mesh

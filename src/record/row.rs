@@ -28,6 +28,8 @@ pub(crate) struct Row {
     /// be read. `--resume` reuses a row only when both still match.
     pub input_bytes: Option<u64>,
     pub input_sha256: Option<String>,
+    /// The file's up axis it was turned z-up from (`--up`, else its format's).
+    pub input_up: Option<String>,
     pub status: Status,
     /// Why the object failed; empty when `status` is `ok`.
     pub error: String,

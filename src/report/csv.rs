@@ -76,7 +76,8 @@ mod tests {
     fn header_is_the_row_fields_in_order() {
         let text = exported();
         let header = text.lines().next().unwrap();
-        assert!(header.starts_with("object,file,input_bytes,input_sha256,status,error,warnings,triangles,"));
+        assert!(header
+            .starts_with("object,file,input_bytes,input_sha256,input_up,status,error,warnings,triangles,"));
         assert!(header.ends_with(",ik_ms,load_ms,total_ms"));
     }
 

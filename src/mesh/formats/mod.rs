@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use super::{Mesh, MeshError};
+use super::{Axis, Mesh, MeshError};
 
 mod gltf;
 mod gltf_buffers;
@@ -36,6 +36,16 @@ pub(crate) enum Format {
 }
 
 impl Format {
+    /// The up axis the format's files have unless told otherwise: y for glTF (its specification
+    /// says so), z for the rest (they have no rule; CAD tools and scanners write z-up).
+    pub(crate) fn up(self) -> Axis {
+        if self == Self::Gltf {
+            Axis::Y
+        } else {
+            Axis::Z
+        }
+    }
+
     /// The name messages use.
     pub(crate) fn name(self) -> &'static str {
         match self {
