@@ -10,8 +10,8 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::check::{CheckOptions, ReportFormat, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
 use crate::eval::{
-    EvalConfig, PlacementMode, Positioner, RobotSettings, Shard, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED,
-    DEFAULT_SIZE,
+    EvalConfig, ObjectSize, PlacementMode, Positioner, RobotSettings, Shard, Units, DEFAULT_MAX_TILT_DEG,
+    DEFAULT_SEED, DEFAULT_SIZE,
 };
 use crate::generate::DEFAULT_RESOLUTION;
 use crate::mesh::Axis;
@@ -323,9 +323,15 @@ pub(crate) struct RobotArgs {
     #[arg(long)]
     pub(crate) no_robot: bool,
 
-    /// Size of the placed object: its largest bounding-box edge, in metres.
-    #[arg(long, default_value_t = DEFAULT_SIZE, value_parser = positive)]
-    pub(crate) size: f64,
+    /// Size of the placed object: its largest bounding-box edge, in metres, whatever the file's
+    /// size; or keep: the file's own size, in --units. A kept object that is bigger than the
+    /// robot's reach is still evaluated: the targets out of reach are skipped as `reach`.
+    #[arg(long, value_name = "M|keep", default_value_t = ObjectSize::Fit(DEFAULT_SIZE), value_parser = object_size)]
+    pub(crate) size: ObjectSize,
+
+    /// With --size keep: what one file unit is, m (the default), cm, mm or in.
+    #[arg(long, value_parser = parse_named::<Units>)]
+    pub(crate) units: Option<Units>,
 
     /// With --placement fixed: where the object's volume centroid goes in the robot base frame,
     /// metres (x forward, z up); the default is in front of the IRB 120 at mid height. Also the
@@ -385,8 +391,18 @@ impl RobotArgs {
         if self.no_robot {
             return Ok(None);
         }
+        let size = match (self.size, self.units) {
+            (ObjectSize::Keep { .. }, units) => ObjectSize::Keep { keep: units.unwrap_or_default() },
+            (ObjectSize::Fit(size), Some(units)) => {
+                return Err(format!(
+                    "--units {units} says what one file unit is, which only --size keep uses; --size {size} \
+                     scales every object to {size} m whatever its units"
+                ))
+            }
+            (fit, None) => fit,
+        };
         let settings = RobotSettings {
-            size: self.size,
+            size,
             at: self.at.0,
             tool_length: self.tool_length,
             spacing: self.spacing,
@@ -415,6 +431,13 @@ fn tilt(s: &str) -> Result<f64, String> {
         Ok(v) => Err(format!("{v} is not an angle from 0 to 90 degrees")),
         Err(e) => Err(format!("'{s}' is not a number: {e}")),
     }
+}
+
+fn object_size(s: &str) -> Result<ObjectSize, String> {
+    if s == "keep" {
+        return Ok(ObjectSize::Keep { keep: Units::default() });
+    }
+    positive(s).map(ObjectSize::Fit).map_err(|e| format!("{e}; give a size in metres or keep"))
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -538,6 +561,16 @@ mod tests {
     }
 
     #[test]
+    fn size_and_units_reach_the_settings() {
+        let size = |args: &[&str]| eval_config(args).unwrap().robot.unwrap().size;
+        assert_eq!(size(&["--size", "0.2"]), ObjectSize::Fit(0.2));
+        assert_eq!(size(&["--size", "keep"]), ObjectSize::Keep { keep: Units::M });
+        assert_eq!(size(&["--size", "keep", "--units", "in"]), ObjectSize::Keep { keep: Units::In });
+        let message = eval_config(&["--units", "mm"]).unwrap_err();
+        assert!(message.contains("--units mm") && message.contains("only --size keep uses"), "{message}");
+    }
+
+    #[test]
     fn the_up_axis_reaches_the_config() {
         assert_eq!(eval_config(&["--up", "y"]).unwrap().up, Some(Axis::Y));
         let Command::Cut(args) = parse(&["cut", "a.glb", "--up", "z"]) else { panic!("not cut") };
@@ -555,6 +588,8 @@ mod tests {
     fn bad_values_are_usage_errors() {
         for args in [
             &["eval", "--size", "-1"][..],
+            &["eval", "--size", "big"],
+            &["eval", "--units", "ft"],
             &["eval", "--up", "w"],
             &["eval", "--at", "1,2"],
             &["eval", "--plane", "sideways"],

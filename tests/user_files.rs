@@ -1,6 +1,6 @@
-//! The object as the user has it: a glTF is turned z-up from y-up (or from `--up`), files of one
-//! stem keep their extensions in their names, and the files a folder holds that cutsim does not
-//! read are summed up on stderr.
+//! The object as the user has it: a glTF is turned z-up from y-up (or from `--up`), `--size keep`
+//! keeps the file's size in `--units`, files of one stem keep their extensions in their names,
+//! and the files a folder holds that cutsim does not read are summed up on stderr.
 
 mod common;
 
@@ -72,6 +72,32 @@ fn the_same_model_as_y_up_glb_and_z_up_ply_gives_the_same_row() {
         (f(lying, "plane_ny"), f(lying, "plane_nz")),
         (f(from_ply, "plane_ny"), f(from_ply, "plane_nz"))
     );
+}
+
+#[test]
+fn a_kept_size_is_the_files_in_its_units() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    // 30 × 20 × 12.5 mm, written in millimetres.
+    let tiny = dir.path().join("finger.ply");
+    std::fs::write(&tiny, write::ply(&notched_box(10.0), write::PlyEncoding::Ascii)).unwrap();
+    let (output, rows, _out) = eval(&[tiny], &["-q", "--size", "keep", "--units", "mm"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let finger = row(&rows, "finger");
+    assert_eq!(f(finger, "transform_scale"), 0.001);
+    assert!(f(finger, "targets") > 0.0, "{finger}");
+
+    // 3 × 2 × 1.25 m, beyond the IRB 120's reach of 0.58 m: evaluated, with the far targets
+    // skipped for reach.
+    let huge = dir.path().join("crate.stl");
+    std::fs::write(&huge, write::binary_stl(&notched_box(1.0))).unwrap();
+    let (output, rows, out) = eval(&[huge], &["-q", "--size", "keep"]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let big = row(&rows, "crate");
+    assert_eq!((&big["status"], f(big, "transform_scale")), (&"ok".into(), 1.0));
+    assert!(f(big, "infeasible_reach") > 0.0, "{big}");
+    let metrics = std::fs::read_to_string(out.path().join("metrics.json")).unwrap();
+    let config: Value = serde_json::from_str::<Value>(&metrics).unwrap()["config"].clone();
+    assert_eq!(config["robot"]["size"], serde_json::json!({"keep": "m"}));
 }
 
 #[test]

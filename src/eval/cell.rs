@@ -10,7 +10,7 @@ use std::time::Instant;
 use nalgebra::Point3;
 
 use super::placement::{rank_placements, NeedleTarget, PlacementChoice, PlacementOptions, SearchObject};
-use super::{Placement, PlacementMode, Positioner, RobotSettings};
+use super::{ObjectSize, Placement, PlacementMode, Positioner, RobotSettings};
 use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, check_target_count, NeedlePath, PathOptions, TargetKind, ToolPose};
@@ -105,7 +105,7 @@ pub(crate) fn run_robot(
     )
     .map_err(|e| e.to_string())?;
     let robot = Robot::irb120(settings.tool_length);
-    let fixed = Placement::new(prepared, settings.size, Point3::from(settings.at));
+    let fixed = Placement::sized(prepared, settings.size, Point3::from(settings.at));
     let object = SearchObject::from_prepared(prepared, fixed, plane)?;
     let solid = &object.collider;
     let loops = fixed.canonical_loops(&cut.loops);
@@ -151,10 +151,14 @@ pub(crate) fn run_robot(
                     (choice.placement, planner, plan)
                 }
                 None => {
+                    let (lo, hi) = crate::mesh::bounding_box(&prepared.mesh.positions);
+                    let size = match settings.size {
+                        ObjectSize::Fit(size) => size.to_string(),
+                        ObjectSize::Keep { .. } => format!("{:.3}", (hi - lo).max() * fixed.scale),
+                    };
                     row.warnings.push(format!(
-                        "no placement keeps the whole {} m object in reach, above the floor and clear of the base; \
-                         placed at --at",
-                        settings.size
+                        "no placement keeps the whole {size} m object in reach, above the floor and clear of the \
+                         base; placed at --at"
                     ));
                     let (planner, plan) = plan_at(&fixed);
                     (fixed, planner, plan)

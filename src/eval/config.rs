@@ -52,8 +52,8 @@ impl Default for EvalConfig {
 /// The robot scene and the tracking settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub(crate) struct RobotSettings {
-    /// Largest bounding-box edge of the placed object, metres.
-    pub size: f64,
+    /// How big the placed object is.
+    pub size: ObjectSize,
     /// Where the object's centroid goes in the robot base frame, metres.
     pub at: [f64; 3],
     /// Needle length along the flange z axis, metres.
@@ -110,6 +110,73 @@ pub(crate) enum Positioner {
     Turntable,
 }
 
+/// How big the object is in the cell.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub(crate) enum ObjectSize {
+    /// Scaled so that its largest bounding-box edge is this many metres (`--size M`).
+    Fit(f64),
+    /// The file's own size, one file unit being one `keep` (`--size keep --units U`).
+    Keep { keep: Units },
+}
+
+impl ObjectSize {
+    /// Metres per file unit for an object whose largest bounding-box edge is `extent` file units.
+    pub(crate) fn scale(self, extent: f64) -> f64 {
+        match self {
+            Self::Fit(size) if extent > 0.0 => size / extent,
+            Self::Fit(_) => 1.0,
+            Self::Keep { keep } => keep.metres(),
+        }
+    }
+}
+
+impl std::fmt::Display for ObjectSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Fit(size) => write!(f, "{size}"),
+            Self::Keep { .. } => f.write_str("keep"),
+        }
+    }
+}
+
+/// What one file unit is, for `--size keep`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum Units {
+    /// Metres (what exporters of real-size models write).
+    #[default]
+    M,
+    /// Centimetres.
+    Cm,
+    /// Millimetres (most CAD parts).
+    Mm,
+    /// Inches.
+    In,
+}
+
+impl Units {
+    /// Lower-case name, as on the command line.
+    pub(crate) fn as_str(self) -> &'static str {
+        match self {
+            Self::M => "m",
+            Self::Cm => "cm",
+            Self::Mm => "mm",
+            Self::In => "in",
+        }
+    }
+
+    /// Metres in one unit.
+    pub(crate) fn metres(self) -> f64 {
+        match self {
+            Self::M => 1.0,
+            Self::Cm => 0.01,
+            Self::Mm => 0.001,
+            Self::In => 0.0254,
+        }
+    }
+}
+
 /// Default largest needle tilt from the into-material direction, degrees: 0, the exact direction
 /// (within 0.1°).
 pub(crate) const DEFAULT_MAX_TILT_DEG: f64 = 0.0;
@@ -123,7 +190,7 @@ pub(crate) const DEFAULT_SIZE: f64 = 0.15;
 impl Default for RobotSettings {
     fn default() -> Self {
         Self {
-            size: DEFAULT_SIZE,
+            size: ObjectSize::Fit(DEFAULT_SIZE),
             at: DEFAULT_OBJECT_CENTRE,
             tool_length: DEFAULT_TOOL_LENGTH,
             spacing: DEFAULT_SPACING,
@@ -140,9 +207,15 @@ impl Default for RobotSettings {
 
 impl RobotSettings {
     /// Whether the whole placed object lies within the IRB 120's reach with this needle (its
-    /// farthest point, taken as `size / 2` from the centroid, measured from the shoulder).
+    /// farthest point, taken as `size / 2` from the centroid, measured from the shoulder). Of an
+    /// object kept at its own size only the centroid is checked: the rest is each target's
+    /// `reach`.
     pub(crate) fn check_reach(&self) -> Result<(), String> {
-        let far = (nalgebra::Point3::from(self.at) - SHOULDER).norm() + self.size / 2.0;
+        let half = match self.size {
+            ObjectSize::Fit(size) => size / 2.0,
+            ObjectSize::Keep { .. } => 0.0,
+        };
+        let far = (nalgebra::Point3::from(self.at) - SHOULDER).norm() + half;
         let reach = max_tip_reach(self.tool_length);
         if far > reach {
             return Err(format!(
@@ -190,3 +263,4 @@ macro_rules! named_choice {
 named_choice!(PlacementMode, "placement", [Fixed, Auto]);
 named_choice!(Positioner, "positioner", [None, Turntable]);
 named_choice!(IkMethod, "IK method", [Analytic, Ccd]);
+named_choice!(Units, "unit", [M, Cm, Mm, In]);

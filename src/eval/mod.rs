@@ -16,7 +16,8 @@ mod shard;
 
 pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
 pub(crate) use config::{
-    EvalConfig, PlacementMode, Positioner, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
+    EvalConfig, ObjectSize, PlacementMode, Positioner, RobotSettings, Units, DEFAULT_MAX_TILT_DEG,
+    DEFAULT_SEED, DEFAULT_SIZE,
 };
 pub(crate) use object::evaluate_object;
 pub(crate) use resume::Resume;

@@ -1,11 +1,12 @@
 //! Placing the object in the robot's world. The object is scaled uniformly so its largest
-//! bounding-box edge is `size` metres; its *canonical* frame has the volume centroid at the origin
+//! bounding-box edge is `size` metres, or kept at its own size in the file's units; its *canonical* frame has the volume centroid at the origin
 //! and the file's axes. A placement turns it about the vertical by `yaw` and puts the centroid at
 //! `centre` in the robot base frame:
 //! `x_robot = Rz(yaw)·(scale·(x_file − centroid)) + centre = Rz(yaw)·(scale·x_file) + translation`.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+use super::ObjectSize;
 use crate::cut::CutLoop;
 use crate::mesh::volume::bounding_box;
 use crate::mesh::PreparedMesh;
@@ -26,9 +27,13 @@ pub struct Placement {
 impl Placement {
     /// Scales the object's largest box edge to `size` and puts its centroid at `centre`, unturned.
     pub fn new(prepared: &PreparedMesh, size: f64, centre: Point3<f64>) -> Self {
+        Self::sized(prepared, ObjectSize::Fit(size), centre)
+    }
+
+    /// Sizes the object as `size` says and puts its centroid at `centre`, unturned.
+    pub(crate) fn sized(prepared: &PreparedMesh, size: ObjectSize, centre: Point3<f64>) -> Self {
         let (lo, hi) = bounding_box(&prepared.mesh.positions);
-        let extent = (hi - lo).max();
-        let scale = if extent > 0.0 { size / extent } else { 1.0 };
+        let scale = size.scale((hi - lo).max());
         Self { scale, centroid: prepared.mass.centroid, yaw: 0.0, centre }
     }
 
