@@ -326,7 +326,8 @@ pub(crate) struct RobotArgs {
     /// Size of the placed object: its largest bounding-box edge, in metres, whatever the file's
     /// size; or keep: the file's own size, in --units. A kept object that is bigger than the
     /// robot's reach is still evaluated: the targets out of reach are skipped as `reach`.
-    #[arg(long, value_name = "M|keep", default_value_t = ObjectSize::Fit(DEFAULT_SIZE), value_parser = object_size)]
+    #[arg(long, value_name = "M|keep", default_value_t = ObjectSize::Fit(DEFAULT_SIZE),
+          value_parser = object_size)]
     pub(crate) size: ObjectSize,
 
     /// With --size keep: what one file unit is, m (the default), cm, mm or in.

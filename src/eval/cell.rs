@@ -157,8 +157,8 @@ pub(crate) fn run_robot(
                         ObjectSize::Keep { .. } => format!("{:.3}", (hi - lo).max() * fixed.scale),
                     };
                     row.warnings.push(format!(
-                        "no placement keeps the whole {size} m object in reach, above the floor and clear of the \
-                         base; placed at --at"
+                        "no placement keeps the whole {size} m object in reach, above the floor and clear of \
+                         the base; placed at --at"
                     ));
                     let (planner, plan) = plan_at(&fixed);
                     (fixed, planner, plan)

@@ -1,7 +1,7 @@
 //! Placing the object in the robot's world. The object is scaled uniformly so its largest
-//! bounding-box edge is `size` metres, or kept at its own size in the file's units; its *canonical* frame has the volume centroid at the origin
-//! and the file's axes. A placement turns it about the vertical by `yaw` and puts the centroid at
-//! `centre` in the robot base frame:
+//! bounding-box edge is `size` metres, or kept at its own size in the file's units; its
+//! *canonical* frame has the volume centroid at the origin and the file's axes. A placement turns
+//! it about the vertical by `yaw` and puts the centroid at `centre` in the robot base frame:
 //! `x_robot = Rz(yaw)·(scale·(x_file − centroid)) + centre = Rz(yaw)·(scale·x_file) + translation`.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};

@@ -1,5 +1,6 @@
 //! The triangle mesh and everything about it that does not depend on a plane: reading OBJ, STL,
-//! PLY, OFF and glTF (turned z-up), saving OBJ, welding and repairing real-world files, and the volume integrals (eq. 1 of the thesis).
+//! PLY, OFF and glTF (turned z-up), saving OBJ, welding and repairing real-world files, and the
+//! volume integrals (eq. 1 of the thesis).
 
 use nalgebra::Point3;
 
