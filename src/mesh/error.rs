@@ -66,9 +66,10 @@ pub enum MeshError {
     OutOfRange { reason: String },
     /// An open surface whose holes are too big to be a solid's missing patches.
     #[error(
-        "not a closed solid: an open surface with {boundary_edges} boundary edges in {loops} loops, and closing \
-         them would invent {invented_pct:.1} % of its surface (cutsim fills holes up to {limit_pct} %); a range \
-         scan, a cloth or a single sheet bounds no volume to halve: give a closed solid, or close it in a modelling tool"
+        "not a closed solid: an open surface with {boundary_edges} boundary edges in {loops} loops, whose holes \
+         would need {invented_pct:.1} % of its area invented to close (cutsim fills holes up to {limit_pct} %); a \
+         range scan, a cloth or a single sheet bounds no volume to halve: give a closed solid, or close it in a \
+         modelling tool"
     )]
     NotASolid { boundary_edges: usize, loops: usize, invented_pct: f64, limit_pct: f64 },
     /// The solid of a self-intersecting or overlapping surface could not be rebuilt.

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::boundary_weld::snap_near_boundary_vertices;
 use super::nesting::orient_by_nesting;
-use super::repair::fill_holes;
+use super::repair::{fill_holes, Filled};
 use super::resolve::Soup;
 use super::t_junction::split_t_junctions;
 use super::topology::{analyse, orient_consistently};
@@ -112,16 +112,17 @@ fn resolve_soup(surface: PreparedMesh, soup: &Soup) -> Result<PreparedMesh, Mesh
     Ok(resolved)
 }
 
-/// The largest share of a surface's area that hole filling may add. A CAD part or a scanned
-/// object with a few missing patches needs about 1 % (an arm link's three gaps: 0.85 %); the Utah
-/// teapot, which has no bottom, 23 %. A single sheet or a cloth needs as much as it has (100 %),
-/// an open bowl or a one-sided range scan about half of it or more: none of these is a solid
-/// whose volume could be halved.
+/// The largest share of a surface's area its holes may miss, each hole measured by its vector
+/// area (`repair::Filled::hole_area`: a slit left by a seam that did not weld misses almost
+/// nothing, however long). A CAD part or a scanned object with a few missing patches misses
+/// about 1 % or less; the Utah teapot, which has no bottom, 23 %. A flat sheet or a cloth misses
+/// as much as it has (100 %), an open bowl or a one-sided range scan about half of it or more:
+/// none of these is a solid whose volume could be halved.
 pub const MAX_INVENTED_SURFACE: f64 = 0.4;
 
-/// The area of `mesh`'s triangles in `range`.
-fn area(mesh: &Mesh, range: std::ops::Range<usize>) -> f64 {
-    range
+/// The area of `mesh`'s triangles.
+fn area(mesh: &Mesh) -> f64 {
+    (0..mesh.triangles.len())
         .map(|t| {
             let [a, b, c] = mesh.corners(t);
             (b - a).cross(&(c - a)).norm() / 2.0
@@ -205,15 +206,16 @@ pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     let topology = if closed || topology.is_closed() {
         topology
     } else {
-        let surface = mesh.triangles.len();
-        let lengths = fill_holes(&mut mesh).map_err(|reason| MeshError::HoleNotClosable { reason })?;
+        let surface = area(&mesh);
+        let Filled { lengths, hole_area } =
+            fill_holes(&mut mesh).map_err(|reason| MeshError::HoleNotClosable { reason })?;
         let after = analyse(&mesh);
         if !after.is_closed() {
             return Err(MeshError::HoleNotClosable {
                 reason: format!("{} edges are still open after filling", after.boundary_edges),
             });
         }
-        let invented = area(&mesh, surface..mesh.triangles.len()) / area(&mesh, 0..surface);
+        let invented = hole_area / surface;
         // A NaN share (no area left) is refused too.
         if invented.is_nan() || invented > MAX_INVENTED_SURFACE {
             return Err(MeshError::NotASolid {
@@ -226,7 +228,7 @@ pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
         repaired = true;
         check_intersections = true;
         warnings.push(format!(
-            "open mesh: filled {} holes (boundary loops of {} edges), {:.2} % of the surface",
+            "open mesh: filled {} holes (boundary loops of {} edges) that missed {:.2} % of the surface",
             lengths.len(),
             list(&lengths),
             invented * 100.0
@@ -333,7 +335,7 @@ mod tests {
         assert!(
             p.warnings
                 .iter()
-                .any(|w| w == "open mesh: filled 1 holes (boundary loops of 4 edges), 20.00 % of the surface"),
+                .any(|w| w == "open mesh: filled 1 holes (boundary loops of 4 edges) that missed 20.00 % of the surface"),
             "{:?}",
             p.warnings
         );
@@ -383,14 +385,13 @@ mod tests {
             vec![p(0.0, 0.0, 0.0), p(1.0, 0.0, 0.0), p(1.0, 1.0, 0.0), p(0.0, 1.0, 0.0)],
             vec![[0, 1, 2], [0, 2, 3]],
         );
-        // A cube without its top and one side: one boundary loop of 6 edges, whose fan from its
-        // centroid is not flat (1.95 of the 4 faces left).
-        let mut bowl = with_open_top(cube());
-        bowl.triangles.retain(|t| !t.iter().all(|&v| bowl.positions[v as usize].x == 0.0));
-        for (mesh, invented) in [(sheet, 100.0), (bowl, 48.680_160_441_364_826)] {
+        // An open hemisphere, a bowl: its hole misses π r² of its 2π r², half.
+        let mut bowl = crate::generate::hostile::uv_sphere(nalgebra::Point3::origin(), 1.0, 64);
+        bowl.triangles.retain(|t| t.iter().all(|&v| bowl.positions[v as usize].z <= 1e-12));
+        for (mesh, invented) in [(sheet, 100.0), (bowl, 50.0)] {
             match prepare(mesh) {
                 Err(MeshError::NotASolid { invented_pct, limit_pct, .. }) => {
-                    assert_relative_eq!(invented_pct, invented, max_relative = 1e-9);
+                    assert_relative_eq!(invented_pct, invented, max_relative = 2e-3);
                     assert_eq!(limit_pct, 40.0);
                 }
                 other => panic!("expected NotASolid, got {other:?}"),
