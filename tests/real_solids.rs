@@ -8,7 +8,7 @@
 
 mod common;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use common::{cutsim, f, fixture, row, rows};
 use manifold_rust::manifold::Manifold;
@@ -26,23 +26,28 @@ fn strict(path: &Path) -> Manifold {
     Manifold::from_mesh_gl64(&gl)
 }
 
-#[test]
-fn real_cad_parts_cut_into_halves_an_independent_engine_accepts() {
-    let dir = tempfile::tempdir().unwrap();
-    let export = dir.path().join("halves");
+/// `eval --no-robot --export DIR/halves` of `files` into `dir`, which must succeed: the rows and
+/// the export folder.
+fn eval_exported(files: &[PathBuf], dir: &Path) -> (Vec<serde_json::Value>, PathBuf) {
+    let export = dir.join("halves");
     let output = cutsim()
         .arg("eval")
-        .arg(fixture("real/racecar_chassis.stl"))
-        .arg(fixture("real/xarm6_link5.stl"))
+        .args(files)
         .args(["--no-robot", "-q", "--out"])
-        .arg(dir.path())
+        .arg(dir)
         .arg("--export")
         .arg(&export)
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
-    let rows = rows(dir.path());
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    (rows(dir), export)
+}
+
+#[test]
+fn real_cad_parts_cut_into_halves_an_independent_engine_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rows, export) =
+        eval_exported(&[fixture("real/racecar_chassis.stl"), fixture("real/xarm6_link5.stl")], dir.path());
     for (name, resolved) in [("racecar_chassis", false), ("xarm6_link5", true)] {
         let r = row(&rows, name);
         assert_eq!(r["status"], "ok", "{r}");
@@ -138,18 +143,7 @@ fn a_closed_surface_through_itself_is_resolved_when_its_section_shows_it() {
     }
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("pulled.obj"), text).unwrap();
-    let export = dir.path().join("halves");
-    let output = cutsim()
-        .arg("eval")
-        .arg(dir.path().join("pulled.obj"))
-        .args(["--no-robot", "-q", "--out"])
-        .arg(dir.path())
-        .arg("--export")
-        .arg(&export)
-        .output()
-        .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    let rows = rows(dir.path());
+    let (rows, export) = eval_exported(&[dir.path().join("pulled.obj")], dir.path());
     let r = row(&rows, "pulled");
     assert!(r["warnings"].to_string().contains("the surface intersects itself: resolved"), "{r}");
     assert!(f(r, "re_v_pct") <= 1e-6, "{r}");
