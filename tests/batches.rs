@@ -79,8 +79,7 @@ fn csv_without_timings(path: &Path) -> String {
 fn without_timings(row: &Value) -> Value {
     let mut row = row.clone();
     if let Some(map) = row.as_object_mut() {
-        // The journal's seal covers the timings too, so it changes with them.
-        map.retain(|k, _| !k.ends_with("_ms") && k != "row_sha256");
+        map.retain(|k, _| !k.ends_with("_ms"));
     }
     row
 }

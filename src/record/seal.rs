@@ -1,9 +1,10 @@
 //! A journal line's seal. Each line of `metrics.jsonl` ends with `"row_sha256"`: the SHA-256 of
-//! the run's config (its JSON, keys sorted) and the row's own JSON as written before the seal. So
-//! `--resume` can tell a row this cutsim wrote for this config from one that was edited since, or
-//! carried over from a run with another config: such a row does not verify and is evaluated
-//! again. The seal detects changes, it does not authenticate: whoever can edit the journal can
-//! also recompute it.
+//! the run's config and of the row's fields but its timings (`*_ms`), each as JSON with sorted
+//! keys. So `--resume` can tell a row this cutsim wrote for this config from one that was edited
+//! since, or carried over from a run with another config: such a row does not verify and is
+//! evaluated again. Leaving the timings out keeps the seal, like every other non-timing value,
+//! the same in every run of the same inputs. The seal detects changes, it does not authenticate:
+//! whoever can edit the journal can also recompute it.
 
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -20,7 +21,7 @@ const SEAL_HEX_LEN: usize = 64;
 /// last key, newline included.
 pub(crate) fn sealed_line(row: &Row, config: &Value) -> serde_json::Result<Vec<u8>> {
     let body = serde_json::to_vec(row)?;
-    let seal = seal(config, &body)?;
+    let seal = seal(config, serde_json::to_value(row)?)?;
     // `body` is a JSON object, so it ends with `}`; the seal goes in front of it.
     let mut line = body[..body.len() - 1].to_vec();
     line.extend_from_slice(format!(",\"{SEAL_KEY}\":\"{seal}\"}}\n").as_bytes());
@@ -45,9 +46,11 @@ pub(crate) fn open_line(line: &str, config: &Value) -> Option<JournalRow> {
         let written = suffix.strip_prefix(&prefix).and_then(|s| s.strip_suffix("\"}"));
         if let Some(written) = written {
             let body = format!("{head}}}");
-            if let Ok(row) = serde_json::from_str::<Row>(&body) {
-                let verified = seal(config, body.as_bytes()).is_ok_and(|s| s == written);
-                return Some(JournalRow { row, verified });
+            if let Ok(value) = serde_json::from_str::<Value>(&body) {
+                if let Ok(row) = serde_json::from_value::<Row>(value.clone()) {
+                    let verified = seal(config, value).is_ok_and(|s| s == written);
+                    return Some(JournalRow { row, verified });
+                }
             }
         }
     }
@@ -56,11 +59,14 @@ pub(crate) fn open_line(line: &str, config: &Value) -> Option<JournalRow> {
     Some(JournalRow { row, verified: false })
 }
 
-fn seal(config: &Value, body: &[u8]) -> serde_json::Result<String> {
+fn seal(config: &Value, mut row: Value) -> serde_json::Result<String> {
+    if let Some(fields) = row.as_object_mut() {
+        fields.retain(|key, _| !key.ends_with("_ms"));
+    }
     let mut hasher = Sha256::new();
     hasher.update(serde_json::to_vec(config)?);
     hasher.update(b"\n");
-    hasher.update(body);
+    hasher.update(serde_json::to_vec(&row)?);
     Ok(hasher.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
@@ -104,6 +110,18 @@ mod tests {
 
         let unsealed = String::from_utf8(serde_json::to_vec(row).unwrap()).unwrap();
         assert_eq!(open_line(&unsealed, &run.config), Some(JournalRow { row: row.clone(), verified: false }));
+    }
+
+    #[test]
+    fn the_seal_leaves_the_timings_out() {
+        let run = sample_run();
+        let mut row = run.objects[1].clone();
+        let line = line_of(&row, &run.config);
+        row.total_ms = Some(row.total_ms.unwrap_or(0.0) + 1.0);
+        let slower = line_of(&row, &run.config);
+        assert_ne!(line, slower);
+        let seal_of = |l: &str| serde_json::from_str::<Value>(l).unwrap()[SEAL_KEY].clone();
+        assert_eq!(seal_of(&line), seal_of(&slower));
     }
 
     #[test]
