@@ -26,14 +26,12 @@ const FINAL_STEP: f64 = 1e-9;
 /// Normal of the halving plane through the tree's origin (the centroid) and the evaluations made.
 pub(crate) fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3<f64>, usize) {
     let (n0, u) = principal_axes(mass);
-    let half = tree.volume() / 2.0;
-    let normal = |theta: f64| n0 * theta.cos() + u * theta.sin();
+    let circle = GreatCircle { tree, n0, u };
+    let normal = |theta: f64| circle.normal(theta);
     let mut evaluations = 0;
     let mut g = |theta: f64| {
         evaluations += 1;
-        let slice = tree.slice(&normal(theta), 0.0);
-        let turning = u * theta.cos() - n0 * theta.sin();
-        Sample { x: theta, f: slice.volume_above - half, df: turning.dot(&slice.section_moment) }
+        circle.sample(theta)
     };
     let start = g(0.0);
     if start.f == 0.0 {
@@ -54,6 +52,32 @@ pub(crate) fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3
         FINAL_STEP,
     );
     (normal(root.x), evaluations)
+}
+
+/// The planes through the tree's origin with normals `n(θ) = cos θ·n0 + sin θ·u` (`n0 ⊥ u`,
+/// both unit), and `g(θ) = V_above(n(θ)) − V/2` on them.
+pub(crate) struct GreatCircle<'t, 'm> {
+    pub tree: &'t VolumeTree<'m>,
+    pub n0: Vector3<f64>,
+    pub u: Vector3<f64>,
+}
+
+impl GreatCircle<'_, '_> {
+    pub(crate) fn normal(&self, theta: f64) -> Vector3<f64> {
+        self.n0 * theta.cos() + self.u * theta.sin()
+    }
+
+    /// `g(θ)` with its derivative: turning the plane at rate `n′(θ)` changes `V_above` by
+    /// `n′(θ)·∫ x dA` over the cross-section.
+    pub(crate) fn sample(&self, theta: f64) -> Sample {
+        let slice = self.tree.slice(&self.normal(theta), 0.0);
+        let turning = self.u * theta.cos() - self.n0 * theta.sin();
+        Sample {
+            x: theta,
+            f: slice.volume_above - self.tree.volume() / 2.0,
+            df: turning.dot(&slice.section_moment),
+        }
+    }
 }
 
 /// The axes of least and greatest inertia (unit, each with its largest component positive so the

@@ -11,8 +11,8 @@
 
 use nalgebra::Vector3;
 
-use super::exact::{canonical_sign, principal_axes, upward};
-use super::root::{newton_bracketed, Sample};
+use super::exact::{canonical_sign, principal_axes, upward, GreatCircle};
+use super::root::newton_bracketed;
 use super::volume_tree::VolumeTree;
 use super::{find_halving_plane, Plane, PlaneMethod, PlaneSearch};
 use crate::mesh::volume::MassProperties;
@@ -78,13 +78,9 @@ fn next_root_on_circle(
     after: &Vector3<f64>,
 ) -> Option<Vector3<f64>> {
     let start = after.dot(&u).atan2(after.dot(&n0));
-    let half = tree.volume() / 2.0;
-    let normal = |theta: f64| n0 * theta.cos() + u * theta.sin();
-    let g = |theta: f64| {
-        let slice = tree.slice(&normal(theta), 0.0);
-        let turning = u * theta.cos() - n0 * theta.sin();
-        Sample { x: theta, f: slice.volume_above - half, df: turning.dot(&slice.section_moment) }
-    };
+    let circle = GreatCircle { tree, n0, u };
+    let normal = |theta: f64| circle.normal(theta);
+    let g = |theta: f64| circle.sample(theta);
     let step = std::f64::consts::PI / CIRCLE_SAMPLES as f64;
     let mut previous = g(start + step);
     for k in 2..CIRCLE_SAMPLES {
