@@ -66,7 +66,7 @@ fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Resu
     }
     let mut tried = vec![format!("the {} plane: {failure}", config.plane.name())];
     let candidates = retry_planes(&prepared.mesh, &prepared.mass, config.plane, &first);
-    for (k, candidate) in candidates.into_iter().enumerate() {
+    for (k, candidate) in candidates.enumerate() {
         let what = candidate.what;
         match cut(prepared, candidate.search, k as u64 + 1) {
             Ok(done) => return Ok(done),

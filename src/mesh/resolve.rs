@@ -45,11 +45,14 @@ impl Soup {
         }
         let positions =
             gl.vert_properties.chunks_exact(stride).map(|p| Point3::new(p[0], p[1], p[2])).collect();
+        let vertices = gl.vert_properties.len() / stride;
+        let index = |v: u64| u32::try_from(v).ok().filter(|&v| (v as usize) < vertices);
         let triangles = gl
             .tri_verts
             .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]].map(|v| u32::try_from(v).unwrap_or(u32::MAX)))
-            .collect();
+            .map(|t| Some([index(t[0])?, index(t[1])?, index(t[2])?]))
+            .collect::<Option<Vec<[u32; 3]>>>()
+            .ok_or("the rebuilt solid refers to a vertex it does not have")?;
         Ok(Mesh::new(positions, triangles))
     }
 }

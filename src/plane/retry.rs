@@ -33,13 +33,15 @@ pub struct Candidate {
     pub search: PlaneSearch,
 }
 
-/// The retry candidates after `first` (see the module docs), computed in order.
-pub fn retry_planes(
-    mesh: &Mesh,
-    mass: &MassProperties,
+/// The retry candidates after `first` (see the module docs), in order. Each one's offset is
+/// solved only when the iterator reaches it, so a caller that stops at the first plane that
+/// cuts pays for no other.
+pub fn retry_planes<'a>(
+    mesh: &'a Mesh,
+    mass: &'a MassProperties,
     method: PlaneMethod,
     first: &Plane,
-) -> Vec<Candidate> {
+) -> impl Iterator<Item = Candidate> + 'a {
     let mut normals: Vec<(&'static str, Vector3<f64>)> = Vec::new();
     let (least, greatest) = principal_axes(mass);
     if !matches!(method, PlaneMethod::Normal(_)) {
@@ -59,13 +61,10 @@ pub fn retry_planes(
     for (what, axis) in [("the chosen normal tilted by 0.01 rad one way", a), ("tilted the other way", b)] {
         normals.push((what, n * TILT.cos() + axis * TILT.sin()));
     }
-    normals
-        .into_iter()
-        .map(|(what, n)| {
-            let n = upward(n.normalize());
-            Candidate { what, search: find_halving_plane(mesh, mass, PlaneMethod::Normal(n.into()), 0) }
-        })
-        .collect()
+    normals.into_iter().map(move |(what, n)| {
+        let n = upward(n.normalize());
+        Candidate { what, search: find_halving_plane(mesh, mass, PlaneMethod::Normal(n.into()), 0) }
+    })
 }
 
 /// The first root of `g(θ) = V_above(n(θ)) − V/2` on the circle `n(θ) = cos θ·n0 + sin θ·u`
@@ -117,7 +116,8 @@ mod tests {
         let mesh = box_mesh(Point3::new(0.0, 0.0, 0.0), Point3::new(4.0, 2.0, 1.0));
         let prepared = prepare(mesh).unwrap();
         let first = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 0);
-        let candidates = retry_planes(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, &first.plane);
+        let candidates: Vec<Candidate> =
+            retry_planes(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, &first.plane).collect();
         let names: Vec<&str> = candidates.iter().map(|c| c.what).collect();
         assert_eq!(
             names[names.len() - 4..],
@@ -133,7 +133,8 @@ mod tests {
             assert!((c.search.plane.normal - first.plane.normal).norm() > 1e-3, "{}", c.what);
         }
         let fixed =
-            retry_planes(&prepared.mesh, &prepared.mass, PlaneMethod::Normal([1.0, 0.0, 0.0]), &first.plane);
-        assert_eq!(fixed.len(), 2, "a user's direction is only tilted");
+            retry_planes(&prepared.mesh, &prepared.mass, PlaneMethod::Normal([1.0, 0.0, 0.0]), &first.plane)
+                .count();
+        assert_eq!(fixed, 2, "a user's direction is only tilted");
     }
 }
