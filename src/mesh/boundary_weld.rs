@@ -6,7 +6,7 @@
 
 use nalgebra::Point3;
 
-use super::topology::boundary_half_edges;
+use super::topology::{boundary_half_edges, find, union};
 use super::weld::NEAR_DUPLICATE_TOLERANCE;
 use super::Mesh;
 
@@ -26,37 +26,29 @@ pub(crate) fn snap_near_boundary_vertices(mesh: &mut Mesh) -> usize {
         return 0;
     }
     let cell_of = |p: &Point3<f64>| ((p - lo) / tol).map(|c| c.floor() as i64);
-    // Sorted by cell, then vertex: the vertices of a cell are one run, found by binary search.
+    // Sorted by cell, then slot (a vertex's place in `boundary`): the vertices of a cell are one
+    // run, found by binary search. Slots keep the vertex order, so the lowest one wins a chain.
     let mut cells: Vec<([i64; 3], u32)> = boundary
         .iter()
-        .map(|&v| {
+        .enumerate()
+        .map(|(k, &v)| {
             let c = cell_of(&mesh.positions[v as usize]);
-            ([c.x, c.y, c.z], v)
+            ([c.x, c.y, c.z], k as u32)
         })
         .collect();
     cells.sort_unstable();
-    let mut root: Vec<u32> = boundary.clone();
-    let slot = |v: u32| boundary.binary_search(&v).expect("a boundary vertex");
-    fn find(root: &mut [u32], slot: &dyn Fn(u32) -> usize, v: u32) -> u32 {
-        let mut r = v;
-        while root[slot(r)] != r {
-            r = root[slot(r)];
-        }
-        root[slot(v)] = r;
-        r
-    }
-    for &(cell, v) in &cells {
-        let p = mesh.positions[v as usize];
+    let mut parent: Vec<u32> = (0..boundary.len() as u32).collect();
+    let position = |k: u32| mesh.positions[boundary[k as usize] as usize];
+    for &(cell, k) in &cells {
+        let p = position(k);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     let key = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
                     let from = cells.partition_point(|&(c, _)| c < key);
-                    for &(_, w) in cells[from..].iter().take_while(|&&(c, _)| c == key) {
-                        if w < v && (mesh.positions[w as usize] - p).norm() <= tol {
-                            let (a, b) = (find(&mut root, &slot, v), find(&mut root, &slot, w));
-                            let (keep, gone) = (a.min(b), a.max(b));
-                            root[slot(gone)] = keep;
+                    for &(_, j) in cells[from..].iter().take_while(|&&(c, _)| c == key) {
+                        if j < k && (position(j) - p).norm() <= tol {
+                            union(&mut parent, j, k);
                         }
                     }
                 }
@@ -64,10 +56,10 @@ pub(crate) fn snap_near_boundary_vertices(mesh: &mut Mesh) -> usize {
         }
     }
     let mut moved = 0;
-    for &v in &boundary {
-        let r = find(&mut root, &slot, v);
-        if r != v {
-            mesh.positions[v as usize] = mesh.positions[r as usize];
+    for k in 0..boundary.len() as u32 {
+        let root = find(&mut parent, k);
+        if root != k {
+            mesh.positions[boundary[k as usize] as usize] = mesh.positions[boundary[root as usize] as usize];
             moved += 1;
         }
     }
