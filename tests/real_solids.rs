@@ -1,10 +1,10 @@
 //! Real solids as CAD exporters and scanners write them (`tests/fixtures/real/`, see its
 //! SOURCES.md): a chassis whose float32 seams leave slivers of holes and whose plane runs through
-//! its vertices, an arm link that leaks and intersects itself once its holes are closed, the
-//! teapot's crossing shells, a closed surface that passes through itself, and open surfaces that
-//! are no solid. Each evaluates `ok` with halves
-//! that an independent engine (manifold-rust's strict import, which accepts only closed
-//! 2-manifolds) accepts, or fails with an error that says what the file is.
+//! its vertices, an arm link that leaks and intersects itself once its holes are closed, a gripper
+//! base of 43 leaking, crossing bodies whose union touches itself, a shelf whose panels touch, a
+//! closed surface that passes through itself, and open surfaces that are no solid. Each evaluates
+//! `ok` with halves that an independent engine (manifold-rust's strict import, which accepts only
+//! closed 2-manifolds) accepts, or fails with an error that says what the file is.
 
 mod common;
 
@@ -14,8 +14,11 @@ use common::{cutsim, f, fixture, row, rows};
 use manifold_rust::manifold::Manifold;
 use manifold_rust::types::{Error as ManifoldError, MeshGL64};
 
-/// A half as the strict import of manifold-rust reads it.
-fn strict(path: &Path) -> Manifold {
+/// A half read back: as the strict import of manifold-rust takes it, and its volume by the
+/// divergence theorem. (manifold-rust's own volume of a half whose bodies touch on vertices kept
+/// apart, as the kiva shelf's panels do, is 0.3 % short, where trimesh and manifold3d agree with
+/// this sum.)
+fn strict(path: &Path) -> (Manifold, f64) {
     let mesh = cutsim::mesh::read_mesh(path, 1 << 10).expect("the half reads back");
     let gl = MeshGL64 {
         num_prop: 3,
@@ -23,7 +26,13 @@ fn strict(path: &Path) -> Manifold {
         tri_verts: mesh.triangles.iter().flat_map(|t| t.map(u64::from)).collect(),
         ..MeshGL64::default()
     };
-    Manifold::from_mesh_gl64(&gl)
+    let volume = (0..mesh.triangles.len())
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            a.coords.dot(&b.coords.cross(&c.coords)) / 6.0
+        })
+        .sum();
+    (Manifold::from_mesh_gl64(&gl), volume)
 }
 
 /// `eval --no-robot --export DIR/halves` of `files` into `dir`, which must succeed: the rows and
@@ -46,9 +55,15 @@ fn eval_exported(files: &[PathBuf], dir: &Path) -> (Vec<serde_json::Value>, Path
 #[test]
 fn real_cad_parts_cut_into_halves_an_independent_engine_accepts() {
     let dir = tempfile::tempdir().unwrap();
-    let (rows, export) =
-        eval_exported(&[fixture("real/racecar_chassis.stl"), fixture("real/xarm6_link5.stl")], dir.path());
-    for (name, resolved) in [("racecar_chassis", false), ("xarm6_link5", true)] {
+    let parts = [
+        ("racecar_chassis", false),
+        ("xarm6_link5", true),
+        ("xarm_gripper_base", true),
+        ("kiva_pod_lowres", true),
+    ];
+    let files = parts.map(|(name, _)| fixture(&format!("real/{name}.stl")));
+    let (rows, export) = eval_exported(&files, dir.path());
+    for (name, resolved) in parts {
         let r = row(&rows, name);
         assert_eq!(r["status"], "ok", "{r}");
         assert!(f(r, "re_v_pct") <= 1e-6, "{r}");
@@ -57,9 +72,9 @@ fn real_cad_parts_cut_into_halves_an_independent_engine_accepts() {
         let volume = f(r, "volume");
         let mut halves = 0.0;
         for side in ["above", "below"] {
-            let half = strict(&export.join(format!("{name}.{side}.obj")));
+            let (half, volume) = strict(&export.join(format!("{name}.{side}.obj")));
             assert_eq!(half.status(), ManifoldError::NoError, "{name}.{side} is no closed 2-manifold");
-            halves += half.volume();
+            halves += volume;
         }
         assert!((halves - volume).abs() <= 1e-9 * volume, "{name}: halves {halves} vs volume {volume}");
     }
@@ -148,6 +163,6 @@ fn a_closed_surface_through_itself_is_resolved_when_its_section_shows_it() {
     assert!(r["warnings"].to_string().contains("the surface intersects itself: resolved"), "{r}");
     assert!(f(r, "re_v_pct") <= 1e-6, "{r}");
     for side in ["above", "below"] {
-        assert_eq!(strict(&export.join(format!("pulled.{side}.obj"))).status(), ManifoldError::NoError);
+        assert_eq!(strict(&export.join(format!("pulled.{side}.obj"))).0.status(), ManifoldError::NoError);
     }
 }

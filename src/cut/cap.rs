@@ -115,11 +115,7 @@ fn straight_runs(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Vec<Run> {
         next[a] = b;
     }
     let simple = |v: usize| ins[v] == 1 && outs[v] == 1;
-    let (lo, hi) = points
-        .iter()
-        .fold((Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
-            (lo.inf(p), hi.sup(p))
-        });
+    let (lo, hi) = bounds(points);
     let tolerance = STRAIGHT_TOLERANCE * (hi - lo).max();
     let mut runs = Vec::with_capacity(edges.len());
     let mut visited = vec![false; n];
@@ -348,12 +344,22 @@ fn fill(
 fn triangulate_all(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Result<Vec<[usize; 3]>, CapError> {
     let vertices: Vec<CapVertex> =
         points.iter().map(|p| CapVertex { position: Point2::new(p.x, p.y) }).collect();
+    // An edge the loops run both ways (where two bodies lie a rounding apart) is one constraint
+    // that does not flip parity: material lies on both sides.
+    let mut undirected: Vec<[usize; 2]> = edges.iter().map(|&[a, b]| [a.min(b), a.max(b)]).collect();
+    undirected.sort_unstable();
+    let mut unique = undirected.clone();
+    unique.dedup();
+    let twice = if unique.len() < undirected.len() { undirected } else { Vec::new() };
+    let flips = |a: usize, b: usize| {
+        let key = [a.min(b), a.max(b)];
+        (twice.partition_point(|e| *e <= key) - twice.partition_point(|e| *e < key)) % 2 == 1
+    };
     let mut conflicts = 0;
-    let cdt =
-        ConstrainedDelaunayTriangulation::<CapVertex>::try_bulk_load_cdt(vertices, edges.to_vec(), |_| {
-            conflicts += 1
-        })
-        .map_err(|e| CapError::Coordinates(e.to_string()))?;
+    let cdt = ConstrainedDelaunayTriangulation::<CapVertex>::try_bulk_load_cdt(vertices, unique, |_| {
+        conflicts += 1
+    })
+    .map_err(|e| CapError::Coordinates(e.to_string()))?;
     if conflicts > 0 {
         return Err(CapError::Crossing { conflicts });
     }
@@ -363,7 +369,9 @@ fn triangulate_all(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Result<Vec<
     // Parity walk over faces: crossing a constraint edge flips inside/outside.
     let mut neighbours: Vec<Vec<(usize, bool)>> = vec![Vec::new(); cdt.num_all_faces()];
     for e in cdt.directed_edges() {
-        neighbours[e.face().fix().index()].push((e.rev().face().fix().index(), e.is_constraint_edge()));
+        let [from, to] = [e.from().fix().index(), e.to().fix().index()];
+        let flip = e.is_constraint_edge() && (twice.is_empty() || flips(from, to));
+        neighbours[e.face().fix().index()].push((e.rev().face().fix().index(), flip));
     }
     let mut inside = vec![None::<bool>; cdt.num_all_faces()];
     let outer = cdt.outer_face().fix().index();
@@ -388,6 +396,13 @@ fn triangulate_all(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Result<Vec<
         }
     }
     Ok(triangles)
+}
+
+/// The corners of the box around `points`.
+pub(crate) fn bounds(points: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+    points.iter().fold((Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
+        (lo.inf(p), hi.sup(p))
+    })
 }
 
 /// Area of a 2D triangle.

@@ -5,6 +5,7 @@
 //! RE_V is measured on the halves themselves.
 
 pub(crate) mod cap;
+mod section;
 pub(crate) mod split;
 
 use std::collections::BTreeMap;
@@ -19,7 +20,8 @@ use crate::mesh::volume::{bounding_box, tet6};
 use crate::mesh::weld::compact;
 use crate::mesh::{Frame, Mesh, PreparedMesh};
 use crate::plane::Plane;
-use cap::{triangle_area, triangulate_section, CapError, PlaneFrame};
+use cap::{triangle_area, CapError, PlaneFrame};
+use section::cap_solid;
 use split::split_mesh;
 
 /// Vertices closer to the plane than this fraction of the bounding-box diagonal count as on it.
@@ -136,7 +138,7 @@ fn plane_text(plane: &Plane) -> String {
 pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Result<CutResult, CutError> {
     let mesh = &prepared.mesh;
     let (lo, hi) = bounding_box(&mesh.positions);
-    let split = split_mesh(mesh, plane, epsilon_rel * (hi - lo).norm());
+    let mut split = split_mesh(mesh, plane, epsilon_rel * (hi - lo).norm());
     for (side, triangles) in [("above", &split.above), ("below", &split.below)] {
         if triangles.is_empty() {
             return Err(CutError::OneSideEmpty { side, plane: plane_text(plane) });
@@ -169,15 +171,8 @@ pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Res
     let mut cap: Vec<[u32; 3]> = Vec::new();
     let mut cap_area = 0.0;
     let mut loops_2d: Vec<(u32, Vec<u32>, f64)> = Vec::new();
-    for (&solid, edges) in &boundary {
-        let mut ids: Vec<u32> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
-        ids.sort_unstable();
-        ids.dedup();
-        let local = |v: u32| ids.binary_search(&v).unwrap_or(0);
-        let points: Vec<Vector2<f64>> =
-            ids.iter().map(|&v| frame.project(&split.positions[v as usize])).collect();
-        let local_edges: Vec<[usize; 2]> = edges.iter().map(|&(a, b)| [local(a), local(b)]).collect();
-        let triangles = triangulate_section(&points, &local_edges).map_err(|e| match e {
+    for (&solid, edges) in boundary.iter_mut() {
+        let (section, triangles) = cap_solid(&mut split, edges, &frame).map_err(|e| match e {
             CapError::Crossing { conflicts } => {
                 CutError::SelfIntersecting { solid, plane: plane_text(plane), conflicts }
             }
@@ -186,17 +181,21 @@ pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Res
             }
             CapError::Coordinates(message) => CutError::Triangulation(message),
         })?;
-        let open = open_edges(&triangles, &local_edges);
+        let open = open_edges(&triangles, &section.edges);
         if open > 0 {
             return Err(CutError::CapNotClosed { solid, open });
         }
+        let points = &section.points;
         for [a, b, c] in &triangles {
             cap_area += triangle_area(&points[*a], &points[*b], &points[*c]);
-            cap.push([ids[*a], ids[*b], ids[*c]]);
+            cap.push([section.ids[*a], section.ids[*b], section.ids[*c]]);
         }
-        for lp in chain_loops_leftmost(edges, &|v| points[local(v)]).map_err(CutError::Triangulation)? {
-            let area = signed_area(&lp.iter().map(|&v| points[local(v)]).collect::<Vec<_>>());
-            loops_2d.push((solid, lp, area));
+        let p2 = |v: u32| points[section.local(v)];
+        for lp in chain_loops_leftmost(edges, &p2).map_err(CutError::Triangulation)? {
+            let corners: Vec<Vector2<f64>> = lp.iter().map(|&v| p2(v)).collect();
+            if !section.is_speck(&corners) {
+                loops_2d.push((solid, lp, signed_area(&corners)));
+            }
         }
     }
 

@@ -332,6 +332,25 @@ fn loop_inside_another_solid_is_marked_inside() {
 }
 
 #[test]
+fn bodies_of_one_solid_that_touch_are_capped_as_one() {
+    // A rebuilt solid keeps the vertices of bodies that touch apart. Here a bar rests against a
+    // box's side, its two edges on the box's face: the section has the bar's corners on the box's
+    // edge and a stretch the two loops run both ways. (Taken as one solid, as `prepare` takes
+    // shells a rebuild leaves touching.)
+    let raw = merge(&[
+        box_mesh(point(0.0, 0.0, 0.0), point(1.0, 1.0, 1.0)),
+        box_mesh(point(1.0, 0.25, 0.0), point(2.0, 0.75, 1.0)),
+    ]);
+    let mut p = mesh::prepare::prepare_rebuilt(raw).unwrap();
+    p.solid_of_shell = vec![0, 0];
+    let z = plane([0.0, 0.0, 1.0], 0.5);
+    let cut = cut_mesh(&p, &z, DEFAULT_ON_PLANE_EPSILON).unwrap();
+    check_cut(&p, &z, &cut).unwrap();
+    assert!(relative(cut.cap_area, 1.5) < 1e-12, "cap {}", cut.cap_area);
+    assert_eq!(kinds(&cut), [LoopKind::Outer, LoopKind::Outer]);
+}
+
+#[test]
 fn a_rod_through_a_box_is_cut_as_their_union() {
     let raw = merge(&[
         box_mesh(point(0.0, 0.0, 0.0), point(2.0, 2.0, 2.0)),

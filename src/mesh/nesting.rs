@@ -56,15 +56,17 @@ struct Shell {
     inner_radius: f64,
 }
 
-/// Orients every closed shell by its nesting depth (see the module docs).
-pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize) -> Nesting {
+/// Orients every closed shell by its nesting depth (see the module docs); with `turn` false, only
+/// finds the nesting (for a surface whose orientation is known right, such as the robust engine's
+/// rebuilt solid, where a touch that rounding makes look like a crossing must not turn a shell).
+pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize, turn: bool) -> Nesting {
     let mut nesting = Nesting { depth: vec![0; shells], parent: vec![None; shells], ..Default::default() };
     if shells == 1 {
         // A lone shell has nothing to nest in: only its volume's sign counts, so no boxes, radii
         // or trees are built (for a large mesh they cost more than all the rest of this module).
         // The volume comes with the other mass properties, which stand if nothing turns.
         let mass = mass_properties(mesh);
-        if faces_wrong_way(mass.volume, 0) {
+        if turn && faces_wrong_way(mass.volume, 0) {
             mesh.triangles.iter_mut().for_each(|t| t.swap(1, 2));
             nesting.flipped.push(0);
         } else {
@@ -118,7 +120,7 @@ pub(crate) fn orient_by_nesting(mesh: &mut Mesh, shell_of: &[u32], shells: usize
             containers.iter().copied().max_by_key(|&b| (nesting.depth[b], std::cmp::Reverse(b)));
     }
     for (s, shell) in list.iter().enumerate() {
-        if faces_wrong_way(shell.volume6, nesting.depth[s]) {
+        if turn && faces_wrong_way(shell.volume6, nesting.depth[s]) {
             for &t in &shell.triangles {
                 mesh.triangles[t as usize].swap(1, 2);
             }

@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 
 fn nest(mesh: &mut Mesh) -> Nesting {
     let topology = analyse(mesh);
-    orient_by_nesting(mesh, &topology.shell_of, topology.shells)
+    orient_by_nesting(mesh, &topology.shell_of, topology.shells, true)
 }
 
 #[test]

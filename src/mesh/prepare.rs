@@ -5,13 +5,13 @@
 use std::path::Path;
 
 use super::boundary_weld::snap_near_boundary_vertices;
-use super::nesting::orient_by_nesting;
+use super::nesting::{orient_by_nesting, Nesting};
 use super::repair::{fill_holes, Filled};
 use super::resolve::Soup;
 use super::t_junction::split_t_junctions;
-use super::topology::{analyse, orient_consistently};
+use super::topology::{analyse, find, orient_consistently, union, Topology};
 use super::volume::{mass_properties, MassProperties};
-use super::weld::{weld, NEAR_DUPLICATE_TOLERANCE};
+use super::weld::{keep_indices, weld, WeldReport, NEAR_DUPLICATE_TOLERANCE};
 use super::{load::read_mesh, load::DEFAULT_MAX_INPUT_MB, Mesh, MeshError};
 
 /// A closed, consistently oriented mesh and what it took to get there.
@@ -91,10 +91,10 @@ fn resolve_soup(surface: PreparedMesh, soup: &Soup) -> Result<PreparedMesh, Mesh
         format!("{} cross each other", counted(&pairs, "the pair of shells", "pairs of shells"))
     };
     let solid = soup.solid().map_err(|reason| MeshError::Unresolvable { reason })?;
-    let mut resolved = prepare_surface(solid)?;
-    if !resolved.crossing_shells.is_empty() {
-        return Err(MeshError::Unresolvable { reason: "shells still cross after the rebuild".to_string() });
-    }
+    // Shells of the rebuilt solid that still seem to cross only touch (the engine's union has no
+    // overlap; rounding its vertices to f64 can make a touch look like a crossing): they are capped
+    // together, see `solids`.
+    let mut resolved = prepare_rebuilt(solid)?;
     let change = (resolved.mass.volume / surface.mass.volume - 1.0) * 100.0;
     let mut warnings: Vec<String> =
         surface.warnings.into_iter().filter(|w| !w.ends_with(COUNTED_TWICE)).collect();
@@ -110,6 +110,12 @@ fn resolve_soup(surface: PreparedMesh, soup: &Soup) -> Result<PreparedMesh, Mesh
     resolved.repaired = true;
     resolved.resolved = true;
     Ok(resolved)
+}
+
+/// A solid as the robust engine rebuilds it, prepared: its vertices kept as the engine numbered
+/// them (two bodies that touch keep theirs apart), its orientation trusted.
+pub(crate) fn prepare_rebuilt(solid: Mesh) -> Result<PreparedMesh, MeshError> {
+    prepare_welded(keep_indices(solid)?, true)
 }
 
 /// The largest share of a surface's area its holes may miss, each hole measured by its vector
@@ -136,8 +142,14 @@ const COUNTED_TWICE: &str = "their overlap is counted twice in the volume";
 /// Weld, clean, orient, close and nest: the surface as the file gives it, made consistent, with
 /// crossing shells flagged but not resolved.
 pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
+    prepare_welded(weld(raw)?, false)
+}
+
+/// [`prepare_surface`] after the weld. A `rebuilt` solid (the robust engine's) keeps the
+/// orientation its winding numbers gave it.
+fn prepare_welded(welded: (Mesh, Topology, WeldReport), rebuilt: bool) -> Result<PreparedMesh, MeshError> {
     let mut warnings = Vec::new();
-    let (mut mesh, mut topology, mut welded) = weld(raw)?;
+    let (mut mesh, mut topology, mut welded) = welded;
     if mesh.triangles.is_empty() {
         return Err(MeshError::AllDegenerate { dropped: welded.degenerate + welded.duplicate });
     }
@@ -236,7 +248,7 @@ pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
         after
     };
 
-    let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells);
+    let nesting = orient_by_nesting(&mut mesh, &topology.shell_of, topology.shells, !rebuilt);
     if !nesting.flipped.is_empty() {
         repaired = true;
         warnings.push(format!(
@@ -265,12 +277,7 @@ pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
     if !has_volume {
         return Err(MeshError::ZeroVolume { volume: mass.volume });
     }
-    let solid_of_shell = (0..topology.shells)
-        .map(|s| match (nesting.depth[s] % 2, nesting.parent[s]) {
-            (1, Some(outer)) => outer as u32,
-            _ => s as u32,
-        })
-        .collect();
+    let solid_of_shell = solids(&nesting, topology.shells, rebuilt);
     Ok(PreparedMesh {
         mesh,
         shells: topology.shells,
@@ -284,6 +291,21 @@ pub(crate) fn prepare_surface(raw: Mesh) -> Result<PreparedMesh, MeshError> {
         shell_of: topology.shell_of,
         solid_of_shell,
     })
+}
+
+/// The solid of each shell: a cavity belongs to the shell around it. In a `rebuilt` solid, shells
+/// that still seem to cross only touch (rounding), and each such group is one solid, named by its
+/// smallest, so that their section is capped as one; elsewhere crossing shells stay apart.
+fn solids(nesting: &Nesting, shells: usize, rebuilt: bool) -> Vec<u32> {
+    let solid = |s: usize| match (nesting.depth[s] % 2, nesting.parent[s]) {
+        (1, Some(outer)) => outer as u32,
+        _ => s as u32,
+    };
+    let mut parent: Vec<u32> = (0..shells as u32).collect();
+    for &(a, b) in nesting.crossing.iter().filter(|_| rebuilt) {
+        union(&mut parent, solid(a), solid(b));
+    }
+    (0..shells).map(|s| find(&mut parent, solid(s))).collect()
 }
 
 /// How many items a list names in full; the rest are counted. A warning stays one readable
@@ -341,11 +363,11 @@ mod tests {
         );
     }
 
-    #[test]
-    fn crossing_shells_are_resolved_into_the_union_an_independent_boolean_finds() {
+    /// Prepares `file` (under the crate root) and checks that its volume is the union that an
+    /// independent boolean finds, and that the warning names the crossing shells as `pairs` begins.
+    fn assert_resolved_into_the_union(file: &str, pairs: &str) {
         use manifold_rust::manifold::Manifold;
-        let teapot = Path::new(env!("CARGO_MANIFEST_DIR")).join("objects/teapot.obj");
-        let raw = read_mesh(&teapot, DEFAULT_MAX_INPUT_MB).unwrap();
+        let raw = read_mesh(&Path::new(env!("CARGO_MANIFEST_DIR")).join(file), DEFAULT_MAX_INPUT_MB).unwrap();
         let surface = prepare_surface(raw.clone()).unwrap();
         assert!(!surface.crossing_shells.is_empty());
         // Independent of the robust rebuild: Manifold's exact boolean (symbolic perturbation),
@@ -358,18 +380,28 @@ mod tests {
                     .collect();
                 let shell = Mesh::new(surface.mesh.positions.clone(), triangles);
                 let manifold = Manifold::from_mesh_gl64(&crate::mesh::resolve::mesh_gl(&shell));
-                assert_eq!(manifold.status(), manifold_rust::types::Error::NoError, "shell {s}");
+                assert_eq!(manifold.status(), manifold_rust::types::Error::NoError, "{file}: shell {s}");
                 manifold
             })
             .reduce(|a, b| a.union(&b))
             .unwrap();
         let prepared = prepare(raw).unwrap();
-        assert!(prepared.resolved && prepared.crossing_shells.is_empty());
-        assert!(prepared.mass.volume < surface.mass.volume);
+        assert!(prepared.resolved);
+        assert!(prepared.mass.volume < surface.mass.volume, "{file}");
         assert_relative_eq!(prepared.mass.volume, union.volume(), max_relative = 1e-9);
         let warning = prepared.warnings.iter().find(|w| w.contains("resolved")).expect("a warning");
-        assert!(warning.starts_with("2 pairs of shells (1&2 and 1&3) cross each other"), "{warning}");
+        assert!(warning.starts_with(pairs), "{warning}");
         assert!(prepared.warnings.iter().all(|w| !w.contains("counted twice")), "{:?}", prepared.warnings);
+    }
+
+    #[test]
+    fn crossing_shells_are_resolved_into_the_union_an_independent_boolean_finds() {
+        assert_resolved_into_the_union(
+            "objects/teapot.obj",
+            "2 pairs of shells (1&2 and 1&3) cross each other",
+        );
+        // pyvista's ant: 15 shells, legs through the body.
+        assert_resolved_into_the_union("tests/fixtures/real/ant.ply", "7 pairs of shells (1&4, 1&5, 1&6");
     }
 
     #[test]

@@ -65,6 +65,22 @@ pub(crate) fn weld(mut mesh: Mesh) -> Result<(Mesh, Topology, WeldReport), MeshE
     Ok((welded, topology, report))
 }
 
+/// The mesh as its indices say, for a mesh whose vertices are already its topology (the robust
+/// engine's rebuilt solid): it keeps two bodies that touch apart on vertices at one position, and
+/// needs its triangles of zero area to stay closed. Only triangles that repeat a vertex and unused
+/// vertices go.
+pub(crate) fn keep_indices(mesh: Mesh) -> Result<(Mesh, Topology, WeldReport), MeshError> {
+    within_triangle_cap(mesh.triangles.len())?;
+    let mut report = WeldReport::default();
+    let mut triangles = mesh.triangles;
+    let before = triangles.len();
+    triangles.retain(|&[a, b, c]| a != b && b != c && a != c);
+    report.degenerate = before - triangles.len();
+    let mesh = compact(mesh.positions, triangles);
+    let topology = analyse(&mesh);
+    Ok((mesh, topology, report))
+}
+
 /// Refuses more triangles than the topology's 32-bit ids leave room for.
 fn within_triangle_cap(triangles: usize) -> Result<(), MeshError> {
     if triangles <= MAX_TRIANGLES {
