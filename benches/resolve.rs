@@ -3,7 +3,8 @@
 //! a third of a radius), prepared whole (weld, nesting, detection, the robust rebuild, preparing
 //! the union) beside the same two spheres apart, which a clean mesh costs. The robust engine's
 //! own phases, import, self-intersection query and rebuild, are timed apart to say what
-//! dominates, and so is the real arm link of `tests/fixtures/real/` (7,700 triangles, leaky).
+//! dominates. Two real parts of `tests/fixtures/real/` are prepared whole: the arm link (7,700
+//! triangles, leaky) and the gripper base (24,240 triangles: 43 bodies, 207 holes, crossing).
 
 // criterion_main! defines the bench's `main`, which cannot carry a doc comment.
 #![allow(missing_docs)]
@@ -67,17 +68,21 @@ fn resolve(c: &mut Criterion) {
     });
     group.finish();
 
-    let link = mesh::read_mesh(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/real/xarm6_link5.stl"),
-        64,
-    )
-    .expect("the arm link reads");
-    let mut group = c.benchmark_group("resolve/xarm6_link5_7.7k");
-    group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(6));
-    group.bench_function("prepare", |b| {
-        b.iter_batched(|| link.clone(), |m| mesh::prepare(black_box(m)), BatchSize::LargeInput)
-    });
-    group.finish();
+    for (name, file) in
+        [("xarm6_link5_7.7k", "xarm6_link5.stl"), ("xarm_gripper_base_24k", "xarm_gripper_base.stl")]
+    {
+        let part = mesh::read_mesh(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/real").join(file),
+            64,
+        )
+        .expect("the part reads");
+        let mut group = c.benchmark_group(format!("resolve/{name}"));
+        group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(6));
+        group.bench_function("prepare", |b| {
+            b.iter_batched(|| part.clone(), |m| mesh::prepare(black_box(m)), BatchSize::LargeInput)
+        });
+        group.finish();
+    }
 }
 
 criterion_group!(benches, resolve);
