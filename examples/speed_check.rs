@@ -93,6 +93,9 @@ fn main() {
     println!("speed check passed: every step within {:.0} % of its stored ratio", LIMIT * 100.0);
 }
 
+/// A named step of work.
+type Step<'a> = (&'static str, Box<dyn Fn() + 'a>);
+
 /// Each step's median ratio to the reference.
 fn measure(slow: &BTreeMap<String, f64>) -> BTreeMap<String, f64> {
     let bunny_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("objects/bunny.obj");
@@ -103,7 +106,7 @@ fn measure(slow: &BTreeMap<String, f64>) -> BTreeMap<String, f64> {
     let cuts = [bunny, sphere];
     let planes: Vec<Plane> = cuts.iter().map(fixed_plane).collect();
 
-    let steps: Vec<(&str, Box<dyn Fn()>)> = vec![
+    let steps: Vec<Step> = vec![
         (
             "load",
             Box::new(|| {
