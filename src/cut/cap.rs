@@ -348,15 +348,19 @@ fn triangulate_all(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Result<Vec<
     // that does not flip parity: material lies on both sides.
     let mut undirected: Vec<[usize; 2]> = edges.iter().map(|&[a, b]| [a.min(b), a.max(b)]).collect();
     undirected.sort_unstable();
-    let mut unique = undirected.clone();
-    unique.dedup();
-    let twice = if unique.len() < undirected.len() { undirected } else { Vec::new() };
-    let flips = |a: usize, b: usize| {
+    // Every copy of each edge, kept only when some edge repeats.
+    let mut copies = Vec::new();
+    if undirected.windows(2).any(|w| w[0] == w[1]) {
+        copies.clone_from(&undirected);
+        undirected.dedup();
+    }
+    let both_ways = |a: usize, b: usize| {
         let key = [a.min(b), a.max(b)];
-        (twice.partition_point(|e| *e <= key) - twice.partition_point(|e| *e < key)) % 2 == 1
+        let count = copies.partition_point(|e| *e <= key) - copies.partition_point(|e| *e < key);
+        count % 2 == 0
     };
     let mut conflicts = 0;
-    let cdt = ConstrainedDelaunayTriangulation::<CapVertex>::try_bulk_load_cdt(vertices, unique, |_| {
+    let cdt = ConstrainedDelaunayTriangulation::<CapVertex>::try_bulk_load_cdt(vertices, undirected, |_| {
         conflicts += 1
     })
     .map_err(|e| CapError::Coordinates(e.to_string()))?;
@@ -370,7 +374,7 @@ fn triangulate_all(points: &[Vector2<f64>], edges: &[[usize; 2]]) -> Result<Vec<
     let mut neighbours: Vec<Vec<(usize, bool)>> = vec![Vec::new(); cdt.num_all_faces()];
     for e in cdt.directed_edges() {
         let [from, to] = [e.from().fix().index(), e.to().fix().index()];
-        let flip = e.is_constraint_edge() && (twice.is_empty() || flips(from, to));
+        let flip = e.is_constraint_edge() && (copies.is_empty() || !both_ways(from, to));
         neighbours[e.face().fix().index()].push((e.rev().face().fix().index(), flip));
     }
     let mut inside = vec![None::<bool>; cdt.num_all_faces()];

@@ -334,34 +334,27 @@ fn cap_touching(section: &Section, tolerance: f64) -> Result<Vec<[usize; 3]>, Ca
 /// unless asked for a loop, `from == to` with edges left at `from`), found breadth-first and
 /// marked used; `None` if there is none.
 fn collapsed_path(unused: &mut BTreeMap<usize, Vec<usize>>, from: usize, to: usize) -> Option<Vec<usize>> {
-    let as_loop = from == to && unused.get(&from).is_some_and(|e| !e.is_empty());
-    if from == to && !as_loop {
+    if from == to && unused.get(&from).is_none_or(|ends| ends.is_empty()) {
         return Some(vec![from]);
     }
+    // Each vertex reached, with the one it was reached from; `last` reaches `to`.
     let mut previous: BTreeMap<usize, usize> = BTreeMap::new();
     let mut queue = std::collections::VecDeque::from([from]);
-    let mut reached = false;
-    while let Some(v) = queue.pop_front() {
+    let mut last = None;
+    'search: while let Some(v) = queue.pop_front() {
         for &w in unused.get(&v).into_iter().flatten() {
             if w == to {
-                previous.insert(usize::MAX, v);
-                reached = true;
-                break;
+                last = Some(v);
+                break 'search;
             }
             if w != from && !previous.contains_key(&w) {
                 previous.insert(w, v);
                 queue.push_back(w);
             }
         }
-        if reached {
-            break;
-        }
-    }
-    if !reached {
-        return None;
     }
     let mut path = vec![to];
-    let mut v = previous[&usize::MAX];
+    let mut v = last?;
     while v != from {
         path.push(v);
         v = previous[&v];

@@ -42,16 +42,22 @@ pub(crate) fn exact_normal(tree: &VolumeTree, mass: &MassProperties) -> (Vector3
     // opposite to g(0).
     let side = if end.f.signum() != start.f.signum() { 1.0 } else { -1.0 };
     let far = Sample { x: side * FRAC_PI_2, f: side * end.f, df: side * end.df };
+    let root = root_between(g, start, far);
+    (normal(root.x), evaluations)
+}
+
+/// The root of `g` between two samples of opposite sign, by bracketed Newton steps in θ.
+pub(crate) fn root_between(mut g: impl FnMut(f64) -> Sample, a: Sample, b: Sample) -> Sample {
     let (root, _) = newton_bracketed(
         |theta| {
             let s = g(theta);
             (s.f, s.df)
         },
-        start,
-        far,
+        a,
+        b,
         FINAL_STEP,
     );
-    (normal(root.x), evaluations)
+    root
 }
 
 /// The planes through the tree's origin with normals `n(θ) = cos θ·n0 + sin θ·u` (`n0 ⊥ u`,

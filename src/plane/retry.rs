@@ -11,8 +11,7 @@
 
 use nalgebra::Vector3;
 
-use super::exact::{canonical_sign, principal_axes, upward, GreatCircle};
-use super::root::newton_bracketed;
+use super::exact::{canonical_sign, principal_axes, root_between, upward, GreatCircle};
 use super::volume_tree::VolumeTree;
 use super::{find_halving_plane, Plane, PlaneMethod, PlaneSearch};
 use crate::mesh::volume::MassProperties;
@@ -88,16 +87,7 @@ fn next_root_on_circle(
             return Some(normal(next.x));
         }
         if next.f.signum() != previous.f.signum() {
-            let (root, _) = newton_bracketed(
-                |theta| {
-                    let s = g(theta);
-                    (s.f, s.df)
-                },
-                previous,
-                next,
-                1e-9,
-            );
-            return Some(normal(root.x));
+            return Some(normal(root_between(g, previous, next).x));
         }
         previous = next;
     }
