@@ -16,13 +16,12 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::mesh::topology::chain_loops;
-use crate::mesh::volume::{bounding_box, tet6};
-use crate::mesh::weld::compact;
+use crate::mesh::volume::{bounding_box, signed_volume_about};
 use crate::mesh::{Frame, Mesh, PreparedMesh};
 use crate::plane::Plane;
 use cap::{triangle_area, CapError, PlaneFrame};
 use section::cap_solid;
-use split::split_mesh;
+use split::{split_mesh, Split};
 
 /// Vertices closer to the plane than this fraction of the bounding-box diagonal count as on it.
 /// A cut point nearer than that to a vertex would only make a sliver triangle; a larger value
@@ -148,14 +147,9 @@ pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Res
 
     // The above half's open edges: its edges in the plane that no other above triangle cancels.
     let mut in_plane: BTreeMap<(u32, u32, u32), i32> = BTreeMap::new();
-    for (t, src) in &split.above {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if split.on_plane[a as usize] && split.on_plane[b as usize] {
-                let key = (solid_of(*src), a.min(b), a.max(b));
-                *in_plane.entry(key).or_default() += if a < b { 1 } else { -1 };
-            }
-        }
+    for &(src, [a, b]) in &split.above_in_plane {
+        let key = (solid_of(src), a.min(b), a.max(b));
+        *in_plane.entry(key).or_default() += if a < b { 1 } else { -1 };
     }
     let mut boundary: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
     for ((solid, a, b), net) in in_plane {
@@ -200,27 +194,20 @@ pub fn cut_mesh(prepared: &PreparedMesh, plane: &Plane, epsilon_rel: f64) -> Res
     }
 
     let section_area = loops_2d.iter().map(|(_, _, a)| a).sum::<f64>();
-    let loops = classify_loops(&loops_2d, &boundary, &split.positions, &frame);
+    let loops = classify_loops(&loops_2d, &boundary, &split, &frame);
 
-    let mut above: Vec<[u32; 3]> = split.above.iter().map(|(t, _)| *t).collect();
-    let mut below: Vec<[u32; 3]> = split.below.iter().map(|(t, _)| *t).collect();
     // CDT triangles are counter-clockwise seen from +n: they face up, out of the lower half.
+    let mut above = std::mem::take(&mut split.above);
+    let mut below = std::mem::take(&mut split.below);
     above.extend(cap.iter().map(|&[a, b, c]| [a, c, b]));
     below.extend(cap.iter().copied());
+    let (above, below) = (split.gather(above), split.gather(below));
     let reference = prepared.mass.centroid;
-    let volume = |tris: &[[u32; 3]]| {
-        tris.iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| split.positions[i as usize]);
-                tet6(&reference, &a, &b, &c)
-            })
-            .sum::<f64>()
-            / 6.0
-    };
-    let (volume_above, volume_below) = (volume(&above), volume(&below));
+    let (volume_above, volume_below) =
+        (signed_volume_about(&above, &reference), signed_volume_about(&below, &reference));
     Ok(CutResult {
-        above: compact(split.positions.clone(), above),
-        below: compact(split.positions, below),
+        above,
+        below,
         loops,
         volume_above,
         volume_below,
@@ -265,7 +252,12 @@ fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
     for &[a, b] in loop_edges {
         add(a, b, -1);
     }
-    rayon::slice::ParallelSliceMut::par_sort_unstable(&mut signed[..]);
+    // In parallel only where it pays for handing work to other threads.
+    if signed.len() > 1 << 16 {
+        rayon::slice::ParallelSliceMut::par_sort_unstable(&mut signed[..]);
+    } else {
+        signed.sort_unstable();
+    }
     signed
         .chunk_by(|x, y| (x.0, x.1) == (y.0, y.1))
         .filter(|g| g.iter().map(|e| e.2).sum::<i32>() != 0)
@@ -296,10 +288,10 @@ fn signed_area(points: &[Vector2<f64>]) -> f64 {
 fn classify_loops(
     loops: &[(u32, Vec<u32>, f64)],
     boundary: &BTreeMap<u32, Vec<(u32, u32)>>,
-    positions: &[Point3<f64>],
+    split: &Split,
     frame: &PlaneFrame,
 ) -> Vec<CutLoop> {
-    let p2 = |v: u32| frame.project(&positions[v as usize]);
+    let p2 = |v: u32| frame.project(&split.position(v));
     let mut out = Vec::with_capacity(loops.len());
     for (solid, lp, area) in loops {
         let others = boundary.iter().filter(|(s, _)| *s != solid);
@@ -328,7 +320,7 @@ fn classify_loops(
         out.push(CutLoop {
             kind,
             solid: *solid,
-            points: ordered.iter().map(|&v| positions[v as usize]).collect(),
+            points: ordered.iter().map(|&v| split.position(v)).collect(),
         });
     }
     out

@@ -33,6 +33,8 @@ pub(crate) struct Section {
     pub ids: Vec<u32>,
     pub points: Vec<Vector2<f64>>,
     pub edges: Vec<[usize; 2]>,
+    /// The larger side of the points' bounding box.
+    extent: f64,
 }
 
 impl Section {
@@ -40,10 +42,15 @@ impl Section {
         let mut ids: Vec<u32> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
         ids.sort_unstable();
         ids.dedup();
-        let points = ids.iter().map(|&v| frame.project(&split.positions[v as usize])).collect();
-        let mut section = Self { ids, points, edges: Vec::with_capacity(edges.len()) };
-        section.edges = edges.iter().map(|&(a, b)| [section.local(a), section.local(b)]).collect();
-        section
+        let local = |v: u32| ids.binary_search(&v).unwrap_or(0);
+        let edges = edges.iter().map(|&(a, b)| [local(a), local(b)]).collect();
+        let points = ids.iter().map(|&v| frame.project(&split.position(v))).collect();
+        Self::from_parts(ids, points, edges)
+    }
+
+    fn from_parts(ids: Vec<u32>, points: Vec<Vector2<f64>>, edges: Vec<[usize; 2]>) -> Self {
+        let (lo, hi) = bounds(&points);
+        Self { ids, points, edges, extent: (hi - lo).max() }
     }
 
     /// The index of split vertex `v` in `ids`.
@@ -51,16 +58,11 @@ impl Section {
         self.ids.binary_search(&v).unwrap_or(0)
     }
 
-    fn extent(&self) -> f64 {
-        let (lo, hi) = bounds(&self.points);
-        (hi - lo).max()
-    }
-
     /// Whether a loop of these points lies within one touching point: a sliver grazing the
     /// plane, capped (by a fan of no area) but no loop to cut.
     pub(crate) fn is_speck(&self, points: &[Vector2<f64>]) -> bool {
         let (lo, hi) = bounds(points);
-        (hi - lo).max() <= TOUCH_TOLERANCE * self.extent()
+        (hi - lo).max() <= TOUCH_TOLERANCE * self.extent
     }
 }
 
@@ -76,7 +78,7 @@ pub(crate) fn cap_solid(
     match triangulate_section(&section.points, &section.edges) {
         Ok(triangles) => Ok((section, triangles)),
         Err(first @ (CapError::Crossing { .. } | CapError::CoincidentVertices { .. })) => {
-            let tolerance = TOUCH_TOLERANCE * section.extent();
+            let tolerance = TOUCH_TOLERANCE * section.extent;
             let section = match split_touched_edges(split, edges, &section, tolerance) {
                 0 => section,
                 _ => Section::new(edges, split, frame),
@@ -113,10 +115,8 @@ fn split_touched_edges(
         let mut copies: Vec<u32> = along
             .iter()
             .map(|&(_, point)| {
-                let v = section.ids[point] as usize;
-                split.positions.push(split.positions[v]);
-                split.on_plane.push(true);
-                (split.positions.len() - 1) as u32
+                let v = section.ids[point];
+                split.add_vertex(split.position(v))
             })
             .collect();
         inserted += copies.len();
@@ -131,16 +131,16 @@ fn split_touched_edges(
     }
     for half in [&mut split.above, &mut split.below] {
         let mut out = Vec::with_capacity(half.len() + 2 * inserted);
-        let mut work: Vec<([u32; 3], u32)> = Vec::new();
+        let mut work: Vec<[u32; 3]> = Vec::new();
         for &triangle in half.iter() {
             work.push(triangle);
-            while let Some((t, src)) = work.pop() {
+            while let Some(t) = work.pop() {
                 let split_edge = (0..3).find_map(|k| {
                     let (x, y) = (t[k], t[(k + 1) % 3]);
                     chains.get(&(x.min(y), x.max(y))).map(|copies| (k, copies))
                 });
                 let Some((k, copies)) = split_edge else {
-                    out.push((t, src));
+                    out.push(t);
                     continue;
                 };
                 let (x, y, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
@@ -151,7 +151,7 @@ fn split_touched_edges(
                     run.extend(copies.iter().rev());
                 }
                 run.push(y);
-                work.extend(run.windows(2).map(|w| ([w[0], w[1], c], src)));
+                work.extend(run.windows(2).map(|w| [w[0], w[1], c]));
             }
         }
         *half = out;
@@ -402,7 +402,7 @@ mod tests {
             points.extend(corners.iter().map(|&[x, y]| Vector2::new(x, y)));
             edges.extend((0..corners.len()).map(|k| [start + k, start + (k + 1) % corners.len()]));
         }
-        Section { ids: (0..points.len() as u32).collect(), points, edges }
+        Section::from_parts((0..points.len() as u32).collect(), points, edges)
     }
 
     /// The cap's area, after checking that it closes every loop edge.

@@ -49,11 +49,16 @@ pub fn bounding_box(positions: &[Point3<f64>]) -> (Point3<f64>, Point3<f64>) {
 
 /// Signed volume of the mesh.
 pub(crate) fn signed_volume(mesh: &Mesh) -> f64 {
-    let o = bbox_centre(&mesh.positions);
+    signed_volume_about(mesh, &bbox_centre(&mesh.positions))
+}
+
+/// Signed volume of the mesh as the sum of the tetrahedra from `o` to its triangles, in triangle
+/// order (so the same triangles give the same rounding).
+pub(crate) fn signed_volume_about(mesh: &Mesh, o: &Point3<f64>) -> f64 {
     (0..mesh.triangles.len())
         .map(|t| {
             let [a, b, c] = mesh.corners(t);
-            tet6(&o, &a, &b, &c)
+            tet6(o, &a, &b, &c)
         })
         .sum::<f64>()
         / 6.0
