@@ -46,6 +46,11 @@ where
 /// boundaries into pieces of about equal size (the result does not depend on the cut).
 fn sort_buckets<T: Ord + Send>(start: &[usize], keys: &mut [T]) {
     let (buckets, total) = (start.len() - 1, keys.len());
+    // Small inputs on this thread: handing them out costs more than sorting them.
+    if total < 1 << 15 {
+        (0..buckets).for_each(|b| keys[start[b]..start[b + 1]].sort_unstable());
+        return;
+    }
     let pieces = 4 * rayon::current_num_threads();
     let mut work = Vec::with_capacity(pieces + 1);
     let (mut rest, mut taken, mut v) = (keys, 0, 0);

@@ -5,7 +5,7 @@
 use nalgebra::Point3;
 
 mod boundary_weld;
-mod buckets;
+pub(crate) mod buckets;
 mod buffer;
 mod error;
 pub mod formats;

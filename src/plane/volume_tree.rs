@@ -16,6 +16,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::clip::{clip_triangle, Clipped};
+use crate::mesh::buckets::bucket_sort;
 use crate::mesh::Mesh;
 
 /// Triangles per leaf: small enough that crossed leaves clip few extra triangles, large enough
@@ -28,6 +29,14 @@ const PARALLEL_FROM: usize = 100_000;
 
 const LEAVES_PER_TASK: usize = 256;
 
+/// Triangles per cell of the spatial order: fewer than a leaf, so leaves rarely straddle far cells.
+const CELL: usize = 8;
+/// Meshes smaller than this keep the file's order: a plane clips most of them anyway.
+const SPATIAL_FROM: usize = 256;
+/// How many times more triangles than leaves of compact patches would make a plane clip, before
+/// the triangles are put in spatial order (see [`VolumeTree::scattered`]).
+const SCATTERED: f64 = 4.0;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Node {
     centre: Vector3<f64>,
@@ -36,6 +45,8 @@ struct Node {
     det: f64,
     /// Σ (a×b + b×c + c×a) over the node's triangles.
     area2: Vector3<f64>,
+    /// Σ of the triangles' bounding-box widths (x + y + z): no grouping makes the nodes narrower.
+    widths: f64,
 }
 
 /// A closed mesh's triangles relative to a reference point, grouped for fast plane queries. It
@@ -45,6 +56,8 @@ pub struct VolumeTree<'a> {
     mesh: &'a Mesh,
     origin: Point3<f64>,
     /// `levels[0]` are the leaves; node `i` of level `k+1` covers nodes `2i`, `2i+1` of level `k`.
+    /// The triangles in leaf order, where the file's order was too scattered to group.
+    order: Option<Vec<u32>>,
     levels: Vec<Vec<Node>>,
     volume: f64,
 }
@@ -73,14 +86,32 @@ impl<'a> VolumeTree<'a> {
     /// planes through it have `d = 0` and no digits are lost). The leaves are summed in parallel,
     /// each sequentially and collected in order, so the tree is the same for any thread count.
     pub fn new(mesh: &'a Mesh, origin: Point3<f64>) -> Self {
+        let tree = Self::build(mesh, origin, None);
+        match tree.levels.last().and_then(|l| l.first()) {
+            Some(root) if tree.scattered() => {
+                let order = spatial_order(mesh, origin.coords + root.centre - root.half, 2.0 * root.half);
+                Self::build(mesh, origin, Some(order))
+            }
+            _ => tree,
+        }
+    }
+
+    /// The tree over the triangles in `order` (file order if `None`).
+    fn build(mesh: &'a Mesh, origin: Point3<f64>, order: Option<Vec<u32>>) -> Self {
+        let leaf = |k: usize| {
+            let range = k * LEAF..((k + 1) * LEAF).min(mesh.triangles.len());
+            match &order {
+                None => leaf_node(mesh, origin, mesh.triangles[range].iter()),
+                Some(order) => {
+                    leaf_node(mesh, origin, order[range].iter().map(|&t| &mesh.triangles[t as usize]))
+                }
+            }
+        };
+        let count = mesh.triangles.len().div_ceil(LEAF);
         let leaves: Vec<Node> = if mesh.triangles.len() < PARALLEL_FROM {
-            mesh.triangles.chunks(LEAF).map(|chunk| leaf_node(mesh, origin, chunk)).collect()
+            (0..count).map(leaf).collect()
         } else {
-            mesh.triangles
-                .par_chunks(LEAF)
-                .with_min_len(LEAVES_PER_TASK)
-                .map(|chunk| leaf_node(mesh, origin, chunk))
-                .collect()
+            (0..count).into_par_iter().with_min_len(LEAVES_PER_TASK).map(leaf).collect()
         };
         let mut levels = vec![leaves];
         while levels.last().is_some_and(|l| l.len() > 1) {
@@ -90,7 +121,27 @@ impl<'a> VolumeTree<'a> {
             levels.push(up);
         }
         let volume = levels.last().and_then(|l| l.first()).map_or(0.0, |root| root.det / 6.0);
-        Self { mesh, origin, levels, volume }
+        Self { mesh, origin, order, levels, volume }
+    }
+
+    /// Whether a plane would clip several times more triangles than leaves of nearby triangles
+    /// would make it. A plane through the box clips a leaf about as often as the leaf's width is
+    /// a share of the box's; summed, that is the share of triangles it clips. Leaves of nearby
+    /// triangles are at least one triangle wide and about `√(LEAF/N)` of the box (a compact
+    /// patch of the surface): what spatial order can reach.
+    fn scattered(&self) -> bool {
+        let n = self.len() as f64;
+        let Some(root) = self.levels.last().and_then(|l| l.first()) else { return false };
+        let box_width = 2.0 * root.half.sum();
+        if self.len() < SPATIAL_FROM || box_width == 0.0 {
+            return false;
+        }
+        let leaf_share: f64 =
+            self.levels[0].iter().map(|leaf| (2.0 * leaf.half.sum() / box_width).min(1.0)).sum::<f64>()
+                * LEAF as f64
+                / n;
+        let reachable = (LEAF as f64 / n).sqrt() + root.widths / box_width / n;
+        leaf_share > SCATTERED * reachable
     }
 
     /// The reference point all coordinates are relative to.
@@ -178,7 +229,8 @@ impl<'a> VolumeTree<'a> {
             let start = index * LEAF;
             let end = (start + LEAF).min(self.len());
             touched.clipped_triangles += end - start;
-            for t in start..end {
+            for k in start..end {
+                let t = self.order.as_ref().map_or(k, |order| order[k] as usize);
                 *sums += clip_triangle(&self.corners(t), n, d, p);
             }
             return;
@@ -196,14 +248,45 @@ impl<'a> VolumeTree<'a> {
     }
 }
 
+/// The triangles in the Morton order of their centroids' cells in the box at `corner` of `size`,
+/// about `CELL` triangles a cell (file
+/// order within a cell): consecutive triangles are then near each other, whatever the file's
+/// order. A counting sort, linear in the triangles.
+fn spatial_order(mesh: &Mesh, corner: Vector3<f64>, size: Vector3<f64>) -> Vec<u32> {
+    let bits = ((mesh.triangles.len() as f64 / CELL as f64).log2() / 3.0).ceil().clamp(1.0, 7.0) as u32;
+    let cells = 1u32 << bits;
+    let scale = size.map(|e| if e > 0.0 { f64::from(cells) / e } else { 0.0 });
+    let cell: Vec<u32> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let c = t.iter().fold(Vector3::zeros(), |sum, &i| sum + mesh.positions[i as usize].coords) / 3.0;
+            let axis = |k: usize| (((c[k] - corner[k]) * scale[k]) as u32).min(cells - 1);
+            morton(axis(0)) | morton(axis(1)) << 1 | morton(axis(2)) << 2
+        })
+        .collect();
+    let (_, order) =
+        bucket_sort(1 << (3 * bits), || cell.iter().enumerate().map(|(t, &c)| (c as usize, t as u32)));
+    order
+}
+
+/// The low 7 bits of `x` spread to every third bit.
+fn morton(x: u32) -> u32 {
+    let x = x & 0x7f;
+    let x = (x | x << 8) & 0x0000_f00f;
+    let x = (x | x << 4) & 0x000c_30c3;
+    (x | x << 2) & 0x0024_9249
+}
+
 /// A leaf over `triangles` (indices into `mesh`): bounding box and sums in one pass.
-fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
+fn leaf_node<'t>(mesh: &Mesh, origin: Point3<f64>, triangles: impl Iterator<Item = &'t [u32; 3]>) -> Node {
     // Coordinates as plain arrays: the bounding box is a min/max per axis, which the compiler
     // keeps in registers (nalgebra's generic inf/sup did not), and this loop is the whole build.
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     let mut det = 0.0;
     let mut area2 = Vector3::zeros();
+    let mut widths = 0.0;
     let o = origin.coords;
     let at = |i: u32| mesh.positions.get(i as usize).map_or(Vector3::zeros(), |p| p.coords - o);
     for &[i, j, k] in triangles {
@@ -211,21 +294,29 @@ fn leaf_node(mesh: &Mesh, origin: Point3<f64>, triangles: &[[u32; 3]]) -> Node {
         for axis in 0..3 {
             let (x, y, z) = (a[axis], b[axis], c[axis]);
             let (min, max) = if x < y { (x, y) } else { (y, x) };
-            lo[axis] = lo[axis].min(if z < min { z } else { min });
-            hi[axis] = hi[axis].max(if z > max { z } else { max });
+            let (min, max) = (if z < min { z } else { min }, if z > max { z } else { max });
+            lo[axis] = lo[axis].min(min);
+            hi[axis] = hi[axis].max(max);
+            widths += max - min;
         }
         det += a.dot(&b.cross(&c));
         // a×b + b×c + c×a = (b − a)×(c − a), twice the area vector.
         area2 += (b - a).cross(&(c - a));
     }
     let (lo, hi) = (Vector3::from(lo), Vector3::from(hi));
-    Node { centre: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2 }
+    Node { centre: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det, area2, widths }
 }
 
 fn merge(a: &Node, b: &Node) -> Node {
     let lo = (a.centre - a.half).inf(&(b.centre - b.half));
     let hi = (a.centre + a.half).sup(&(b.centre + b.half));
-    Node { centre: (lo + hi) / 2.0, half: (hi - lo) / 2.0, det: a.det + b.det, area2: a.area2 + b.area2 }
+    Node {
+        centre: (lo + hi) / 2.0,
+        half: (hi - lo) / 2.0,
+        det: a.det + b.det,
+        area2: a.area2 + b.area2,
+        widths: a.widths + b.widths,
+    }
 }
 
 #[cfg(test)]
@@ -292,6 +383,36 @@ mod tests {
             assert!(s.section_area > 0.5, "{s:?}");
             assert_relative_eq!(-s.section_area, by_moving, max_relative = 1e-6);
             assert_relative_eq!(w.dot(&s.section_moment), by_turning, epsilon = 1e-6, max_relative = 1e-6);
+        }
+    }
+
+    #[test]
+    fn triangles_stored_in_scattered_order_are_grouped_by_place() {
+        // The icosphere's own order groups nearby triangles; shuffled, every leaf spans the sphere.
+        let mesh = crate::generate::icosphere(5, 1.0);
+        let mut shuffled = mesh.clone();
+        let mut rng = crate::rng::SplitMix64::new(7);
+        for i in (1..shuffled.triangles.len()).rev() {
+            shuffled.triangles.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+        }
+        let origin = Point3::new(0.01, -0.02, 0.03);
+        let (kept, grouped) = (VolumeTree::new(&mesh, origin), VolumeTree::new(&shuffled, origin));
+        assert!(kept.order.is_none(), "a coherent mesh keeps its order");
+        assert!(grouped.order.is_some(), "a shuffled mesh is put in spatial order");
+        let file_order = VolumeTree::build(&shuffled, origin, None);
+        for (k, d) in [-0.5, 0.0, 0.3].iter().enumerate() {
+            let n = Vector3::new(0.2 + k as f64, -1.0, 0.7).normalize();
+            let brute = volume_above_full_pass(&shuffled, origin, &n, *d);
+            let (fast, touched) = grouped.slice_counted(&n, *d);
+            let (_, unsorted) = file_order.slice_counted(&n, *d);
+            let (_, coherent) = kept.slice_counted(&n, *d);
+            assert_relative_eq!(fast.volume_above, brute, max_relative = 1e-12);
+            assert!(unsorted.clipped_triangles > shuffled.triangles.len() * 3 / 4, "{unsorted:?}");
+            // Within twice what the mesh's own (subdivision) order gives.
+            assert!(
+                touched.clipped_triangles < 2 * coherent.clipped_triangles,
+                "{touched:?} vs {coherent:?}"
+            );
         }
     }
 
