@@ -48,6 +48,36 @@ fn plane_search(c: &mut Criterion) {
     group.finish();
 }
 
+/// The real meshes the repository ships, 0.3k–41k triangles (the gripper base as rebuilt): the
+/// exact search against Box summed over all of them, so the ratio of the two medians is the
+/// target's figure. On meshes this small the tree's build and fixed costs weigh most.
+const SMALL_REAL: [&str; 7] = [
+    "objects/bunny.obj",
+    "objects/teapot.obj",
+    "tests/fixtures/real/ant.ply",
+    "tests/fixtures/real/racecar_chassis.stl",
+    "tests/fixtures/real/xarm6_link5.stl",
+    "tests/fixtures/real/kiva_pod_lowres.stl",
+    "tests/fixtures/real/xarm_gripper_base.stl",
+];
+
+fn plane_small_real(c: &mut Criterion) {
+    let meshes: Vec<PreparedMesh> =
+        SMALL_REAL.iter().map(|f| mesh::load(std::path::Path::new(f)).expect("a shipped mesh")).collect();
+    let mut group = c.benchmark_group("plane_small_real");
+    group.warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(6));
+    for method in [PlaneMethod::Exact, PlaneMethod::Box] {
+        group.bench_function(BenchmarkId::new(method.name(), "sum_of_7"), |b| {
+            b.iter(|| {
+                for p in &meshes {
+                    black_box(find_halving_plane(black_box(&p.mesh), &p.mass, method, 1));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
 fn load(c: &mut Criterion) {
     let mesh = bumpy_sphere(1_200_000, 7);
     let dir = tempfile::tempdir().expect("a temporary directory");
@@ -77,5 +107,5 @@ fn cut(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, plane_search, load, cut);
+criterion_group!(benches, plane_search, plane_small_real, load, cut);
 criterion_main!(benches);
