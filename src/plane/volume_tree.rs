@@ -5,8 +5,10 @@
 //!
 //! A triangle wholly above contributes `det(a−p, b−p, c−p)/6 = (det(a,b,c) − p·(a×b+b×c+c×a))/6`,
 //! which is linear in `p`; so a group of triangles contributes `(S − p·A)/6` from two stored sums.
-//! The tree groups consecutive triangles of the file (meshes are mostly stored in spatially
-//! coherent order) into leaves and leaves into a balanced binary tree with bounding boxes; an
+//! The tree groups consecutive triangles into leaves and leaves into a balanced binary tree with
+//! bounding boxes. Most files store nearby triangles together, and their order is kept; where the
+//! leaves come out scattered (a scan's triangles in capture order), the triangles are first put
+//! in the Morton order of their centroids, by a counting sort (see [`VolumeTree::scattered`]). An
 //! evaluation descends only into nodes the plane crosses and clips only their triangles; their cut
 //! segments give the cross-section's area and first moment, the volume's derivatives. The tree
 //! borrows the mesh (no copy of the triangles) and building it is one parallel pass over the
@@ -22,11 +24,10 @@ use crate::mesh::Mesh;
 /// Triangles per leaf: small enough that crossed leaves clip few extra triangles, large enough
 /// that the tree stays shallow.
 const LEAF: usize = 16;
-/// Leaves per parallel task of the build: smaller meshes are summed on one thread.
 /// Meshes smaller than this are summed on one thread: below it, handing out the work costs more
 /// than it saves.
 const PARALLEL_FROM: usize = 100_000;
-
+/// Leaves per parallel task of the build.
 const LEAVES_PER_TASK: usize = 256;
 
 /// Triangles per cell of the spatial order: fewer than a leaf, so leaves rarely straddle far cells.
