@@ -90,8 +90,9 @@ pub(crate) fn split_mesh<'m>(mesh: &'m Mesh, plane: &Plane, epsilon: f64) -> Spl
             }
         })
         .collect();
-    // Each half has at most every triangle plus the extra piece of each crossed one: reserving
-    // the triangle count (address space, not memory, until written) spares the regrowth copies.
+    // A half holds its side's triangles and two pieces of at most each crossed one, which is
+    // rarely more than the whole mesh: reserving the triangle count (address space, not memory,
+    // until written) spares the regrowth copies, and a half past it just grows.
     let reserve = mesh.triangles.len() + 16;
     let mut split = Split {
         input: &mesh.positions,

@@ -46,7 +46,8 @@ struct Node {
     det: f64,
     /// Σ (a×b + b×c + c×a) over the node's triangles.
     area2: Vector3<f64>,
-    /// Σ of the triangles' bounding-box widths (x + y + z): no grouping makes the nodes narrower.
+    /// Σ of the node's triangles' own bounding-box widths (x + y + z each): the narrowest any
+    /// grouping of them into leaves could be.
     widths: f64,
 }
 
@@ -56,9 +57,9 @@ struct Node {
 pub struct VolumeTree<'a> {
     mesh: &'a Mesh,
     origin: Point3<f64>,
-    /// `levels[0]` are the leaves; node `i` of level `k+1` covers nodes `2i`, `2i+1` of level `k`.
     /// The triangles in leaf order, where the file's order was too scattered to group.
     order: Option<Vec<u32>>,
+    /// `levels[0]` are the leaves; node `i` of level `k+1` covers nodes `2i`, `2i+1` of level `k`.
     levels: Vec<Vec<Node>>,
     volume: f64,
 }
@@ -250,9 +251,8 @@ impl<'a> VolumeTree<'a> {
 }
 
 /// The triangles in the Morton order of their centroids' cells in the box at `corner` of `size`,
-/// about `CELL` triangles a cell (file
-/// order within a cell): consecutive triangles are then near each other, whatever the file's
-/// order. A counting sort, linear in the triangles.
+/// about `CELL` triangles a cell, file order within a cell: consecutive triangles are then near
+/// each other, whatever the file's order. A counting sort, linear in the triangles.
 fn spatial_order(mesh: &Mesh, corner: Vector3<f64>, size: Vector3<f64>) -> Vec<u32> {
     let bits = ((mesh.triangles.len() as f64 / CELL as f64).log2() / 3.0).ceil().clamp(1.0, 7.0) as u32;
     let cells = 1u32 << bits;
