@@ -28,6 +28,7 @@ use nalgebra::Vector3;
 
 use cutsim::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
 use cutsim::generate::{bumpy_sphere, icosphere};
+use cutsim::mesh::formats::write;
 use cutsim::mesh::{self, Mesh, PreparedMesh};
 use cutsim::plane::{find_halving_plane, Plane, PlaneMethod};
 
@@ -100,8 +101,9 @@ type Step<'a> = (&'static str, Box<dyn Fn() + 'a>);
 fn measure(slow: &BTreeMap<String, f64>) -> BTreeMap<String, f64> {
     let bunny_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("objects/bunny.obj");
     let bunny = mesh::load(&bunny_path).expect("objects/bunny.obj loads");
-    let sphere_obj = obj_text(&icosphere(6, 1.0));
-    let sphere = mesh::prepare(icosphere(6, 1.0)).expect("a solid");
+    let icosphere = icosphere(6, 1.0);
+    let sphere_obj = write::obj(&icosphere);
+    let sphere = prepared(icosphere);
     let small = [bunny.clone(), prepared(bumpy_sphere(2_000, 3)), prepared(bumpy_sphere(20_000, 5))];
     let cuts = [bunny, sphere];
     let planes: Vec<Plane> = cuts.iter().map(fixed_plane).collect();
@@ -154,17 +156,6 @@ fn prepared(mesh: Mesh) -> PreparedMesh {
 fn fixed_plane(p: &PreparedMesh) -> Plane {
     let normal = Vector3::new(1.0, 2.0, 3.0).normalize();
     Plane { normal, offset: normal.dot(&p.mass.centroid.coords) }
-}
-
-fn obj_text(mesh: &Mesh) -> Vec<u8> {
-    let mut text = String::new();
-    for p in &mesh.positions {
-        text.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-    }
-    for [a, b, c] in &mesh.triangles {
-        text.push_str(&format!("f {} {} {}\n", a + 1, b + 1, c + 1));
-    }
-    text.into_bytes()
 }
 
 /// The reference computation: sort 2^19 xorshift integers and fold them.

@@ -264,7 +264,6 @@ fn open_edges(triangles: &[[usize; 3]], loop_edges: &[[usize; 2]]) -> usize {
         .count()
 }
 
-/// The signed area (shoelace) of a closed 2D polygon.
 /// Signed area of a closed polygon about unit `n` (positive: counter-clockwise seen from `+n`),
 /// by a fan from its first point; the closing point may be repeated or not.
 pub(crate) fn signed_area_about(points: &[Point3<f64>], n: &Vector3<f64>) -> f64 {

@@ -15,7 +15,7 @@ use crate::plane::Plane;
 
 /// The split mesh before capping. Vertex ids below the input's vertex count are the input's
 /// vertices; the rest are the vertices the split made (cut vertices, and copies where loops touch).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct Split<'m> {
     input: &'m [Point3<f64>],
     /// Each input vertex's side: 1 above, -1 below, 0 within epsilon of the plane.

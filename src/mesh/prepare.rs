@@ -302,8 +302,10 @@ fn solids(nesting: &Nesting, shells: usize, rebuilt: bool) -> Vec<u32> {
         _ => s as u32,
     };
     let mut parent: Vec<u32> = (0..shells as u32).collect();
-    for &(a, b) in nesting.crossing.iter().filter(|_| rebuilt) {
-        union(&mut parent, solid(a), solid(b));
+    if rebuilt {
+        for &(a, b) in &nesting.crossing {
+            union(&mut parent, solid(a), solid(b));
+        }
     }
     (0..shells).map(|s| find(&mut parent, solid(s))).collect()
 }
