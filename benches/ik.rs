@@ -18,10 +18,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use cutsim::path::{build_path, CutLoop, LoopKind, PathOptions, TargetKind};
 use cutsim::rng::SplitMix64;
 use cutsim::robot::feasibility::{collision_reason, sweep_intervals, sweep_radii};
-use cutsim::robot::{
-    solve, solve_needle, solve_pose, swept_collision, target_poses, Collider, IkOptions, Joints, Robot,
-    SweepOptions, DEFAULT_OBJECT_CENTRE, IRB120,
-};
+use cutsim::robot::{solve, swept_collision, target_poses, Collider, IkOptions, Joints, Robot, SweepOptions};
 use nalgebra::{Point3, Vector3};
 use rs_opw_kinematics::kinematic_traits::Kinematics;
 use rs_opw_kinematics::kinematics_impl::OPWKinematics;
@@ -70,8 +67,13 @@ fn bench_ik(c: &mut Criterion) {
 /// Seeded joint vectors inside every range: their poses are reachable targets.
 fn seeded_joints(n: usize) -> Vec<Joints> {
     let mut rng = SplitMix64::new(8);
+    let robot = Robot::default();
     (0..n)
-        .map(|_| std::array::from_fn(|i| rng.range(IRB120.joints[i].range.min, IRB120.joints[i].range.max)))
+        .map(|_| {
+            std::array::from_fn(|i| {
+                rng.range(robot.chain.joints[i].range.min, robot.chain.joints[i].range.max)
+            })
+        })
         .collect()
 }
 
@@ -93,14 +95,14 @@ fn bench_analytic(c: &mut Criterion) {
     group.bench_function("analytic_8_branches", |b| {
         b.iter(|| {
             for (tip, axis, q6) in &needles {
-                black_box(solve_needle(&robot.chain, robot.tool_length, tip, axis, *q6));
+                black_box(robot.solve_needle(tip, axis, *q6));
             }
         })
     });
     group.bench_function("analytic_pose_8_branches", |b| {
         b.iter(|| {
             for f in &flanges {
-                black_box(solve_pose(&robot.chain, f));
+                black_box(robot.solve_pose(f));
             }
         })
     });
@@ -123,7 +125,7 @@ fn bunny_targets(n: usize) -> (Collider, Vec<NeedleTarget>) {
     let mesh = cutsim::mesh::load(&path).expect("bunny loads").mesh;
     let (lo, hi) = cutsim::mesh::bounding_box(&mesh.positions);
     let scale = 0.15 / (hi - lo).max();
-    let centre = Point3::from(DEFAULT_OBJECT_CENTRE);
+    let centre = Robot::default().object_centre;
     let mid = nalgebra::center(&lo, &hi);
     let v: Vec<Point3<f64>> = mesh.positions.iter().map(|p| centre + (p - mid) * scale).collect();
     let collider = Collider::new(&v, &mesh.triangles).expect("closed bunny");

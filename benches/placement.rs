@@ -10,13 +10,13 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Point3;
 
 use cutsim::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
 use cutsim::path::DEFAULT_SPACING;
 use cutsim::placement::{canonical_targets, search_placement, NeedleTarget, PlacementOptions, SearchObject};
 use cutsim::plane::{find_halving_plane, PlaneMethod};
-use cutsim::robot::{Robot, DEFAULT_OBJECT_CENTRE};
+use cutsim::robot::cell::Positioner;
+use cutsim::robot::Robot;
 use cutsim::Placement;
 
 /// A shipped object at 0.15 m and the cut targets of its halving plane, canonical frame.
@@ -25,7 +25,7 @@ fn object(name: &str) -> (SearchObject, Vec<NeedleTarget>) {
     let prepared = cutsim::mesh::load(&path).expect("shipped objects load");
     let search = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 1);
     let cut = cut_mesh(&prepared, &search.plane, DEFAULT_ON_PLANE_EPSILON).expect("shipped objects cut");
-    let base = Placement::new(&prepared, 0.15, Point3::from(DEFAULT_OBJECT_CENTRE));
+    let base = Placement::new(&prepared, 0.15, Robot::default().object_centre);
     let targets = canonical_targets(&base, &cut, &search.plane.normal, DEFAULT_SPACING);
     (SearchObject::from_prepared(&prepared, base, &search.plane).expect("closed"), targets)
 }
@@ -37,7 +37,8 @@ fn bench_search(c: &mut Criterion) {
     group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
     for name in ["bunny", "teapot"] {
         let (object, targets) = object(name);
-        let choice = search_placement(&robot, &object, &targets, &opts, None, None).expect("placeable");
+        let choice =
+            search_placement(&robot, &object, &targets, &opts, &Positioner::None, None).expect("placeable");
         eprintln!(
             "placement/{name}: {} targets, share {:.1} % (worst {:.1} %) at {:?} yaw {:.1}°, {} + {} evaluations",
             targets.len(),
@@ -49,7 +50,7 @@ fn bench_search(c: &mut Criterion) {
             choice.coarse_evaluated
         );
         group.bench_function(name, |b| {
-            b.iter(|| search_placement(&robot, black_box(&object), &targets, &opts, None, None))
+            b.iter(|| search_placement(&robot, black_box(&object), &targets, &opts, &Positioner::None, None))
         });
     }
     group.finish();

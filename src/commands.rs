@@ -16,9 +16,9 @@ use crate::cli::{
     ReportArgs, Verbosity,
 };
 use crate::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions, Resume};
+use crate::output::{FolderLock, RunOutput};
 use crate::record::{merge_runs, now_utc, read_run, Row, RunRecord, Status};
 use crate::report::markdown::format_significant;
-use crate::report::{FolderLock, RunOutput};
 use crate::text::plural;
 use crate::{generate, report};
 
@@ -42,7 +42,10 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 fn cut(args: &CutArgs) -> Result<ExitCode> {
     let config = args.config();
     let object = crate::eval::object_name(&args.mesh);
-    let row = evaluate_object(&args.mesh, &object, &config);
+    let crate::eval::Evaluated { mut row, artifacts } = evaluate_object(&args.mesh, &object, &config);
+    if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
+        crate::eval::export_evaluated(dir, &mut row, &artifacts);
+    }
     print_warnings(&row);
     if row.status == Status::Error {
         eprintln!("error: {}", row.error);
@@ -88,7 +91,7 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
     create_out_dir(&dir)?;
     for format in [report::Format::Markdown, report::Format::Svg] {
         let bytes = format.exporter().serialize(&record)?;
-        report::write_replacing(&dir.join(format.file_name()), &bytes)?;
+        crate::files::write_replacing(&dir.join(format.file_name()), &bytes)?;
     }
     report::html::write_report(&record, &dir, args.scenes.as_deref())?;
     eprintln!("wrote report.md, plane_time.svg and report.html to {}", dir.display());
@@ -126,8 +129,8 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
     refuse_out_in_a_shard(&args.out, &args.shards)?;
     let merged = merge_runs(&shards, args.allow_missing)?;
     let lock = FolderLock::acquire(&args.out)?;
-    report::remove_stale_temporaries(lock.dir());
-    report::write_all(&merged, lock.dir())?;
+    crate::output::remove_stale_temporaries(lock.dir());
+    crate::output::write_all(&merged, lock.dir())?;
     report::html::write_report(&merged, lock.dir(), None)?;
     let failed = merged.objects.iter().filter(|r| r.status == Status::Error).count();
     eprintln!(

@@ -1,4 +1,4 @@
-//! cutsim: cut a 3D object exactly in half with a simulated ABB IRB 120 and measure how well it went.
+//! cutsim: cut a 3D object exactly in half with a simulated robot arm and measure how well it went.
 //!
 //! Conventions used everywhere: geometry in `f64`, lengths in metres (the input file's own units
 //! until the object is placed in the robot scene), right-handed frames with z up and x forward.
@@ -21,8 +21,11 @@ mod cli;
 mod commands;
 pub mod cut;
 mod eval;
+mod export;
+mod files;
 pub mod generate;
 pub mod mesh;
+mod output;
 pub mod path;
 pub mod plane;
 mod record;
@@ -33,4 +36,4 @@ mod text;
 
 pub use cli::Cli;
 pub use commands::run;
-pub use eval::{placement, Placement};
+pub use robot::cell::{placement, Placement};

@@ -130,7 +130,7 @@ fn bad_files_are_per_object_errors_and_the_batch_goes_on() {
 fn usage_errors_name_the_flag() {
     let out = tempfile::tempdir().expect("a temp dir");
     for (flag, value, says) in [
-        ("--at", "2,0,0", "beyond the IRB 120's reach"),
+        ("--at", "2,0,0", "beyond the ABB IRB 120's reach"),
         ("--tool-length", "0", "--tool-length"),
         ("--spacing", "nan", "--spacing"),
         ("--plane", "normal:0,0,0", "--plane"),

@@ -228,7 +228,7 @@ fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
     let channels = scene.channels();
     assert_eq!(channels.len(), 7, "six joints and the table");
     let table = scene.child(scene.node_index("robot_frame"), "turntable");
-    let on_table = scene.child(table, "on_turntable");
+    let on_table = scene.child(table, "on_positioner");
     scene.child(on_table, "cube");
     let (times, rotations) = &channels[&table];
 
@@ -258,6 +258,51 @@ fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
         turned += usize::from(num(r, "q7").abs() > 1e-6);
     }
     assert!(checked > 0 && turned > 0, "{checked} targets checked, {turned} at a turned table");
+}
+
+#[test]
+fn the_tilt_and_turn_nodes_carry_the_targets_to_where_the_arm_met_them() {
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "cube.obj", &["--positioner", "tilt-turn"]);
+    let glb = dir.path().join("cube.glb");
+    assert_eq!(run_gltf_validator(&glb)["issues"]["numErrors"], 0);
+    let scene = Scene::read(&glb);
+    let channels = scene.channels();
+    assert_eq!(channels.len(), 8, "six joints, the tilt and the turn");
+    let tilt = scene.child(scene.node_index("robot_frame"), "positioner_tilt");
+    let turn = scene.child(tilt, "positioner_turn");
+    let on = scene.child(turn, "on_positioner");
+    scene.child(on, "cube");
+    let (tilt_times, tilt_rotations) = &channels[&tilt];
+    let (turn_times, turn_rotations) = &channels[&turn];
+    assert_eq!(tilt_times, turn_times);
+
+    let mut path = csv::Reader::from_path(dir.path().join("cube.path.csv")).unwrap();
+    let cut_points: Vec<Point3<f64>> = path
+        .records()
+        .map(Result::unwrap)
+        .filter(|r| &r[1] == "cut")
+        .map(|r| Point3::new(r[2].parse().unwrap(), r[3].parse().unwrap(), r[4].parse().unwrap()))
+        .collect();
+    let (mut checked, mut tilted) = (0, 0);
+    for r in joints(&dir.path().join("cube.joints.csv"))
+        .iter()
+        .filter(|r| r["kind"] == "cut" && r["feasible"] == "true")
+    {
+        let time = num(r, "time_s") as f32 as f64;
+        let Some(key) = tilt_times.iter().position(|&t| t == time) else { continue };
+        let k: usize = r["cut_target"].parse().unwrap();
+        let place = scene.local(tilt).translation
+            * Isometry3::from_parts(Translation3::identity(), rotation(tilt_rotations[key]))
+            * Isometry3::from_parts(Translation3::identity(), rotation(turn_rotations[key]))
+            * scene.local(on);
+        let at = place * cut_points[k];
+        let target = Point3::new(num(r, "target_x"), num(r, "target_y"), num(r, "target_z"));
+        assert!((at - target).norm() < 2e-5, "cut target {k}: {at} vs {target}");
+        checked += 1;
+        tilted += usize::from(num(r, "q7").abs() > 1e-6);
+    }
+    assert!(checked > 0 && tilted > 0, "{checked} targets checked, {tilted} with the plate tilted");
 }
 
 #[test]

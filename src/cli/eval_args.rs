@@ -18,8 +18,7 @@ use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
-    IkMethod, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_OBJECT_CENTRE,
-    DEFAULT_TOOL_LENGTH,
+    IkMethod, Robot, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_TOOL_LENGTH,
 };
 
 #[derive(Debug, Args)]
@@ -113,6 +112,13 @@ pub(crate) struct RobotArgs {
     #[arg(long)]
     pub(crate) no_robot: bool,
 
+    /// Which arm: the name of a built-in one (the files of robots/ in the source tree; an unknown
+    /// name lists them, and the default is the one whose file says default = true), or the path of
+    /// a robot .toml file written like those (DH table with ranges and speeds, kinematics family,
+    /// capsules, home pose, base radius, default object centre).
+    #[arg(long, value_name = "NAME|PATH")]
+    pub(crate) robot: Option<String>,
+
     /// Size of the placed object: its largest bounding-box edge, in metres, whatever the file's
     /// size; or keep: the file's own size, in --units. A kept object that is bigger than the
     /// robot's reach is still evaluated: the targets out of reach are skipped as `reach`.
@@ -125,10 +131,11 @@ pub(crate) struct RobotArgs {
     pub(crate) units: Option<Units>,
 
     /// With --placement fixed: where the object's volume centroid goes in the robot base frame,
-    /// metres (x forward, z up); the default is in front of the IRB 120 at mid height. Also the
-    /// fallback when no searched placement meets the constraints.
-    #[arg(long, value_name = "X,Y,Z", default_value_t = Xyz(DEFAULT_OBJECT_CENTRE))]
-    pub(crate) at: Xyz,
+    /// metres (x forward, z up); the default is the arm's own (its file's object_centre, for the
+    /// default arm 0.30,0,0.30: in front of it at mid height). Also the fallback when no searched
+    /// placement meets the constraints.
+    #[arg(long, value_name = "X,Y,Z")]
+    pub(crate) at: Option<Xyz>,
 
     /// Needle length along the flange z axis, metres.
     #[arg(long, default_value_t = DEFAULT_TOOL_LENGTH, value_parser = positive)]
@@ -155,8 +162,12 @@ pub(crate) struct RobotArgs {
     #[arg(long, default_value_t = PlacementMode::default(), value_parser = parse_named::<PlacementMode>)]
     pub(crate) placement: PlacementMode,
 
-    /// none (default), or turntable: the object turns about the vertical through its centroid
-    /// (±180°, 90 °/s, angles tried every 15°), chosen per target; written as q7 in joints.csv.
+    /// What holds the object. none (default); turntable: it turns about the vertical through its
+    /// centroid (q7: ±180°, 90 °/s, angles tried every 15°); tilt-turn: a two-axis positioner
+    /// tilts it about the horizontal axis through the centroid square to the robot (q7: ±90°,
+    /// 60 °/s, every 30°) and turns it about the plate's normal (q8, as the turntable's). The
+    /// angles are chosen per target and change only while the needle is out; q7, q8 in joints.csv
+    /// and motion.csv.
     #[arg(long, default_value_t = Positioner::default(), value_parser = parse_named::<Positioner>)]
     pub(crate) positioner: Positioner,
 
@@ -192,22 +203,27 @@ impl RobotArgs {
             }
             (fit, None) => fit,
         };
+        let arm = match &self.robot {
+            Some(spec) => {
+                Robot::named_or_file(spec, self.tool_length).map_err(|e| format!("--robot: {e}"))?
+            }
+            None => Robot::default_arm(self.tool_length),
+        };
+        let default_at = Xyz(arm.object_centre.into());
         let settings = RobotSettings {
             size,
-            at: self.at.0,
-            tool_length: self.tool_length,
+            at: self.at.as_ref().unwrap_or(&default_at).0,
+            arm: std::sync::Arc::new(arm),
             spacing: self.spacing,
             ik_tol: self.ik_tol,
             ik_max_sweeps: self.ik_max_sweeps,
             ik: self.ik,
             placement: self.placement,
             positioner: self.positioner,
-            max_tilt_deg: self.max_tilt,
-            cut_speed_mm_s: self.cut_speed,
+            max_tilt: self.max_tilt.to_radians(),
+            cut_speed: self.cut_speed * 1e-3,
         };
-        settings
-            .check_reach()
-            .map_err(|e| format!("{e}; move it closer (default --at {})", Xyz(DEFAULT_OBJECT_CENTRE)))?;
+        settings.check_reach().map_err(|e| format!("{e}; move it closer (default --at {default_at})"))?;
         Ok(Some(settings))
     }
 }

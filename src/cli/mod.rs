@@ -19,9 +19,10 @@ pub(crate) use eval_args::{EvalArgs, PlaneArgs, UpArgs};
 #[command(
     name = "cutsim",
     version,
-    about = "Cut 3D objects exactly in half with a simulated ABB IRB 120 and measure how well it went",
+    about = "Cut 3D objects exactly in half with a simulated robot arm and measure how well it went",
     long_about = "cutsim finds the plane that halves each object's volume, splits the mesh into two closed \
-halves, drives a simulated ABB IRB 120 along the cut with CCD inverse kinematics, and writes metric \
+halves, drives a simulated 6-axis arm (any arm given as data, see --robot) along the cut with \
+closed-form and CCD inverse kinematics, and writes metric \
 tables (results/metrics.csv, metrics.json, report.md) that can be compared, plotted and gated in CI.\n\n\
 Messages and summaries go to stderr; data (generate --list, completions, man) to stdout.\n\n\
 Exit codes: 0 all objects evaluated (and all thresholds hold); 1 a `check` threshold or \
@@ -35,9 +36,9 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
     /// Evaluate every object: load, repair, halving plane, cut, needle path, placement and a
-    /// collision-free cut by the IRB 120 (closed-form IK; CCD measured beside it); write
+    /// collision-free cut by the arm (closed-form IK; CCD measured beside it); write
     /// results/metrics.{jsonl,csv,json}, report.md, plane_time.svg and report.html.
-    Eval(EvalArgs),
+    Eval(Box<EvalArgs>),
     /// Cut one object and write its two closed halves and loops (the `eval --export` files).
     Cut(CutArgs),
     /// Write procedural test objects (closed, outward OBJ) of shape families that vary dimension,
@@ -278,7 +279,7 @@ mod tests {
             panic!("not eval")
         };
         let robot = args.config().unwrap().robot.unwrap();
-        assert_eq!((robot.at, robot.tool_length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
+        assert_eq!((robot.at, robot.arm.tool_length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
         let Command::Eval(args) = parse(&["eval", "--no-robot"]) else { panic!("not eval") };
         assert_eq!(args.config().unwrap().robot, None);
     }

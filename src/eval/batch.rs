@@ -12,9 +12,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use super::identity::{identify, InputIdentity};
-use super::{evaluate_object, EvalConfig};
-use crate::record::{now_utc, Row, RunRecord};
-use crate::report::RunOutput;
+use super::{evaluate_object, EvalConfig, Evaluated};
+use crate::output::RunOutput;
+use crate::record::{now_utc, Row, RunRecord, Stage};
 use crate::text::plural;
 
 /// One input file and the object name it gets in the table.
@@ -166,6 +166,15 @@ pub(crate) fn object_name(path: &Path) -> String {
     safe_name(&path.file_stem().map_or_else(|| "object".to_string(), |s| s.to_string_lossy().into_owned()))
 }
 
+/// Writes the per-object files of an evaluated object into `dir`; a failure makes the row an
+/// error of the `export` stage, naming the file it could not write.
+pub(crate) fn export_evaluated(dir: &Path, row: &mut Row, artifacts: &crate::export::Artifacts) {
+    match crate::export::export_object(dir, &row.object, artifacts) {
+        Ok(()) => row.warnings.extend(crate::export::stem::shortened_note(&row.object)),
+        Err(e) => row.fail_in(Stage::Export, format!("{}: {e:#}", row.file)),
+    }
+}
+
 /// How the batch reports progress and which earlier rows it may reuse.
 pub(crate) struct BatchOptions<'a> {
     pub jobs: usize,
@@ -210,7 +219,10 @@ pub(crate) fn run_batch(
             let reused = (options.reuse)(input, identity.as_ref());
             let was_reused = reused.is_some();
             let row = reused.unwrap_or_else(|| {
-                let mut row = evaluate_object(&input.path, &input.object, config);
+                let Evaluated { mut row, artifacts } = evaluate_object(&input.path, &input.object, config);
+                if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
+                    export_evaluated(dir, &mut row, &artifacts);
+                }
                 row.input_bytes = identity.as_ref().map(|id| id.bytes);
                 row.input_sha256 = identity.map(|id| id.sha256);
                 row

@@ -4,45 +4,23 @@
 //! (scaled, centroid at the origin) and moved into the robot frame by the placement, so the
 //! collision solid is built once however many placements and table angles are tried.
 
-use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::Point3;
 
-use super::placement::{rank_placements, NeedleTarget, PlacementChoice, PlacementOptions, SearchObject};
-use super::{ObjectSize, Placement, PlacementMode, Positioner, RobotSettings};
+use super::error::EvalError;
+use super::{ObjectSize, PlacementMode, RobotSettings};
 use crate::cut::CutResult;
+use crate::export::RobotArtifacts;
 use crate::mesh::PreparedMesh;
-use crate::path::{build_path, check_target_count, NeedlePath, PathOptions, TargetKind, ToolPose};
+use crate::path::{build_path, check_target_count, NeedlePath, PathOptions, ToolPose};
 use crate::plane::Plane;
-use crate::record::Row;
-use crate::report::{export_robot, export_scene, ObjectScene, SceneMotion};
-use crate::robot::{
-    track, Cell, CutTarget, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TimedPlan,
-    TURNTABLE,
+use crate::record::{Row, Stage};
+use crate::robot::cell::placement::{
+    rank_placements, NeedleTarget, PlacementChoice, PlacementOptions, SearchObject,
 };
-
-/// The cut targets of `path` with the loop each lies on (a new loop after every non-cut target).
-pub(super) fn cut_targets(path: &NeedlePath) -> Vec<CutTarget> {
-    let mut targets = Vec::new();
-    let mut loop_id = 0;
-    let mut in_loop = false;
-    for t in &path.targets {
-        match (t.kind, t.direction) {
-            (TargetKind::Cut, Some(direction)) => {
-                targets.push(CutTarget { position: t.position, direction, loop_id });
-                in_loop = true;
-            }
-            _ => {
-                if in_loop {
-                    loop_id += 1;
-                }
-                in_loop = false;
-            }
-        }
-    }
-    targets
-}
+use crate::robot::cell::{Cell, Placement};
+use crate::robot::{track, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TimedPlan};
 
 /// `path` (canonical frame) in the robot frame of `placement`.
 fn placed_path(path: &NeedlePath, placement: &Placement) -> NeedlePath {
@@ -89,46 +67,51 @@ fn executed_best<P>(
 /// icosphere.
 const ROBOT_BYTES_PER_TRIANGLE: usize = 600;
 
-/// Places the object, plans the cut and tracks it; fills the robot's columns of `row`.
+/// Places the object, plans the cut and tracks it; fills the robot's columns of `row`. With
+/// `keep`, returns what the per-object exports need: the path in the robot frame and the motion.
 pub(crate) fn run_robot(
     prepared: &PreparedMesh,
     plane: &Plane,
     cut: &CutResult,
     settings: &RobotSettings,
-    export_dir: Option<&Path>,
+    keep: bool,
     row: &mut Row,
-) -> Result<(), String> {
+    stage: &std::cell::Cell<Stage>,
+) -> Result<Option<RobotArtifacts>, EvalError> {
     let started = Instant::now();
+    let fixed = Placement::sized(prepared, settings.size, Point3::from(settings.at));
+    let loops = fixed.canonical_loops(&cut.loops);
+    check_target_count(&loops, settings.spacing).map_err(EvalError::Path)?;
+    stage.set(Stage::Robot);
     crate::mesh::headroom(
         ROBOT_BYTES_PER_TRIANGLE * prepared.mesh.triangles.len(),
         "robot's collision model",
     )
-    .map_err(|e| e.to_string())?;
-    let robot = Robot::irb120(settings.tool_length);
-    let fixed = Placement::sized(prepared, settings.size, Point3::from(settings.at));
-    let object = SearchObject::from_prepared(prepared, fixed, plane)?;
+    .map_err(|e| EvalError::Robot(e.to_string()))?;
+    let robot: &Robot = &settings.arm;
+    let object = SearchObject::from_prepared(prepared, fixed, plane).map_err(EvalError::Robot)?;
     let solid = &object.collider;
-    let loops = fixed.canonical_loops(&cut.loops);
     // The canonical frame keeps the file's axes, so the plane normal is the same in it.
     let normal = plane.normal;
-    check_target_count(&loops, settings.spacing)?;
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
     let probe = build_path(&loops, &normal, &ToolPose { tip: Point3::origin(), axis: None }, &options);
-    let targets = cut_targets(&probe);
+    let targets = probe.cut_targets();
     let plan_options = PlanOptions {
-        feasibility: FeasibilityOptions {
-            max_tilt: settings.max_tilt_deg.to_radians(),
-            ..FeasibilityOptions::default()
-        },
-        turntable: (settings.positioner == Positioner::Turntable).then_some(TURNTABLE),
-        cut_speed: settings.cut_speed_mm_s * 1e-3,
+        feasibility: FeasibilityOptions { max_tilt: settings.max_tilt, ..FeasibilityOptions::default() },
+        cut_speed: settings.cut_speed,
         ..PlanOptions::default()
     };
 
     let placement_started = Instant::now();
-    let home = Pose { q: robot.home, table: 0.0 };
+    let home = Pose { q: robot.home, positioner: [0.0, 0.0] };
     let plan_at = |placement: &Placement| {
-        let cell = Cell { robot: &robot, solid, centre: placement.centre, yaw: placement.yaw };
+        let cell = Cell {
+            robot,
+            solid,
+            centre: placement.centre,
+            yaw: placement.yaw,
+            positioner: settings.positioner,
+        };
         let planner = Planner::new(cell, plan_options.clone());
         let plan = planner.timed_plan(&targets, &home.q, &normal);
         (planner, plan)
@@ -142,8 +125,7 @@ pub(crate) fn run_robot(
             let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
             let search =
                 PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
-            let angles = plan_options.turntable.map(|t| t.angles());
-            let ranked = rank_placements(&robot, &object, &needles, &search, angles.as_deref(), None);
+            let ranked = rank_placements(robot, &object, &needles, &search, &settings.positioner, None);
             match executed_best(&ranked, plan_at) {
                 Some((choice, planner, plan)) => {
                     row.placement_share_pct = Some(choice.share_pct);
@@ -222,24 +204,20 @@ pub(crate) fn run_robot(
     row.ccd_loss_pct = pct(tracking.ccd_loss);
     row.analytic_per_target_ms = finite(tracking.analytic_per_target_ms);
     row.ccd_per_target_ms = finite(tracking.ccd_per_target_ms);
-    if let Some(dir) = export_dir {
-        let home_tip = robot.home_pose();
-        let to_canonical = placement.isometry().inverse();
-        let home =
-            ToolPose { tip: to_canonical * home_tip.tip, axis: home_tip.axis.map(|a| to_canonical * a) };
-        let path = placed_path(&build_path(&loops, &normal, &home, &options), &placement);
-        export_robot(dir, &row.object, &path, &tracking).map_err(|e| format!("{e:#}"))?;
-        let motion = SceneMotion {
-            robot: &robot,
-            path: &path,
-            tracking: &tracking,
-            table_centre: (settings.positioner == Positioner::Turntable).then_some(placement.centre),
-        };
-        let scene =
-            ObjectScene { object: &row.object, cut, to_robot: &|p| placement.apply(p), motion: Some(motion) };
-        export_scene(dir, &scene).map_err(|e| format!("{e:#}"))?;
+    if !keep {
+        return Ok(None);
     }
-    Ok(())
+    let home_tip = robot.home_pose();
+    let to_canonical = placement.isometry().inverse();
+    let home = ToolPose { tip: to_canonical * home_tip.tip, axis: home_tip.axis.map(|a| to_canonical * a) };
+    let path = placed_path(&build_path(&loops, &normal, &home, &options), &placement);
+    Ok(Some(RobotArtifacts {
+        arm: std::sync::Arc::clone(&settings.arm),
+        placement,
+        positioner: settings.positioner,
+        path,
+        tracking,
+    }))
 }
 
 #[cfg(test)]

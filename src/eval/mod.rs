@@ -6,20 +6,18 @@
 mod batch;
 mod cell;
 mod config;
+mod error;
 mod identity;
 mod input;
 mod object;
-pub mod placement;
 mod resume;
-mod scene;
 mod shard;
 
-pub(crate) use batch::{collect_inputs, object_name, run_batch, BatchOptions};
+pub(crate) use crate::robot::cell::{ObjectSize, Positioner, Units};
+pub(crate) use batch::{collect_inputs, export_evaluated, object_name, run_batch, BatchOptions};
 pub(crate) use config::{
-    EvalConfig, ObjectSize, PlacementMode, Positioner, RobotSettings, Units, DEFAULT_MAX_TILT_DEG,
-    DEFAULT_SEED, DEFAULT_SIZE,
+    EvalConfig, PlacementMode, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
 };
-pub(crate) use object::evaluate_object;
+pub(crate) use object::{evaluate_object, Evaluated};
 pub(crate) use resume::Resume;
-pub use scene::Placement;
 pub(crate) use shard::Shard;

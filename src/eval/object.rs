@@ -1,39 +1,57 @@
-//! The pipeline for one object: load and repair, find the halving plane, and fill in a [`Row`].
-//! Any failure becomes the row's error (prefixed with the file), never a panic of the batch.
+//! The pipeline for one object: load and repair, find the halving plane, cut, and with the robot
+//! stage place, plan and track; it fills in a [`Row`] and hands back what `--export` writes, which
+//! the batch exports. Any failure becomes the row's error (prefixed with the file) and its stage,
+//! never a panic of the batch.
 
 use std::path::Path;
 use std::time::Instant;
 
+use super::error::EvalError;
 use super::EvalConfig;
 use crate::cut::{cut_mesh, CutError, CutResult, LoopKind};
+use crate::export::Artifacts;
 use crate::mesh::{self, Frame};
 use crate::plane::retry::retry_planes;
 use crate::plane::{find_halving_plane, PlaneSearch};
-use crate::record::{without_negative_zeros, Row};
-use crate::report::{export_cut, export_scene, ObjectScene};
+use crate::record::{without_negative_zeros, Row, Stage};
+
+/// One object's row, and what `--export` writes when it was asked for and the object got that far.
+pub(crate) struct Evaluated {
+    /// The metrics.
+    pub(crate) row: Row,
+    /// The halves, path and motion; `None` without `--export` or after an error.
+    pub(crate) artifacts: Option<Artifacts>,
+}
 
 /// Evaluates the object in `path` under the name `object`.
-pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Row {
+pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Evaluated {
     let started = Instant::now();
     let file = path.display().to_string();
     let mut row = Row::new(object, &file);
+    // The stage under way, so a panic is charged to it.
+    let stage = std::cell::Cell::new(Stage::Load);
     // A bug must cost one row, not the batch: a panic becomes this object's error.
-    let outcome =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_pipeline(path, config, &mut row)));
-    match outcome {
-        Ok(Ok(())) => {}
-        Ok(Err(message)) => row.fail(format!("{file}: {message}")),
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_pipeline(path, config, &mut row, &stage)
+    }));
+    let error = match outcome {
+        Ok(Ok(artifacts)) => {
+            row.total_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+            return Evaluated { row: without_negative_zeros(row), artifacts };
+        }
+        Ok(Err(error)) => error,
         Err(panic) => {
             let what = panic
                 .downcast_ref::<String>()
                 .map(String::as_str)
                 .or_else(|| panic.downcast_ref::<&str>().copied())
                 .unwrap_or("unknown");
-            row.fail(format!("{file}: internal error ({what}); please report it with this file"));
+            EvalError::Internal { stage: stage.get(), message: what.to_owned() }
         }
-    }
+    };
+    row.fail_in(error.stage(), format!("{file}: {error}"));
     row.total_ms = Some(started.elapsed().as_secs_f64() * 1e3);
-    without_negative_zeros(row)
+    Evaluated { row: without_negative_zeros(row), artifacts: None }
 }
 
 /// The halving plane and the cut along it. A plane whose section is degenerate (loops that
@@ -41,7 +59,7 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
 /// resolved first if it was not (the section showed the surface intersects itself), then the
 /// candidates of `plane::retry` are tried in their order. Returns the search of the plane that
 /// cut and how many planes failed before it; when every one fails, the error lists them.
-fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Result<PlaneCut, String> {
+fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Result<PlaneCut, EvalError> {
     let cut = |prepared: &mesh::PreparedMesh, search: PlaneSearch, retries: u64| {
         let started = Instant::now();
         let cut = cut_mesh(prepared, &search.plane, config.on_plane_epsilon)?;
@@ -53,10 +71,11 @@ fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Resu
     let mut failure = match cut(prepared, search, 0) {
         Ok(done) => return Ok(done),
         Err(e) if retryable(&e) => e,
-        Err(e) => return Err(e.to_string()),
+        Err(e) => return Err(e.into()),
     };
     if !prepared.resolved {
-        *prepared = mesh::resolve(prepared.clone()).map_err(|e| format!("{failure}; then: {e}"))?;
+        *prepared =
+            mesh::resolve(prepared.clone()).map_err(|e| EvalError::Plane(format!("{failure}; then: {e}")))?;
         let search = find_halving_plane(&prepared.mesh, &prepared.mass, config.plane, config.seed);
         first = search.plane;
         failure = match cut(prepared, search, 0) {
@@ -73,7 +92,7 @@ fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Resu
             Err(e) => tried.push(format!("{what}: {e}")),
         }
     }
-    Err(format!("no halving plane gives a closed cut; tried {}", tried.join("; ")))
+    Err(EvalError::Plane(format!("no halving plane gives a closed cut; tried {}", tried.join("; "))))
 }
 
 /// The plane that cut, its cut, and how many planes failed before it.
@@ -86,14 +105,14 @@ struct PlaneCut {
 
 /// The row's mesh columns and warnings from `prepared` (unit frame); returns the volume in file
 /// units.
-fn describe_solid(row: &mut Row, prepared: &mesh::PreparedMesh, frame: &Frame) -> Result<f64, String> {
+fn describe_solid(row: &mut Row, prepared: &mesh::PreparedMesh, frame: &Frame) -> Result<f64, EvalError> {
     row.triangles = Some(prepared.mesh.triangles.len() as u64);
     row.vertices = Some(prepared.mesh.positions.len() as u64);
     row.shells = Some(prepared.shells as u64);
     row.closed = Some(prepared.closed);
     row.repaired = Some(prepared.repaired);
     row.warnings.clone_from(&prepared.warnings);
-    let volume = frame.checked_volume(prepared.mass.volume).map_err(|e| e.to_string())?;
+    let volume = frame.checked_volume(prepared.mass.volume)?;
     row.volume = Some(volume);
     Ok(volume)
 }
@@ -109,19 +128,24 @@ fn retryable(error: &CutError) -> bool {
 const PIPELINE_BYTES_PER_TRIANGLE: usize = 160;
 const PIPELINE_BYTES_PER_VERTEX: usize = 24;
 
-fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), String> {
+fn run_pipeline(
+    path: &Path,
+    config: &EvalConfig,
+    row: &mut Row,
+    stage: &std::cell::Cell<Stage>,
+) -> Result<Option<Artifacts>, EvalError> {
     let started = Instant::now();
     let mut raw = super::input::read_z_up(path, config, row)?;
     let pipeline =
         PIPELINE_BYTES_PER_TRIANGLE * raw.triangles.len() + PIPELINE_BYTES_PER_VERTEX * raw.positions.len();
-    mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")
-        .map_err(|e| e.to_string())?;
+    mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")?;
     // Prepare, plane and cut work in the unit frame; their results come back in file units.
-    let frame = Frame::of(&raw.positions).map_err(|e| e.to_string())?;
+    let frame = Frame::of(&raw.positions)?;
     frame.mesh_to_unit(&mut raw);
-    let mut prepared = mesh::prepare(raw).map_err(|e| e.to_string())?;
+    let mut prepared = mesh::prepare(raw)?;
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     describe_solid(row, &prepared, &frame)?;
+    stage.set(Stage::Plane);
     let PlaneCut { search, mut cut, cut_ms, retries } = plane_and_cut(&mut prepared, config)?;
     // The cut may have resolved the solid.
     let volume = describe_solid(row, &prepared, &frame)?;
@@ -137,8 +161,9 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
     row.plane_ms = Some(search.elapsed_ms);
     row.re_v_pct = Some(search.relative_error * 100.0);
     row.cut_ms = Some(cut_ms);
+    stage.set(Stage::Cut);
     cut.to_file(&frame);
-    prepared.to_file(&frame).map_err(|e| e.to_string())?;
+    prepared.to_file(&frame)?;
     // RE_V (eq. 4) from the two closed halves, not from the search.
     row.re_v_pct = Some((cut.volume_above - cut.volume_below).abs() / volume * 100.0);
     row.volume_balance = Some((cut.volume_above + cut.volume_below - volume) / volume);
@@ -151,16 +176,13 @@ fn run_pipeline(path: &Path, config: &EvalConfig, row: &mut Row) -> Result<(), S
         row.warnings
             .push(format!("{inside} cut loops lie inside other shells' material and cannot be reached"));
     }
-    if let Some(dir) = &config.export_dir {
-        export_cut(dir, &row.object, &plane, &cut).map_err(|e| format!("{e:#}"))?;
-        row.warnings.extend(crate::report::stem::shortened_note(&row.object));
-    }
-    if let Some(settings) = &config.robot {
-        super::cell::run_robot(&prepared, &plane, &cut, settings, config.export_dir.as_deref(), row)?;
-    } else if let Some(dir) = &config.export_dir {
-        // Without the robot there is no placement: the scene stays in file coordinates.
-        let scene = ObjectScene { object: &row.object, cut: &cut, to_robot: &|p| *p, motion: None };
-        export_scene(dir, &scene).map_err(|e| format!("{e:#}"))?;
-    }
-    Ok(())
+    let keep = config.export_dir.is_some();
+    let robot = match &config.robot {
+        Some(settings) => {
+            stage.set(Stage::Path);
+            super::cell::run_robot(&prepared, &plane, &cut, settings, keep, row, stage)?
+        }
+        None => None,
+    };
+    Ok(keep.then_some(Artifacts { plane, cut, robot }))
 }

@@ -176,7 +176,7 @@ pub(crate) fn write_set(
             write_obj(&g.mesh, &provenance(g, seed, resolution), &mut text)
                 .map_err(|e| GenerateError::io(&path, e))?;
             // Through a fresh temporary and a rename, never through a link planted at `path`.
-            crate::report::write_replacing(&path, &text)
+            crate::files::write_replacing(&path, &text)
                 .map_err(|e| GenerateError::Write(format!("{e:#}")))?;
             Ok(path)
         })

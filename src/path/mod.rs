@@ -59,9 +59,42 @@ pub struct NeedlePath {
 
 impl NeedlePath {
     /// Number of cut targets.
-    pub fn cut_targets(&self) -> usize {
+    pub fn cut_target_count(&self) -> usize {
         self.targets.iter().filter(|t| t.kind == TargetKind::Cut).count()
     }
+
+    /// The cut targets with the loop each lies on (a new loop after every non-cut target).
+    pub fn cut_targets(&self) -> Vec<CutTarget> {
+        let mut targets = Vec::new();
+        let mut loop_id = 0;
+        let mut in_loop = false;
+        for t in &self.targets {
+            match (t.kind, t.direction) {
+                (TargetKind::Cut, Some(direction)) => {
+                    targets.push(CutTarget { position: t.position, direction, loop_id });
+                    in_loop = true;
+                }
+                _ => {
+                    if in_loop {
+                        loop_id += 1;
+                    }
+                    in_loop = false;
+                }
+            }
+        }
+        targets
+    }
+}
+
+/// One cut target of a path, in the frame the path was built in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CutTarget {
+    /// Tip position.
+    pub position: Point3<f64>,
+    /// Needle direction into the material, unit.
+    pub direction: Vector3<f64>,
+    /// Which loop of the path it lies on.
+    pub loop_id: usize,
 }
 
 /// Default largest step between cut targets, metres.
@@ -343,7 +376,7 @@ mod tests {
         let kinds: Vec<_> = path.targets.iter().map(|t| t.kind).collect();
         assert_eq!(kinds.first(), Some(&TargetKind::Home));
         assert_eq!(kinds.last(), Some(&TargetKind::Home));
-        assert_eq!(path.cut_targets(), 81 + 33);
+        assert_eq!(path.cut_target_count(), 81 + 33);
         // Between the loops: retract, two lifted transits, approach.
         let first_end = kinds.iter().position(|&k| k == TargetKind::Transit).expect("retract");
         assert_eq!(

@@ -81,7 +81,7 @@ mod tests {
     fn names_follow_the_declaration_order() {
         let names = row_field_names();
         assert_eq!(&names[..4], ["object", "file", "input_bytes", "input_sha256"]);
-        assert_eq!(names.last().map(String::as_str), Some("total_ms"));
+        assert_eq!(names.last().map(String::as_str), Some("error_stage"));
         assert!(names.iter().any(|n| n == "re_v_pct"));
     }
 

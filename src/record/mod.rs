@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 pub(crate) use fields::{row_field_names, row_fields, without_negative_zeros};
 pub(crate) use merge::merge_runs;
-pub(crate) use row::{Row, Status};
+pub(crate) use row::{Row, Stage, Status};
 #[cfg(test)]
 pub(crate) use seal::SEAL_KEY;
 pub(crate) use seal::{sealed_line, JournalRow};

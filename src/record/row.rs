@@ -127,6 +127,28 @@ pub(crate) struct Row {
 
     pub load_ms: Option<f64>,
     pub total_ms: Option<f64>,
+
+    /// The pipeline stage an error row failed in; empty when `status` is `ok`.
+    pub error_stage: Option<Stage>,
+}
+
+/// The pipeline stage an object failed in (`error_stage`), so a dataset's failures can be
+/// counted by stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum Stage {
+    /// Reading, welding and repairing the mesh.
+    Load,
+    /// The halving-plane search.
+    Plane,
+    /// Splitting the mesh and closing the halves.
+    Cut,
+    /// Turning the loops into needle targets.
+    Path,
+    /// Placement, planning and tracking.
+    Robot,
+    /// Writing the per-object files of `--export`.
+    Export,
 }
 
 impl Row {
@@ -139,5 +161,11 @@ impl Row {
     pub(crate) fn fail(&mut self, message: impl Into<String>) {
         self.status = Status::Error;
         self.error = message.into();
+    }
+
+    /// Marks the row failed in `stage` with `message`.
+    pub(crate) fn fail_in(&mut self, stage: Stage, message: impl Into<String>) {
+        self.fail(message);
+        self.error_stage = Some(stage);
     }
 }

@@ -78,7 +78,7 @@ mod tests {
         let header = text.lines().next().unwrap();
         assert!(header
             .starts_with("object,file,input_bytes,input_sha256,input_up,status,error,warnings,triangles,"));
-        assert!(header.ends_with(",ik_ms,load_ms,total_ms"));
+        assert!(header.ends_with(",ik_ms,load_ms,total_ms,error_stage"));
     }
 
     #[test]

@@ -107,8 +107,9 @@ pub(crate) fn sample_run() -> RunRecord {
 
 mod write_and_read {
     use super::sample_run;
+    use crate::output::write_all;
     use crate::record::read_run;
-    use crate::report::{write_all, Format};
+    use crate::report::Format;
 
     #[test]
     fn write_all_writes_every_format_and_reads_back() {
@@ -130,7 +131,7 @@ mod write_and_read {
 
 #[cfg(unix)]
 mod planted_links {
-    use crate::report::write_replacing;
+    use crate::files::write_replacing;
 
     /// A link planted where the temporary of the old naming (`.NAME.tmp-PID`) would be, and one
     /// at the file itself: neither target is written, and the second write is refused.

@@ -296,14 +296,14 @@ fn solve_from(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::irb120::IRB120;
+    use crate::robot::Robot;
     use proptest::prelude::*;
 
     fn rng_joints(seed: &mut u64) -> Joints {
         std::array::from_fn(|i| {
             *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             let u = (*seed >> 11) as f64 / (1u64 << 53) as f64;
-            let r = IRB120.joints[i].range;
+            let r = Robot::default().chain.joints[i].range;
             r.min + (r.max - r.min) * u
         })
     }

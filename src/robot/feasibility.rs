@@ -7,9 +7,9 @@
 //! moves more than a given step apart between. On the 0.15 m bunny (`benches/ik.rs`) all 8 poses
 //! of a target with their reasons cost about 10 µs, the collision check of one feasible pose 7 µs.
 
-use super::analytic::{first_out_of_range, solve_needle, NeedleSolver, BRANCHES};
 use super::collision::{Capsule, Collider, PosedCapsule};
 use super::dh::{Frames, Joints, JOINTS};
+use super::ik::{first_out_of_range, NeedleBranches, NeedleSolver, BRANCHES};
 use super::Robot;
 use nalgebra::{Point3, Vector3};
 use std::fmt;
@@ -30,7 +30,7 @@ pub enum Infeasible {
     Floor(&'static str),
     /// This part touches the object.
     Collision(&'static str),
-    /// The wrist is within [`SINGULAR_MARGIN`] of straight (|q5| small): q4 and q6 turn about
+    /// The wrist is within [`SINGULAR_MARGIN`] of straight (q5 near 0 or ±180°): q4 and q6 turn about
     /// one axis, and q4 turns 1/sin|q5| times as fast as the needle.
     Singular,
     /// A straight move cannot stay on its branch of the closed form: the joints jump.
@@ -58,9 +58,17 @@ impl Infeasible {
     }
 }
 
-/// |q5| below this is the wrist singularity (1°): there q4 turns 57 times as fast as the
-/// needle direction, and at 0 it is undefined. Poses and straight moves keep out of it.
+/// q5 this near 0 or ±180° is the wrist singularity (1°): axes 4 and 6 line up, q4 turns 57
+/// times as fast as the needle direction, and on the line it is undefined. Poses and straight
+/// moves keep out of it.
 pub const SINGULAR_MARGIN: f64 = std::f64::consts::PI / 180.0;
+
+/// Whether q5 of `q` is within [`SINGULAR_MARGIN`] of a straight wrist (0, or ±180° on arms whose
+/// wrist turns that far).
+pub(crate) fn wrist_singular(q: &Joints) -> bool {
+    let q5 = q[4].abs();
+    q5 < SINGULAR_MARGIN || (std::f64::consts::PI - q5).abs() < SINGULAR_MARGIN
+}
 
 impl fmt::Display for Infeasible {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -126,7 +134,7 @@ pub fn collision_reason(
     inflate: f64,
 ) -> Option<Infeasible> {
     // The robot's capsules run from the base outwards and the needle comes last (see
-    // `Robot::irb120`), so the first part found is the innermost; nothing is collected per check.
+    // the arm file), so the first part found is the innermost; nothing is collected per check.
     if let Some(reason) = floor_reason(robot, frames, inflate) {
         return Some(reason);
     }
@@ -164,7 +172,7 @@ fn kinematic_check(
     if let Some(j) = first_out_of_range(&robot.chain, q) {
         return Err(Infeasible::Range(j));
     }
-    if q[4].abs() < SINGULAR_MARGIN {
+    if wrist_singular(q) {
         return Err(Infeasible::Singular);
     }
     let Some(desired) = axis.try_normalize(1e-12) else { return Err(Infeasible::Tilt) };
@@ -191,7 +199,7 @@ pub fn pose_reason(
     }
 }
 
-/// Every pose of a needle target by branch (numbering of [`super::analytic`]), each either
+/// Every pose of a needle target by branch (numbering of the arm's closed form, [`super::ik`]), each either
 /// feasible or with its first reason; q6 is chosen near `q6_near`.
 pub fn target_poses(
     robot: &Robot,
@@ -201,7 +209,7 @@ pub fn target_poses(
     q6_near: f64,
     opts: &FeasibilityOptions,
 ) -> [Result<Joints, Infeasible>; BRANCHES] {
-    let branches = solve_needle(&robot.chain, robot.tool_length, tip, axis, q6_near);
+    let branches = robot.solve_needle(tip, axis, q6_near);
     branches.map(|b| {
         let q = b.ok_or(Infeasible::Reach)?;
         pose_reason(robot, collider, &q, tip, axis, opts).map_or(Ok(q), Err)
@@ -273,8 +281,7 @@ fn first_feasible_pose(
     for k in 0..count {
         let index = (first + k) % count;
         let (aim, branch) = (index / BRANCHES, index % BRANCHES);
-        let solver = solvers[aim]
-            .get_or_insert_with(|| NeedleSolver::new(&robot.chain, robot.tool_length, tip, &aims[aim], 0.0));
+        let solver = solvers[aim].get_or_insert_with(|| robot.needle_solver(tip, &aims[aim], 0.0));
         let Some(q) = solver.branch(branch) else { continue };
         // Ranges first: they need no forward kinematics, and most poses that fail, fail there.
         if first_out_of_range(&robot.chain, &q).is_some() {
@@ -404,7 +411,7 @@ pub fn swept_collision(
 mod tests {
     use super::*;
     use crate::robot::collision::tests::box_mesh;
-    use crate::robot::{HOME, IRB120};
+    use crate::robot::Robot;
 
     /// The cube cut along y = 0.
     fn cube() -> Collider {
@@ -428,7 +435,10 @@ mod tests {
         let tip = Point3::new(0.3, 0.0, 0.375);
         let poses = target_poses(&robot, Some(&c), &tip, &-Vector3::z(), 0.0, &Default::default());
         let q = poses[0].expect("the home-like branch is feasible");
-        assert!((q[1] - HOME[1]).abs() < 0.5 && (q[4] - HOME[4]).abs() < 0.5, "{q:?}");
+        assert!(
+            (q[1] - Robot::default().home[1]).abs() < 0.5 && (q[4] - Robot::default().home[4]).abs() < 0.5,
+            "{q:?}"
+        );
         // 5 cm deep in the slit (the plane y = 0) the needle is cutting: allowed. Tilted 1° out of
         // that plane it has points up to 0.9 mm off it inside the cube: a collision, as a
         // link's is. Without a slit the whole needle is checked, its tip included.
@@ -494,7 +504,7 @@ mod tests {
         let tip = Point3::new(0.3, 0.0, 0.225);
         let axis = Vector3::z();
         let poses = target_poses(&robot, Some(&c), &tip, &axis, 0.0, &Default::default());
-        let solved = solve_needle(&robot.chain, robot.tool_length, &tip, &axis, 0.0);
+        let solved = robot.solve_needle(&tip, &axis, 0.0);
         for (b, (result, q)) in poses.iter().zip(&solved).enumerate() {
             let reason = result.expect_err("no branch may be feasible");
             // The reason is the true first failure of that branch.
@@ -516,7 +526,7 @@ mod tests {
                     }
                 }
                 Infeasible::Tilt => panic!("analytic poses have no tilt"),
-                Infeasible::Singular => assert!(q.unwrap()[4].abs() < SINGULAR_MARGIN),
+                Infeasible::Singular => assert!(wrist_singular(&q.unwrap())),
                 Infeasible::Branch | Infeasible::Access(_) => panic!("a pose alone has no moves: {reason}"),
             }
         }
@@ -528,14 +538,20 @@ mod tests {
         let home = robot.home_pose();
         let (tip, axis) = (home.tip, home.axis.expect("home has an axis"));
         let opts = FeasibilityOptions::default();
-        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &axis, &opts), None);
+        assert_eq!(pose_reason(&robot, None, &Robot::default().home, &tip, &axis, &opts), None);
         let off = tip + Vector3::x() * 1e-3;
-        assert_eq!(pose_reason(&robot, None, &HOME, &off, &axis, &opts), Some(Infeasible::Reach));
+        assert_eq!(
+            pose_reason(&robot, None, &Robot::default().home, &off, &axis, &opts),
+            Some(Infeasible::Reach)
+        );
         let tilted = (axis + Vector3::x() * 0.01).normalize(); // 0.57°
-        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &tilted, &opts), Some(Infeasible::Tilt));
+        assert_eq!(
+            pose_reason(&robot, None, &Robot::default().home, &tip, &tilted, &opts),
+            Some(Infeasible::Tilt)
+        );
         let cone = FeasibilityOptions { max_tilt: 1f64.to_radians(), ..opts };
-        assert_eq!(pose_reason(&robot, None, &HOME, &tip, &tilted, &cone), None);
-        let mut q = HOME;
+        assert_eq!(pose_reason(&robot, None, &Robot::default().home, &tip, &tilted, &cone), None);
+        let mut q = Robot::default().home;
         q[2] = 1.5;
         let frames = robot.chain.forward(&q);
         let (t, a) = (frames.tool_tip(robot.tool_length), frames.tool_axis());
@@ -558,8 +574,12 @@ mod tests {
         let radii = sweep_radii(&robot);
         let mut rng = crate::rng::SplitMix64::new(3);
         for _ in 0..500 {
-            let q: Joints =
-                std::array::from_fn(|i| rng.range(IRB120.joints[i].range.min, IRB120.joints[i].range.max));
+            let q: Joints = std::array::from_fn(|i| {
+                rng.range(
+                    Robot::default().chain.joints[i].range.min,
+                    Robot::default().chain.joints[i].range.max,
+                )
+            });
             let frames = robot.chain.forward(&q);
             let tip = frames.tool_tip(robot.tool_length);
             for (j, &radius) in radii.iter().enumerate() {

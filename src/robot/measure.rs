@@ -37,7 +37,7 @@ fn move_kind(from: &Waypoint, to: &Waypoint, straight: bool) -> &'static str {
         (true, _, WaypointKind::Back) => "back",
         (_, _, WaypointKind::Return) => "return",
         (true, _, _) => "retract",
-        (false, _, _) if from.pose.table != to.pose.table => "turn",
+        (false, _, _) if from.pose.positioner != to.pose.positioner => "turn",
         (false, _, _) => "transit",
     }
 }
@@ -68,7 +68,7 @@ impl AlongCut {
     /// of it (plunge and retract).
     fn add(&mut self, planner: &Planner, motion: &LinearMove, tip_in: bool) {
         let robot = planner.robot();
-        let solid = planner.solid(planner.angle_index(motion.table));
+        let solid = planner.solid(planner.angle_index(&motion.positioner));
         let line = &motion.line;
         let at = |q: &Joints, s: f64| {
             let frames = robot.chain.forward(q);
@@ -180,7 +180,9 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
         let frames = robot.chain.forward(&w.pose.q);
         let tip = frames.tool_tip(robot.tool_length);
         let goal = (w.kind == WaypointKind::Cut)
-            .then(|| w.target.map(|i| planner.target_at(&targets[i], planner.angle_index(w.pose.table))))
+            .then(|| {
+                w.target.map(|i| planner.target_at(&targets[i], planner.angle_index(&w.pose.positioner)))
+            })
             .flatten();
         let distance = goal.map(|(p, _)| (tip - p).norm());
         let orientation = goal.map(|(_, d)| frames.tool_axis().dot(&d).clamp(-1.0, 1.0).acos().to_degrees());

@@ -1,60 +1,76 @@
-//! The robot: a DH chain with forward kinematics, the ABB IRB 120 data, closed-form and CCD
-//! inverse kinematics, exact collision checks against the object, feasibility of a pose, the plan
-//! of a feasible cut (with an optional turntable), motion timing, and the metrics of the motion.
+//! The robot: an arm read from its data file (DH chain with ranges and speeds, the closed form of
+//! its kinematic family, link capsules), CCD inverse kinematics, exact collision checks against
+//! the object, feasibility of a pose, the plan of a feasible cut (with an optional positioner),
+//! motion timing, and the metrics of the motion.
 //!
 //! Everything is in the robot base frame (metres, z up, x forward). The tool is a straight needle
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
 //! should point into the material.
 
-pub(crate) mod analytic;
+pub mod arm_file;
 pub(crate) mod ccd;
+pub mod cell;
 pub(crate) mod collision;
 pub(crate) mod dh;
 mod distance_field;
 pub mod feasibility;
-pub(crate) mod irb120;
+pub mod ik;
 mod measure;
 pub(crate) mod motion;
 pub(crate) mod plan;
 mod segment_mesh;
 pub(crate) mod track;
 
-pub use analytic::{solve_needle, solve_pose, Branches, NeedleSolver};
 pub use ccd::{solve, IkOptions, IkSolution};
 pub(crate) use ccd::{DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 pub use collision::Collider;
 pub(crate) use dh::Frames;
 pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
-pub use irb120::LinkCapsule;
-pub use irb120::IRB120;
-pub(crate) use irb120::{max_tip_reach, HOME, IRB120_CAPSULES, SHOULDER};
-pub(crate) use plan::{Cell, CutTarget, PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_SPEED, TURNTABLE};
+pub use ik::{Branches, ClosedForm, Kinematics, NeedleBranches, NeedleSolver};
+pub(crate) use plan::{PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_SPEED};
 pub(crate) use track::{track, IkMethod, Tracking};
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::path::ToolPose;
 
 /// Needle length used when none is configured, metres. Longer than the 0.10 m first tried: with a
-/// 0.15 m object at [`DEFAULT_OBJECT_CENTRE`] it tracks cut loops in every plane tried (mean tool
+/// 0.15 m object at the default arm's object centre it tracks cut loops in every plane tried (mean tool
 /// distance ≤ 0.006 mm) with the links pushed clear of the object at every target.
 pub const DEFAULT_TOOL_LENGTH: f64 = 0.15;
 
-/// Recommended point in the robot frame for the centroid of an object scaled to 0.15 m, metres:
-/// in front of the robot at mid height, where the needle reaches every side of the object.
-/// The needle cannot point into the material everywhere (wrist ranges and reach): on 0.075 m
-/// circles here the mean needle-axis error is 15–43° per plane, the position error ≤ 0.01 mm.
-pub const DEFAULT_OBJECT_CENTRE: [f64; 3] = [0.30, 0.0, 0.30];
+/// A link enclosed by a capsule: the segment `a → b`, both given in DH frame `frame`, swept by a
+/// ball of `radius`. Joints `1..=frame` move it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkCapsule {
+    /// Link name in messages and tables (`upper_arm`).
+    pub name: &'static str,
+    /// DH frame that carries the segment.
+    pub frame: usize,
+    /// Segment start, in `frame`, metres.
+    pub a: Point3<f64>,
+    /// Segment end, in `frame`, metres.
+    pub b: Point3<f64>,
+    /// Ball radius, metres.
+    pub radius: f64,
+}
 
-/// An arm with its needle: kinematics, collision capsules and home pose.
+/// An arm with its needle: kinematics, collision capsules, home pose and the cell around its base.
+/// Read from a data file ([`arm_file`]); nothing else in the crate knows a particular arm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
+    /// Short name: the data file's stem (`--robot` and node names).
+    pub id: String,
+    /// Display name.
+    pub name: String,
     /// Kinematics, ranges and speeds.
     pub chain: DhChain,
+    /// The closed form of the chain's kinematic family.
+    pub ik: Kinematics,
     /// Needle length from the flange to the tip along flange z, metres.
     pub tool_length: f64,
-    /// Collision capsules of the links.
+    /// Collision capsules of the links, base outwards.
     pub capsules: Vec<LinkCapsule>,
     /// Radius of the needle for collision checks, metres. 0: the needle is its axis, and the slit
     /// it cuts is the allowance (see [`collision::SLIT_HALF_WIDTH`]); a needle of radius r would
@@ -62,28 +78,42 @@ pub struct Robot {
     pub needle_radius: f64,
     /// Joint vector that tracking starts from and returns to.
     pub home: Joints,
+    /// Radius of the base housing about the waist axis, metres: placed objects keep clear of it.
+    pub base_radius: f64,
+    /// Where an object's centroid goes by default (`--at`), robot frame, metres.
+    pub object_centre: Point3<f64>,
 }
 
 impl Robot {
-    /// The IRB 120 with a needle of `tool_length` metres.
-    pub fn irb120(tool_length: f64) -> Self {
-        Self {
-            chain: IRB120,
-            tool_length,
-            // Base outwards: collision checks report the first touching part in this order.
-            capsules: {
-                let mut capsules = IRB120_CAPSULES.to_vec();
-                capsules.sort_by_key(|c| c.frame);
-                capsules
-            },
-            needle_radius: 0.0,
-            home: HOME,
-        }
-    }
-
     /// Tool tip at `q`.
     pub fn tip(&self, q: &Joints) -> Point3<f64> {
         self.chain.forward(q).tool_tip(self.tool_length)
+    }
+
+    /// The point the reach is measured from, on the shoulder axis.
+    pub fn shoulder(&self) -> Point3<f64> {
+        self.ik.shoulder()
+    }
+
+    /// Largest distance from [`Robot::shoulder`] to the needle tip, metres.
+    pub fn max_tip_reach(&self) -> f64 {
+        self.ik.flange_reach() + self.tool_length
+    }
+
+    /// The lazy closed-form solver of the needle target `tip`, `axis` (robot frame), q6 the
+    /// in-range equivalent of `q6_near`.
+    pub fn needle_solver(&self, tip: &Point3<f64>, axis: &Vector3<f64>, q6_near: f64) -> NeedleSolver<'_> {
+        self.ik.needle(&self.chain, self.tool_length, tip, axis, q6_near)
+    }
+
+    /// Every pose of the needle target `tip`, `axis` (see [`Robot::needle_solver`]).
+    pub fn solve_needle(&self, tip: &Point3<f64>, axis: &Vector3<f64>, q6_near: f64) -> Branches {
+        self.needle_solver(tip, axis, q6_near).all_branches()
+    }
+
+    /// Every pose that puts the flange at `flange` (robot frame).
+    pub fn solve_pose(&self, flange: &Isometry3<f64>) -> Branches {
+        self.ik.pose(&self.chain, flange)
     }
 
     /// Tool tip and needle axis of the home pose: where a path starts and ends.
@@ -103,7 +133,8 @@ impl Robot {
 }
 
 impl Default for Robot {
+    /// The default arm (its data file says `default = true`) with the default needle.
     fn default() -> Self {
-        Self::irb120(DEFAULT_TOOL_LENGTH)
+        Self::default_arm(DEFAULT_TOOL_LENGTH)
     }
 }

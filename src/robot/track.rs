@@ -47,11 +47,11 @@ pub(crate) struct MotionRecord {
     pub(crate) kind: &'static str,
     /// Index of the cut target among the path's cut targets.
     pub(crate) target: Option<usize>,
-    /// Arm and table; `None` for a skipped target.
+    /// Arm and positioner; `None` for a skipped target.
     pub(crate) pose: Option<Pose>,
     /// IK branch.
     pub(crate) branch: Option<usize>,
-    /// Where the tip should be (cut targets, robot frame at the executed table angle).
+    /// Where the tip should be (cut targets, robot frame at the executed positioner angles).
     pub(crate) goal: Option<(Point3<f64>, Vector3<f64>)>,
     /// Forward kinematics of the pose.
     pub(crate) tip: Option<Point3<f64>>,
@@ -73,11 +73,11 @@ pub(crate) struct MotionSample {
     /// Seconds from the start of the motion.
     pub(crate) time_s: f64,
     /// The move it belongs to: `cut`, `back`, `retract`, `plunge` (straight, needle in the
-    /// material), `transit` (joint space, outside) or `turn` (the table); `home` for the start.
+    /// material), `transit` (joint space, outside) or `turn` (the positioner); `home` for the start.
     pub(crate) kind: &'static str,
     /// The move's number, 1 the first move from home (0 the start).
     pub(crate) segment: usize,
-    /// Arm and table.
+    /// Arm and positioner.
     pub(crate) pose: Pose,
     /// Needle tip and axis, robot frame.
     pub(crate) tip: Point3<f64>,
@@ -156,7 +156,7 @@ pub(crate) struct Tracking {
     /// Colliding samples over the executed motion.
     pub(crate) colliding_poses: usize,
     /// Duration of the sampled motion, seconds: straight moves at the cut speed or slower where a
-    /// joint's speed limit needs it, joint moves at the slowest joint's (or the table's) limit.
+    /// joint's speed limit needs it, joint moves at the slowest joint's (or the positioner's) limit.
     pub(crate) cycle_time_s: f64,
     /// Cut targets that the closed form executes (whichever method is executed).
     pub(crate) analytic_executed: usize,
@@ -188,7 +188,7 @@ fn ccd_choices(
         .map(|(i, outcome)| {
             let index = (*outcome)?;
             let w = &plan.waypoints[index];
-            let angle = planner.angle_index(w.pose.table);
+            let angle = planner.angle_index(&w.pose.positioner);
             // The planned needle axis: the target's direction, or a tilt inside the cone.
             let tip = planner.target_at(&targets[i], angle).0;
             let axis = robot.chain.forward(&w.pose.q).tool_axis();
@@ -207,7 +207,7 @@ fn ccd_choices(
                     branch: w.branch.unwrap_or(0),
                     angle,
                     direction: planner.cell_direction(&axis, angle),
-                    pose: Pose { q: s.q, table: w.pose.table },
+                    pose: Pose { q: s.q, positioner: w.pose.positioner },
                 }]),
                 Some(reason) => Err(reason),
             }
@@ -261,9 +261,10 @@ pub(crate) fn track(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::robot::cell::{Cell, Positioner};
     use crate::robot::collision::tests::{box_mesh, sphere_mesh};
-    use crate::robot::plan::{Cell, PlanOptions, Waypoint, WaypointKind};
-    use crate::robot::{Collider, Robot, HOME};
+    use crate::robot::plan::{PlanOptions, Waypoint, WaypointKind};
+    use crate::robot::{Collider, Robot};
 
     /// A vertical circle of `m` targets on a sphere of radius `r` about the canonical origin, the
     /// needle pointing at the centre.
@@ -283,10 +284,16 @@ pub(crate) mod tests {
         // Cut along y = 0, the plane of the circle.
         let solid = Collider::new(&v, &t).expect("closed sphere").with_slit(&Vector3::y(), 0.0);
         let robot = Robot::default();
-        let cell = Cell { robot: &robot, solid: &solid, centre: Point3::new(0.35, 0.1, 0.25), yaw: 0.0 };
+        let cell = Cell {
+            robot: &robot,
+            solid: &solid,
+            centre: Point3::new(0.35, 0.1, 0.25),
+            yaw: 0.0,
+            positioner: Positioner::None,
+        };
         let planner = Planner::new(cell, PlanOptions::default());
         let targets = circle_targets(0.075, 96);
-        let home = Pose { q: HOME, table: 0.0 };
+        let home = Pose { q: Robot::default().home, positioner: [0.0, 0.0] };
         let tracking = track(
             &planner,
             &targets,
@@ -353,7 +360,7 @@ pub(crate) mod tests {
 
     fn cube_planner<'a>(robot: &'a Robot, solid: &'a Collider) -> Planner<'a> {
         Planner::new(
-            Cell { robot, solid, centre: Point3::new(0.3, 0.0, 0.3), yaw: 0.0 },
+            Cell { robot, solid, centre: Point3::new(0.3, 0.0, 0.3), yaw: 0.0, positioner: Positioner::None },
             PlanOptions::default(),
         )
     }

@@ -42,14 +42,14 @@ pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&
     let mut scenes = Vec::new();
     if let Some(dir) = export_dir {
         for row in run.objects.iter().filter(|r| r.status == Status::Ok) {
-            let path = dir.join(format!("{}.glb", super::stem::export_stem(&row.object)));
+            let path = dir.join(format!("{}.glb", crate::export::stem::export_stem(&row.object)));
             if path.is_file() {
                 let glb = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
                 scenes.push(EmbeddedScene { object: row.object.clone(), glb });
             }
         }
     }
-    super::write_replacing(&out_dir.join(FILE_NAME), render(run, &scenes).as_bytes())
+    crate::files::write_replacing(&out_dir.join(FILE_NAME), render(run, &scenes).as_bytes())
 }
 
 /// Text made safe for HTML and SVG, in elements and in quoted attributes.

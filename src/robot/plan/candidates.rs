@@ -1,13 +1,13 @@
-//! The feasible poses of one cut target: every branch of the closed form (and with a turntable
-//! every table angle) with the exact needle direction, checked for reach, range, tilt, the
+//! The feasible poses of one cut target: every branch of the closed form (and with a positioner
+//! every angle setting) with the exact needle direction, checked for reach, range, tilt, the
 //! singularity and collisions; only when none exists, needles tilted inside the allowed cone.
 
 use nalgebra::{Point3, Vector3};
 
 use super::{Candidate, CutTarget, Planner, Pose};
-use crate::robot::analytic::{NeedleSolver, BRANCHES};
 use crate::robot::dh::Joints;
 use crate::robot::feasibility::{pose_reason, Infeasible};
+use crate::robot::ik::{NeedleBranches, BRANCHES};
 
 /// Azimuths per ring of tilted needle directions tried inside the allowed cone.
 const CONE_AZIMUTHS: usize = 8;
@@ -35,9 +35,7 @@ impl Planner<'_> {
         angle: usize,
     ) -> Result<Joints, Infeasible> {
         let robot = self.robot();
-        let q = NeedleSolver::new(&robot.chain, robot.tool_length, tip, axis, 0.0)
-            .branch(branch)
-            .ok_or(Infeasible::Reach)?;
+        let q = robot.needle_solver(tip, axis, 0.0).branch(branch).ok_or(Infeasible::Reach)?;
         match pose_reason(robot, Some(&self.solids[angle]), &q, tip, axis, &self.options.feasibility) {
             None => Ok(q),
             Some(reason) => Err(reason),
@@ -79,7 +77,7 @@ impl Planner<'_> {
                                 branch,
                                 angle,
                                 direction: *direction,
-                                pose: Pose { q, table: self.angles[angle] },
+                                pose: Pose { q, positioner: self.angles[angle] },
                             }),
                             Err(reason) => reasons.push(reason),
                         }
@@ -93,7 +91,7 @@ impl Planner<'_> {
         Err(most_telling(reasons))
     }
 
-    /// Tip and needle axis, robot frame at table angle index `angle`, for `target` approached
+    /// Tip and needle axis, robot frame at positioner setting `angle`, for `target` approached
     /// along `direction` (canonical frame).
     pub(super) fn aim_at(
         &self,
@@ -101,7 +99,7 @@ impl Planner<'_> {
         direction: &Vector3<f64>,
         angle: usize,
     ) -> (Point3<f64>, Vector3<f64>) {
-        let iso = self.cell.isometry(self.angles[angle]);
+        let iso = self.isometry(&self.angles[angle]);
         (iso * target.position, iso * direction)
     }
 }

@@ -10,6 +10,7 @@ use nalgebra::Vector3;
 
 use super::{Candidate, CutTarget, Line, LinearMove, Plan, Planner, Pose, Waypoint, WaypointKind};
 use crate::robot::ccd::restart_seed;
+use crate::robot::cell::PositionerAngles;
 use crate::robot::dh::Joints;
 use crate::robot::feasibility::Infeasible;
 
@@ -82,7 +83,7 @@ impl Planner<'_> {
         for &share in shares {
             let out = tip - axis * (self.options.clearance * share);
             let attempt = self.pose(&out, &axis, c.branch, c.angle).and_then(|q| {
-                let pose = Pose { q, table: c.pose.table };
+                let pose = Pose { q, positioner: c.pose.positioner };
                 let line = Line {
                     from: tip,
                     to: out,
@@ -110,10 +111,11 @@ impl Planner<'_> {
         let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
         let out = tip - axis * self.options.clearance;
         let lift = self.options.lift;
-        let retract = self.pose(&out, &axis, c.branch, c.angle).ok().map(|q| Pose { q, table: c.pose.table });
+        let retract =
+            self.pose(&out, &axis, c.branch, c.angle).ok().map(|q| Pose { q, positioner: c.pose.positioner });
         [direction * lift, Vector3::z() * lift, -axis * lift].iter().find_map(|away| {
             let q = self.pose(&(out + away), &axis, c.branch, c.angle).ok()?;
-            let pose = Pose { q, table: c.pose.table };
+            let pose = Pose { q, positioner: c.pose.positioner };
             match retract {
                 Some(r) if self.sweep(&r, &pose).is_some() => None,
                 _ => Some(pose),
@@ -133,14 +135,17 @@ impl Planner<'_> {
         home: &Joints,
         staging: bool,
     ) -> Result<Vec<Waypoint>, Infeasible> {
-        // The table turns only while the arm holds still.
-        let hold = |w: &Waypoint, table: f64| Waypoint { pose: Pose { table, ..w.pose }, ..*w };
+        // The positioner moves only while the arm holds still.
+        let hold = |w: &Waypoint, positioner: PositionerAngles| Waypoint {
+            pose: Pose { positioner, ..w.pose },
+            ..*w
+        };
         let route = |stops: &[Waypoint]| -> Vec<Waypoint> {
             let mut out: Vec<Waypoint> = Vec::new();
             let mut at = *from;
             for w in stops {
-                if w.pose.table != at.pose.table {
-                    let held = hold(&at, w.pose.table);
+                if w.pose.positioner != at.pose.positioner {
+                    let held = hold(&at, w.pose.positioner);
                     out.push(held);
                     at = held;
                 }
@@ -162,8 +167,12 @@ impl Planner<'_> {
             pose.map(|p| Waypoint { pose: p, kind: WaypointKind::Lift, ..*w })
         };
         let (up_from, up_to) = (lift(from_lift, from), lift(to_lift, to));
-        let home_stop =
-            Waypoint::joint(Pose { q: *home, table: from.pose.table }, WaypointKind::Home, None, None);
+        let home_stop = Waypoint::joint(
+            Pose { q: *home, positioner: from.pose.positioner },
+            WaypointKind::Home,
+            None,
+            None,
+        );
         let mut tries: Vec<Vec<Waypoint>> = Vec::new();
         if let (Some(a), Some(b)) = (up_from, up_to) {
             tries.push(vec![a, b, *to]);
@@ -187,7 +196,8 @@ impl Planner<'_> {
         let (start, end) = (up_from.unwrap_or(*from), up_to.unwrap_or(*to));
         for k in 0..STAGING_POSES {
             let q = restart_seed(self.robot(), k, &from.pose.q);
-            let stage = Waypoint::joint(Pose { q, table: from.pose.table }, WaypointKind::Lift, None, None);
+            let stage =
+                Waypoint::joint(Pose { q, positioner: from.pose.positioner }, WaypointKind::Lift, None, None);
             if self.pose_collides(&stage.pose) {
                 continue;
             }
@@ -276,7 +286,7 @@ impl Planner<'_> {
     /// Up and along the cut plane's normal (`lift_normal`, canonical frame) at table angle index
     /// `angle`: over the object's top for every cut plane.
     fn lift_direction(&self, lift_normal: &Vector3<f64>, angle: usize) -> Vector3<f64> {
-        let n = self.cell.isometry(self.angles[angle]) * lift_normal;
+        let n = self.isometry(&self.angles[angle]) * lift_normal;
         (n + Vector3::z()).try_normalize(1e-9).unwrap_or_else(Vector3::z)
     }
 
@@ -290,7 +300,8 @@ impl Planner<'_> {
         home: &Joints,
         lift_normal: &Vector3<f64>,
     ) -> Plan {
-        let home_waypoint = Waypoint::joint(Pose { q: *home, table: 0.0 }, WaypointKind::Home, None, None);
+        let home_waypoint =
+            Waypoint::joint(Pose { q: *home, positioner: [0.0, 0.0] }, WaypointKind::Home, None, None);
         let mut motion = Motion::default();
         motion.push(home_waypoint, None);
         let mut outcomes: Vec<Result<usize, Infeasible>> = vec![Err(Infeasible::Reach); targets.len()];
@@ -339,7 +350,7 @@ impl Planner<'_> {
                         run.push((i, *c, w));
                         continue;
                     }
-                    // No pose on the run's branch and table angle: the plan changes branch here.
+                    // No pose on the run's branch and positioner setting: the plan changes branch here.
                     split = Some(first_failure.unwrap_or(Infeasible::Branch));
                 }
             }
@@ -410,8 +421,12 @@ impl Planner<'_> {
         let starts = std::iter::once(end).chain((0..end).rev().filter(|&k| outside(&motion.waypoints[k])));
         for k in starts {
             let from = motion.waypoints[k];
-            let home_end =
-                Waypoint::joint(Pose { q: *home, table: from.pose.table }, WaypointKind::Home, None, None);
+            let home_end = Waypoint::joint(
+                Pose { q: *home, positioner: from.pose.positioner },
+                WaypointKind::Home,
+                None,
+                None,
+            );
             // Home needs no lift of its own (a lifted home would end the plan on a `lift`); the
             // staging poses only from the end, where the plan is.
             let (lift, staging) = if k == end { (from_lift, true) } else { (None, false) };
@@ -434,9 +449,10 @@ mod tests {
     use nalgebra::Point3;
 
     use super::*;
+    use crate::robot::cell::{Cell, Positioner};
     use crate::robot::collision::tests::box_mesh;
-    use crate::robot::plan::{Cell, PlanOptions};
-    use crate::robot::{Collider, Robot, HOME};
+    use crate::robot::plan::PlanOptions;
+    use crate::robot::{Collider, Robot};
 
     /// A small cube far behind the robot: nothing in front of it to touch.
     fn far_cube() -> Collider {
@@ -452,8 +468,14 @@ mod tests {
         // skipped as `access`.
         let robot = Robot::default();
         let solid = far_cube();
-        let cell = Cell { robot: &robot, solid: &solid, centre: Point3::new(-0.6, 0.0, 0.3), yaw: 0.0 };
-        let to_cell = cell.isometry(0.0).inverse();
+        let cell = Cell {
+            robot: &robot,
+            solid: &solid,
+            centre: Point3::new(-0.6, 0.0, 0.3),
+            yaw: 0.0,
+            positioner: Positioner::None,
+        };
+        let to_cell = cell.isometry(&[0.0, 0.0]).inverse();
         let planner = Planner::new(cell, PlanOptions::default());
         let (mut bent, mut cut, mut access) = (0, 0, 0);
         let mut rng = crate::rng::SplitMix64::new(5);
@@ -467,7 +489,7 @@ mod tests {
                 continue;
             }
             bent += 1;
-            let plan = planner.plan(&[target], &HOME, &Vector3::z());
+            let plan = planner.plan(&[target], &Robot::default().home, &Vector3::z());
             match plan.outcomes[0] {
                 Ok(_) => cut += 1,
                 Err(Infeasible::Access(_)) => access += 1,

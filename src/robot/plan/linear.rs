@@ -4,15 +4,16 @@
 //! move on the branch its ends were planned on, at samples halved until no robot point moves more
 //! than `max_linear_step` between two (the bound `Σ |Δq_j|·r_j` of the sweep). A move that
 //! cannot stay on its branch is refused with its reason: out of reach or range, through the wrist
-//! singularity ([`SINGULAR_MARGIN`]), a jump of the joints ([`MAX_JOINT_JUMP`], or halving that
+//! singularity ([`wrist_singular`]), a jump of the joints ([`MAX_JOINT_JUMP`], or halving that
 //! never closes the gap), or (tilted needles) out of the allowed cone of the desired direction.
 
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
 use super::{Planner, Pose};
-use crate::robot::analytic::{first_out_of_range, NeedleSolver};
+use crate::robot::cell::PositionerAngles;
 use crate::robot::dh::Joints;
-use crate::robot::feasibility::{sweep_intervals, Infeasible, MIN_TILT, SINGULAR_MARGIN};
+use crate::robot::feasibility::{sweep_intervals, wrist_singular, Infeasible, MIN_TILT};
+use crate::robot::ik::{first_out_of_range, NeedleBranches};
 use crate::robot::motion::segment_time;
 
 /// Largest change of any joint between two samples of a straight move, radians (5°).
@@ -21,7 +22,7 @@ pub(crate) const MAX_JOINT_JUMP: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// Halving stops below this share of a move: a gap that does not close by then is a jump.
 const MIN_PARAMETER_STEP: f64 = 1e-9;
 
-/// The tip's segment and the needle's turn of a straight move, robot frame at its table angle.
+/// The tip's segment and the needle's turn of a straight move, robot frame at its positioner setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Line {
     /// Tip at the start and at the end.
@@ -84,10 +85,10 @@ pub(crate) struct LinearMove {
     pub(crate) line: Line,
     /// Share of the move at each sample, from 0 to 1 ascending.
     pub(crate) s: Vec<f64>,
-    /// Arm joints at each sample; the table holds still.
+    /// Arm joints at each sample; the positioner holds still.
     pub(crate) q: Vec<Joints>,
-    /// The table angle, radians.
-    pub(crate) table: f64,
+    /// The positioner angles, radians.
+    pub(crate) positioner: PositionerAngles,
 }
 
 impl LinearMove {
@@ -97,13 +98,13 @@ impl LinearMove {
             line: self.line.reversed(),
             s: self.s.iter().rev().map(|s| 1.0 - s).collect(),
             q: self.q.iter().rev().copied().collect(),
-            table: self.table,
+            positioner: self.positioner,
         }
     }
 
     /// The pose at sample `k`.
     pub(crate) fn pose(&self, k: usize) -> Pose {
-        Pose { q: self.q[k], table: self.table }
+        Pose { q: self.q[k], positioner: self.positioner }
     }
 }
 
@@ -118,19 +119,17 @@ impl Planner<'_> {
         if axis.dot(&line.goal(s)).clamp(-1.0, 1.0).acos() > cone {
             return Err(Infeasible::Tilt);
         }
-        let q = NeedleSolver::new(&robot.chain, robot.tool_length, &tip, &axis, 0.0)
-            .branch(branch)
-            .ok_or(Infeasible::Reach)?;
+        let q = robot.needle_solver(&tip, &axis, 0.0).branch(branch).ok_or(Infeasible::Reach)?;
         if let Some(j) = first_out_of_range(&robot.chain, &q) {
             return Err(Infeasible::Range(j));
         }
-        if q[4].abs() < SINGULAR_MARGIN {
+        if wrist_singular(&q) {
             return Err(Infeasible::Singular);
         }
         Ok(q)
     }
 
-    /// The straight move along `line` from pose `from` to pose `to` (both on `branch`, the table
+    /// The straight move along `line` from pose `from` to pose `to` (both on `branch`, the positioner
     /// still), sampled and checked: every sample in range, off the singularity, clear of the object
     /// and the floor; or the first reason it fails.
     pub(crate) fn linear_move(
@@ -140,7 +139,7 @@ impl Planner<'_> {
         to: &Pose,
         branch: usize,
     ) -> Result<LinearMove, Infeasible> {
-        if from.table != to.table {
+        if from.positioner != to.positioner {
             return Err(Infeasible::Branch);
         }
         let step = self.options.max_linear_step;
@@ -164,9 +163,9 @@ impl Planner<'_> {
             let mid = 0.5 * (s0 + s1);
             pending.push((mid, self.line_pose(line, mid, branch)?));
         }
-        let solved = LinearMove { line: *line, s, q, table: from.table };
+        let solved = LinearMove { line: *line, s, q, positioner: from.positioner };
         let n = solved.q.len() - 1;
-        match super::sweep::coarse_to_fine(n).find_map(|k| self.check(&solved.q[k], solved.table)) {
+        match super::sweep::coarse_to_fine(n).find_map(|k| self.check(&solved.q[k], &solved.positioner)) {
             Some(hit) => Err(hit),
             None => Ok(solved),
         }

@@ -1,8 +1,8 @@
 //! Planning a cut the robot can really do. Every cut target gets its feasible poses from the
-//! closed form (8 branches, and with a turntable every table angle): exact needle direction, joints
+//! closed form (8 branches, and with a positioner every angle setting): exact needle direction, joints
 //! in range, no link in the object and the needle in it only in the slit. Dynamic programming
-//! along each loop picks one pose per target for the least motion time, a branch or angle change
-//! costing a reconnect. The motion is then built: adjacent targets are joined by a straight cut
+//! along each loop picks one pose per target for the least motion time, a branch or positioner
+//! change costing a reconnect. The motion is then built: adjacent targets are joined by a straight cut
 //! ([`linear`], solved in closed form at samples no robot point moves more than 1 mm between);
 //! otherwise the needle retracts straight along its axis, travels outside in joint space (swept
 //! so that no robot point moves more than 2 mm between checks; lifted if the direct move hits),
@@ -22,43 +22,15 @@ pub(crate) use linear::{Line, LinearMove};
 
 use std::cell::RefCell;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use rustc_hash::FxHashMap;
 
+use super::cell::{Cell, Positioner, PositionerAngles};
 use super::collision::Collider;
-use super::dh::{JointRange, Joints};
+use super::dh::Joints;
 use super::feasibility::{sweep_radii, FeasibilityOptions, Infeasible};
 use super::Robot;
-
-/// A seventh axis: the object turns about the vertical through its placed centroid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Turntable {
-    /// Allowed table angles, radians.
-    pub(crate) range: JointRange,
-    /// Table speed, rad/s.
-    pub(crate) speed: f64,
-    /// Angles tried per target: every `step` radians over the range.
-    pub(crate) step: f64,
-}
-
-/// A rotary table for objects of a few kilograms: ±180°, 90 °/s, angles tried every 15°.
-pub(crate) const TURNTABLE: Turntable = Turntable {
-    range: JointRange::symmetric(std::f64::consts::PI),
-    speed: std::f64::consts::FRAC_PI_2,
-    step: std::f64::consts::PI / 12.0,
-};
-
-impl Turntable {
-    /// The angles tried, ascending, 0 among them.
-    pub(crate) fn angles(&self) -> Vec<f64> {
-        let below = (-self.range.min / self.step).floor() as i64;
-        let above = (self.range.max / self.step).floor() as i64;
-        // A full turn's two ends are the same pose: keep one of them.
-        let full = self.range.max - self.range.min >= std::f64::consts::TAU - 1e-9;
-        let first = if full { -below + 1 } else { -below };
-        (first..=above).map(|k| k as f64 * self.step).collect()
-    }
-}
+pub(crate) use crate::path::CutTarget;
 
 /// Tip speed of straight moves when none is configured, m/s: 50 mm/s, ABB's predefined `v50`, a
 /// moderate speed for a blade or needle in foam and soft material.
@@ -83,8 +55,6 @@ pub(crate) struct PlanOptions {
     /// Extra cost of a reconnect (retract, travel, plunge) in the dynamic programme, seconds: it
     /// keeps cuts continuous unless a branch change saves more than this.
     pub(crate) reconnect_cost: f64,
-    /// `Some` with a turntable.
-    pub(crate) turntable: Option<Turntable>,
 }
 
 impl Default for PlanOptions {
@@ -97,53 +67,17 @@ impl Default for PlanOptions {
             clearance: crate::path::DEFAULT_CLEARANCE,
             lift: crate::path::DEFAULT_LIFT,
             reconnect_cost: 1.0,
-            turntable: None,
         }
     }
 }
 
-/// The object in the cell: a solid built in its canonical frame, placed at `centre` turned by
-/// `yaw`; a turntable adds its angle to `yaw`.
-#[derive(Debug, Clone)]
-pub(crate) struct Cell<'a> {
-    /// The arm.
-    pub(crate) robot: &'a Robot,
-    /// The object's solid, canonical frame.
-    pub(crate) solid: &'a Collider,
-    /// The placed centroid, robot frame: the table axis passes through it.
-    pub(crate) centre: Point3<f64>,
-    /// Turn of the object about the vertical at table angle 0, radians.
-    pub(crate) yaw: f64,
-}
-
-impl Cell<'_> {
-    /// Canonical frame → robot frame at table angle `table`.
-    pub(crate) fn isometry(&self, table: f64) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::from(self.centre.coords),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.yaw + table),
-        )
-    }
-}
-
-/// One cut target in the object's canonical frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CutTarget {
-    /// Tip position, canonical frame.
-    pub(crate) position: Point3<f64>,
-    /// Needle direction into the material, unit, canonical frame.
-    pub(crate) direction: Vector3<f64>,
-    /// Which loop of the path it lies on.
-    pub(crate) loop_id: usize,
-}
-
-/// The arm's joints and the table's angle.
+/// The arm's joints and the positioner's angles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Pose {
     /// Arm joints, radians.
     pub(crate) q: Joints,
-    /// Table angle, radians (0 without a turntable).
-    pub(crate) table: f64,
+    /// Positioner angles q7, q8, radians (0 without one).
+    pub(crate) positioner: PositionerAngles,
 }
 
 /// What the robot does at a waypoint.
@@ -178,11 +112,11 @@ impl WaypointKind {
 }
 
 /// One pose of the executed motion. The robot moves to it from the waypoint before by the
-/// straight move `line` names, or else by joint-space interpolation (the table turns while the arm
-/// holds still).
+/// straight move `line` names, or else by joint-space interpolation (the positioner moves while
+/// the arm holds still).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Waypoint {
-    /// Where the arm and the table are.
+    /// Where the arm and the positioner are.
     pub(crate) pose: Pose,
     /// What the robot does there.
     pub(crate) kind: WaypointKind,
@@ -236,12 +170,12 @@ pub(crate) struct TimedPlan {
     pub(crate) ms: f64,
 }
 
-/// A feasible pose of one target: branch, table angle index and pose.
+/// A feasible pose of one target: branch, positioner setting index and pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Candidate {
     /// IK branch.
     pub(crate) branch: usize,
-    /// Index into the table angles.
+    /// Index into the positioner settings.
     pub(crate) angle: usize,
     /// Needle direction, canonical frame: the target's, or one tilted inside the allowed cone.
     pub(crate) direction: Vector3<f64>,
@@ -249,17 +183,18 @@ pub(crate) struct Candidate {
     pub(crate) pose: Pose,
 }
 
-/// A sample by the bit patterns of its joints and table angle.
-pub(crate) type SampleKey = ([u64; 6], u64);
+/// A sample by the bit patterns of its joints and positioner angles.
+pub(crate) type SampleKey = ([u64; 6], [u64; 2]);
 
-/// Everything the planner reuses: placed solids per table angle and the sweep radii.
+/// Everything the planner reuses: placed solids per positioner setting and the sweep radii.
 pub(crate) struct Planner<'a> {
     cell: Cell<'a>,
     options: PlanOptions,
-    angles: Vec<f64>,
+    /// The positioner settings tried, see [`Positioner::settings`].
+    angles: Vec<PositionerAngles>,
     solids: Vec<Collider>,
     radii: Joints,
-    /// Collision answers by joints and table angle (bit patterns), see [`Planner::check`].
+    /// Collision answers by joints and positioner angles (bit patterns), see [`Planner::check`].
     memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
     /// Answers of [`Planner::sweep`] by the poses at both ends.
     sweeps: RefCell<FxHashMap<(SampleKey, SampleKey), Option<Infeasible>>>,
@@ -268,8 +203,8 @@ pub(crate) struct Planner<'a> {
 impl<'a> Planner<'a> {
     /// A planner for `cell`.
     pub(crate) fn new(cell: Cell<'a>, options: PlanOptions) -> Self {
-        let angles = options.turntable.map_or_else(|| vec![0.0], |t| t.angles());
-        let solids = angles.iter().map(|&a| cell.solid.placed(&cell.isometry(a))).collect();
+        let angles = cell.positioner.settings();
+        let solids = angles.iter().map(|a| cell.solid.placed(&cell.isometry(a))).collect();
         let radii = sweep_radii(cell.robot);
         Self { cell, options, angles, solids, radii, memo: RefCell::default(), sweeps: RefCell::default() }
     }
@@ -279,23 +214,33 @@ impl<'a> Planner<'a> {
         self.cell.robot
     }
 
-    /// Index of table angle `table` among [`Planner::angles`] (0 if it is not one of them).
-    pub(crate) fn angle_index(&self, table: f64) -> usize {
-        self.angles.iter().position(|&a| a == table).unwrap_or(0)
+    /// Canonical frame → robot frame with the positioner at `angles`.
+    pub(crate) fn isometry(&self, angles: &PositionerAngles) -> Isometry3<f64> {
+        self.cell.isometry(angles)
     }
 
-    /// `target` at table angle index `angle`: tip and direction in the robot frame.
+    /// What holds the object.
+    pub(crate) fn positioner(&self) -> &Positioner {
+        &self.cell.positioner
+    }
+
+    /// Index of the positioner setting `angles` (0 if it is not one of them).
+    pub(crate) fn angle_index(&self, angles: &PositionerAngles) -> usize {
+        self.angles.iter().position(|a| a == angles).unwrap_or(0)
+    }
+
+    /// `target` at positioner setting `angle`: tip and direction in the robot frame.
     pub(crate) fn target_at(&self, target: &CutTarget, angle: usize) -> (Point3<f64>, Vector3<f64>) {
-        let iso = self.cell.isometry(self.angles[angle]);
+        let iso = self.isometry(&self.angles[angle]);
         (iso * target.position, iso * target.direction)
     }
 
-    /// A robot-frame direction at table angle index `angle` in the canonical frame.
+    /// A robot-frame direction at positioner setting `angle` in the canonical frame.
     pub(crate) fn cell_direction(&self, axis: &Vector3<f64>, angle: usize) -> Vector3<f64> {
-        self.cell.isometry(self.angles[angle]).inverse_transform_vector(axis)
+        self.isometry(&self.angles[angle]).inverse_transform_vector(axis)
     }
 
-    /// The placed solid at table angle index `angle`.
+    /// The placed solid at positioner setting `angle`.
     pub(crate) fn solid(&self, angle: usize) -> &Collider {
         &self.solids[angle]
     }

@@ -1,5 +1,5 @@
 //! The programme: one pose per target of each loop by dynamic programming, for the least motion
-//! time, a reconnect (a gap of skipped targets, or a change of branch or table angle) costing its
+//! time, a reconnect (a gap of skipped targets, or a change of branch or positioner setting) costing its
 //! travel plus a fixed cost; then the motion is built from the picks.
 
 use nalgebra::Vector3;
@@ -13,11 +13,10 @@ use crate::robot::motion::segment_time;
 type Step = (f64, Option<(usize, usize)>);
 
 impl Planner<'_> {
-    /// Motion time between two poses: the arm's slowest joint, or the table.
+    /// Motion time between two poses: the arm's slowest joint, or the positioner's.
     pub(crate) fn move_time(&self, a: &Pose, b: &Pose) -> f64 {
         let arm = segment_time(&self.robot().chain, &a.q, &b.q);
-        let table = self.options.turntable.map_or(0.0, |t| (b.table - a.table).abs() / t.speed);
-        arm.max(table)
+        arm.max(self.positioner().move_time(&a.positioner, &b.positioner))
     }
 
     /// Branch and angle per target of one loop by dynamic programming: least motion time, a

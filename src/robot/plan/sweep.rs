@@ -1,15 +1,16 @@
-//! Swept checks: a move is sampled so that no robot point (arm moves) or object point (table
-//! turns, the arm holding still) moves more than `max_step` between two checks, every sample is
+//! Swept checks: a move is sampled so that no robot point (arm moves) or object point (the
+//! positioner moves, the arm holding still) moves more than `max_step` between two checks, every sample is
 //! checked (coarse to fine, so a hit is found early), and every answer is kept, since a plan
 //! asks for the same samples again (fallback candidates, the final count of colliding poses).
 
 use super::{Plan, Planner, Pose, SampleKey};
+use crate::robot::cell::PositionerAngles;
 use crate::robot::dh::Joints;
 use crate::robot::feasibility::{collision_reason, sweep_intervals, Infeasible};
 
-/// A pose by the bit patterns of its joints and table angle.
+/// A pose by the bit patterns of its joints and positioner angles.
 fn sample_key(pose: &Pose) -> SampleKey {
-    (pose.q.map(f64::to_bits), pose.table.to_bits())
+    (pose.q.map(f64::to_bits), pose.positioner.map(f64::to_bits))
 }
 
 /// `0..=n` in coarse-to-fine order: both ends, then the midpoints of ever finer halvings. Each
@@ -39,21 +40,21 @@ pub(super) fn coarse_to_fine(n: usize) -> impl Iterator<Item = usize> {
 }
 
 impl Planner<'_> {
-    /// Whether the arm at `q` touches the object with the table at `table` (or the floor), with
+    /// Whether the arm at `q` touches the object with the positioner at `angles` (or the floor), with
     /// the first reason. Every answer is kept: the sweeps of a plan ask for the same samples
     /// again (fallback candidates, the final count), and a check near the surface costs tens of
     /// microseconds.
-    pub(super) fn check(&self, q: &Joints, table: f64) -> Option<Infeasible> {
-        let key = sample_key(&Pose { q: *q, table });
+    pub(super) fn check(&self, q: &Joints, angles: &PositionerAngles) -> Option<Infeasible> {
+        let key = sample_key(&Pose { q: *q, positioner: *angles });
         if let Some(&known) = self.memo.borrow().get(&key) {
             return known;
         }
         let robot = self.robot();
         let frames = robot.chain.forward(q);
-        let answer = match self.angles.iter().position(|&a| a == table) {
+        let answer = match self.angles.iter().position(|a| a == angles) {
             Some(i) => collision_reason(robot, Some(&self.solids[i]), &frames, 0.0),
             None => {
-                let solid = self.cell.solid.placed(&self.cell.isometry(table));
+                let solid = self.cell.solid.placed(&self.isometry(angles));
                 collision_reason(robot, Some(&solid), &frames, 0.0)
             }
         };
@@ -62,11 +63,11 @@ impl Planner<'_> {
     }
 
     /// Number of intervals of the joint-space move `a → b`: no robot point (arm moves) or object
-    /// point (table turns, the arm holding still) moves more than `max_step` within one.
+    /// point (the positioner moves, the arm holding still) moves more than `max_step` within one.
     fn intervals(&self, a: &Pose, b: &Pose) -> usize {
-        if a.table != b.table {
-            (((b.table - a.table).abs() * self.cell.solid.bound() / self.options.max_step).ceil() as usize)
-                .max(1)
+        if a.positioner != b.positioner {
+            let turn = self.positioner().sweep_angle(&a.positioner, &b.positioner);
+            ((turn * self.cell.solid.bound() / self.options.max_step).ceil() as usize).max(1)
         } else {
             sweep_intervals(&self.radii, &a.q, &b.q, self.options.max_step)
         }
@@ -75,22 +76,20 @@ impl Planner<'_> {
     /// Sample `k` of `n` of the joint-space move `a → b`.
     fn sample(a: &Pose, b: &Pose, k: usize, n: usize) -> Pose {
         let t = k as f64 / n as f64;
-        if a.table != b.table {
-            Pose { q: a.q, table: a.table + (b.table - a.table) * t }
+        if a.positioner != b.positioner {
+            let (p, r) = (a.positioner, b.positioner);
+            Pose { q: a.q, positioner: std::array::from_fn(|i| p[i] + (r[i] - p[i]) * t) }
         } else {
-            Pose { q: std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), table: a.table }
+            Pose { q: std::array::from_fn(|j| a.q[j] + (b.q[j] - a.q[j]) * t), positioner: a.positioner }
         }
     }
 
     /// The samples of the joint-space move `a → b`, coarse to fine: a move that hits usually hits
     /// in its middle, so a search finds it after a few samples.
-    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = (Joints, f64)> + '_ {
+    fn samples(&self, a: &Pose, b: &Pose) -> impl Iterator<Item = Pose> + '_ {
         let (a, b) = (*a, *b);
         let n = self.intervals(&a, &b);
-        coarse_to_fine(n).map(move |k| {
-            let p = Self::sample(&a, &b, k, n);
-            (p.q, p.table)
-        })
+        coarse_to_fine(n).map(move |k| Self::sample(&a, &b, k, n))
     }
 
     /// The samples of the joint-space move `a → b` in the order they are passed, both ends
@@ -102,9 +101,9 @@ impl Planner<'_> {
 
     /// The first colliding sample found on the move `a → b`, or `None` when every sample is clear.
     pub(crate) fn sweep(&self, a: &Pose, b: &Pose) -> Option<Infeasible> {
-        if a.table != b.table && a.q != b.q {
-            // The table only turns while the arm holds; a plan never asks for both at once.
-            return Some(Infeasible::Collision("table"));
+        if a.positioner != b.positioner && a.q != b.q {
+            // The positioner only moves while the arm holds; a plan never asks for both at once.
+            return Some(Infeasible::Collision("positioner"));
         }
         // A route search asks for the same legs again and again (every fallback candidate and
         // staging pose starts from the same pose): one look-up instead of thousands of samples.
@@ -112,7 +111,7 @@ impl Planner<'_> {
         if let Some(&known) = self.sweeps.borrow().get(&key) {
             return known;
         }
-        let answer = self.samples(a, b).find_map(|(q, table)| self.check(&q, table));
+        let answer = self.samples(a, b).find_map(|p| self.check(&p.q, &p.positioner));
         self.sweeps.borrow_mut().insert(key, answer);
         answer
     }
@@ -122,10 +121,10 @@ impl Planner<'_> {
     pub(crate) fn colliding_poses(&self, plan: &Plan) -> usize {
         (1..plan.waypoints.len())
             .map(|k| match plan.line_to(k) {
-                Some(line) => line.q.iter().filter(|q| self.check(q, line.table).is_some()).count(),
+                Some(line) => line.q.iter().filter(|q| self.check(q, &line.positioner).is_some()).count(),
                 None => self
                     .samples(&plan.waypoints[k - 1].pose, &plan.waypoints[k].pose)
-                    .filter(|(q, table)| self.check(q, *table).is_some())
+                    .filter(|p| self.check(&p.q, &p.positioner).is_some())
                     .count(),
             })
             .sum()
@@ -133,7 +132,7 @@ impl Planner<'_> {
 
     /// True when a link or the needle (off the slit) touches the object, or the floor, at `pose`.
     pub(crate) fn pose_collides(&self, pose: &Pose) -> bool {
-        self.check(&pose.q, pose.table).is_some()
+        self.check(&pose.q, &pose.positioner).is_some()
     }
 }
 

@@ -4,13 +4,14 @@
 use std::cmp::Ordering;
 use std::f64::consts::TAU;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use super::{NeedleTarget, PlacementOptions, SearchObject, BASE_RADIUS};
+use super::{NeedleTarget, PlacementOptions, SearchObject};
+use crate::robot::cell::{object_to_robot, Positioner, PositionerAngles};
 use crate::robot::feasibility::{any_feasible_pose, settled_feasible_pose, MIN_TILT};
-use crate::robot::{max_tip_reach, Collider, Robot, DEFAULT_OBJECT_CENTRE, SHOULDER};
+use crate::robot::{Collider, Robot};
 
 /// Lattice point: x, y, z-above-the-floor-limit in `step`s, yaw in `yaw_step`s (wrapped).
 pub(super) type Key = [i32; 4];
@@ -21,8 +22,10 @@ pub(super) struct Evaluator<'a> {
     pub(super) object: &'a SearchObject,
     pub(super) targets: &'a [NeedleTarget],
     pub(super) opts: &'a PlacementOptions,
-    /// Table angles tried per target; `[0]` without a turntable.
-    pub(super) angles: Vec<f64>,
+    /// What holds the object, and the angle settings of it tried per target.
+    pub(super) positioner: Positioner,
+    pub(super) angles: Vec<PositionerAngles>,
+    /// The positioner turns the object about the vertical: the yaw is not searched.
     pub(super) turntable: bool,
     /// Exact collision tests, or only what the distance field settles (the search's own counts).
     pub(super) exact: bool,
@@ -58,8 +61,8 @@ impl Evaluator<'_> {
             .posed_capsules(&home, true)
             .all(|p| (p.capsule.nearest_segment_point(&c) - c).norm() > r + p.capsule.radius);
         key[2] >= 0
-            && (c - SHOULDER).norm() + r <= max_tip_reach(self.robot.tool_length)
-            && c.x.hypot(c.y) >= r + BASE_RADIUS + self.opts.base_clearance
+            && (c - self.robot.shoulder()).norm() + r <= self.robot.max_tip_reach()
+            && c.x.hypot(c.y) >= r + self.robot.base_radius + self.opts.base_clearance
             && home_clear
     }
 
@@ -77,7 +80,7 @@ impl Evaluator<'_> {
             .angles
             .iter()
             .map(|a| {
-                let iso = isometry(centre, yaw + a);
+                let iso = object_to_robot(&centre, yaw, &self.positioner, a);
                 (iso, self.object.collider.placed(&iso))
             })
             .collect();
@@ -115,7 +118,7 @@ impl Evaluator<'_> {
             let w = k[3].rem_euclid(self.yaw_divisions);
             w.min(self.yaw_divisions - w)
         };
-        let dist = |k: Key| (self.pose(k).0 - Point3::from(DEFAULT_OBJECT_CENTRE)).norm();
+        let dist = |k: Key| (self.pose(k).0 - self.robot.object_centre).norm();
         yaw(a).cmp(&yaw(b)).then(dist(a).total_cmp(&dist(b))).then(a.cmp(&b))
     }
 }
@@ -148,14 +151,6 @@ pub(super) fn cone_aims<'a>(
             d * tilt.cos() + (u * phi.cos() + v * phi.sin()) * tilt.sin()
         })
     })
-}
-
-/// Canonical → robot frame for a centroid at `centre` turned by `yaw` (as [`Placement::isometry`]).
-pub(super) fn isometry(centre: Point3<f64>, yaw: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(centre.coords),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-    )
 }
 
 /// How many of a target subset (indices) are feasible at a lattice point; `Sync`, so lattice
@@ -205,9 +200,9 @@ impl Evaluator<'_> {
     pub(super) fn coarse_lattice(&self) -> Vec<Key> {
         let co = self.opts.coarse.max(1);
         let cell = self.opts.step * co as f64;
-        let reach = max_tip_reach(self.robot.tool_length);
+        let reach = self.robot.max_tip_reach();
         let out = (reach / cell).floor() as i32;
-        let up = ((SHOULDER.z + reach - self.z_floor) / cell).floor() as i32;
+        let up = ((self.robot.shoulder().z + reach - self.z_floor) / cell).floor() as i32;
         let yaws: Vec<i32> =
             if self.turntable { vec![0] } else { (0..self.yaw_divisions).step_by(co as usize).collect() };
         let mut keys = Vec::new();

@@ -1,29 +1,26 @@
-//! Closed-form inverse kinematics for the IRB 120: a spherical wrist, so the wrist centre fixes
-//! q1–q3 (shoulder front/back × elbow up/down, a planar two-link problem in the arm plane) and the
-//! flange axis seen from frame 3 fixes q4, q5 (two wrist flips). A needle target leaves the roll
-//! about the needle free; that roll is q6 alone, so q6 is chosen by rule, not solved for.
+//! The spherical-wrist (OPW: ortho-parallel, spherical wrist) closed form: the wrist centre
+//! fixes q1–q3 (shoulder front/back × elbow up/down, a planar two-link problem in the arm plane)
+//! and the flange axis seen from frame 3 fixes q4, q5 (two wrist flips). A needle target leaves
+//! the roll about the needle free; that roll is q6 alone, so q6 is chosen by rule, not solved for.
 //!
 //! Own code rather than `rs-opw-kinematics` at run time: in `benches/ik.rs` all 8 poses of a
 //! target take 0.8 µs as a needle target and 1.4 µs as a full pose, against 3.1 µs for that crate's
 //! `inverse` on the same poses, and it keeps one math type (that crate computes in glam).
 
-use super::dh::{DhChain, JointRange, Joints, JOINTS};
+use super::{
+    in_range_equivalent, needle_roll, require, wrap, Branches, ClosedForm, NeedleBranches, BRANCHES,
+};
+use crate::robot::dh::{DhChain, Joints, JOINTS};
 use nalgebra::{Isometry3, Point3, Vector3};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI};
 
-/// Number of poses of one target.
-pub(crate) const BRANCHES: usize = 8;
 /// Branch bit 0: shoulder back, q1 = atan2(y, x) + π of the wrist centre (0 = front).
 pub(crate) const SHOULDER_BACK: usize = 1;
-/// Branch bit 1: elbow on the side where θ3 + β = −acos(…); 0 is the side of `HOME` (elbow up
-/// for a front shoulder).
+/// Branch bit 1: elbow on the side where θ3 + β = −acos(…); 0 is the side of an upright arm with
+/// the forearm forward (elbow up for a front shoulder).
 pub(crate) const ELBOW_DOWN: usize = 2;
 /// Branch bit 2: wrist flipped, q5 ≤ 0 (0 takes q5 ≥ 0) with q4 turned by π.
 pub(crate) const WRIST_FLIP: usize = 4;
-
-/// One answer per branch (index = sum of the branch bits); `None` where the wrist centre is out of
-/// reach. Poses are returned whether or not their joints are in range.
-pub type Branches = [Option<Joints>; BRANCHES];
 
 /// The wrist centre lies this close to the waist axis (m) before q1 stops being defined by it and
 /// is set to 0 (front) or π (back): any q1 places the wrist centre there.
@@ -33,11 +30,11 @@ const WRIST_EPS: f64 = 1e-12;
 /// A cosine of the elbow this far past ±1 still counts as in reach (rounding at full stretch).
 const REACH_EPS: f64 = 1e-12;
 
-/// The link lengths the closed form needs, read from the chain. The chain must have the IRB 120
-/// structure (α = −π/2, 0, −π/2, π/2, −π/2, 0; d2 = d3 = d5 = 0; a4 = a5 = a6 = 0); only lengths
-/// and offsets may differ.
-#[derive(Debug, Clone, Copy)]
-struct Geometry {
+/// The link lengths the closed form needs, read from a chain with the structure it assumes
+/// (α = −π/2, 0, −π/2, π/2, −π/2, 0; d2 = d3 = d5 = 0; a4 = a5 = a6 = 0); lengths and offsets are
+/// free.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Opw {
     d1: f64,
     a1: f64,
     a2: f64,
@@ -48,10 +45,28 @@ struct Geometry {
     offsets: [f64; JOINTS],
 }
 
-impl Geometry {
-    fn of(chain: &DhChain) -> Self {
+impl ClosedForm for Opw {
+    type Needle<'a> = OpwNeedle<'a>;
+
+    fn of(chain: &DhChain) -> Result<Self, String> {
         let j = &chain.joints;
-        Self {
+        let twists = [-FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, 0.0];
+        let shown = ["−π/2", "0", "−π/2", "π/2", "−π/2", "0"];
+        for (i, joint) in j.iter().enumerate() {
+            require(i, "α", joint.alpha, twists[i], 1e-12, shown[i])?;
+        }
+        for i in [1, 2, 4] {
+            require(i, "d", j[i].d, 0.0, 0.0, "0")?;
+        }
+        for i in [3, 4, 5] {
+            require(i, "a", j[i].a, 0.0, 0.0, "0")?;
+        }
+        if !(j[1].a > 0.0 && j[2].a.hypot(j[3].d) > 0.0) {
+            return Err(
+                "joints 2–4: the upper arm (a2) and the forearm (a3, d4) need positive lengths".into()
+            );
+        }
+        Ok(Self {
             d1: j[0].d,
             a1: j[0].a,
             a2: j[1].a,
@@ -59,7 +74,33 @@ impl Geometry {
             beta: j[3].d.atan2(j[2].a),
             d6: j[5].d,
             offsets: j.map(|joint| joint.offset),
-        }
+        })
+    }
+
+    /// On the waist axis at the shoulder's height (d1); with a1 ≠ 0 the shoulder axis circles it.
+    fn shoulder(&self) -> Point3<f64> {
+        Point3::new(0.0, 0.0, self.d1)
+    }
+
+    /// The upper arm (a2) plus the elbow-to-wrist offset √(a3² + d4²) to the wrist centre, then the
+    /// wrist to the flange (d6); attained with the arm stretched. A shoulder offset a1 adds to it.
+    fn flange_reach(&self) -> f64 {
+        self.a2 + self.forearm + self.d6 + self.a1.abs()
+    }
+
+    fn needle<'a>(
+        &'a self,
+        chain: &'a DhChain,
+        tool_length: f64,
+        tip: &Point3<f64>,
+        axis: &Vector3<f64>,
+        q6_near: f64,
+    ) -> OpwNeedle<'a> {
+        OpwNeedle::new(chain, self, tool_length, tip, axis, q6_near)
+    }
+
+    fn pose(&self, chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+        solve_pose(chain, self, flange)
     }
 }
 
@@ -70,22 +111,6 @@ struct Arm {
     x3: Vector3<f64>,
     y3: Vector3<f64>,
     z3: Vector3<f64>,
-}
-
-/// Angle wrapped to (−π, π].
-fn wrap(q: f64) -> f64 {
-    let w = (q + PI).rem_euclid(TAU) - PI;
-    if w <= -PI {
-        w + TAU
-    } else {
-        w
-    }
-}
-
-/// `q` (any turn) as the equivalent inside `range` when there is one, else wrapped to (−π, π].
-fn in_range_equivalent(range: &JointRange, q: f64) -> f64 {
-    let w = wrap(q);
-    [w, w - TAU, w + TAU].into_iter().find(|&c| range.contains(c)).unwrap_or(w)
 }
 
 /// Angle of the wrist centre about the waist axis seen from the front (0 on the axis itself).
@@ -99,7 +124,7 @@ fn front_angle(wrist: &Point3<f64>) -> f64 {
 
 /// Arm solution `index` (shoulder bit + elbow bit) for `wrist` (base frame), whose
 /// [`front_angle`] is `front`; `None` when the wrist centre is out of reach.
-fn arm_solution(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>, front: f64, index: usize) -> Option<Arm> {
+fn arm_solution(chain: &DhChain, g: &Opw, wrist: &Point3<f64>, front: f64, index: usize) -> Option<Arm> {
     let shoulder = index & SHOULDER_BACK;
     let theta1 = front + PI * shoulder as f64;
     let (s1, c1) = theta1.sin_cos();
@@ -130,7 +155,7 @@ fn arm_solution(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>, front: f64, 
 }
 
 /// The four arm solutions for `wrist` (base frame), indexed by shoulder bit + elbow bit.
-fn arm_solutions(chain: &DhChain, g: &Geometry, wrist: &Point3<f64>) -> [Option<Arm>; 4] {
+fn arm_solutions(chain: &DhChain, g: &Opw, wrist: &Point3<f64>) -> [Option<Arm>; 4] {
     let front = front_angle(wrist);
     std::array::from_fn(|index| arm_solution(chain, g, wrist, front, index))
 }
@@ -145,7 +170,7 @@ fn wrist_solutions(axis3: &Vector3<f64>) -> [(f64, f64); 2] {
     [(theta4, theta5), (flipped, -theta5)]
 }
 
-fn assemble(chain: &DhChain, g: &Geometry, arm: &Arm, t4: f64, t5: f64, q6: f64) -> Joints {
+fn assemble(chain: &DhChain, g: &Opw, arm: &Arm, t4: f64, t5: f64, q6: f64) -> Joints {
     let r = |i: usize, theta: f64| in_range_equivalent(&chain.joints[i].range, theta - g.offsets[i]);
     [arm.q[0], arm.q[1], arm.q[2], r(3, t4), r(4, t5), q6]
 }
@@ -154,31 +179,16 @@ fn to_frame3(arm: &Arm, v: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(arm.x3.dot(v), arm.y3.dot(v), arm.z3.dot(v))
 }
 
-/// Every pose that puts the tip of a needle of `tool_length` (along flange z) at `tip` with the
-/// needle along `axis` (base frame; normalised here, `None` everywhere when zero or not finite).
-/// q6 is the free roll: the equivalent of `q6_near` inside the q6 range nearest to it (0 when not
-/// finite), the same in every branch.
-pub fn solve_needle(
-    chain: &DhChain,
-    tool_length: f64,
-    tip: &Point3<f64>,
-    axis: &Vector3<f64>,
-    q6_near: f64,
-) -> Branches {
-    let mut solver = NeedleSolver::new(chain, tool_length, tip, axis, q6_near);
-    std::array::from_fn(|branch| solver.branch(branch))
-}
-
 /// An arm solution with its two wrists (q4, q5 as [`wrist_solutions`] gives them).
 type SolvedArm = (Arm, [(f64, f64); 2]);
 
-/// The poses of one needle target, as [`solve_needle`] gives them, solved one branch at a time
-/// and only when asked: a search that stops at the first feasible pose usually needs one arm
-/// solution of the four.
+/// The poses of one needle target solved one branch at a time and only when asked: a search that
+/// stops at the first feasible pose usually needs one arm solution of the four. The needle is
+/// normalised here (no pose at all when it is zero or not finite).
 #[derive(Debug, Clone)]
-pub struct NeedleSolver<'a> {
+pub struct OpwNeedle<'a> {
     chain: &'a DhChain,
-    g: Geometry,
+    g: &'a Opw,
     /// Unit needle direction, `None` when the axis given was zero or not finite.
     axis: Option<Vector3<f64>>,
     wrist: Point3<f64>,
@@ -188,31 +198,30 @@ pub struct NeedleSolver<'a> {
     arms: [Option<Option<SolvedArm>>; 4],
 }
 
-impl<'a> NeedleSolver<'a> {
-    /// The target of [`solve_needle`]; nothing is solved yet.
-    pub fn new(
+impl<'a> OpwNeedle<'a> {
+    fn new(
         chain: &'a DhChain,
+        g: &'a Opw,
         tool_length: f64,
         tip: &Point3<f64>,
         axis: &Vector3<f64>,
         q6_near: f64,
     ) -> Self {
-        let g = Geometry::of(chain);
         let axis = axis.try_normalize(1e-12);
         let wrist = tip - axis.unwrap_or_else(Vector3::zeros) * (tool_length + g.d6);
-        let near = if q6_near.is_finite() { q6_near } else { 0.0 };
-        let q6 = chain.joints[5].range.best_equivalent(near, near);
+        let q6 = needle_roll(chain, q6_near);
         Self { chain, g, axis, wrist, front: front_angle(&wrist), q6, arms: [None; 4] }
     }
+}
 
-    /// The pose of `branch` (0..8, numbered as in [`solve_needle`]); `None` for any other number.
-    pub fn branch(&mut self, branch: usize) -> Option<Joints> {
+impl NeedleBranches for OpwNeedle<'_> {
+    fn branch(&mut self, branch: usize) -> Option<Joints> {
         if branch >= BRANCHES {
             return None;
         }
         let axis = self.axis?;
         let index = branch % WRIST_FLIP;
-        let (chain, g, wrist, front) = (self.chain, &self.g, &self.wrist, self.front);
+        let (chain, g, wrist, front) = (self.chain, self.g, &self.wrist, self.front);
         let (arm, wrists) = self.arms[index]
             .get_or_insert_with(|| {
                 arm_solution(chain, g, wrist, front, index)
@@ -225,14 +234,13 @@ impl<'a> NeedleSolver<'a> {
 }
 
 /// Every pose that puts the flange at `flange` (base frame), with the same branch numbering as
-/// [`solve_needle`]; q6 is the equivalent inside its range nearest to the (−π, π] value.
-pub fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+/// the needle solver; q6 is the equivalent inside its range nearest to the (−π, π] value.
+fn solve_pose(chain: &DhChain, g: &Opw, flange: &Isometry3<f64>) -> Branches {
     let mut out = [None; BRANCHES];
-    let g = Geometry::of(chain);
     let z = flange.rotation * Vector3::z();
     let x = flange.rotation * Vector3::x();
     let wrist = Point3::from(flange.translation.vector - z * g.d6);
-    for (i, arm) in arm_solutions(chain, &g, &wrist).iter().enumerate() {
+    for (i, arm) in arm_solutions(chain, g, &wrist).iter().enumerate() {
         let Some(arm) = arm else { continue };
         let x3 = to_frame3(arm, &x);
         for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &z)).into_iter().enumerate() {
@@ -244,24 +252,41 @@ pub fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
             let n10 = -s4 * x3.x + c4 * x3.y;
             let theta6 = wrap(n10.atan2(n00) - g.offsets[5]);
             let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
-            out[i + flip * WRIST_FLIP] = Some(assemble(chain, &g, arm, t4, t5, q6));
+            out[i + flip * WRIST_FLIP] = Some(assemble(chain, g, arm, t4, t5, q6));
         }
     }
     out
 }
 
-/// First joint (0-based) outside its range, for reasons like `range:q3` (index 2).
-pub(crate) fn first_out_of_range(chain: &DhChain, q: &Joints) -> Option<usize> {
-    chain.joints.iter().zip(q).position(|(j, &v)| !j.range.contains(v))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{DhChain, IRB120};
+    use crate::robot::ik::first_out_of_range;
+    use crate::robot::Robot;
     use proptest::prelude::*;
+    use std::f64::consts::TAU;
+    use std::sync::OnceLock;
 
     const TOOL: f64 = 0.15;
+
+    /// The chain of the spherical-wrist arm this family was written for.
+    fn irb120() -> &'static DhChain {
+        static CHAIN: OnceLock<DhChain> = OnceLock::new();
+        CHAIN.get_or_init(|| Robot::builtin("irb120", TOOL).expect("built in").chain)
+    }
+
+    fn opw() -> &'static Opw {
+        static OPW: OnceLock<Opw> = OnceLock::new();
+        OPW.get_or_init(|| Opw::of(irb120()).expect("an OPW arm"))
+    }
+
+    fn solve_needle(chain: &DhChain, tool: f64, tip: &Point3<f64>, axis: &Vector3<f64>, q6: f64) -> Branches {
+        Opw::of(chain).expect("an OPW arm").needle(chain, tool, tip, axis, q6).all_branches()
+    }
+
+    fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+        Opw::of(chain).expect("an OPW arm").pose(chain, flange)
+    }
 
     fn needle(chain: &DhChain, q: &Joints) -> (Point3<f64>, Vector3<f64>) {
         let f = chain.forward(q);
@@ -273,11 +298,11 @@ mod tests {
     }
 
     fn check_round_trip(q: &Joints) -> Result<(), TestCaseError> {
-        let (tip, axis) = needle(&IRB120, q);
-        let branches = solve_needle(&IRB120, TOOL, &tip, &axis, q[5]);
+        let (tip, axis) = needle(irb120(), q);
+        let branches = solve_needle(irb120(), TOOL, &tip, &axis, q[5]);
         let mut found = false;
         for b in branches.iter().flatten() {
-            let (t, a) = needle(&IRB120, b);
+            let (t, a) = needle(irb120(), b);
             prop_assert!((t - tip).norm() <= 1e-9, "tip error {:e}", (t - tip).norm());
             prop_assert!((a - axis).norm() <= 1e-9, "axis error {:e}", (a - axis).norm());
             prop_assert_eq!(b[5], q[5]);
@@ -288,7 +313,7 @@ mod tests {
     }
 
     fn joint_strategy() -> impl Strategy<Value = Joints> {
-        let r = |i: usize| IRB120.joints[i].range.min..IRB120.joints[i].range.max;
+        let r = |i: usize| irb120().joints[i].range.min..irb120().joints[i].range.max;
         (r(0), r(1), r(2), r(3), r(4), r(5)).prop_map(|(a, b, c, d, e, f)| [a, b, c, d, e, f])
     }
 
@@ -305,10 +330,10 @@ mod tests {
         #[test]
         fn pose_branches_round_trip_and_contain_the_original(q in joint_strategy()) {
             prop_assume!(q[4].abs() > 1e-3);
-            let flange = IRB120.flange(&q);
+            let flange = irb120().flange(&q);
             let mut found = false;
-            for b in solve_pose(&IRB120, &flange).iter().flatten() {
-                let f = IRB120.flange(b);
+            for b in solve_pose(irb120(), &flange).iter().flatten() {
+                let f = irb120().flange(b);
                 prop_assert!((f.translation.vector - flange.translation.vector).norm() <= 1e-9);
                 prop_assert!(f.rotation.angle_to(&flange.rotation) <= 1e-9);
                 found |= (0..JOINTS).all(|i| same_angle(b[i], q[i]));
@@ -320,8 +345,8 @@ mod tests {
     #[test]
     fn all_eight_branches_are_distinct_for_a_generic_target() {
         let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
-        let (tip, axis) = needle(&IRB120, &q);
-        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0);
+        let (tip, axis) = needle(irb120(), &q);
+        let b = solve_needle(irb120(), TOOL, &tip, &axis, 0.0);
         let poses: Vec<Joints> = b.iter().flatten().copied().collect();
         assert_eq!(poses.len(), 8);
         for i in 0..8 {
@@ -337,22 +362,22 @@ mod tests {
     #[test]
     fn branches_solved_one_at_a_time_in_any_order_are_the_same_poses() {
         let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
-        let (tip, axis) = needle(&IRB120, &q);
-        let all = solve_needle(&IRB120, TOOL, &tip, &axis, 0.1);
-        let mut solver = NeedleSolver::new(&IRB120, TOOL, &tip, &axis, 0.1);
+        let (tip, axis) = needle(irb120(), &q);
+        let all = solve_needle(irb120(), TOOL, &tip, &axis, 0.1);
+        let mut solver = opw().needle(irb120(), TOOL, &tip, &axis, 0.1);
         for branch in [5, 1, 7, 0, 4, 2, 6, 3, 5] {
             assert_eq!(solver.branch(branch), all[branch], "branch {branch}");
         }
         assert_eq!(solver.branch(BRANCHES), None);
-        let mut bad = NeedleSolver::new(&IRB120, TOOL, &tip, &Vector3::zeros(), 0.0);
+        let mut bad = opw().needle(irb120(), TOOL, &tip, &Vector3::zeros(), 0.0);
         assert!((0..BRANCHES).all(|b| bad.branch(b).is_none()));
     }
 
     #[test]
     fn home_is_branch_zero() {
-        let (tip, axis) = needle(&IRB120, &crate::robot::HOME);
-        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0)[0].unwrap();
-        for (x, y) in b.iter().zip(crate::robot::HOME) {
+        let (tip, axis) = needle(irb120(), &Robot::default().home);
+        let b = solve_needle(irb120(), TOOL, &tip, &axis, 0.0)[0].unwrap();
+        for (x, y) in b.iter().zip(Robot::default().home) {
             assert!((x - y).abs() < 1e-12, "{b:?}");
         }
     }
@@ -362,35 +387,35 @@ mod tests {
         // Needle straight down with the wrist centre right above the base.
         let tip = Point3::new(0.0, 0.0, 0.4);
         let axis = -Vector3::z();
-        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.0);
+        let b = solve_needle(irb120(), TOOL, &tip, &axis, 0.0);
         assert_eq!(b.iter().flatten().count(), 8);
         for q in b.iter().flatten() {
             assert!(q.iter().all(|v| v.is_finite()));
-            let (t, a) = needle(&IRB120, q);
+            let (t, a) = needle(irb120(), q);
             assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9, "{q:?}");
         }
         assert_eq!(b[0].unwrap()[0], 0.0);
-        assert_eq!(b, solve_needle(&IRB120, TOOL, &tip, &axis, 0.0));
+        assert_eq!(b, solve_needle(irb120(), TOOL, &tip, &axis, 0.0));
     }
 
     #[test]
     fn straight_wrist_is_deterministic_and_exact() {
         let q = [0.2, 0.1, -0.3, 0.9, 0.0, 0.4];
-        let (tip, axis) = needle(&IRB120, &q);
-        let b = solve_needle(&IRB120, TOOL, &tip, &axis, 0.4);
+        let (tip, axis) = needle(irb120(), &q);
+        let b = solve_needle(irb120(), TOOL, &tip, &axis, 0.4);
         // Only the original arm solution (branch 0) sees the wrist straight; both its wrist
         // branches then coincide with q4 set to 0.
         assert_eq!(b[0].unwrap()[3], 0.0);
         assert_eq!(b[0].unwrap()[..4], b[WRIST_FLIP].unwrap()[..4]);
         for p in b.iter().flatten() {
             assert!(p.iter().all(|v| v.is_finite()));
-            let (t, a) = needle(&IRB120, p);
+            let (t, a) = needle(irb120(), p);
             assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9);
         }
         // The full pose keeps the roll: q4 + q6 carries it when q5 = 0.
-        let flange = IRB120.flange(&q);
-        for p in solve_pose(&IRB120, &flange).iter().flatten() {
-            let f = IRB120.flange(p);
+        let flange = irb120().flange(&q);
+        for p in solve_pose(irb120(), &flange).iter().flatten() {
+            let f = irb120().flange(p);
             assert!(f.rotation.angle_to(&flange.rotation) < 1e-9);
             assert!((f.translation.vector - flange.translation.vector).norm() < 1e-9);
         }
@@ -399,26 +424,26 @@ mod tests {
     #[test]
     fn out_of_reach_and_bad_axes_give_no_pose() {
         let far = Point3::new(1.0, 0.0, 0.3);
-        assert!(solve_needle(&IRB120, TOOL, &far, &Vector3::x(), 0.0).iter().all(Option::is_none));
+        assert!(solve_needle(irb120(), TOOL, &far, &Vector3::x(), 0.0).iter().all(Option::is_none));
         let tip = Point3::new(0.3, 0.0, 0.3);
-        assert!(solve_needle(&IRB120, TOOL, &tip, &Vector3::zeros(), 0.0).iter().all(Option::is_none));
+        assert!(solve_needle(irb120(), TOOL, &tip, &Vector3::zeros(), 0.0).iter().all(Option::is_none));
         let nan = Vector3::new(f64::NAN, 0.0, 1.0);
-        assert!(solve_needle(&IRB120, TOOL, &tip, &nan, 0.0).iter().all(Option::is_none));
+        assert!(solve_needle(irb120(), TOOL, &tip, &nan, 0.0).iter().all(Option::is_none));
         // Wrist centre at the shoulder: closer than the arm folds.
         let shoulder = Point3::new(0.0, 0.0, 0.290 + TOOL + 0.072);
-        assert!(solve_needle(&IRB120, TOOL, &shoulder, &Vector3::z(), 0.0).iter().all(Option::is_none));
+        assert!(solve_needle(irb120(), TOOL, &shoulder, &Vector3::z(), 0.0).iter().all(Option::is_none));
     }
 
     #[test]
     fn q6_takes_the_in_range_equivalent_of_the_preference() {
         let q = [0.3, 0.2, -0.4, 0.5, 0.7, 0.1];
-        let (tip, axis) = needle(&IRB120, &q);
-        let limit = IRB120.joints[5].range.max;
-        let b = solve_needle(&IRB120, TOOL, &tip, &axis, limit + 0.5)[0].unwrap();
+        let (tip, axis) = needle(irb120(), &q);
+        let limit = irb120().joints[5].range.max;
+        let b = solve_needle(irb120(), TOOL, &tip, &axis, limit + 0.5)[0].unwrap();
         assert!((b[5] - (limit + 0.5 - TAU)).abs() < 1e-12);
-        assert_eq!(first_out_of_range(&IRB120, &b), None);
+        assert_eq!(first_out_of_range(irb120(), &b), None);
         let mut out = b;
         out[2] = 1.5;
-        assert_eq!(first_out_of_range(&IRB120, &out), Some(2));
+        assert_eq!(first_out_of_range(irb120(), &out), Some(2));
     }
 }

@@ -1,4 +1,5 @@
-//! One run's results folder while the run goes on. Each finished row is appended to the journal
+//! One run's results folder while the run goes on, and the writing of a run's files into a
+//! folder. Each finished row is appended to the journal
 //! (`metrics.jsonl`, `metrics.csv`: constant cost per object, in finish order); the whole-run
 //! files (`metrics.json` with `complete: false`, `report.md`, the plots) are rewritten at the
 //! start, then at most every [`SNAPSHOT_INTERVAL`] (longer when a rewrite itself is slow, so that
@@ -13,9 +14,17 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 
-use super::journal::Journal;
-use super::{remove_stale_temporaries, write_all, write_formats, FolderLock, Format};
+mod journal;
+mod lock;
+
+use std::fs;
+
+use journal::Journal;
+pub(crate) use lock::FolderLock;
+
+use crate::files::{io_failure, write_replacing};
 use crate::record::{Row, RunRecord};
+use crate::report::Format;
 
 /// Shortest time between two rewrites of the whole-run files during a run.
 pub(crate) const SNAPSHOT_INTERVAL: Duration = Duration::from_secs(5);
@@ -87,6 +96,38 @@ impl RunOutput {
     /// The results folder.
     pub(crate) fn dir(&self) -> &Path {
         self.lock.dir()
+    }
+}
+
+/// Writes every format into `out_dir` (created if missing), each replaced whole.
+pub(crate) fn write_all(run: &RunRecord, out_dir: &Path) -> anyhow::Result<()> {
+    write_formats(run, out_dir, &Format::ALL)
+}
+
+/// Writes `formats` of `run` into `out_dir` (created if missing), each replaced whole, in order.
+pub(crate) fn write_formats(run: &RunRecord, out_dir: &Path, formats: &[Format]) -> anyhow::Result<()> {
+    fs::create_dir_all(out_dir).map_err(|e| io_failure("create the results directory", out_dir, e))?;
+    for format in formats {
+        let path = out_dir.join(format.file_name());
+        let bytes = format
+            .exporter()
+            .serialize(run)
+            .map_err(|e| e.context(format!("cannot format {}", path.display())))?;
+        write_replacing(&path, &bytes)?;
+    }
+    Ok(())
+}
+
+/// Removes the temporaries of killed writers (`.metrics.json.tmp-PID`) from `dir`; call it only
+/// while holding the folder's [`FolderLock`], when no other writer can own one.
+pub(crate) fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_ours = Format::ALL.iter().any(|f| name.starts_with(&format!(".{}.tmp-", f.file_name())));
+        if is_ours {
+            let _ = fs::remove_file(entry.path());
+        }
     }
 }
 

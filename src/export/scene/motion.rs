@@ -1,5 +1,5 @@
 //! The robot of a scene and its motion: the DH chain as joint and link nodes with the collision
-//! capsules as geometry, the turntable as a node the object hangs on, and one glTF animation keyed
+//! capsules as geometry, the positioner as nodes the object hangs on, and one glTF animation keyed
 //! from the sampled motion (`motion.csv`) at its `time_s`, so a viewer replays what was measured.
 //! Between two keys the motion is linear in joint space, and a LINEAR rotation channel about one
 //! fixed axis is linear in the angle as long as a step turns less than 180° (slerp takes the short
@@ -12,20 +12,21 @@ use nalgebra::{Point3, UnitQuaternion, Vector3};
 use super::glb::{node, GlbWriter, Part};
 use super::shapes::capsule;
 use super::{colours, quaternion, to_f32, ObjectScene, SceneMotion, NEEDLE_DRAWN_RADIUS};
+use crate::robot::cell::{tilt_axis, Positioner};
 use crate::robot::dh::JOINTS;
 use crate::robot::track::MotionSample;
 
 /// Largest turn of any axis between two animation keys, radians.
 const MAX_KEY_STEP: f64 = std::f64::consts::FRAC_PI_2;
 
-/// Half height of the drawn turntable axis, metres.
+/// Half length of the drawn positioner axes, metres.
 const TABLE_AXIS_HALF: f64 = 0.12;
 
-/// One animation key: seconds, the six arm joints and the table angle (radians).
+/// One animation key: seconds, the six arm joints and the positioner's two angles (radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Key {
     pub(super) time: f64,
-    pub(super) angles: [f64; JOINTS + 1],
+    pub(super) angles: [f64; JOINTS + 2],
 }
 
 /// The animation keys of the sampled motion: its key samples (the ends of every move and every
@@ -37,14 +38,15 @@ pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
     let mut keys: Vec<Key> = Vec::new();
     for sample in samples.iter().filter(|s| s.key) {
         let pose = sample.pose;
-        let mut angles = [pose.table; JOINTS + 1];
+        let mut angles = [0.0; JOINTS + 2];
         angles[..JOINTS].copy_from_slice(&pose.q);
+        angles[JOINTS..].copy_from_slice(&pose.positioner);
         let next = Key { time: sample.time_s, angles };
         let Some(last) = keys.last().copied() else {
             keys.push(next);
             continue;
         };
-        let turn = (0..=JOINTS).map(|j| (next.angles[j] - last.angles[j]).abs()).fold(0.0, f64::max);
+        let turn = (0..JOINTS + 2).map(|j| (next.angles[j] - last.angles[j]).abs()).fold(0.0, f64::max);
         let steps = (turn / MAX_KEY_STEP).ceil().max(1.0) as usize;
         for s in 1..=steps {
             let f = s as f64 / steps as f64;
@@ -64,7 +66,7 @@ fn rz(angle: f64) -> [f32; 4] {
     quaternion(&UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle))
 }
 
-/// Adds the arm under `frame`, hangs `object` on the turntable (or straight under `frame`), and
+/// Adds the arm under `frame`, hangs `object` on the positioner (or straight under `frame`), and
 /// adds the animation.
 pub(super) fn add_robot_and_animation(
     gltf: &mut GlbWriter,
@@ -77,7 +79,7 @@ pub(super) fn add_robot_and_animation(
     let keys = motion_keys(&motion.tracking.samples);
     let start = keys.first().map_or_else(
         || {
-            let mut angles = [0.0; JOINTS + 1];
+            let mut angles = [0.0; JOINTS + 2];
             angles[..JOINTS].copy_from_slice(&robot.home);
             angles
         },
@@ -101,7 +103,7 @@ pub(super) fn add_robot_and_animation(
         }
     };
 
-    let base = gltf.node(node("irb120", None, None, None));
+    let base = gltf.node(node(&robot.id, None, None, None));
     gltf.adopt(frame, base);
     add_capsules(gltf, base, 0);
     let mut parent = base;
@@ -131,25 +133,46 @@ pub(super) fn add_robot_and_animation(
     let needle = gltf.node(node("needle", Some(mesh), None, None));
     gltf.adopt(parent, needle);
 
-    // The table turns the object about the vertical through `centre`: T(c)·Rz(table)·T(−c).
-    let table = motion.table_centre.map(|centre| {
-        let table = gltf.node(node("turntable", None, Some(to_f32(&centre)), Some(rz(start[JOINTS]))));
-        let on_table =
-            gltf.node(node("on_turntable", None, Some(to_f32(&Point3::from(-centre.coords))), None));
-        gltf.adopt(frame, table);
-        gltf.adopt(table, on_table);
-        gltf.adopt(on_table, object);
+    // The positioner turns the object about its centre c: T(c)·Rz(q7)·T(−c) on a turntable,
+    // T(c)·R_tilt(q7)·Rz(q8)·T(−c) on a tilt-and-turn positioner (the object's nodes are in the
+    // robot frame with the positioner at zero).
+    let axes = motion.positioner.map(|(positioner, centre)| {
+        let (first, second) = match positioner {
+            Positioner::TiltTurn { .. } => {
+                let tilt = tilt_axis(&centre);
+                let rotation = UnitQuaternion::from_axis_angle(&tilt, start[JOINTS]);
+                let tilt_node = gltf.node(node(
+                    "positioner_tilt",
+                    None,
+                    Some(to_f32(&centre)),
+                    Some(quaternion(&rotation)),
+                ));
+                let turn_node = gltf.node(node("positioner_turn", None, None, Some(rz(start[JOINTS + 1]))));
+                gltf.adopt(tilt_node, turn_node);
+                ((tilt_node, tilt), Some(turn_node))
+            }
+            _ => {
+                let table =
+                    gltf.node(node("turntable", None, Some(to_f32(&centre)), Some(rz(start[JOINTS]))));
+                ((table, Vector3::z_axis()), None)
+            }
+        };
+        let carrier = second.unwrap_or(first.0);
+        let on = gltf.node(node("on_positioner", None, Some(to_f32(&Point3::from(-centre.coords))), None));
+        gltf.adopt(frame, first.0);
+        gltf.adopt(carrier, on);
+        gltf.adopt(on, object);
         let axis = gltf.positions(&[[0.0, 0.0, -TABLE_AXIS_HALF as f32], [0.0, 0.0, TABLE_AXIS_HALF as f32]]);
-        let material = gltf.material("turntable_axis", colours::INSIDE_LOOPS);
+        let material = gltf.material("positioner_axis", colours::INSIDE_LOOPS);
         let mesh = gltf.mesh(
-            "turntable_axis",
+            "positioner_axis",
             vec![Part { positions: axis, indices: None, material, mode: Mode::Lines }],
         );
-        let axis_node = gltf.node(node("turntable_axis", Some(mesh), None, None));
-        gltf.adopt(table, axis_node);
-        table
+        let axis_node = gltf.node(node("positioner_axis", Some(mesh), None, None));
+        gltf.adopt(carrier, axis_node);
+        (first, second)
     });
-    if table.is_none() {
+    if axes.is_none() {
         gltf.adopt(frame, object);
     }
 
@@ -167,9 +190,16 @@ pub(super) fn add_robot_and_animation(
             let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[j] + dh.offset)).collect();
             gltf.rotation_channel(&mut animation, *joint, times, &rotations);
         }
-        if let Some(table) = table {
-            let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[JOINTS])).collect();
-            gltf.rotation_channel(&mut animation, table, times, &rotations);
+        if let Some(((first, axis), second)) = axes {
+            let rotations: Vec<[f32; 4]> = keys
+                .iter()
+                .map(|k| quaternion(&UnitQuaternion::from_axis_angle(&axis, k.angles[JOINTS])))
+                .collect();
+            gltf.rotation_channel(&mut animation, first, times, &rotations);
+            if let Some(turn) = second {
+                let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[JOINTS + 1])).collect();
+                gltf.rotation_channel(&mut animation, turn, times, &rotations);
+            }
         }
         gltf.animation(animation);
     }
@@ -186,7 +216,7 @@ mod tests {
             time_s,
             kind: "transit",
             segment: 0,
-            pose: Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], table },
+            pose: Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], positioner: [table, 0.0] },
             tip: nalgebra::Point3::origin(),
             axis: Vector3::z(),
             key,
@@ -211,7 +241,7 @@ mod tests {
         assert_eq!(keys[3].angles[JOINTS], -1.0);
         for pair in keys.windows(2) {
             let turn =
-                (0..=JOINTS).map(|j| (pair[1].angles[j] - pair[0].angles[j]).abs()).fold(0.0, f64::max);
+                (0..JOINTS + 2).map(|j| (pair[1].angles[j] - pair[0].angles[j]).abs()).fold(0.0, f64::max);
             assert!(turn <= MAX_KEY_STEP);
         }
     }

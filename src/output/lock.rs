@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 
-use super::io_failure;
+use crate::files::io_failure;
 use crate::record::now_utc;
 
 /// The lock file's name inside the results folder.
@@ -30,7 +30,7 @@ impl FolderLock {
     pub(crate) fn acquire(dir: &Path) -> Result<Self> {
         fs::create_dir_all(dir).map_err(|e| io_failure("create the results directory", dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let mut file = super::open_output(
+        let mut file = crate::files::open_output(
             OpenOptions::new().read(true).write(true).create(true).truncate(false),
             &path,
         )?;

@@ -11,8 +11,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use serde_json::Value;
 
-use super::{csv, io_failure, jsonl, Format};
+use crate::files::io_failure;
 use crate::record::Row;
+use crate::report::{csv, jsonl, Format};
 
 /// The two appended files of one run.
 pub(crate) struct Journal {
@@ -30,7 +31,7 @@ struct Appended {
 
 impl Appended {
     fn create(path: PathBuf) -> Result<Self> {
-        let file = super::open_output(OpenOptions::new().create(true).append(true), &path)?;
+        let file = crate::files::open_output(OpenOptions::new().create(true).append(true), &path)?;
         file.set_len(0).map_err(|e| io_failure("create", &path, e))?;
         Ok(Self { path, file, len: 0 })
     }

@@ -16,14 +16,12 @@ use crate::cut::CutResult;
 use crate::mesh::PreparedMesh;
 use crate::path::{build_path, PathOptions, ToolPose};
 use crate::plane::Plane;
+use crate::robot::cell::Positioner;
 use crate::robot::{Collider, FeasibilityOptions, Robot};
 use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
 
 /// A cut target: tip position and needle direction (unit, into the material).
 pub type NeedleTarget = (Point3<f64>, Vector3<f64>);
-
-/// Radius of the robot's base housing about the waist axis, metres (the base capsule).
-pub const BASE_RADIUS: f64 = 0.10;
 
 /// The object as the search sees it: its solid in the canonical frame (centroid at the origin,
 /// scaled, file axes) and the two numbers the constraints need.
@@ -37,6 +35,19 @@ pub struct SearchObject {
     pub radius: f64,
     /// Lowest canonical z of a vertex, metres (yaw turns about z, so it holds for every yaw).
     pub min_z: f64,
+}
+
+impl SearchObject {
+    /// The lowest centroid height that keeps the object above the floor however `positioner`
+    /// holds it, metres: its lowest point's depth below the centroid, or, on a positioner that
+    /// tilts it, its bounding ball's radius.
+    pub fn floor_height(&self, positioner: &Positioner) -> f64 {
+        if positioner.tilts() {
+            self.radius
+        } else {
+            -self.min_z
+        }
+    }
 }
 
 impl SearchObject {
@@ -72,7 +83,7 @@ pub fn canonical_targets(
     let home = ToolPose { tip: Point3::origin(), axis: None };
     let options = PathOptions { spacing, ..PathOptions::default() };
     let path = build_path(&base.canonical_loops(&cut.loops), normal, &home, &options);
-    super::cell::cut_targets(&path).into_iter().map(|t| (t.position, t.direction)).collect()
+    path.cut_targets().into_iter().map(|t| (t.position, t.direction)).collect()
 }
 
 /// Settings of the search. The lattice is `step` in x, y, z (z counted up from the lowest centre
@@ -153,8 +164,8 @@ const MAX_ROUNDS: usize = 64;
 /// Neighbourhood points evaluated between two checks of whether a candidate already lost.
 const HOOD_CHUNK: usize = 16;
 
-/// Searches centre and yaw (centre only with `table_angles`: the table turns the object, so a
-/// target counts when it is feasible at some table angle) for the placement that lets the most
+/// Searches centre and yaw (centre only on a `positioner` that turns the object, where a
+/// target counts when it is feasible at some positioner setting) for the placement that lets the most
 /// cut targets be cut:
 ///
 /// 1. every lattice point of the coarse grid (`coarse` steps apart, on the rays ahead and to the
@@ -167,7 +178,7 @@ const HOOD_CHUNK: usize = 16;
 ///    and the winner has the highest worst share over its neighbourhood (the lattice points at
 ///    0 and ±`robust_steps` in each coordinate; a neighbour below the floor rests on it, one that
 ///    breaks another constraint is left out), then the lowest `cost`, then the higher share, then the
-///    smaller yaw and the centre nearer [`DEFAULT_OBJECT_CENTRE`].
+///    smaller yaw and the centre nearer the arm's default object centre.
 ///
 /// Deterministic: every count is a pure function of its placement and ties are broken by total
 /// orders. `None` when no lattice placement meets the constraints.
@@ -176,10 +187,10 @@ pub fn search_placement(
     object: &SearchObject,
     targets: &[NeedleTarget],
     opts: &PlacementOptions,
-    table_angles: Option<&[f64]>,
+    positioner: &Positioner,
     cost: Option<&dyn Fn(&Placement) -> f64>,
 ) -> Option<PlacementChoice> {
-    rank_placements(robot, object, targets, opts, table_angles, cost).into_iter().next()
+    rank_placements(robot, object, targets, opts, positioner, cost).into_iter().next()
 }
 
 /// The placements [`search_placement`] chooses between: its choice first, then every candidate
@@ -190,7 +201,7 @@ pub fn rank_placements(
     object: &SearchObject,
     targets: &[NeedleTarget],
     opts: &PlacementOptions,
-    table_angles: Option<&[f64]>,
+    positioner: &Positioner,
     cost: Option<&dyn Fn(&Placement) -> f64>,
 ) -> Vec<PlacementChoice> {
     let eval = Evaluator {
@@ -198,12 +209,13 @@ pub fn rank_placements(
         object,
         targets,
         opts,
-        angles: table_angles.map_or(vec![0.0], <[f64]>::to_vec),
-        turntable: table_angles.is_some(),
+        positioner: *positioner,
+        angles: positioner.settings(),
+        turntable: positioner.turns(),
         exact: false,
         cone: cone_rings(opts.feasibility.max_tilt),
         yaw_divisions: ((TAU / opts.yaw_step).round() as i32).max(1),
-        z_floor: -object.min_z,
+        z_floor: object.floor_height(positioner),
     };
     let count = |k: Key, subset: &[usize]| eval.count(k, subset);
     let mut ranked = search_with(&eval, &count, targets.len(), cost);
@@ -341,14 +353,14 @@ fn search_with(
 }
 
 /// Feasible targets at `placement` (its scale and centroid must be `object.base`'s); with
-/// `table_angles` a target counts when it is feasible at some table angle added to the yaw.
+/// a positioner a target counts when it is feasible at some setting of it.
 pub fn feasible_count(
     robot: &Robot,
     object: &SearchObject,
     targets: &[NeedleTarget],
     placement: &Placement,
     feasibility: &FeasibilityOptions,
-    table_angles: Option<&[f64]>,
+    positioner: &Positioner,
 ) -> usize {
     let opts = PlacementOptions { feasibility: *feasibility, ..PlacementOptions::default() };
     let eval = Evaluator {
@@ -356,8 +368,9 @@ pub fn feasible_count(
         object,
         targets,
         opts: &opts,
-        angles: table_angles.map_or(vec![0.0], <[f64]>::to_vec),
-        turntable: table_angles.is_some(),
+        positioner: *positioner,
+        angles: positioner.settings(),
+        turntable: positioner.turns(),
         exact: true,
         cone: cone_rings(opts.feasibility.max_tilt),
         yaw_divisions: 1,
@@ -373,7 +386,8 @@ mod tests {
     use crate::cut::{cut_mesh, DEFAULT_ON_PLANE_EPSILON};
     use crate::path::DEFAULT_SPACING;
     use crate::plane::{find_halving_plane, PlaneMethod};
-    use crate::robot::{max_tip_reach, DEFAULT_OBJECT_CENTRE, SHOULDER};
+    use crate::robot::cell::{TILT_TURN, TURNTABLE};
+
     use std::time::Instant;
 
     /// A shipped object at 0.15 m with the targets of its volume-halving cut.
@@ -383,7 +397,7 @@ mod tests {
         let prepared = crate::mesh::load(&path).expect("shipped objects load");
         let search = find_halving_plane(&prepared.mesh, &prepared.mass, PlaneMethod::Exact, 1);
         let cut = cut_mesh(&prepared, &search.plane, DEFAULT_ON_PLANE_EPSILON).expect("cuts");
-        let base = Placement::new(&prepared, 0.15, Point3::from(DEFAULT_OBJECT_CENTRE));
+        let base = Placement::new(&prepared, 0.15, Robot::default().object_centre);
         let targets = canonical_targets(&base, &cut, &search.plane.normal, DEFAULT_SPACING);
         (SearchObject::from_prepared(&prepared, base, &search.plane).expect("solid"), targets)
     }
@@ -395,18 +409,18 @@ mod tests {
     #[ignore = "measurement: prints the chosen shares of the shipped objects in three modes"]
     fn shares_of_the_shipped_objects() {
         let robot = Robot::default();
-        let table: Vec<f64> = (-12..12).map(|k| (k as f64 * 15.0).to_radians()).collect();
-        let modes: [(&str, PlacementOptions, Option<&[f64]>); 3] = [
-            ("auto", PlacementOptions::default(), None),
+        let modes: [(&str, PlacementOptions, Positioner); 4] = [
+            ("auto", PlacementOptions::default(), Positioner::None),
             (
                 "tilt20",
                 PlacementOptions {
                     feasibility: FeasibilityOptions { max_tilt: 20f64.to_radians(), ..Default::default() },
                     ..Default::default()
                 },
-                None,
+                Positioner::None,
             ),
-            ("turntable", PlacementOptions::default(), Some(&table)),
+            ("turntable", PlacementOptions::default(), TURNTABLE),
+            ("tilt-turn", PlacementOptions::default(), TILT_TURN),
         ];
         // `PLACEMENT_OBJECTS=bunny,teapot` measures a few only.
         let only = std::env::var("PLACEMENT_OBJECTS").unwrap_or_default();
@@ -420,9 +434,16 @@ mod tests {
             for (name, (object, targets)) in &objects {
                 let started = Instant::now();
                 let choice =
-                    search_placement(&robot, object, targets, opts, *angles, None).expect("placeable");
+                    search_placement(&robot, object, targets, opts, angles, None).expect("placeable");
                 let ms = started.elapsed().as_secs_f64() * 1e3;
-                let fixed = feasible_count(&robot, object, targets, &object.base, &opts.feasibility, None);
+                let fixed = feasible_count(
+                    &robot,
+                    object,
+                    targets,
+                    &object.base,
+                    &opts.feasibility,
+                    &Positioner::None,
+                );
                 println!(
                     "{mode:9} {name:20} n={:4} share {:5.1} % worst {:5.1} % best {:5.1} % (default {:5.1} %) \
                      at ({:.3}, {:.3}, {:.3}) yaw {:5.1}° | {} full + {} coarse evaluations, {ms:.0} ms",
@@ -448,17 +469,12 @@ mod tests {
         }
     }
 
-    /// Every 15° of a full turn.
-    fn table() -> Vec<f64> {
-        (-12..12).map(|k| (k as f64 * 15.0).to_radians()).collect()
-    }
-
     fn assert_admissible(robot: &Robot, object: &SearchObject, choice: &PlacementChoice) {
         let c = choice.placement.centre;
-        let reach = max_tip_reach(robot.tool_length);
-        assert!((c - SHOULDER).norm() + object.radius <= reach + 1e-12, "out of reach: {c}");
+        let reach = robot.max_tip_reach();
+        assert!((c - robot.shoulder()).norm() + object.radius <= reach + 1e-12, "out of reach: {c}");
         assert!(c.z + object.min_z >= -1e-12, "below the floor: {c}");
-        assert!(c.x.hypot(c.y) >= object.radius + BASE_RADIUS - 1e-12, "inside the base: {c}");
+        assert!(c.x.hypot(c.y) >= object.radius + robot.base_radius - 1e-12, "inside the base: {c}");
         assert_eq!(choice.placement.scale, object.base.scale);
         assert!(choice.share_pct >= 0.0 && choice.share_pct <= 100.0);
         assert!(choice.worst_pct <= choice.share_pct + 1e-9, "{choice:?}");
@@ -469,12 +485,21 @@ mod tests {
         let robot = Robot::default();
         let (object, targets) = shipped("cube");
         let opts = PlacementOptions::default();
-        let choice = search_placement(&robot, &object, &targets, &opts, None, None).expect("placeable");
+        let choice =
+            search_placement(&robot, &object, &targets, &opts, &Positioner::None, None).expect("placeable");
         assert_admissible(&robot, &object, &choice);
-        let at_default = feasible_count(&robot, &object, &targets, &object.base, &opts.feasibility, None);
+        let at_default =
+            feasible_count(&robot, &object, &targets, &object.base, &opts.feasibility, &Positioner::None);
         assert!(choice.feasible > at_default, "{choice:?} vs {at_default}");
         // The reported count is the exact one at the reported placement.
-        let exact = feasible_count(&robot, &object, &targets, &choice.placement, &opts.feasibility, None);
+        let exact = feasible_count(
+            &robot,
+            &object,
+            &targets,
+            &choice.placement,
+            &opts.feasibility,
+            &Positioner::None,
+        );
         assert_eq!(choice.feasible, exact);
         assert!(choice.candidates_evaluated > 0 && choice.coarse_evaluated > 0);
     }
@@ -484,12 +509,13 @@ mod tests {
         let robot = Robot::default();
         let (object, targets) = shipped("cube");
         let opts = PlacementOptions::default();
-        let once = search_placement(&robot, &object, &targets, &opts, None, None);
-        let twice = search_placement(&robot, &object, &targets, &opts, None, None);
+        let once = search_placement(&robot, &object, &targets, &opts, &Positioner::None, None);
+        let twice = search_placement(&robot, &object, &targets, &opts, &Positioner::None, None);
         assert_eq!(once, twice);
         // Nor does the thread count change it.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
-        let single = pool.install(|| search_placement(&robot, &object, &targets, &opts, None, None));
+        let single =
+            pool.install(|| search_placement(&robot, &object, &targets, &opts, &Positioner::None, None));
         assert_eq!(once, single);
     }
 
@@ -503,7 +529,8 @@ mod tests {
             object: &object,
             targets: &targets,
             opts: &opts,
-            angles: vec![0.0],
+            positioner: Positioner::None,
+            angles: vec![[0.0, 0.0]],
             turntable: false,
             exact: false,
             cone: Vec::new(),
@@ -547,20 +574,31 @@ mod tests {
         let robot = Robot::default();
         let (object, targets) = shipped("cube");
         let opts = PlacementOptions::default();
-        let angles = table();
-        let choice =
-            search_placement(&robot, &object, &targets, &opts, Some(&angles), None).expect("placeable");
+        let choice = search_placement(&robot, &object, &targets, &opts, &TURNTABLE, None).expect("placeable");
         assert_admissible(&robot, &object, &choice);
         assert_eq!(choice.placement.yaw, 0.0);
-        let best_fixed = angles
+        let best_fixed = TURNTABLE
+            .settings()
             .iter()
-            .map(|&a| {
-                let fixed = choice.placement.moved(choice.placement.centre, a);
-                feasible_count(&robot, &object, &targets, &fixed, &opts.feasibility, None)
+            .map(|a| {
+                let fixed = choice.placement.moved(choice.placement.centre, a[0]);
+                feasible_count(&robot, &object, &targets, &fixed, &opts.feasibility, &Positioner::None)
             })
             .max()
             .expect("angles");
         assert!(choice.feasible >= best_fixed, "{choice:?} vs {best_fixed}");
+    }
+
+    #[test]
+    fn tilting_only_adds_targets_and_keeps_the_tilted_object_above_the_floor() {
+        let robot = Robot::default();
+        let (object, targets) = shipped("torus_r3");
+        let opts = PlacementOptions::default();
+        let choice = search_placement(&robot, &object, &targets, &opts, &TILT_TURN, None).expect("placeable");
+        assert!(choice.placement.centre.z >= object.radius - 1e-12, "{choice:?}");
+        let turned =
+            feasible_count(&robot, &object, &targets, &choice.placement, &opts.feasibility, &TURNTABLE);
+        assert!(choice.feasible >= turned, "{choice:?} vs {turned} on the turntable");
     }
 
     #[test]
@@ -569,8 +607,8 @@ mod tests {
         let (object, targets) = shipped("cube");
         let plain = FeasibilityOptions::default();
         let cone = FeasibilityOptions { max_tilt: 20f64.to_radians(), ..plain };
-        let straight = feasible_count(&robot, &object, &targets, &object.base, &plain, None);
-        let tilted = feasible_count(&robot, &object, &targets, &object.base, &cone, None);
+        let straight = feasible_count(&robot, &object, &targets, &object.base, &plain, &Positioner::None);
+        let tilted = feasible_count(&robot, &object, &targets, &object.base, &cone, &Positioner::None);
         assert!(tilted > straight, "{tilted} vs {straight}");
     }
 
@@ -580,7 +618,14 @@ mod tests {
         let (mut object, targets) = shipped("cube");
         object.radius = 1.0;
         assert_eq!(
-            search_placement(&robot, &object, &targets, &PlacementOptions::default(), None, None),
+            search_placement(
+                &robot,
+                &object,
+                &targets,
+                &PlacementOptions::default(),
+                &Positioner::None,
+                None
+            ),
             None
         );
     }

@@ -9,16 +9,68 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use super::stem::export_stem;
-use super::write_replacing;
+mod scene;
+pub(crate) mod stem;
+
+use scene::{export_scene, ObjectScene, SceneMotion};
+
 use crate::cut::CutResult;
+use crate::files::write_replacing;
 use crate::mesh::obj::write_obj;
 use crate::path::NeedlePath;
 use crate::plane::Plane;
-use crate::robot::Tracking;
+use crate::robot::cell::{Placement, Positioner};
+use crate::robot::{Robot, Tracking};
+use stem::export_stem;
+
+/// What the pipeline made for one object besides its row: what `--export` writes.
+pub(crate) struct Artifacts {
+    /// The halving plane, file coordinates.
+    pub(crate) plane: Plane,
+    /// The two closed halves and the loops, file coordinates.
+    pub(crate) cut: CutResult,
+    /// The robot stage's, when it ran.
+    pub(crate) robot: Option<RobotArtifacts>,
+}
+
+/// The robot stage's part of [`Artifacts`].
+pub(crate) struct RobotArtifacts {
+    /// The arm.
+    pub(crate) arm: std::sync::Arc<Robot>,
+    /// Where the object was placed.
+    pub(crate) placement: Placement,
+    /// What held it.
+    pub(crate) positioner: Positioner,
+    /// The needle path, robot frame with the positioner at zero.
+    pub(crate) path: NeedlePath,
+    /// The executed motion.
+    pub(crate) tracking: Tracking,
+}
+
+/// Writes every per-object file of `object` into `dir`: the halves and loops, and with the robot
+/// stage the path, joints, motion and the scene (in file coordinates without it).
+pub(crate) fn export_object(dir: &Path, object: &str, artifacts: &Artifacts) -> Result<()> {
+    export_cut(dir, object, &artifacts.plane, &artifacts.cut)?;
+    let Some(robot) = &artifacts.robot else {
+        let scene = ObjectScene { object, cut: &artifacts.cut, to_robot: &|p| *p, motion: None };
+        return export_scene(dir, &scene);
+    };
+    export_robot(dir, object, &robot.path, &robot.tracking)?;
+    let motion = SceneMotion {
+        robot: &robot.arm,
+        path: &robot.path,
+        tracking: &robot.tracking,
+        positioner: (robot.positioner != Positioner::None)
+            .then_some((robot.positioner, robot.placement.centre)),
+    };
+    let placement = robot.placement;
+    let scene =
+        ObjectScene { object, cut: &artifacts.cut, to_robot: &|p| placement.apply(p), motion: Some(motion) };
+    export_scene(dir, &scene)
+}
 
 /// Writes `<object>.above.obj`, `<object>.below.obj` and `<object>.loops.csv` into `dir`.
-pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
+fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResult) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the export directory {}", dir.display()))?;
     let n = plane.normal;
@@ -35,7 +87,7 @@ pub(crate) fn export_cut(dir: &Path, object: &str, plane: &Plane, cut: &CutResul
 }
 
 /// Writes `<object>.path.csv`, `<object>.joints.csv` and `<object>.motion.csv` into `dir`.
-pub(crate) fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
+fn export_robot(dir: &Path, object: &str, path: &NeedlePath, tracking: &Tracking) -> Result<()> {
     let stem = export_stem(object);
     write_replacing(&dir.join(format!("{stem}.path.csv")), &path_csv(path)?)?;
     write_replacing(&dir.join(format!("{stem}.joints.csv")), &joints_csv(tracking)?)?;
@@ -70,7 +122,8 @@ struct PathTarget {
 }
 
 /// One waypoint of the executed motion, or one skipped cut target (`joints.csv`): joints in
-/// radians (q7 the turntable, 0 without one), points in metres (robot frame), time in seconds.
+/// radians (q7, q8 the positioner's axes: the turntable's turn, or tilt and turn; 0 without
+/// one), points in metres (robot frame), time in seconds.
 #[derive(Serialize)]
 struct JointsRow {
     index: usize,
@@ -90,6 +143,7 @@ struct JointsRow {
     q5: Option<f64>,
     q6: Option<f64>,
     q7: Option<f64>,
+    q8: Option<f64>,
     target_x: Option<f64>,
     target_y: Option<f64>,
     target_z: Option<f64>,
@@ -101,7 +155,7 @@ struct JointsRow {
 }
 
 /// One sample of the whole executed motion (`motion.csv`): what a controller would be sent.
-/// Joints in radians (q7 the turntable), points in metres (robot frame), time in seconds.
+/// Joints in radians (q7, q8 the positioner), points in metres (robot frame), time in seconds.
 #[derive(Serialize)]
 struct MotionRow {
     time_s: f64,
@@ -114,6 +168,7 @@ struct MotionRow {
     q5: f64,
     q6: f64,
     q7: f64,
+    q8: f64,
     tip_x: f64,
     tip_y: f64,
     tip_z: f64,
@@ -135,7 +190,8 @@ fn motion_csv(tracking: &Tracking) -> Result<Vec<u8>> {
             q4: q[3],
             q5: q[4],
             q6: q[5],
-            q7: s.pose.table,
+            q7: s.pose.positioner[0],
+            q8: s.pose.positioner[1],
             tip_x: s.tip.x,
             tip_y: s.tip.y,
             tip_z: s.tip.z,
@@ -200,7 +256,8 @@ fn joints_csv(tracking: &Tracking) -> Result<Vec<u8>> {
             q4: q(3),
             q5: q(4),
             q6: q(5),
-            q7: r.pose.map(|p| p.table),
+            q7: r.pose.map(|p| p.positioner[0]),
+            q8: r.pose.map(|p| p.positioner[1]),
             target_x: r.goal.map(|(p, _)| p.x),
             target_y: r.goal.map(|(p, _)| p.y),
             target_z: r.goal.map(|(p, _)| p.z),
@@ -237,7 +294,10 @@ mod tests {
         assert_eq!(text.lines().count(), path.targets.len() + 1);
         assert!(text.starts_with("index,kind,x,y,z,dx,dy,dz\n0,home,"), "{text}");
         assert!(text.lines().nth(1).unwrap().ends_with(",,,"));
-        assert_eq!(path.targets.iter().filter(|t| t.kind == TargetKind::Cut).count(), path.cut_targets());
+        assert_eq!(
+            path.targets.iter().filter(|t| t.kind == TargetKind::Cut).count(),
+            path.cut_target_count()
+        );
     }
 
     #[test]

@@ -1,10 +1,10 @@
 //! `<object>.glb`: one glTF 2.0 scene per object, in the robot frame (metres; a root node turns the
 //! robot's z-up into glTF's y-up). It holds the two closed halves with their caps as a primitive
 //! and material of their own (the cut face), the cut loops and the needle path as lines, the
-//! skipped cut targets as points, and the IRB 120 as a node chain that mirrors the DH product
+//! skipped cut targets as points, and the arm as a node chain that mirrors the DH product
 //! `T_i = Rz(q_i + offset_i)·Tz(d_i)·Tx(a_i)·Rx(α_i)`: a *joint* node carries the animated
 //! `Rz(q_i + offset_i)`, a *link* node under it the fixed rest, and the link's collision capsules
-//! hang on its link node. The animation turns each joint node (and the turntable) through the
+//! hang on its link node. The animation turns each joint node (and the positioner) through the
 //! executed motion at its real timing, so a viewer replays exactly what `joints.csv` lists.
 
 mod glb;
@@ -19,9 +19,10 @@ use gltf_json::Index;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
 use self::glb::{node, GlbWriter, Part};
-use super::write_replacing;
 use crate::cut::{CutResult, LoopKind};
+use crate::files::write_replacing;
 use crate::path::{NeedlePath, TargetKind};
+use crate::robot::cell::Positioner;
 use crate::robot::{Robot, Tracking};
 
 /// Colours `[r, g, b, a]` of the scene's materials, shared with the HTML viewer's legend.
@@ -55,7 +56,7 @@ pub(crate) struct ObjectScene<'a> {
     pub(crate) object: &'a str,
     /// The halves and loops, file coordinates.
     pub(crate) cut: &'a CutResult,
-    /// File coordinates → robot frame at table angle 0 (identity without the robot stage).
+    /// File coordinates → robot frame with the positioner at zero (identity without the robot stage).
     pub(crate) to_robot: &'a dyn Fn(&Point3<f64>) -> Point3<f64>,
     /// The robot and its motion; `None` with `--no-robot`.
     pub(crate) motion: Option<SceneMotion<'a>>,
@@ -64,12 +65,12 @@ pub(crate) struct ObjectScene<'a> {
 /// The robot's part of a scene.
 pub(crate) struct SceneMotion<'a> {
     pub(crate) robot: &'a Robot,
-    /// Needle targets, robot frame at table angle 0 (path.csv).
+    /// Needle targets, robot frame with the positioner at zero (path.csv).
     pub(crate) path: &'a NeedlePath,
     /// The executed motion (joints.csv).
     pub(crate) tracking: &'a Tracking,
-    /// The turntable's axis point (the placed centroid) when there is one.
-    pub(crate) table_centre: Option<Point3<f64>>,
+    /// The positioner and its centre (the placed centroid) when there is one.
+    pub(crate) positioner: Option<(Positioner, Point3<f64>)>,
 }
 
 /// Writes `<object>.glb` into `dir`.

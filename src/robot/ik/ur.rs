@@ -1,0 +1,746 @@
+//! Closed-form inverse kinematics for the Universal Robots family (UR3/UR5/UR10, e-Series), after
+//! Hawkins (2013), "Analytic inverse kinematics for the Universal Robots UR-5/UR-10 arms". There is
+//! no spherical wrist, but joints 2, 3, 4 are parallel (along z1), so the arm from the shoulder to
+//! p5 = flange − d6·z6 (where axes 5 and 6 meet) moves in one plane normal to z1, d4 off the base
+//! axis. So, from the flange back:
+//! - p5·z1 = d4 fixes q1 (two shoulders);
+//! - z6·z1 = cos q5 (two wrists), and the rest of z6, in the arm plane, gives q2 + q3 + q4;
+//! - p4 = p5 − d5·z4 is then known, and q2, q3 are a planar two-link arm a2, a3 (two elbows).
+//!
+//! A needle target leaves the roll about the needle free; that roll is q6 alone, so q6 is chosen
+//! by rule, not solved for. A full pose reads q6 from where z4 lies in the flange frame.
+
+use super::{in_range_equivalent, needle_roll, wrap, Branches, ClosedForm, NeedleBranches, BRANCHES};
+use crate::robot::dh::{DhChain, Joints, JOINTS};
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Branch bit 0: the other shoulder, q1 = ψ + π/2 − acos(d4/ρ) for p5 at polar (ρ, ψ) about the
+/// base axis, which puts p5 on the +x1 side of the shoulder. 0 takes + acos: p5 on the −x1 side,
+/// where UR's negative a2, a3 reach at zero q2, q3 (the side of `HOME`).
+pub(crate) const SHOULDER_FLIP: usize = 1;
+/// Branch bit 1: q3 ≤ 0 (0 takes q3 ≥ 0, the side of `HOME`: elbow up for shoulder bit 0).
+pub(crate) const ELBOW_DOWN: usize = 2;
+/// Branch bit 2: wrist flipped, q5 ≥ 0 with q2 + q3 + q4 turned by π (0 takes q5 ≤ 0, the side of
+/// `HOME`).
+pub(crate) const WRIST_FLIP: usize = 4;
+
+/// p5 this close to the base axis (m) with d4 as small: any q1 puts it there, and q1 is set to
+/// π/2 ± π/2.
+const AXIS_EPS: f64 = 1e-12;
+/// sin q5 below this: the wrist is straight (q5 taken as 0 or π, an axis error below 1e-12 rad),
+/// joint 6 is parallel to joints 2–4, and q2 + q3 + q4 is set by [`straight_wrist_sum`].
+const WRIST_EPS: f64 = 1e-12;
+/// A cosine (of the shoulder or the elbow) this far past 1 still counts as in reach (rounding
+/// where the two solutions meet).
+const REACH_EPS: f64 = 1e-12;
+/// How far a twist may be from the family's (rad), and a length that must be 0 from 0 (m).
+const TWIST_EPS: f64 = 1e-9;
+const LENGTH_EPS: f64 = 1e-12;
+
+/// The link lengths the closed form needs, read from a chain with the UR structure: α = π/2, 0, 0,
+/// π/2, −π/2, 0; a1 = a4 = a5 = a6 = 0; d2 = d3 = 0. Free: d1, a2, a3 (both non-zero; negative in
+/// UR's tables), d4 ≥ 0, d5, d6 and the joint offsets (UR's are 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ur {
+    d1: f64,
+    a2: f64,
+    a3: f64,
+    d4: f64,
+    d5: f64,
+    d6: f64,
+    offsets: [f64; JOINTS],
+}
+
+/// Whether `value` is `want` to within `eps` (false for NaN).
+fn near(value: f64, want: f64, eps: f64) -> bool {
+    (value - want).abs() <= eps
+}
+
+/// The UR twists with the way messages write them.
+const TWISTS: [(f64, &str); JOINTS] =
+    [(FRAC_PI_2, "π/2"), (0.0, "0"), (0.0, "0"), (FRAC_PI_2, "π/2"), (-FRAC_PI_2, "−π/2"), (0.0, "0")];
+
+impl ClosedForm for Ur {
+    type Needle<'a> = UrNeedle<'a>;
+
+    /// The geometry of `chain`, or which parameter of which joint breaks the UR structure.
+    fn of(chain: &DhChain) -> Result<Self, String> {
+        let j = &chain.joints;
+        for (i, (joint, (alpha, shown))) in j.iter().zip(TWISTS).enumerate() {
+            if !near(joint.alpha, alpha, TWIST_EPS) {
+                return Err(format!(
+                    "joint {}: α = {:.3} rad, the UR family needs {shown}",
+                    i + 1,
+                    joint.alpha
+                ));
+            }
+            // d2, d3 and a1, a4, a5, a6: the arm plane and the wrist offsets have no other lengths.
+            let (name, value) = if matches!(i, 1 | 2) { ("d", joint.d) } else { ("a", joint.a) };
+            if !near(value, 0.0, LENGTH_EPS) {
+                return Err(format!("joint {}: {name} = {value:.4} m, the UR family needs 0", i + 1));
+            }
+            for (name, value) in [("d", joint.d), ("a", joint.a), ("offset", joint.offset)] {
+                if !value.is_finite() {
+                    return Err(format!(
+                        "joint {}: {name} = {value}, the UR family needs a finite value",
+                        i + 1
+                    ));
+                }
+            }
+        }
+        for (i, value) in [(1, j[1].a), (2, j[2].a)] {
+            if value.abs() <= LENGTH_EPS {
+                return Err(format!(
+                    "joint {}: a = {value:.4} m, the UR family needs a non-zero link",
+                    i + 1
+                ));
+            }
+        }
+        if j[3].d < 0.0 {
+            return Err(format!("joint 4: d = {:.4} m, the UR family needs d ≥ 0", j[3].d));
+        }
+        Ok(Self {
+            d1: j[0].d,
+            a2: j[1].a,
+            a3: j[2].a,
+            d4: j[3].d,
+            d5: j[4].d,
+            d6: j[5].d,
+            offsets: j.map(|joint| joint.offset),
+        })
+    }
+
+    /// The shoulder point: frame 1's origin, on the base axis at height d1, base frame.
+    fn shoulder(&self) -> Point3<f64> {
+        Point3::new(0.0, 0.0, self.d1)
+    }
+
+    /// Largest distance from the shoulder to the flange over all joint angles, metres
+    /// (the wrist has no centre, so the reach is measured to the flange). From the shoulder the
+    /// flange is a2·x2 + a3·x3 + d4·z1 + d5·z4 + d6·z6: the first two lie in the arm plane
+    /// (≤ |a2| + |a3|) at right angles to d4·z1, and z4 ⊥ z6 always, so by the triangle inequality
+    /// the distance is at most hypot(|a2| + |a3|, d4) + hypot(d5, d6). The bound is attained: with
+    /// the elbow straight, q5 and q2 + q3 + q4 can turn the wrist part parallel to the arm part.
+    fn flange_reach(&self) -> f64 {
+        (self.a2.abs() + self.a3.abs()).hypot(self.d4) + self.d5.hypot(self.d6)
+    }
+
+    fn needle<'a>(
+        &'a self,
+        chain: &'a DhChain,
+        tool_length: f64,
+        tip: &Point3<f64>,
+        axis: &Vector3<f64>,
+        q6_near: f64,
+    ) -> UrNeedle<'a> {
+        UrNeedle::new(chain, self, tool_length, tip, axis, q6_near)
+    }
+
+    fn pose(&self, chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+        solve_pose(chain, self, flange)
+    }
+}
+
+/// One shoulder and wrist solution: q1, q5 and q2 + q3 + q4 (DH angles θ, offsets not removed),
+/// with p4 in the arm plane and the elbow angle |θ3|; only the elbow's sign is left.
+#[derive(Debug, Clone, Copy)]
+struct Arm {
+    t1: f64,
+    t5: f64,
+    t234: f64,
+    /// p4 from the shoulder, along x1 (radial) and along the base z (up).
+    px: f64,
+    py: f64,
+    elbow: f64,
+}
+
+/// q1 of the two shoulders as (ψ + π/2, acos(d4/ρ)) for p5 at polar (ρ, ψ) about the base axis:
+/// z1 = (sin θ1, −cos θ1, 0) and p5·z1 = d4, so ρ·sin(θ1 − ψ) = d4. `None` when p5 is nearer the
+/// axis than d4 (or not finite).
+fn shoulder_of(g: &Ur, p5: &Point3<f64>) -> Option<(f64, f64)> {
+    let radius = p5.x.hypot(p5.y);
+    if !radius.is_finite() || !p5.z.is_finite() {
+        return None;
+    }
+    let (psi, ratio) = if radius > AXIS_EPS {
+        (p5.y.atan2(p5.x), g.d4 / radius)
+    } else if g.d4 <= AXIS_EPS {
+        // On the axis with no shoulder offset: every q1 works; ψ = 0 makes them 0 and π.
+        (0.0, 0.0)
+    } else {
+        return None;
+    };
+    if ratio > 1.0 + REACH_EPS {
+        return None;
+    }
+    Some((psi + FRAC_PI_2, ratio.min(1.0).acos()))
+}
+
+/// θ1 of shoulder bit `shoulder` (0 or [`SHOULDER_FLIP`]) from [`shoulder_of`]'s pair.
+fn shoulder_angle((base, gamma): (f64, f64), shoulder: usize) -> f64 {
+    if shoulder == 0 {
+        base + gamma
+    } else {
+        base - gamma
+    }
+}
+
+/// q2 + q3 + q4 where the wrist is straight: joint 6 then turns about z1 like joints 2–4, so any
+/// sum works for the needle and the choice only moves p4 on the circle of radius d5 about p5 (in
+/// the arm plane, at (x, y) from the shoulder). z4 along ±(x, y) puts p4 nearest to and farthest
+/// from the shoulder, at |ρ ∓ d5|; the one nearer max(|a2|, |a3|), the middle of the two-link
+/// arm's annulus of reach, is kept. Where one of them is in reach this keeps a solution, so no
+/// reachable target is lost unless |d5| > min(|a2|, |a3|) (never on a UR: 0.085–0.116 m
+/// against ≥ 0.21 m).
+fn straight_wrist_sum(g: &Ur, x: f64, y: f64) -> f64 {
+    let rho = x.hypot(y);
+    let (dx, dy) = if rho > AXIS_EPS { (x / rho, y / rho) } else { (1.0, 0.0) };
+    let mid = g.a2.abs().max(g.a3.abs());
+    let sigma = if ((rho - g.d5).abs() - mid).abs() <= ((rho + g.d5).abs() - mid).abs() { 1.0 } else { -1.0 };
+    // z4 = sin θ234·x1 − cos θ234·z in the arm plane (see `arm_solution`).
+    (sigma * dx).atan2(-sigma * dy)
+}
+
+/// Shoulder and wrist solution for p5 and the flange z axis `z6` (unit, base frame) at shoulder
+/// angle `t1`, the wrist flipped or not; `None` when p4 is out of the two-link arm's reach.
+fn arm_solution(g: &Ur, p5: &Point3<f64>, z6: &Vector3<f64>, t1: f64, flip: bool) -> Option<Arm> {
+    let (s1, c1) = t1.sin_cos();
+    // The arm plane is spanned by x1 = (c1, s1, 0) and the base z; z1 = (s1, −c1, 0) is its
+    // normal. With R04 = Rz(θ1)·Rx(π/2)·Rz(θ234)·Rx(π/2): x4 = cos θ234·x1 + sin θ234·z,
+    // z4 = sin θ234·x1 − cos θ234·z, y4 = z1, and z6 = −sin θ5·x4 + cos θ5·z1.
+    let (zr, zu, zn) = (z6.x * c1 + z6.y * s1, z6.z, z6.x * s1 - z6.y * c1);
+    let (x, y) = (p5.x * c1 + p5.y * s1, p5.z - g.d1);
+    // Hawkins reads cos θ5 from p6·z1 − d4 = d6·cos θ5; a needle gives z6 itself, which needs no
+    // d6 ≠ 0, and |sin θ5| from the in-plane part keeps θ5 exact where the wrist is nearly straight.
+    let sin5 = zr.hypot(zu);
+    let (t5, t234) = if sin5 > WRIST_EPS {
+        let t5 = sin5.atan2(zn);
+        // (zr, zu) = −sin θ5·(cos θ234, sin θ234): divide by sin θ5 < 0 (bit 0) or > 0 (flipped).
+        if flip {
+            (t5, (-zu).atan2(-zr))
+        } else {
+            (-t5, zu.atan2(zr))
+        }
+    } else {
+        // Both wrist branches are this one pose.
+        (if zn >= 0.0 { 0.0 } else { PI }, straight_wrist_sum(g, x, y))
+    };
+    let (s234, c234) = t234.sin_cos();
+    let (px, py) = (x - g.d5 * s234, y + g.d5 * c234);
+    // p4 = a2·(c2, s2) + a3·(c23, s23) in the plane: the law of cosines gives θ3.
+    let cos3 = (px * px + py * py - g.a2 * g.a2 - g.a3 * g.a3) / (2.0 * g.a2 * g.a3);
+    if cos3.is_nan() || cos3.abs() > 1.0 + REACH_EPS {
+        return None; // out of reach, or NaN
+    }
+    Some(Arm { t1, t5, t234, px, py, elbow: cos3.clamp(-1.0, 1.0).acos() })
+}
+
+/// The pose of `arm` with the elbow `down` or not and q6 as given (already a joint angle).
+fn assemble(chain: &DhChain, g: &Ur, arm: &Arm, down: bool, q6: f64) -> Joints {
+    let t3 = if down { -arm.elbow } else { arm.elbow };
+    let (s3, c3) = t3.sin_cos();
+    // p4 = e^{iθ2}·(a2 + a3·e^{iθ3}); where p4 is at the shoulder (|a2| = |a3|, folded) atan2(0, 0)
+    // = 0 picks θ2, any of which is exact.
+    let t2 = arm.py.atan2(arm.px) - (g.a3 * s3).atan2(g.a2 + g.a3 * c3);
+    let t4 = arm.t234 - t2 - t3;
+    let theta = [arm.t1, t2, t3, t4, arm.t5];
+    let r = |i: usize| in_range_equivalent(&chain.joints[i].range, theta[i] - g.offsets[i]);
+    [r(0), r(1), r(2), r(3), r(4), q6]
+}
+
+/// Index of a branch's shoulder and wrist solution (shoulder bit + 2 × wrist bit).
+fn arm_index(branch: usize) -> usize {
+    (branch & SHOULDER_FLIP) | ((branch & WRIST_FLIP) >> 1)
+}
+
+/// The poses of one needle target solved one branch at a time and only when asked: the shoulder
+/// pair is solved up front (one atan2 and acos), each shoulder and wrist solution when a branch
+/// first needs it; its two elbows share it. The needle is normalised here (no pose at all when it
+/// is zero or not finite).
+#[derive(Debug, Clone)]
+pub struct UrNeedle<'a> {
+    chain: &'a DhChain,
+    g: &'a Ur,
+    /// Unit needle direction; `None` for a bad axis.
+    z6: Option<Vector3<f64>>,
+    p5: Point3<f64>,
+    /// [`shoulder_of`] p5, `None` when out of reach.
+    shoulder: Option<(f64, f64)>,
+    q6: f64,
+    /// Per shoulder and wrist solution ([`arm_index`]), once solved.
+    arms: [Option<Option<Arm>>; 4],
+}
+
+impl<'a> UrNeedle<'a> {
+    fn new(
+        chain: &'a DhChain,
+        g: &'a Ur,
+        tool_length: f64,
+        tip: &Point3<f64>,
+        axis: &Vector3<f64>,
+        q6_near: f64,
+    ) -> Self {
+        // A NaN axis normalises to NaN, a huge one to zero through an overflowing norm: the length
+        // check refuses both.
+        let z6 = axis.try_normalize(1e-12).filter(|a| a.norm_squared() > 0.5);
+        let (p5, shoulder) = match &z6 {
+            Some(z6) => {
+                let p5 = tip - z6 * (tool_length + g.d6);
+                (p5, shoulder_of(g, &p5))
+            }
+            None => (*tip, None),
+        };
+        Self { chain, g, z6, p5, shoulder, q6: needle_roll(chain, q6_near), arms: [None; 4] }
+    }
+}
+
+impl NeedleBranches for UrNeedle<'_> {
+    fn branch(&mut self, branch: usize) -> Option<Joints> {
+        if branch >= BRANCHES {
+            return None;
+        }
+        let (g, z6) = (self.g, self.z6.as_ref()?);
+        let shoulder = self.shoulder?;
+        let p5 = &self.p5;
+        let arm = self.arms[arm_index(branch)]
+            .get_or_insert_with(|| {
+                let t1 = shoulder_angle(shoulder, branch & SHOULDER_FLIP);
+                arm_solution(g, p5, z6, t1, branch & WRIST_FLIP != 0)
+            })
+            .as_ref()?;
+        Some(assemble(self.chain, g, arm, branch & ELBOW_DOWN != 0, self.q6))
+    }
+}
+
+/// Every pose that puts the flange at `flange` (base frame), with the same branch numbering as
+/// the needle solver; q6 is the equivalent inside its range nearest to the (−π, π] value. `None`
+/// everywhere for a non-finite pose.
+fn solve_pose(chain: &DhChain, g: &Ur, flange: &Isometry3<f64>) -> Branches {
+    let mut out = [None; BRANCHES];
+    let x6 = flange.rotation * Vector3::x();
+    let y6 = flange.rotation * Vector3::y();
+    let z6 = flange.rotation * Vector3::z();
+    if !x6.iter().chain(y6.iter()).chain(z6.iter()).all(|v| v.is_finite()) {
+        return out;
+    }
+    let p5 = Point3::from(flange.translation.vector - z6 * g.d6);
+    let Some(shoulder) = shoulder_of(g, &p5) else { return out };
+    for arm_bits in [0, SHOULDER_FLIP, WRIST_FLIP, SHOULDER_FLIP | WRIST_FLIP] {
+        let t1 = shoulder_angle(shoulder, arm_bits & SHOULDER_FLIP);
+        let Some(arm) = arm_solution(g, &p5, &z6, t1, arm_bits & WRIST_FLIP != 0) else { continue };
+        // z4 in the flange frame is (−sin θ6, −cos θ6, 0) whatever θ5: q6 turns the known z4
+        // (from θ1, θ234) onto it. No division by sin θ5, so it also holds at a straight wrist,
+        // where θ234 was chosen and θ6 absorbs the rest of the roll.
+        let (s1, c1) = arm.t1.sin_cos();
+        let (s234, c234) = arm.t234.sin_cos();
+        let z4 = Vector3::new(s234 * c1, s234 * s1, -c234);
+        let theta6 = wrap((-z4.dot(&x6)).atan2(-z4.dot(&y6)) - g.offsets[5]);
+        let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
+        for down in [0, ELBOW_DOWN] {
+            out[arm_bits | down] = Some(assemble(chain, g, &arm, down != 0, q6));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::dh::{circular_distance, DhJoint, JointRange};
+    use std::f64::consts::TAU;
+
+    /// Every needle pose from the family's solver; none for a chain without the UR structure.
+    fn solve_needle(chain: &DhChain, tool: f64, tip: &Point3<f64>, axis: &Vector3<f64>, q6: f64) -> Branches {
+        Ur::of(chain).map_or([None; BRANCHES], |g| g.needle(chain, tool, tip, axis, q6).all_branches())
+    }
+
+    fn solve_pose(chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
+        Ur::of(chain).map_or([None; BRANCHES], |g| g.pose(chain, flange))
+    }
+
+    fn ur5e() -> &'static Ur {
+        static UR: std::sync::OnceLock<Ur> = std::sync::OnceLock::new();
+        UR.get_or_init(|| Ur::of(&UR5E).expect("a UR"))
+    }
+    use nalgebra::Matrix4;
+    use proptest::prelude::*;
+
+    const TOOL: f64 = 0.15;
+
+    const fn deg(d: f64) -> f64 {
+        d * PI / 180.0
+    }
+
+    /// A UR5e joint: ±360°, 180 °/s (UR5e technical specification), no offset.
+    const fn ur_joint(d: f64, a: f64, alpha: f64) -> DhJoint {
+        DhJoint { offset: 0.0, d, a, alpha, range: JointRange::symmetric(deg(360.0)), speed: deg(180.0) }
+    }
+
+    /// UR5e, Universal Robots' published DH parameters ("DH parameters for calculations of
+    /// kinematics and dynamics"), metres.
+    const UR5E: DhChain = DhChain {
+        joints: [
+            ur_joint(0.1625, 0.0, FRAC_PI_2),
+            ur_joint(0.0, -0.425, 0.0),
+            ur_joint(0.0, -0.3922, 0.0),
+            ur_joint(0.1333, 0.0, FRAC_PI_2),
+            ur_joint(0.0997, 0.0, -FRAC_PI_2),
+            ur_joint(0.0996, 0.0, 0.0),
+        ],
+    };
+
+    /// Proposed home: upper arm up, forearm back, wrist 1 down, wrist 2 turned so the needle points
+    /// straight down. sin q3 = sin q5 = −1 and the shoulder 75° from its singularity (see
+    /// `home_is_branch_zero_and_far_from_every_singularity`); ±90° leaves 270° each way.
+    const HOME: Joints = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+
+    fn opw_joint(offset: f64, d: f64, a: f64, alpha: f64, range: JointRange) -> DhJoint {
+        DhJoint { offset, d, a, alpha, range, speed: deg(250.0) }
+    }
+
+    /// A spherical-wrist (OPW) arm's table, for the structure check only.
+    fn opw_arm() -> DhChain {
+        let s = JointRange::symmetric;
+        DhChain {
+            joints: [
+                opw_joint(0.0, 0.290, 0.0, -FRAC_PI_2, s(deg(165.0))),
+                opw_joint(-FRAC_PI_2, 0.0, 0.270, 0.0, s(deg(110.0))),
+                opw_joint(0.0, 0.0, 0.070, -FRAC_PI_2, JointRange::new(deg(-110.0), deg(70.0))),
+                opw_joint(0.0, 0.302, 0.0, FRAC_PI_2, s(deg(160.0))),
+                opw_joint(0.0, 0.0, 0.0, -FRAC_PI_2, s(deg(120.0))),
+                opw_joint(0.0, 0.072, 0.0, 0.0, s(deg(400.0))),
+            ],
+        }
+    }
+
+    fn needle(chain: &DhChain, q: &Joints) -> (Point3<f64>, Vector3<f64>) {
+        let f = chain.forward(q);
+        (f.tool_tip(TOOL), f.tool_axis())
+    }
+
+    fn same_angle(a: f64, b: f64) -> bool {
+        circular_distance(a, b) < 1e-7
+    }
+
+    fn same_pose(a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
+        (a.translation.vector - b.translation.vector).norm() <= 1e-9
+            && a.rotation.angle_to(&b.rotation) <= 1e-9
+    }
+
+    /// Splitmix64 in [0, 1): reproducible samples without another dependency.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn joints(&mut self, chain: &DhChain) -> Joints {
+            std::array::from_fn(|i| {
+                let r = chain.joints[i].range;
+                r.min + (r.max - r.min) * self.next()
+            })
+        }
+    }
+
+    fn joint_strategy() -> impl Strategy<Value = Joints> {
+        let r = |i: usize| UR5E.joints[i].range.min..UR5E.joints[i].range.max;
+        (r(0), r(1), r(2), r(3), r(4), r(5)).prop_map(|(a, b, c, d, e, f)| [a, b, c, d, e, f])
+    }
+
+    // Singular sets, where the original q is not recovered to 1e-7 although every branch still
+    // round-trips: sin q5 = 0 (straight wrist, q2 + q3 + q4 is chosen, see `straight_wrist_sum`).
+    // Where the two shoulders (p5 at d4 from the base axis) or the two elbows (sin q3 = 0) meet,
+    // the original is still found: the error there grows like 1e-16 / angle from the meeting point,
+    // below 1e-7 except within about 1e-9 rad of it, which random samples do not hit.
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn needle_branches_round_trip_and_contain_the_original(q in joint_strategy()) {
+            prop_assume!(q[4].sin().abs() > 1e-3);
+            let (tip, axis) = needle(&UR5E, &q);
+            let branches = solve_needle(&UR5E, TOOL, &tip, &axis, q[5]);
+            let mut found = false;
+            for b in branches.iter().flatten() {
+                let (t, a) = needle(&UR5E, b);
+                prop_assert!((t - tip).norm() <= 1e-9, "tip error {:e}", (t - tip).norm());
+                prop_assert!((a - axis).norm() <= 1e-9, "axis error {:e}", (a - axis).norm());
+                prop_assert_eq!(b[5], UR5E.joints[5].range.best_equivalent(q[5], q[5]));
+                found |= (0..5).all(|i| same_angle(b[i], q[i]));
+            }
+            prop_assert!(found, "{q:?} not among {branches:?}");
+        }
+
+        #[test]
+        fn pose_branches_round_trip_and_contain_the_original(q in joint_strategy()) {
+            prop_assume!(q[4].sin().abs() > 1e-3);
+            let flange = UR5E.flange(&q);
+            let branches = solve_pose(&UR5E, &flange);
+            let mut found = false;
+            for b in branches.iter().flatten() {
+                let f = UR5E.flange(b);
+                prop_assert!(same_pose(&f, &flange), "{b:?}: {f:?} against {flange:?}");
+                found |= (0..JOINTS).all(|i| same_angle(b[i], q[i]));
+            }
+            prop_assert!(found, "{q:?} not among {branches:?}");
+        }
+    }
+
+    #[test]
+    fn all_eight_branches_are_distinct_and_the_bits_mean_what_they_say() {
+        let q = [0.3, -1.2, 1.1, -0.8, 0.7, 0.1];
+        let (tip, axis) = needle(&UR5E, &q);
+        let b = solve_needle(&UR5E, TOOL, &tip, &axis, 0.0);
+        let poses: Vec<Joints> = b.iter().flatten().copied().collect();
+        assert_eq!(poses.len(), 8);
+        for i in 0..8 {
+            for j in 0..i {
+                assert!((0..5).any(|k| !same_angle(poses[i][k], poses[j][k])), "{i} == {j}");
+            }
+        }
+        for (branch, p) in b.iter().enumerate() {
+            let p = p.unwrap();
+            let f = UR5E.forward(&p);
+            // p5 (frame 5's origin) on the −x1 side of the shoulder for bit 0, +x1 for the flip.
+            let x1 = f.frames[1].rotation * Vector3::x();
+            let side = (f.frames[5].translation.vector - f.frames[1].translation.vector).dot(&x1);
+            assert_eq!(side > 0.0, branch & SHOULDER_FLIP != 0, "branch {branch}: {side}");
+            assert_eq!(p[2] < 0.0, branch & ELBOW_DOWN != 0, "branch {branch}: {p:?}");
+            assert_eq!(p[4] > 0.0, branch & WRIST_FLIP != 0, "branch {branch}: {p:?}");
+        }
+        // The wrist flip turns q2 + q3 + q4 by π and negates q5.
+        let (p, f) = (b[0].unwrap(), b[WRIST_FLIP].unwrap());
+        assert!(same_angle(f[1] + f[2] + f[3], p[1] + p[2] + p[3] + PI) && same_angle(f[4], -p[4]));
+    }
+
+    #[test]
+    fn branches_solved_one_at_a_time_in_any_order_are_the_same_poses() {
+        let q = [0.3, -1.2, 1.1, -0.8, 0.7, 0.1];
+        let (tip, axis) = needle(&UR5E, &q);
+        let all = solve_needle(&UR5E, TOOL, &tip, &axis, 0.1);
+        for order in [[5, 1, 7, 0, 4, 2, 6, 3], [3, 6, 2, 4, 0, 7, 1, 5], [0, 1, 2, 3, 4, 5, 6, 7]] {
+            let mut solver = ur5e().needle(&UR5E, TOOL, &tip, &axis, 0.1);
+            for branch in order.into_iter().chain([5, 0]) {
+                assert_eq!(solver.branch(branch), all[branch], "branch {branch}");
+            }
+            assert_eq!(solver.branch(BRANCHES), None);
+        }
+        let mut bad = ur5e().needle(&UR5E, TOOL, &tip, &Vector3::zeros(), 0.0);
+        assert!((0..BRANCHES).all(|b| bad.branch(b).is_none()));
+    }
+
+    #[test]
+    fn out_of_reach_bad_axes_and_foreign_chains_give_no_pose() {
+        let none = |b: Branches| b.iter().all(Option::is_none);
+        let g = Ur::of(&UR5E).unwrap();
+        // Beyond the reach bound plus the needle, in every direction tried.
+        for dir in [Vector3::x(), -Vector3::y(), Vector3::new(1.0, 1.0, 1.0).normalize()] {
+            let tip = g.shoulder() + dir * (g.flange_reach() + TOOL + 1e-3);
+            assert!(none(solve_needle(&UR5E, TOOL, &tip, &dir, 0.0)));
+            assert!(none(solve_needle(&UR5E, TOOL, &tip, &-dir, 0.0)));
+        }
+        let tip = Point3::new(0.4, 0.1, 0.3);
+        assert!(none(solve_needle(&UR5E, TOOL, &tip, &Vector3::zeros(), 0.0)));
+        assert!(none(solve_needle(&UR5E, TOOL, &tip, &Vector3::new(f64::NAN, 0.0, 1.0), 0.0)));
+        assert!(none(solve_needle(&UR5E, TOOL, &tip, &Vector3::new(f64::INFINITY, 0.0, 1.0), 0.0)));
+        assert!(none(solve_needle(&UR5E, TOOL, &tip, &Vector3::new(1e300, 1e300, 0.0), 0.0)));
+        assert!(none(solve_needle(&UR5E, f64::NAN, &tip, &Vector3::z(), 0.0)));
+        assert!(none(solve_needle(&UR5E, TOOL, &Point3::new(f64::INFINITY, 0.0, 0.0), &Vector3::z(), 0.0)));
+        // p5 closer to the base axis than the shoulder offset d4.
+        let tip = Point3::new(0.05, 0.0, 0.3 - TOOL - 0.0996);
+        assert!(none(solve_needle(&UR5E, TOOL, &tip, &-Vector3::z(), 0.0)));
+        // Full poses: out of reach, not finite.
+        let far = Isometry3::translation(1.2, 0.0, 0.2);
+        assert!(none(solve_pose(&UR5E, &far)));
+        let mut nan = UR5E.flange(&HOME);
+        nan.translation.vector.x = f64::NAN;
+        assert!(none(solve_pose(&UR5E, &nan)));
+        // A chain that is not a UR.
+        let (tip, axis) = needle(&UR5E, &HOME);
+        assert!(none(solve_needle(&opw_arm(), TOOL, &tip, &axis, 0.0)));
+        assert!(none(solve_pose(&opw_arm(), &UR5E.flange(&HOME))));
+    }
+
+    #[test]
+    fn p5_on_the_base_axis_is_deterministic() {
+        // Needle straight down with p5 right above the base: the UR5e's shoulder offset d4 keeps
+        // p5 off the axis, so there is no pose, every time.
+        let tip = Point3::new(0.0, 0.0, 0.3);
+        let axis = -Vector3::z();
+        let b = solve_needle(&UR5E, TOOL, &tip, &axis, 0.0);
+        assert!(b.iter().all(Option::is_none));
+        assert_eq!(b, solve_needle(&UR5E, TOOL, &tip, &axis, 0.0));
+        // Without the offset every q1 works there: q1 = 0 and π, all eight poses exact.
+        let mut flat = UR5E;
+        flat.joints[3].d = 0.0;
+        let b = solve_needle(&flat, TOOL, &tip, &axis, 0.0);
+        assert_eq!(b.iter().flatten().count(), 8);
+        for (branch, q) in b.iter().enumerate() {
+            let q = q.unwrap();
+            assert!(q.iter().all(|v| v.is_finite()));
+            assert_eq!(q[0], if branch & SHOULDER_FLIP == 0 { PI } else { 0.0 }, "{q:?}");
+            let (t, a) = needle(&flat, &q);
+            assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9, "{q:?}");
+        }
+        assert_eq!(b, solve_needle(&flat, TOOL, &tip, &axis, 0.0));
+        for p in solve_pose(&flat, &flat.flange(&b[0].unwrap())).iter() {
+            assert!(same_pose(&flat.flange(&p.unwrap()), &flat.flange(&b[0].unwrap())));
+        }
+    }
+
+    #[test]
+    fn straight_wrist_is_deterministic_and_exact() {
+        // The elbow bent, nearly straight and nearly folded: the chosen q2 + q3 + q4 keeps p4 in
+        // reach wherever the original was.
+        let cases = [0.0, PI, -PI, 1e-14].into_iter().flat_map(|q5| [1.4, 0.02, -3.1].map(|q3| (q3, q5)));
+        for (q3, q5) in cases {
+            let q = [0.2, -1.3, q3, 0.9, q5, 0.4];
+            let (tip, axis) = needle(&UR5E, &q);
+            let b = solve_needle(&UR5E, TOOL, &tip, &axis, 0.4);
+            assert_eq!(b, solve_needle(&UR5E, TOOL, &tip, &axis, 0.4));
+            // The shoulder the wrist is straight in (the original's) has both wrist branches the
+            // same pose; the other shoulder sees an ordinary wrist.
+            let straight: Vec<usize> =
+                (0..2).filter(|&s| b[s].is_some_and(|p| p[4].sin().abs() < 1e-12)).collect();
+            assert_eq!(straight.len(), 1, "{b:?}");
+            let s = straight[0];
+            for e in [0, ELBOW_DOWN] {
+                assert!(b[s | e].is_some() && b[s | e] == b[s | e | WRIST_FLIP], "{b:?}");
+            }
+            for p in b.iter().flatten() {
+                assert!(p.iter().all(|v| v.is_finite()));
+                let (t, a) = needle(&UR5E, p);
+                assert!((t - tip).norm() < 1e-9 && (a - axis).norm() < 1e-9, "{p:?}");
+            }
+            // The full pose keeps the roll: q6 takes what the chosen q2 + q3 + q4 leaves.
+            let flange = UR5E.flange(&q);
+            let poses = solve_pose(&UR5E, &flange);
+            assert!([0, ELBOW_DOWN, WRIST_FLIP, ELBOW_DOWN | WRIST_FLIP]
+                .iter()
+                .all(|&e| poses[s | e].is_some()));
+            assert_eq!(poses, solve_pose(&UR5E, &flange));
+            for p in poses.iter().flatten() {
+                assert!(same_pose(&UR5E.flange(p), &flange), "{p:?}");
+            }
+        }
+    }
+
+    /// UR's forward kinematics written out: the product of the standard-DH matrices
+    /// [[cθ, −sθ·cα, sθ·sα, a·cθ], [sθ, cθ·cα, −cθ·sα, a·sθ], [0, sα, cα, d], [0, 0, 0, 1]].
+    fn ur_forward(chain: &DhChain, q: &Joints) -> Matrix4<f64> {
+        let mut t = Matrix4::identity();
+        for (j, &qi) in chain.joints.iter().zip(q) {
+            let (s, c) = (qi + j.offset).sin_cos();
+            let (sa, ca) = j.alpha.sin_cos();
+            #[rustfmt::skip]
+            let link = Matrix4::new(
+                c, -s * ca, s * sa, j.a * c,
+                s, c * ca, -c * sa, j.a * s,
+                0.0, sa, ca, j.d,
+                0.0, 0.0, 0.0, 1.0,
+            );
+            t *= link;
+        }
+        t
+    }
+
+    #[test]
+    fn datasheet_zero_pose_and_an_independent_forward_kinematics() {
+        let zero = ur_forward(&UR5E, &[0.0; JOINTS]);
+        // (a2 + a3, −(d4 + d6), d1 − d5), flange z along −y.
+        let expected = [-0.425 - 0.3922, -(0.1333 + 0.0996), 0.1625 - 0.0997];
+        for (i, e) in expected.iter().enumerate() {
+            assert!((zero[(i, 3)] - e).abs() < 1e-12, "{zero}");
+        }
+        assert!((zero[(1, 2)] + 1.0).abs() < 1e-12);
+        assert!((expected[0] + 0.8172).abs() < 1e-12 && (expected[1] + 0.2329).abs() < 1e-12);
+        assert!((expected[2] - 0.0628).abs() < 1e-12);
+        let mut rng = Rng(7);
+        for _ in 0..5000 {
+            let q = rng.joints(&UR5E);
+            let ours = UR5E.flange(&q).to_homogeneous();
+            assert!((ours - ur_forward(&UR5E, &q)).abs().max() < 1e-12, "{q:?}");
+        }
+    }
+
+    #[test]
+    fn the_structure_check_names_the_parameter() {
+        let err = Ur::of(&opw_arm()).unwrap_err();
+        assert_eq!(err, "joint 1: α = -1.571 rad, the UR family needs π/2");
+        let with = |f: fn(&mut DhChain)| {
+            let mut c = UR5E;
+            f(&mut c);
+            Ur::of(&c).unwrap_err()
+        };
+        assert_eq!(with(|c| c.joints[3].alpha = 0.0), "joint 4: α = 0.000 rad, the UR family needs π/2");
+        assert_eq!(with(|c| c.joints[4].a = 0.01), "joint 5: a = 0.0100 m, the UR family needs 0");
+        assert_eq!(with(|c| c.joints[2].d = 0.02), "joint 3: d = 0.0200 m, the UR family needs 0");
+        assert_eq!(
+            with(|c| c.joints[1].a = 0.0),
+            "joint 2: a = 0.0000 m, the UR family needs a non-zero link"
+        );
+        assert_eq!(with(|c| c.joints[3].d = -0.1), "joint 4: d = -0.1000 m, the UR family needs d ≥ 0");
+        assert_eq!(
+            with(|c| c.joints[5].d = f64::NAN),
+            "joint 6: d = NaN, the UR family needs a finite value"
+        );
+        assert_eq!(with(|c| c.joints[0].alpha = f64::NAN), "joint 1: α = NaN rad, the UR family needs π/2");
+        assert!(Ur::of(&UR5E).is_ok());
+    }
+
+    #[test]
+    fn no_flange_is_farther_from_the_shoulder_than_the_reach_bound() {
+        let g = Ur::of(&UR5E).unwrap();
+        let bound = g.flange_reach();
+        let mut rng = Rng(11);
+        let mut max: f64 = 0.0;
+        for _ in 0..200_000 {
+            let q = rng.joints(&UR5E);
+            max = max.max((Point3::from(UR5E.flange(&q).translation.vector) - g.shoulder()).norm());
+        }
+        assert!(max <= bound, "{max} > {bound}");
+        assert!(bound - max < 0.02, "bound {bound}, sampled {max}");
+        assert!((bound - 0.968_93).abs() < 1e-5, "{bound}");
+    }
+
+    #[test]
+    fn home_is_branch_zero_and_far_from_every_singularity() {
+        let f = UR5E.forward(&HOME);
+        let flange = f.flange().translation.vector;
+        // x = a3 − d5, y = −d4, z = d1 − a2 − d6.
+        let expected = Vector3::new(-0.3922 - 0.0997, -0.1333, 0.1625 + 0.425 - 0.0996);
+        assert!((flange - expected).norm() < 1e-12, "{flange}");
+        assert!((f.tool_axis() + Vector3::z()).norm() < 1e-12);
+        let (tip, axis) = needle(&UR5E, &HOME);
+        let b = solve_needle(&UR5E, TOOL, &tip, &axis, 0.0)[0].unwrap();
+        for (x, y) in b.iter().zip(HOME) {
+            assert!((x - y).abs() < 1e-12, "{b:?}");
+        }
+        assert!(UR5E.contains(&HOME));
+        // Wrist (sin q5), elbow (sin q3) at their best; the shoulders 2·acos(d4/ρ) = 150° apart.
+        assert!((HOME[4].sin().abs() - 1.0).abs() < 1e-12 && (HOME[2].sin().abs() - 1.0).abs() < 1e-12);
+        let g = Ur::of(&UR5E).unwrap();
+        let p5 = f.frames[5].translation.vector;
+        let (_, gamma) = shoulder_of(&g, &p5.into()).unwrap();
+        assert!(gamma > deg(70.0), "{}", gamma.to_degrees());
+    }
+
+    #[test]
+    fn q6_takes_the_in_range_equivalent_of_the_preference() {
+        let q = [0.3, -1.2, 1.1, -0.8, 0.7, 0.1];
+        let (tip, axis) = needle(&UR5E, &q);
+        let limit = UR5E.joints[5].range.max;
+        let b = solve_needle(&UR5E, TOOL, &tip, &axis, limit + 0.5);
+        for p in b.iter().flatten() {
+            assert!((p[5] - (limit + 0.5 - TAU)).abs() < 1e-12);
+        }
+        let b = solve_needle(&UR5E, TOOL, &tip, &axis, f64::NAN);
+        assert!(b.iter().flatten().all(|p| p[5] == 0.0));
+    }
+}
