@@ -153,7 +153,7 @@ fn find_meshes(
 fn is_mesh_extension(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| crate::mesh::formats::EXTENSIONS.iter().any(|known| known.eq_ignore_ascii_case(e)))
+        .is_some_and(|e| crate::mesh::formats::extensions().any(|known| known.eq_ignore_ascii_case(e)))
 }
 
 /// `name` with the characters CSV would have to quote replaced by `_`.

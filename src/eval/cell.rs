@@ -6,14 +6,14 @@
 
 use std::time::Instant;
 
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 
 use super::error::EvalError;
 use super::{ObjectSize, PlacementMode, RobotSettings};
 use crate::cut::CutResult;
 use crate::export::RobotArtifacts;
 use crate::mesh::PreparedMesh;
-use crate::path::{build_path, check_target_count, NeedlePath, PathOptions, ToolPose};
+use crate::path::{build_path, check_target_count, CutTarget, NeedlePath, PathOptions, ToolPose};
 use crate::plane::Plane;
 use crate::record::{Row, Stage};
 use crate::robot::cell::placement::{
@@ -62,6 +62,70 @@ fn executed_best<P>(
     best
 }
 
+/// Where the object goes and the plan there: at the search object's own placement, `--at` (with
+/// `--placement fixed`, or when no searched placement meets the constraints), or the most robust
+/// searched placement whose plan executes what the search found feasible there
+/// ([`executed_best`]). Fills the placement search's columns; `extent` (the largest box edge,
+/// metres) is for the warning when nothing meets the constraints.
+fn place<'a>(
+    object: &'a SearchObject,
+    targets: &[CutTarget],
+    normal: &Vector3<f64>,
+    settings: &'a RobotSettings,
+    plan_options: &PlanOptions,
+    extent: f64,
+    row: &mut Row,
+) -> (Placement, Planner<'a>, TimedPlan) {
+    let robot: &Robot = &settings.arm;
+    let solid = &object.collider;
+    // The search object was built at the fixed placement (`--at`).
+    let fixed = object.base;
+    let home = Pose { q: robot.home, positioner: [0.0, 0.0] };
+    let plan_at = |placement: &Placement| {
+        let cell = Cell {
+            robot,
+            solid,
+            centre: placement.centre,
+            yaw: placement.yaw,
+            positioner: settings.positioner,
+        };
+        let planner = Planner::new(cell, plan_options.clone());
+        let plan = planner.timed_plan(targets, &home.q, normal);
+        (planner, plan)
+    };
+    match settings.placement {
+        PlacementMode::Fixed => {
+            let (planner, plan) = plan_at(&fixed);
+            (fixed, planner, plan)
+        }
+        PlacementMode::Auto => {
+            let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
+            let search =
+                PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
+            let ranked = rank_placements(robot, object, &needles, &search, &settings.positioner, None);
+            match executed_best(&ranked, plan_at) {
+                Some((choice, planner, plan)) => {
+                    row.placement_share_pct = Some(choice.share_pct);
+                    row.placement_worst_pct = Some(choice.worst_pct);
+                    (choice.placement, planner, plan)
+                }
+                None => {
+                    let size = match settings.size {
+                        ObjectSize::Fit(size) => size.to_string(),
+                        ObjectSize::Keep { .. } => format!("{extent:.3}"),
+                    };
+                    row.warnings.push(format!(
+                        "no placement keeps the whole {size} m object in reach, above the floor and clear of \
+                         the base; placed at --at"
+                    ));
+                    let (planner, plan) = plan_at(&fixed);
+                    (fixed, planner, plan)
+                }
+            }
+        }
+    }
+}
+
 /// What the robot stage holds at its peak per triangle of the object (the collision model's
 /// mesh, trees, pseudo-normals and grid), with a margin: measured 404 B on a 327,680-triangle
 /// icosphere.
@@ -90,7 +154,6 @@ pub(crate) fn run_robot(
     .map_err(|e| EvalError::Robot(e.to_string()))?;
     let robot: &Robot = &settings.arm;
     let object = SearchObject::from_prepared(prepared, fixed, plane).map_err(EvalError::Robot)?;
-    let solid = &object.collider;
     // The canonical frame keeps the file's axes, so the plane normal is the same in it.
     let normal = plane.normal;
     let options = PathOptions { spacing: settings.spacing, ..PathOptions::default() };
@@ -104,50 +167,9 @@ pub(crate) fn run_robot(
 
     let placement_started = Instant::now();
     let home = Pose { q: robot.home, positioner: [0.0, 0.0] };
-    let plan_at = |placement: &Placement| {
-        let cell = Cell {
-            robot,
-            solid,
-            centre: placement.centre,
-            yaw: placement.yaw,
-            positioner: settings.positioner,
-        };
-        let planner = Planner::new(cell, plan_options.clone());
-        let plan = planner.timed_plan(&targets, &home.q, &normal);
-        (planner, plan)
-    };
-    let (placement, planner, plan) = match settings.placement {
-        PlacementMode::Fixed => {
-            let (planner, plan) = plan_at(&fixed);
-            (fixed, planner, plan)
-        }
-        PlacementMode::Auto => {
-            let needles: Vec<NeedleTarget> = targets.iter().map(|t| (t.position, t.direction)).collect();
-            let search =
-                PlacementOptions { feasibility: plan_options.feasibility, ..PlacementOptions::default() };
-            let ranked = rank_placements(robot, &object, &needles, &search, &settings.positioner, None);
-            match executed_best(&ranked, plan_at) {
-                Some((choice, planner, plan)) => {
-                    row.placement_share_pct = Some(choice.share_pct);
-                    row.placement_worst_pct = Some(choice.worst_pct);
-                    (choice.placement, planner, plan)
-                }
-                None => {
-                    let (lo, hi) = crate::mesh::bounding_box(&prepared.mesh.positions);
-                    let size = match settings.size {
-                        ObjectSize::Fit(size) => size.to_string(),
-                        ObjectSize::Keep { .. } => format!("{:.3}", (hi - lo).max() * fixed.scale),
-                    };
-                    row.warnings.push(format!(
-                        "no placement keeps the whole {size} m object in reach, above the floor and clear of \
-                         the base; placed at --at"
-                    ));
-                    let (planner, plan) = plan_at(&fixed);
-                    (fixed, planner, plan)
-                }
-            }
-        }
-    };
+    let (lo, hi) = crate::mesh::bounding_box(&prepared.mesh.positions);
+    let extent = (hi - lo).max() * fixed.scale;
+    let (placement, planner, plan) = place(&object, &targets, &normal, settings, &plan_options, extent, row);
     // The placement's time is its search; the plan of the chosen one is the IK's.
     row.placement_ms = Some((placement_started.elapsed().as_secs_f64() * 1e3 - plan.ms).max(0.0));
     row.placement = Some(settings.placement.as_str().into());
@@ -168,42 +190,8 @@ pub(crate) fn run_robot(
     let tracking = track(&planner, &targets, plan, &home, &normal, settings.ik, &ik);
     row.ik_ms = Some(started.elapsed().as_secs_f64() * 1e3);
 
-    let finite = |x: f64| x.is_finite().then_some(x);
-    let pct = |count: usize| finite(100.0 * count as f64 / tracking.targets as f64);
     row.dropped_loops = Some(probe.dropped_loops as u64);
-    row.targets = Some(tracking.targets as u64);
-    row.feasible_pct = pct(tracking.executed);
-    row.skipped_targets = Some((tracking.targets - tracking.executed) as u64);
-    row.infeasible_reach = Some(tracking.infeasible_reach as u64);
-    row.infeasible_range = Some(tracking.infeasible_range as u64);
-    row.infeasible_collision = Some(tracking.infeasible_collision as u64);
-    row.infeasible_access = Some(tracking.infeasible_access as u64);
-    row.mean_tool_distance_mm = finite(tracking.mean_tool_distance_mm);
-    row.max_tool_distance_mm = finite(tracking.max_tool_distance_mm);
-    row.p95_tool_distance_mm = finite(tracking.p95_tool_distance_mm);
-    row.reached_pct = finite(tracking.reached_pct);
-    row.mean_orientation_error_deg = finite(tracking.mean_orientation_error_deg);
-    row.max_orientation_error_deg = finite(tracking.max_orientation_error_deg);
-    row.max_path_deviation_mm = finite(tracking.max_path_deviation_mm);
-    row.mean_path_deviation_mm = finite(tracking.mean_path_deviation_mm);
-    row.max_plane_deviation_mm = finite(tracking.max_plane_deviation_mm);
-    row.max_direction_error_deg = finite(tracking.max_direction_error_deg);
-    let splits = tracking.splits;
-    row.split_moves = Some(splits.total as u64);
-    row.split_singular = Some(splits.singular as u64);
-    row.split_branch = Some(splits.branch as u64);
-    row.split_range = Some(splits.range as u64);
-    row.split_collision = Some(splits.collision as u64);
-    row.split_reach = Some(splits.reach as u64);
-    row.limit_violations = Some(tracking.limit_violations as u64);
-    row.collisions = Some(tracking.collisions as u64);
-    row.colliding_poses = Some(tracking.colliding_poses as u64);
-    row.cycle_time_s = finite(tracking.cycle_time_s);
-    row.analytic_feasible_pct = pct(tracking.analytic_executed);
-    row.ccd_feasible_pct = pct(tracking.ccd_feasible);
-    row.ccd_loss_pct = pct(tracking.ccd_loss);
-    row.analytic_per_target_ms = finite(tracking.analytic_per_target_ms);
-    row.ccd_per_target_ms = finite(tracking.ccd_per_target_ms);
+    tracking.write_columns(row);
     if !keep {
         return Ok(None);
     }

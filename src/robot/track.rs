@@ -7,17 +7,15 @@
 
 use std::time::Instant;
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::ccd::solve;
 use super::feasibility::{pose_reason, FeasibilityOptions, Infeasible};
 use super::measure::measure;
+pub(crate) use super::measure::{MotionSample, Tracking};
 use super::plan::{Candidate, CutTarget, Plan, Planner, Pose, TimedPlan};
 use super::IkOptions;
-
-/// A cut target counts as reached within this distance, metres (1 mm).
-pub(crate) const REACHED_DISTANCE: f64 = 1e-3;
 
 /// Which solver's answers the robot executes.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -38,136 +36,6 @@ impl IkMethod {
             Self::Ccd => "ccd",
         }
     }
-}
-
-/// One row of `joints.csv`: a waypoint of the executed motion, or a skipped cut target.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct MotionRecord {
-    /// `home`, `cut`, `retract`, `lift`, `back`.
-    pub(crate) kind: &'static str,
-    /// Index of the cut target among the path's cut targets.
-    pub(crate) target: Option<usize>,
-    /// Arm and positioner; `None` for a skipped target.
-    pub(crate) pose: Option<Pose>,
-    /// IK branch.
-    pub(crate) branch: Option<usize>,
-    /// Where the tip should be (cut targets, robot frame at the executed positioner angles).
-    pub(crate) goal: Option<(Point3<f64>, Vector3<f64>)>,
-    /// Forward kinematics of the pose.
-    pub(crate) tip: Option<Point3<f64>>,
-    /// `|tip − goal|`, metres.
-    pub(crate) distance: Option<f64>,
-    /// Angle between the needle axis and the goal direction, degrees.
-    pub(crate) orientation_error_deg: Option<f64>,
-    /// Why a cut target is skipped.
-    pub(crate) reason: Option<Infeasible>,
-    /// Why a cut target was entered by a plunge although the one before it was just cut.
-    pub(crate) split: Option<Infeasible>,
-    /// Seconds from the start of the motion.
-    pub(crate) time_s: f64,
-}
-
-/// One sample of the whole executed motion (`motion.csv`, and the keys of the scene's animation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct MotionSample {
-    /// Seconds from the start of the motion.
-    pub(crate) time_s: f64,
-    /// The move it belongs to: `cut`, `back`, `retract`, `plunge` (straight, needle in the
-    /// material), `transit` (joint space, outside) or `turn` (the positioner); `home` for the start.
-    pub(crate) kind: &'static str,
-    /// The move's number, 1 the first move from home (0 the start).
-    pub(crate) segment: usize,
-    /// Arm and positioner.
-    pub(crate) pose: Pose,
-    /// Needle tip and axis, robot frame.
-    pub(crate) tip: Point3<f64>,
-    pub(crate) axis: Vector3<f64>,
-    /// The start or end of a move, or a sample of a straight move: a joint move between two of
-    /// these is linear in every joint, so an animation needs no other keys.
-    pub(crate) key: bool,
-}
-
-/// Straight moves that could not be taken between targets cut one after the other, by reason.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub(crate) struct Splits {
-    /// Every such split.
-    pub(crate) total: usize,
-    /// Through the wrist singularity.
-    pub(crate) singular: usize,
-    /// Off the branch: a jump of the joints, or no pose of the run's branch at the next target.
-    pub(crate) branch: usize,
-    /// A joint out of range.
-    pub(crate) range: usize,
-    /// A link or the needle in the object, or the floor.
-    pub(crate) collision: usize,
-    /// Out of reach.
-    pub(crate) reach: usize,
-}
-
-/// The tracking of one object: the metrics and the executed motion.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Tracking {
-    /// The executed motion, skipped targets in path order among it.
-    pub(crate) records: Vec<MotionRecord>,
-    /// Every sample of the executed motion, in order.
-    pub(crate) samples: Vec<MotionSample>,
-    /// Number of cut targets.
-    pub(crate) targets: usize,
-    /// Cut targets executed.
-    pub(crate) executed: usize,
-    /// Skipped cut targets by reason: reach, range (tilt and singular too), collision (and floor)
-    /// at the target, and access (feasible at the target, no clear way in or out).
-    pub(crate) infeasible_reach: usize,
-    /// See `infeasible_reach`.
-    pub(crate) infeasible_range: usize,
-    /// See `infeasible_reach`.
-    pub(crate) infeasible_collision: usize,
-    /// See `infeasible_reach`.
-    pub(crate) infeasible_access: usize,
-    /// Over executed cut targets, millimetres; NaN when there are none.
-    pub(crate) mean_tool_distance_mm: f64,
-    /// See `mean_tool_distance_mm`.
-    pub(crate) max_tool_distance_mm: f64,
-    /// See `mean_tool_distance_mm`.
-    pub(crate) p95_tool_distance_mm: f64,
-    /// Share of all cut targets executed within [`REACHED_DISTANCE`], percent.
-    pub(crate) reached_pct: f64,
-    /// Over executed cut targets, degrees.
-    pub(crate) mean_orientation_error_deg: f64,
-    /// See `mean_orientation_error_deg`.
-    pub(crate) max_orientation_error_deg: f64,
-    /// Over every straight move, at its samples and midway between them (where the arm
-    /// interpolates in joint space), millimetres: the tip's largest distance from the segment.
-    pub(crate) max_path_deviation_mm: f64,
-    /// The same, weighted by the length of the tip's segment.
-    pub(crate) mean_path_deviation_mm: f64,
-    /// The same points: the largest distance from the cut plane of a needle point inside the
-    /// object, millimetres.
-    pub(crate) max_plane_deviation_mm: f64,
-    /// The same points: the largest angle between the needle and the desired direction (the
-    /// targets' directions turned uniformly between them), degrees.
-    pub(crate) max_direction_error_deg: f64,
-    /// Straight moves between consecutive targets that split the loop.
-    pub(crate) splits: Splits,
-    /// Joints outside their range over the samples of the executed motion.
-    pub(crate) limit_violations: usize,
-    /// Executed cut poses with a link or the needle in the object.
-    pub(crate) collisions: usize,
-    /// Colliding samples over the executed motion.
-    pub(crate) colliding_poses: usize,
-    /// Duration of the sampled motion, seconds: straight moves at the cut speed or slower where a
-    /// joint's speed limit needs it, joint moves at the slowest joint's (or the positioner's) limit.
-    pub(crate) cycle_time_s: f64,
-    /// Cut targets that the closed form executes (whichever method is executed).
-    pub(crate) analytic_executed: usize,
-    /// Cut targets whose CCD answer passes the feasibility test.
-    pub(crate) ccd_feasible: usize,
-    /// Targets the closed form executes and CCD cannot.
-    pub(crate) ccd_loss: usize,
-    /// Planning time per cut target by the closed form, milliseconds.
-    pub(crate) analytic_per_target_ms: f64,
-    /// CCD time per re-solved target, milliseconds.
-    pub(crate) ccd_per_target_ms: f64,
 }
 
 /// CCD's answer for every target the closed-form `plan` executes, seeded from the pose planned
@@ -263,8 +131,10 @@ pub(crate) mod tests {
     use super::*;
     use crate::robot::cell::{Cell, Positioner};
     use crate::robot::collision::tests::{box_mesh, sphere_mesh};
+    use crate::robot::measure::MotionRecord;
     use crate::robot::plan::{PlanOptions, Waypoint, WaypointKind};
     use crate::robot::{Collider, Robot};
+    use nalgebra::Point3;
 
     /// A vertical circle of `m` targets on a sphere of radius `r` about the canonical origin, the
     /// needle pointing at the centre.

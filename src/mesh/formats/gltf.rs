@@ -25,6 +25,17 @@ use crate::mesh::{Mesh, MeshError};
 
 const DRACO: &str = "KHR_draco_mesh_compression";
 
+/// Whether `bytes` are a GLB: the `glTF` magic and a length field equal to the file's length.
+pub(crate) fn is_glb(bytes: &[u8]) -> bool {
+    let length = bytes.get(8..12).map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]) as usize);
+    bytes.starts_with(b"glTF") && length == Some(bytes.len())
+}
+
+/// Whether the file's start (byte-order mark stripped) is glTF JSON: an object with an `"asset"`.
+pub(crate) fn has_json_header(start: &[u8]) -> bool {
+    start.trim_ascii_start().starts_with(b"{") && memchr::memmem::find(start, b"\"asset\"").is_some()
+}
+
 /// Parses glTF JSON or GLB bytes; `path` locates external buffer files, which share the cap of
 /// `max_input_mb` with `bytes`.
 pub(crate) fn parse_gltf(bytes: &[u8], path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {

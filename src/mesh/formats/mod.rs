@@ -1,8 +1,9 @@
-//! The mesh file formats cutsim reads, and how it tells them apart. The content decides first
-//! (a GLB's `glTF` magic with its length field equal to the file's, a binary STL's size of
-//! exactly 84 + 50·n bytes, then `ply`, `OFF`, `solid … facet`, a glTF JSON object), because extensions lie: binary STLs often begin with `solid`, and
-//! datasets rename files. Only a file the content does not settle goes by its extension, and
-//! anything else is read as OBJ. Each reader turns bytes into a raw [`Mesh`] and nothing more.
+//! The mesh file formats cutsim reads ([`FORMATS`], one row each), and how it tells them apart.
+//! The content decides first (a GLB's `glTF` magic with its length field equal to the file's, a
+//! binary STL's size of exactly 84 + 50·n bytes, then `ply`, `OFF`, `solid … facet`, a glTF JSON
+//! object), because extensions lie: binary STLs often begin with `solid`, and datasets rename
+//! files. Only a file the content does not settle goes by its extension, and anything else is read
+//! as OBJ. Each reader turns bytes into a raw [`Mesh`] and nothing more.
 
 use std::path::Path;
 
@@ -16,9 +17,6 @@ mod ply;
 mod stl;
 pub(crate) mod text;
 pub mod write;
-
-/// The file extensions a directory is searched for (compared without case).
-pub(crate) const EXTENSIONS: [&str; 6] = ["obj", "stl", "ply", "off", "gltf", "glb"];
 
 /// A format cutsim reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,84 +33,134 @@ pub(crate) enum Format {
     Gltf,
 }
 
+/// Everything cutsim knows of one format. A new format is its reader's file plus a variant of
+/// [`Format`] and a row of [`FORMATS`]; detection, the extension list of the directory search,
+/// messages and parsing all read the table.
+pub(crate) struct FormatSpec {
+    pub(crate) format: Format,
+    /// The name messages use.
+    pub(crate) name: &'static str,
+    /// File extensions, lower case (a directory is searched for them, compared without case).
+    pub(crate) extensions: &'static [&'static str],
+    /// The up axis the format's files have unless told otherwise.
+    pub(crate) up: Axis,
+    /// Bytes parsing holds per file byte besides the file (measured on the 327,680-triangle
+    /// icosphere: 3.9 for GLB, whose f32 positions become f64, 1.55 for OBJ, at most 1.7 for the
+    /// rest), with a margin.
+    pub(crate) parse_bytes_per_byte: usize,
+    /// A test on the whole file that settles the format before any header text is read: a length
+    /// or size field that matches the file's size exactly.
+    pub(crate) settles: Option<fn(&[u8]) -> bool>,
+    /// A test of the file's start (byte-order mark stripped) by its header text.
+    pub(crate) header: Option<fn(&[u8]) -> bool>,
+    /// The reader: bytes, the file's path (a glTF's external buffers are found from it) and the
+    /// input cap in MB, which those buffers share.
+    pub(crate) read: fn(&[u8], &Path, u64) -> Result<Mesh, MeshError>,
+}
+
+/// The formats, in detection order. The `settles` tests run first, in this order, then the
+/// `header` tests (their header texts exclude one another), then the extension; anything else is
+/// read as OBJ. A GLB's length field or a binary STL's size of exactly 84 + 50·n settles the format
+/// before any header text does: an STL's 80 free header bytes may begin with `ply`, `OFF` or `glTF`.
+pub(crate) const FORMATS: [FormatSpec; 5] = [
+    FormatSpec {
+        format: Format::Gltf,
+        name: "glTF",
+        extensions: &["gltf", "glb"],
+        // Its specification says y is up.
+        up: Axis::Y,
+        parse_bytes_per_byte: 5,
+        settles: Some(gltf::is_glb),
+        header: Some(gltf::has_json_header),
+        read: gltf::parse_gltf,
+    },
+    FormatSpec {
+        format: Format::Stl,
+        name: "STL",
+        extensions: &["stl"],
+        // The formats without a rule: CAD tools and scanners write z-up.
+        up: Axis::Z,
+        parse_bytes_per_byte: 2,
+        settles: Some(stl::is_binary_stl),
+        header: Some(stl::has_ascii_header),
+        read: |bytes, _, _| stl::parse_stl(bytes),
+    },
+    FormatSpec {
+        format: Format::Ply,
+        name: "PLY",
+        extensions: &["ply"],
+        up: Axis::Z,
+        parse_bytes_per_byte: 2,
+        settles: None,
+        header: Some(ply::has_ply_header),
+        read: |bytes, _, _| ply::parse_ply(bytes),
+    },
+    FormatSpec {
+        format: Format::Off,
+        name: "OFF",
+        extensions: &["off"],
+        up: Axis::Z,
+        parse_bytes_per_byte: 2,
+        settles: None,
+        header: Some(|start| off::has_off_header(start.trim_ascii_start())),
+        read: |bytes, _, _| off::parse_off(bytes),
+    },
+    FormatSpec {
+        format: Format::Obj,
+        name: "OBJ",
+        extensions: &["obj"],
+        up: Axis::Z,
+        parse_bytes_per_byte: 2,
+        settles: None,
+        header: None,
+        read: |bytes, _, _| obj::parse_obj(bytes),
+    },
+];
+
 impl Format {
-    /// The up axis the format's files have unless told otherwise: y for glTF (its specification
-    /// says so), z for the rest (they have no rule; CAD tools and scanners write z-up).
+    /// The format's row of [`FORMATS`].
+    pub(crate) fn spec(self) -> &'static FormatSpec {
+        FORMATS.iter().find(|f| f.format == self).expect("every format has a row")
+    }
+
+    /// The up axis the format's files have unless told otherwise.
     pub(crate) fn up(self) -> Axis {
-        if self == Self::Gltf {
-            Axis::Y
-        } else {
-            Axis::Z
-        }
+        self.spec().up
     }
 
     /// The name messages use.
     pub(crate) fn name(self) -> &'static str {
-        match self {
-            Self::Obj => "OBJ",
-            Self::Stl => "STL",
-            Self::Ply => "PLY",
-            Self::Off => "OFF",
-            Self::Gltf => "glTF",
-        }
+        self.spec().name
     }
+}
+
+/// Every file extension of [`FORMATS`], lower case.
+pub(crate) fn extensions() -> impl Iterator<Item = &'static str> {
+    FORMATS.iter().flat_map(|f| f.extensions.iter().copied())
 }
 
 /// The format of `bytes`, from their content first and then from `path`'s extension.
 pub(crate) fn detect(bytes: &[u8], path: &Path) -> Format {
     let start = text::strip_bom(bytes);
-    let text_start = start.trim_ascii_start();
-    // A GLB's length field is the file's length; a binary STL's size is exactly 84 + 50·n for the
-    // count n it declares. Either settles the format before any header text does: an STL's 80
-    // free header bytes may begin with `ply`, `OFF` or `glTF`.
-    let glb_length = bytes.get(8..12).map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]) as usize);
-    if bytes.starts_with(b"glTF") && glb_length == Some(bytes.len()) {
-        Format::Gltf
-    } else if stl::is_binary_stl(bytes) {
-        Format::Stl
-    } else if start.starts_with(b"ply") && matches!(start.get(3), Some(b'\n' | b'\r')) {
-        Format::Ply
-    } else if off::has_off_header(text_start) {
-        Format::Off
-    } else if text_start.starts_with(b"solid")
-        && memchr::memmem::find(&start[..start.len().min(4096)], b"facet").is_some()
-    {
-        Format::Stl
-    } else if text_start.starts_with(b"{") && memchr::memmem::find(start, b"\"asset\"").is_some() {
-        Format::Gltf
-    } else {
-        from_extension(path).unwrap_or(Format::Obj)
-    }
+    let by_content = FORMATS
+        .iter()
+        .find(|f| f.settles.is_some_and(|settles| settles(bytes)))
+        .or_else(|| FORMATS.iter().find(|f| f.header.is_some_and(|header| header(start))));
+    by_content.map(|f| f.format).or_else(|| from_extension(path)).unwrap_or(Format::Obj)
 }
 
 /// The format an extension names, if it names one.
 pub(crate) fn from_extension(path: &Path) -> Option<Format> {
     let extension = path.extension()?.to_str()?.to_ascii_lowercase();
-    Some(match extension.as_str() {
-        "obj" => Format::Obj,
-        "stl" => Format::Stl,
-        "ply" => Format::Ply,
-        "off" => Format::Off,
-        "gltf" | "glb" => Format::Gltf,
-        _ => return None,
-    })
+    FORMATS.iter().find(|f| f.extensions.contains(&extension.as_str())).map(|f| f.format)
 }
 
 /// Reads `bytes` as `format`. `path` locates a glTF's external buffers, which share the cap of
 /// `max_input_mb` with `bytes`.
 pub(crate) fn parse(bytes: &[u8], format: Format, path: &Path, max_input_mb: u64) -> Result<Mesh, MeshError> {
-    // Parsing holds up to this many bytes per file byte besides the file (measured on the
-    // 327,680-triangle icosphere: 3.9 for GLB, whose f32 positions become f64, 1.55 for OBJ, at
-    // most 1.7 for the rest), with a margin.
-    let per_byte = if format == Format::Gltf { 5 } else { 2 };
-    super::buffer::headroom(bytes.len().saturating_mul(per_byte), "parse of the file")?;
-    match format {
-        Format::Obj => obj::parse_obj(bytes),
-        Format::Stl => stl::parse_stl(bytes),
-        Format::Ply => ply::parse_ply(bytes),
-        Format::Off => off::parse_off(bytes),
-        Format::Gltf => gltf::parse_gltf(bytes, path, max_input_mb),
-    }
+    let spec = format.spec();
+    super::buffer::headroom(bytes.len().saturating_mul(spec.parse_bytes_per_byte), "parse of the file")?;
+    (spec.read)(bytes, path, max_input_mb)
 }
 
 /// The error of a file that claims `format` but breaks its rules.

@@ -103,6 +103,11 @@ struct Layout {
     face: Option<(usize, usize)>,
 }
 
+/// Whether the file's start (byte-order mark stripped) is a PLY header: `ply` alone on the first line.
+pub(crate) fn has_ply_header(start: &[u8]) -> bool {
+    start.starts_with(b"ply") && matches!(start.get(3), Some(b'\n' | b'\r'))
+}
+
 /// Parses PLY bytes.
 pub(crate) fn parse_ply(bytes: &[u8]) -> Result<Mesh, MeshError> {
     let header = parse_header(bytes)?;

@@ -22,6 +22,13 @@ pub(crate) fn is_binary_stl(bytes: &[u8]) -> bool {
     declared_triangles(bytes).is_some_and(|n| HEADER as u64 + RECORD as u64 * n == bytes.len() as u64)
 }
 
+/// Whether the file's start (byte-order mark stripped) is an ASCII STL's: `solid` and a `facet`
+/// in its first 4 kB (a binary STL's free header may begin with `solid` too).
+pub(crate) fn has_ascii_header(start: &[u8]) -> bool {
+    start.trim_ascii_start().starts_with(b"solid")
+        && memchr::memmem::find(&start[..start.len().min(4096)], b"facet").is_some()
+}
+
 fn declared_triangles(bytes: &[u8]) -> Option<u64> {
     let count: [u8; 4] = bytes.get(80..84)?.try_into().ok()?;
     Some(u64::from(u32::from_le_bytes(count)))

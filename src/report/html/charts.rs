@@ -6,8 +6,8 @@
 
 use std::fmt::Write as _;
 
-use super::escape;
 use crate::report::markdown::format_significant;
+use crate::text::escape_markup as escape;
 
 /// One series: its name, CSS colour and points.
 pub(super) struct Series<P> {

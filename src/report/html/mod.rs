@@ -53,7 +53,7 @@ pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&
 }
 
 /// Text made safe for HTML and SVG, in elements and in quoted attributes.
-pub(super) use crate::text::escape_markup as escape;
+use crate::text::escape_markup as escape;
 
 /// An id made of letters, digits and `-` for an object name, different for different names.
 fn anchor(object: &str) -> String {
