@@ -218,6 +218,17 @@ fn rows_of(dir: &Path) -> Vec<Value> {
     rows(&dir.join("results"))
 }
 
+/// The cut targets of a `path.csv` (robot frame, the positioner at zero), in order.
+fn cut_points(path: &Path) -> Vec<Point3<f64>> {
+    csv::Reader::from_path(path)
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .filter(|r| &r[1] == "cut")
+        .map(|r| Point3::new(r[2].parse().unwrap(), r[3].parse().unwrap(), r[4].parse().unwrap()))
+        .collect()
+}
+
 #[test]
 fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
     let dir = tempfile::tempdir().unwrap();
@@ -232,13 +243,7 @@ fn the_turntable_node_carries_the_targets_to_where_the_arm_met_them() {
     scene.child(on_table, "cube");
     let (times, rotations) = &channels[&table];
 
-    let mut path = csv::Reader::from_path(dir.path().join("cube.path.csv")).unwrap();
-    let cut_points: Vec<Point3<f64>> = path
-        .records()
-        .map(Result::unwrap)
-        .filter(|r| &r[1] == "cut")
-        .map(|r| Point3::new(r[2].parse().unwrap(), r[3].parse().unwrap(), r[4].parse().unwrap()))
-        .collect();
+    let cut_points = cut_points(&dir.path().join("cube.path.csv"));
     let mut checked = 0;
     let mut turned = 0;
     for r in joints(&dir.path().join("cube.joints.csv"))
@@ -277,13 +282,7 @@ fn the_tilt_and_turn_nodes_carry_the_targets_to_where_the_arm_met_them() {
     let (turn_times, turn_rotations) = &channels[&turn];
     assert_eq!(tilt_times, turn_times);
 
-    let mut path = csv::Reader::from_path(dir.path().join("cube.path.csv")).unwrap();
-    let cut_points: Vec<Point3<f64>> = path
-        .records()
-        .map(Result::unwrap)
-        .filter(|r| &r[1] == "cut")
-        .map(|r| Point3::new(r[2].parse().unwrap(), r[3].parse().unwrap(), r[4].parse().unwrap()))
-        .collect();
+    let cut_points = cut_points(&dir.path().join("cube.path.csv"));
     let (mut checked, mut tilted) = (0, 0);
     for r in joints(&dir.path().join("cube.joints.csv"))
         .iter()
