@@ -139,7 +139,7 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
         failed,
         plural(shards.len(), "shard"),
         if merged.complete { "" } else { ", some missing: marked incomplete" },
-        args.out.display()
+        folder(&args.out)
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -282,7 +282,7 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
         "evaluated {}{part} ({} failed{reused}); results in {}",
         plural(record.objects.len(), "object"),
         failed.len(),
-        args.out.display()
+        folder(&args.out)
     );
     Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
 }
@@ -321,10 +321,37 @@ fn warning_line(row: &Row) -> Option<String> {
     Some(format!("warning: {}: {shown}", row.object))
 }
 
+/// Longest first clause a `-v` line shows of an error, characters.
+const ERROR_CLAUSE_CHARS: usize = 120;
+
+/// The error's first clause, without the file name it starts with (the line names the object),
+/// cut to [`ERROR_CLAUSE_CHARS`]; the whole text is listed at the end of the batch.
+fn first_clause(row: &Row) -> String {
+    let text = row.error.strip_prefix(&format!("{}: ", row.file)).unwrap_or(&row.error);
+    let clause = text.split("; ").next().unwrap_or(text);
+    if clause.chars().count() > ERROR_CLAUSE_CHARS {
+        format!("{}…", clause.chars().take(ERROR_CLAUSE_CHARS).collect::<String>())
+    } else {
+        clause.to_owned()
+    }
+}
+
+/// A results folder as the summary line shows it: with a trailing `/`, so `results in results/`
+/// reads as a folder.
+fn folder(dir: &Path) -> String {
+    let shown = dir.display().to_string();
+    if shown.ends_with(std::path::MAIN_SEPARATOR) || shown.ends_with('/') {
+        shown
+    } else {
+        format!("{shown}/")
+    }
+}
+
 /// `bunny: ok, 69451 triangles, RE_V 1.2e-13 %, …`: the figures a person looks at first.
 fn key_figures(row: &Row) -> String {
     if row.status == Status::Error {
-        return format!("{}: error", row.object);
+        let stage = row.error_stage.map(|s| format!(" in {}", s.as_str())).unwrap_or_default();
+        return format!("{}: error{stage}: {}", row.object, first_clause(row));
     }
     let show = |x: Option<f64>| x.map_or_else(|| "–".to_string(), format_significant);
     let mut parts = vec![

@@ -103,7 +103,7 @@ fn bad_files_are_per_object_errors_and_the_batch_goes_on() {
         fixture("no_such_file.obj"),
         fixture("inward_cube.obj"),
     ];
-    let (output, rows, _dir) = eval(&inputs, &["--no-robot"]);
+    let (output, rows, dir) = eval(&inputs, &["--no-robot", "-v"]);
     assert_eq!(output.status.code(), Some(2), "an object failed");
     let names: Vec<&str> = rows.iter().filter_map(|r| r["object"].as_str()).collect();
     assert_eq!(
@@ -122,8 +122,18 @@ fn bad_files_are_per_object_errors_and_the_batch_goes_on() {
     assert!(error("empty").contains("empty.obj: not an OBJ file (the file is empty)"));
     assert!(error("nan_vertex").contains("vertex 4 has a non-finite coordinate"));
     assert!(error("no_such_file").contains("no_such_file.obj: file not found"));
+    // Every failure is counted by its stage.
+    for name in ["not_obj", "empty", "nan_vertex", "no_such_file"] {
+        assert_eq!(row(&rows, name)["error_stage"], "load", "{name}");
+    }
+    assert!(row(&rows, "cube")["error_stage"].is_null());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("evaluated 6 objects (4 failed)"), "{stderr}");
+    // -v says what went wrong as each object finishes, not only at the end, and the summary
+    // names the results folder as a folder.
+    assert!(stderr.contains("not_obj: error in load: not an OBJ file (it contains binary data)"), "{stderr}");
+    assert!(stderr.contains("no_such_file: error in load: file not found"), "{stderr}");
+    assert!(stderr.contains(&format!("results in {}/", dir.path().display())), "{stderr}");
 }
 
 #[test]

@@ -99,10 +99,19 @@ fn skipped_targets_carry_their_reason() {
     let rows = common::rows(dir.path());
     let cube = common::row(&rows, "cube");
     let mut skipped = 0;
+    // The reason families of the skipped_* columns, counted from joints.csv's reasons.
+    let mut by_family = std::collections::BTreeMap::<&str, u64>::new();
     for row in &joints.1 {
         if get(&joints, row, "feasible") == "false" {
             skipped += 1;
             let reason = get(&joints, row, "reason");
+            let family = match reason.split(':').next().unwrap_or("") {
+                "range" | "tilt" => "range",
+                "singular" | "branch" => "singular",
+                "collision" | "floor" => "collision",
+                other => other,
+            };
+            *by_family.entry(family).or_default() += 1;
             assert!(
                 reason == "reach"
                     || reason.starts_with("range:q")
@@ -116,7 +125,35 @@ fn skipped_targets_carry_their_reason() {
         }
     }
     assert_eq!(skipped as u64, cube["skipped_targets"].as_u64().expect("a count"));
+    assert!(skipped > 0, "the fixed cube skips targets");
+    for family in ["reach", "range", "singular", "collision", "access"] {
+        let column = cube[format!("skipped_{family}").as_str()].as_u64().expect("a count");
+        assert_eq!(column, by_family.get(family).copied().unwrap_or(0), "skipped_{family}");
+    }
     assert_eq!(cube["colliding_poses"], 0);
+}
+
+#[test]
+fn the_skipped_reason_columns_sum_to_the_skipped_targets_on_every_shipped_object() {
+    // results/metrics.json is `cutsim eval objects/*.obj` as the repository records it (CI gates
+    // a fresh run against results/baseline.json, the same run).
+    let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let rows = common::rows(&results);
+    assert_eq!(
+        rows.len(),
+        std::fs::read_dir(common::object(""))
+            .unwrap()
+            .filter(|e| { e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "obj")) })
+            .count()
+    );
+    for row in &rows {
+        let count = |key: &str| row[key].as_u64().unwrap_or_else(|| panic!("{key} in {}", row["object"]));
+        let families: u64 = ["reach", "range", "singular", "collision", "access"]
+            .iter()
+            .map(|f| count(&format!("skipped_{f}")))
+            .sum();
+        assert_eq!(families, count("skipped_targets"), "{}", row["object"]);
+    }
 }
 
 /// The distance from `p` to the segment `a → b`.

@@ -219,6 +219,7 @@ pub(crate) fn run_batch(
             let reused = (options.reuse)(input, identity.as_ref());
             let was_reused = reused.is_some();
             let row = reused.unwrap_or_else(|| {
+                progress.set_message(input.object.clone());
                 let Evaluated { mut row, artifacts } = evaluate_object(&input.path, &input.object, config);
                 if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
                     export_evaluated(dir, &mut row, &artifacts);
@@ -231,7 +232,6 @@ pub(crate) fn run_batch(
             if !lines.is_empty() {
                 progress.suspend(|| lines.iter().for_each(|line| eprintln!("{line}")));
             }
-            progress.set_message(input.object.clone());
             progress.inc(1);
             let mut guard = state.lock().map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
             let (rows, output, reused, next_in_order) = &mut *guard;
@@ -262,7 +262,10 @@ fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
         ProgressDrawTarget::stderr()
     };
     let bar = ProgressBar::with_draw_target(Some(len), target);
-    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} objects  {elapsed}  {msg}") {
+    // The message is the object most recently started: one in flight.
+    if let Ok(style) = ProgressStyle::with_template(
+        "{bar:30} {pos}/{len} objects  {elapsed} elapsed, about {eta} to go  {msg}",
+    ) {
         bar.set_style(style);
     }
     bar

@@ -90,6 +90,12 @@ pub(crate) struct Row {
     pub infeasible_range: Option<u64>,
     pub infeasible_collision: Option<u64>,
     pub infeasible_access: Option<u64>,
+    /// Skipped cut targets by reason family (they sum to `skipped_targets`).
+    pub skipped_reach: Option<u64>,
+    pub skipped_range: Option<u64>,
+    pub skipped_singular: Option<u64>,
+    pub skipped_collision: Option<u64>,
+    pub skipped_access: Option<u64>,
     pub mean_tool_distance_mm: Option<f64>,
     pub max_tool_distance_mm: Option<f64>,
     pub p95_tool_distance_mm: Option<f64>,
@@ -149,6 +155,20 @@ pub(crate) enum Stage {
     Robot,
     /// Writing the per-object files of `--export`.
     Export,
+}
+
+impl Stage {
+    /// Lower-case name, as in the `error_stage` column.
+    pub(crate) fn as_str(self) -> &'static str {
+        match self {
+            Self::Load => "load",
+            Self::Plane => "plane",
+            Self::Cut => "cut",
+            Self::Path => "path",
+            Self::Robot => "robot",
+            Self::Export => "export",
+        }
+    }
 }
 
 impl Row {

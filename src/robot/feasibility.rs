@@ -40,10 +40,27 @@ pub enum Infeasible {
     Access(&'static str),
 }
 
+/// The families skipped targets are counted by (`skipped_<family>` columns), in column order.
+pub(crate) const REASON_FAMILIES: [&str; 5] = ["reach", "range", "singular", "collision", "access"];
+
 /// Joint names for [`Infeasible::Access`].
 const JOINT_NAMES: [&str; JOINTS] = ["q1", "q2", "q3", "q4", "q5", "q6"];
 
 impl Infeasible {
+    /// The family the reason is counted in: `reach`; `range` (a joint out of range, or the needle
+    /// outside its cone); `singular` (the wrist straight, or a straight move leaving its branch);
+    /// `collision` (a part in the object or below the floor); `access` (no clear way in or out).
+    /// Index into [`REASON_FAMILIES`].
+    pub(crate) fn family(&self) -> usize {
+        match self {
+            Self::Reach => 0,
+            Self::Range(_) | Self::Tilt => 1,
+            Self::Singular | Self::Branch => 2,
+            Self::Floor(_) | Self::Collision(_) => 3,
+            Self::Access(_) => 4,
+        }
+    }
+
     /// The same failure met on the way into or out of a target feasible in itself.
     pub fn on_the_way(self) -> Self {
         Self::Access(match self {

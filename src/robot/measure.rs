@@ -9,7 +9,7 @@ use crate::record::Row;
 
 use super::collision::Capsule;
 use super::dh::Joints;
-use super::feasibility::Infeasible;
+use super::feasibility::{Infeasible, REASON_FAMILIES};
 use super::plan::{CutTarget, LinearMove, Plan, Planner, Pose, Waypoint, WaypointKind};
 
 /// A cut target counts as reached within this distance, metres (1 mm).
@@ -99,6 +99,9 @@ pub(crate) struct Tracking {
     pub(crate) infeasible_collision: usize,
     /// See `infeasible_reach`.
     pub(crate) infeasible_access: usize,
+    /// Skipped cut targets by reason family, in the order of [`REASON_FAMILIES`]; they sum to
+    /// the skipped targets.
+    pub(crate) skipped_by_family: [usize; REASON_FAMILIES.len()],
     /// Over executed cut targets, millimetres; NaN when there are none.
     pub(crate) mean_tool_distance_mm: f64,
     /// See `mean_tool_distance_mm`.
@@ -255,6 +258,9 @@ impl Tracking {
         row.infeasible_range = Some(self.infeasible_range as u64);
         row.infeasible_collision = Some(self.infeasible_collision as u64);
         row.infeasible_access = Some(self.infeasible_access as u64);
+        let [reach, range, singular, collision, access] = self.skipped_by_family.map(|n| Some(n as u64));
+        (row.skipped_reach, row.skipped_range, row.skipped_singular) = (reach, range, singular);
+        (row.skipped_collision, row.skipped_access) = (collision, access);
         row.mean_tool_distance_mm = finite(self.mean_tool_distance_mm);
         row.max_tool_distance_mm = finite(self.max_tool_distance_mm);
         row.p95_tool_distance_mm = finite(self.p95_tool_distance_mm);
@@ -282,6 +288,11 @@ impl Tracking {
         row.analytic_per_target_ms = finite(self.analytic_per_target_ms);
         row.ccd_per_target_ms = finite(self.ccd_per_target_ms);
     }
+}
+
+/// Skipped targets of `plan` whose reason is in family `family` (see [`Infeasible::family`]).
+fn count_family(plan: &Plan, family: usize) -> usize {
+    plan.outcomes.iter().filter(|o| o.as_ref().err().is_some_and(|r| r.family() == family)).count()
 }
 
 /// The metrics of an executed plan.
@@ -411,6 +422,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
         }),
         infeasible_collision: count(|r| matches!(r, Infeasible::Collision(_) | Infeasible::Floor(_))),
         infeasible_access: count(|r| matches!(r, Infeasible::Access(_))),
+        skipped_by_family: std::array::from_fn(|family| count_family(plan, family)),
         mean_tool_distance_mm: mean(&mm),
         max_tool_distance_mm: mm.last().copied().unwrap_or(f64::NAN),
         p95_tool_distance_mm: percentile(&mm, 95.0),

@@ -194,6 +194,7 @@ pub(crate) mod tests {
                 + tr.infeasible_access,
             tr.targets
         );
+        assert_eq!(tr.executed + tr.skipped_by_family.iter().sum::<usize>(), tr.targets);
         // Between the targets too: the straight moves keep the tip on the segments, the needle in
         // the cut plane and on its direction (at every sample and midway between two).
         assert!(tr.max_path_deviation_mm < 1e-3, "{} mm", tr.max_path_deviation_mm);
