@@ -52,13 +52,18 @@ fn npm_cache() -> PathBuf {
 }
 
 /// `node_modules/<name>` of the npm `package` (`name@version`), installed into the cache if missing.
+/// Tests run in parallel, within a test binary and across binaries: the first to need the package
+/// installs it while holding an exclusive lock on the cache, and the others wait for it, so none
+/// reads a package another one's npm is still writing.
 pub(crate) fn npm_package(package: &str) -> PathBuf {
     let name = package.rsplit_once('@').map_or(package, |(name, _)| name);
     let dir = npm_cache();
+    std::fs::create_dir_all(&dir).unwrap();
+    let lock = std::fs::File::create(dir.join(".install.lock")).expect("the npm cache's lock file");
+    lock.lock().expect("the npm cache's lock");
     let installed = dir.join("node_modules").join(name);
     if !installed.join("package.json").exists() {
         ensure_node();
-        std::fs::create_dir_all(&dir).unwrap();
         let status = Command::new("npm")
             .args(["install", "--no-save", "--no-audit", "--no-fund", "--prefix"])
             .arg(&dir)
@@ -67,6 +72,7 @@ pub(crate) fn npm_package(package: &str) -> PathBuf {
             .expect("npm runs");
         assert!(status.success(), "npm install {package} failed");
     }
+    drop(lock);
     installed
 }
 
