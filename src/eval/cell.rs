@@ -66,14 +66,14 @@ fn executed_best<P>(
 /// `--placement fixed`, or when no searched placement meets the constraints), or the most robust
 /// searched placement whose plan executes what the search found feasible there
 /// ([`executed_best`]). Fills the placement search's columns; `extent` (the largest box edge,
-/// metres) is for the warning when nothing meets the constraints.
+/// metres, measured only when asked) is for the warning when nothing meets the constraints.
 fn place<'a>(
     object: &'a SearchObject,
     targets: &[CutTarget],
     normal: &Vector3<f64>,
     settings: &'a RobotSettings,
     plan_options: &PlanOptions,
-    extent: f64,
+    extent: &dyn Fn() -> f64,
     row: &mut Row,
 ) -> (Placement, Planner<'a>, TimedPlan) {
     let robot: &Robot = &settings.arm;
@@ -112,7 +112,7 @@ fn place<'a>(
                 None => {
                     let size = match settings.size {
                         ObjectSize::Fit(size) => size.to_string(),
-                        ObjectSize::Keep { .. } => format!("{extent:.3}"),
+                        ObjectSize::Keep { .. } => format!("{:.3}", extent()),
                     };
                     row.warnings.push(format!(
                         "no placement keeps the whole {size} m object in reach, above the floor and clear of \
@@ -167,9 +167,11 @@ pub(crate) fn run_robot(
 
     let placement_started = Instant::now();
     let home = Pose { q: robot.home, positioner: [0.0, 0.0] };
-    let (lo, hi) = crate::mesh::bounding_box(&prepared.mesh.positions);
-    let extent = (hi - lo).max() * fixed.scale;
-    let (placement, planner, plan) = place(&object, &targets, &normal, settings, &plan_options, extent, row);
+    let extent = || {
+        let (lo, hi) = crate::mesh::bounding_box(&prepared.mesh.positions);
+        (hi - lo).max() * fixed.scale
+    };
+    let (placement, planner, plan) = place(&object, &targets, &normal, settings, &plan_options, &extent, row);
     // The placement's time is its search; the plan of the chosen one is the IK's.
     row.placement_ms = Some((placement_started.elapsed().as_secs_f64() * 1e3 - plan.ms).max(0.0));
     row.placement = Some(settings.placement.as_str().into());

@@ -86,15 +86,6 @@ impl Positioner {
         }
     }
 
-    /// The axes, q7 first.
-    pub(crate) fn axes(&self) -> Vec<PositionerAxis> {
-        match *self {
-            Self::None => Vec::new(),
-            Self::Turntable { turn } => vec![turn],
-            Self::TiltTurn { tilt, turn } => vec![tilt, turn],
-        }
-    }
-
     /// Whether an axis turns the object about the vertical at zero tilt, so a placement search
     /// need not search the yaw.
     pub(crate) fn turns(&self) -> bool {
@@ -122,8 +113,14 @@ impl Positioner {
     }
 
     /// Time to move the axes from `a` to `b` at their speeds (all at once), seconds.
+    /// (The planner's dynamic programme asks this for every pair of candidates: no allocation.)
     pub(crate) fn move_time(&self, a: &PositionerAngles, b: &PositionerAngles) -> f64 {
-        self.axes().iter().enumerate().map(|(i, axis)| (b[i] - a[i]).abs() / axis.speed).fold(0.0, f64::max)
+        let time = |i: usize, axis: &PositionerAxis| (b[i] - a[i]).abs() / axis.speed;
+        match self {
+            Self::None => 0.0,
+            Self::Turntable { turn } => time(0, turn),
+            Self::TiltTurn { tilt, turn } => time(0, tilt).max(time(1, turn)),
+        }
     }
 
     /// The largest turn of any object point about the centroid when the axes move from `a` to `b`,
