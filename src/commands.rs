@@ -93,7 +93,16 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
         let bytes = format.exporter().serialize(&record)?;
         crate::files::write_replacing(&dir.join(format.file_name()), &bytes)?;
     }
-    report::html::write_report(&record, &dir, args.scenes.as_deref())?;
+    // --scenes, else the folders the run recorded.
+    let recorded: Vec<PathBuf> = record.scenes.iter().map(PathBuf::from).collect();
+    let dirs: Vec<&Path> = match &args.scenes {
+        Some(dir) => vec![dir.as_path()],
+        None => recorded.iter().map(PathBuf::as_path).collect(),
+    };
+    let without_view = report::html::write_report(&record, &dir, &dirs)?;
+    if !dirs.is_empty() {
+        views_dropped(&without_view, &dirs, &args.metrics).into_iter().for_each(|line| eprintln!("{line}"));
+    }
     eprintln!("wrote report.md, plane_time.svg and report.html to {}", dir.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -131,7 +140,7 @@ fn merge(args: &MergeArgs) -> Result<ExitCode> {
     let lock = FolderLock::acquire(&args.out)?;
     crate::output::remove_stale_temporaries(lock.dir());
     crate::output::write_all(&merged, lock.dir())?;
-    report::html::write_report(&merged, lock.dir(), None)?;
+    report::html::write_report(&merged, lock.dir(), &[])?;
     let failed = merged.objects.iter().filter(|r| r.status == Status::Error).count();
     eprintln!(
         "merged {} ({} failed) from {}{}; results in {}",
@@ -262,6 +271,10 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let mut run = RunRecord::new(config_json, Vec::new());
     run.started = Some(now_utc());
     run.shard = shard;
+    // This run's scenes first, then the earlier run's for the rows it reuses.
+    let mut scene_dirs: Vec<PathBuf> = config.export_dir.iter().cloned().collect();
+    scene_dirs.extend(resume.scenes.iter().filter(|d| !scene_dirs.contains(d)).cloned().collect::<Vec<_>>());
+    run.scenes = scene_dirs.iter().map(|d| d.display().to_string()).collect();
     let output = RunOutput::create(lock, &run, resume.carried())?;
     let verbosity = args.verbosity;
     let finished = |row: &Row| object_lines(row, verbosity);
@@ -271,7 +284,13 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let outcome = run_batch(&inputs, &config, run, output, &options)?;
     let record = outcome.record;
     // Once, at the end: the page embeds every exported scene, too much to rewrite per object.
-    report::html::write_report(&record, &args.out, config.export_dir.as_deref())?;
+    let dirs: Vec<&Path> = scene_dirs.iter().map(PathBuf::as_path).collect();
+    let without_view = report::html::write_report(&record, &args.out, &dirs)?;
+    // A run that exported nothing, now or in the run it resumes, asked for no views.
+    if !dirs.is_empty() {
+        let metrics = args.out.join(report::Format::Json.file_name());
+        views_dropped(&without_view, &dirs, &metrics).into_iter().for_each(|line| eprintln!("{line}"));
+    }
     let failed: Vec<_> = record.objects.iter().filter(|r| r.status == Status::Error).collect();
     for row in &failed {
         eprintln!("error: {}", row.error);
@@ -285,6 +304,22 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
         folder(&args.out)
     );
     Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
+}
+
+/// The warning for ok objects that `report.html` shows without a 3D view (none of `dirs` has their
+/// scene), and how to restore them; `metrics` is the run's metrics.json.
+fn views_dropped(objects: &[String], dirs: &[&Path], metrics: &Path) -> Option<String> {
+    if objects.is_empty() {
+        return None;
+    }
+    let searched = dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(" or ");
+    Some(format!(
+        "warning: report.html has no 3D view of {} ({}): no scene in {searched}; evaluate with --export DIR to write \
+         the scenes, or run `cutsim report {} --scenes DIR` with a folder that has them",
+        plural(objects.len(), "object"),
+        objects.join(", "),
+        metrics.display()
+    ))
 }
 
 /// What the terminal shows for one finished object: its key figures with `-v`, its warnings
@@ -321,20 +356,9 @@ fn warning_line(row: &Row) -> Option<String> {
     Some(format!("warning: {}: {shown}", row.object))
 }
 
-/// Longest first clause a `-v` line shows of an error, characters.
+/// Longest first clause a `-v` line shows of an error, characters (the whole text is listed at
+/// the end of the batch).
 const ERROR_CLAUSE_CHARS: usize = 120;
-
-/// The error's first clause, without the file name it starts with (the line names the object),
-/// cut to [`ERROR_CLAUSE_CHARS`]; the whole text is listed at the end of the batch.
-fn first_clause(row: &Row) -> String {
-    let text = row.error.strip_prefix(&format!("{}: ", row.file)).unwrap_or(&row.error);
-    let clause = text.split("; ").next().unwrap_or(text);
-    if clause.chars().count() > ERROR_CLAUSE_CHARS {
-        format!("{}…", clause.chars().take(ERROR_CLAUSE_CHARS).collect::<String>())
-    } else {
-        clause.to_owned()
-    }
-}
 
 /// A results folder as the summary line shows it: with a trailing `/`, so `results in results/`
 /// reads as a folder.
@@ -351,7 +375,7 @@ fn folder(dir: &Path) -> String {
 fn key_figures(row: &Row) -> String {
     if row.status == Status::Error {
         let stage = row.error_stage.map(|s| format!(" in {}", s.as_str())).unwrap_or_default();
-        return format!("{}: error{stage}: {}", row.object, first_clause(row));
+        return format!("{}: error{stage}: {}", row.object, row.error_summary(ERROR_CLAUSE_CHARS));
     }
     let show = |x: Option<f64>| x.map_or_else(|| "–".to_string(), format_significant);
     let mut parts = vec![

@@ -206,6 +206,49 @@ fn a_killed_run_is_incomplete_and_resume_finishes_it_as_a_fresh_run_would() {
 }
 
 #[test]
+fn resume_without_export_keeps_the_earlier_runs_3d_views_or_says_they_are_gone() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (out, export) = (dir.path().join("results"), dir.path().join("export"));
+    let eval = |extra: &[&str]| {
+        cutsim()
+            .arg("eval")
+            .args(["objects/cube.obj", "objects/uv_sphere.obj", "--no-robot", "-q", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .expect("runs")
+    };
+    let exported = eval(&["--export", export.to_str().expect("a UTF-8 path")]);
+    assert!(exported.status.success(), "{}", stderr_of(&exported));
+    let views = || {
+        std::fs::read_to_string(out.join("report.html"))
+            .expect("report.html")
+            .matches("<figure class=\"scene\"")
+            .count()
+    };
+    assert_eq!(views(), 2);
+
+    let resumed = eval(&["--resume"]);
+    assert!(resumed.status.success(), "{}", stderr_of(&resumed));
+    assert!(stderr_of(&resumed).contains("2 reused"), "{}", stderr_of(&resumed));
+    assert_eq!(views(), 2, "the reused rows keep their scenes from the earlier export folder");
+    assert_eq!(metrics(&out)["scenes"], serde_json::json!([export.display().to_string()]));
+    assert!(!stderr_of(&resumed).contains("no 3D view"), "{}", stderr_of(&resumed));
+
+    std::fs::remove_file(export.join("cube.glb")).expect("the cube's scene was written");
+    let resumed = eval(&["--resume"]);
+    assert!(resumed.status.success(), "{}", stderr_of(&resumed));
+    assert_eq!(views(), 1);
+    let said = stderr_of(&resumed);
+    assert!(
+        said.contains("report.html has no 3D view of 1 object (cube)")
+            && said.contains("--export DIR")
+            && said.contains("--scenes DIR"),
+        "{said}"
+    );
+}
+
+#[test]
 fn a_journal_row_edited_by_hand_is_evaluated_again_with_a_warning() {
     let dir = tempfile::tempdir().expect("temp dir");
     let eval = |extra: &[&str]| {

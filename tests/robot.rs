@@ -153,6 +153,33 @@ fn the_skipped_reason_columns_sum_to_the_skipped_targets_on_every_shipped_object
             .map(|f| count(&format!("skipped_{f}")))
             .sum();
         assert_eq!(families, count("skipped_targets"), "{}", row["object"]);
+        // The same targets by loop and exact reason, each reason in its family's column.
+        let groups = row["skipped_reasons"]
+            .as_array()
+            .unwrap_or_else(|| panic!("skipped_reasons of {}", row["object"]));
+        let by_group: u64 = groups.iter().map(|g| g["targets"].as_u64().expect("a count")).sum();
+        assert_eq!(by_group, count("skipped_targets"), "{}", row["object"]);
+        let family_of = |reason: &str| match reason.split(':').next().unwrap_or("") {
+            "reach" => "reach",
+            "range" | "tilt" => "range",
+            "singular" | "branch" => "singular",
+            "floor" | "collision" => "collision",
+            "access" => "access",
+            other => panic!("unknown reason {other} in {}", row["object"]),
+        };
+        for family in ["reach", "range", "singular", "collision", "access"] {
+            let in_family: u64 = groups
+                .iter()
+                .filter(|g| family_of(g["reason"].as_str().unwrap_or("")) == family)
+                .map(|g| g["targets"].as_u64().unwrap_or(0))
+                .sum();
+            assert_eq!(in_family, count(&format!("skipped_{family}")), "{family} of {}", row["object"]);
+        }
+        let loops = count("loops");
+        for g in groups {
+            assert!(g["loop"].as_u64().is_some_and(|l| l < loops), "{g} of {}", row["object"]);
+            assert!(!g["reason"].as_str().unwrap_or("").is_empty(), "{g}");
+        }
     }
 }
 

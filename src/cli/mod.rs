@@ -134,8 +134,8 @@ pub(crate) struct ReportArgs {
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
 
-    /// The run's `--export` folder: report.html embeds its `<object>.glb` scenes. Default: none,
-    /// so the page has no 3D views.
+    /// The run's `--export` folder: report.html embeds its `<object>.glb` scenes. Default: the
+    /// folders the run recorded (`scenes` in metrics.json), none if it exported nothing.
     #[arg(long, value_name = "DIR")]
     pub(crate) scenes: Option<PathBuf>,
 }

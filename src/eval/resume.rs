@@ -4,9 +4,10 @@
 //! the previous run had the same config; every other input is evaluated. The rows come from the
 //! journal (`metrics.jsonl`), which a killed run leaves whole up to its last finished object; the
 //! config from `metrics.json`, which every run writes before its first object. Reused rows keep
-//! their old timings; everything else is what a fresh run writes.
+//! their old timings; everything else is what a fresh run writes. Their 3D views stay: the report
+//! embeds a reused row's scene from the earlier run's export folder when this run writes none.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use rustc_hash::FxHashMap;
@@ -28,6 +29,8 @@ pub(crate) struct Resume {
     /// The objects whose journal rows do not verify (edited, or of an older cutsim): they are
     /// evaluated again.
     pub unverified: Vec<String>,
+    /// The earlier run's scene folders (`scenes` in its metrics.json), for the reused rows.
+    pub scenes: Vec<PathBuf>,
 }
 
 impl Resume {
@@ -40,11 +43,13 @@ impl Resume {
         }
         let previous = read_run(&metrics)?;
         if &previous.config != config {
+            let views = if previous.scenes.is_empty() { "" } else { " (and none of its 3D views)" };
             return Ok(Self::nothing(format!(
-                "the earlier run in {} had another config; evaluating every object",
+                "the earlier run in {} had another config; evaluating every object{views}",
                 dir.display()
             )));
         }
+        let scenes = previous.scenes.iter().map(PathBuf::from).collect();
         let journal = dir.join(Format::Jsonl.file_name());
         let Ok(rows) = read_journal(&journal, config) else {
             // Only the journal's rows carry seals: metrics.json alone gives nothing to reuse.
@@ -75,7 +80,7 @@ impl Resume {
             }
         }
         let by_object = carried.iter().enumerate().map(|(k, row)| (row.object.clone(), k)).collect();
-        Ok(Self { carried, by_object, note: None, unverified })
+        Ok(Self { carried, by_object, note: None, unverified, scenes })
     }
 
     /// The earlier rows that may be reused, to keep in the new journal from its start.

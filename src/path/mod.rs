@@ -55,6 +55,9 @@ pub struct NeedlePath {
     /// Loops left out: `Inside` loops and degenerate ones (fewer than three distinct points, zero
     /// area or non-finite coordinates).
     pub dropped_loops: usize,
+    /// For each loop the path follows, in the order it cuts them, its index among the cut's loops
+    /// (the `loop` of `loops.csv`).
+    pub followed_loops: Vec<usize>,
 }
 
 impl NeedlePath {
@@ -63,20 +66,22 @@ impl NeedlePath {
         self.targets.iter().filter(|t| t.kind == TargetKind::Cut).count()
     }
 
-    /// The cut targets with the loop each lies on (a new loop after every non-cut target).
+    /// The cut targets with the loop each lies on (a new loop after every non-cut target), named
+    /// by its index among the cut's loops where the path records it.
     pub fn cut_targets(&self) -> Vec<CutTarget> {
         let mut targets = Vec::new();
-        let mut loop_id = 0;
+        let mut followed = 0;
         let mut in_loop = false;
         for t in &self.targets {
             match (t.kind, t.direction) {
                 (TargetKind::Cut, Some(direction)) => {
+                    let loop_id = self.followed_loops.get(followed).copied().unwrap_or(followed);
                     targets.push(CutTarget { position: t.position, direction, loop_id });
                     in_loop = true;
                 }
                 _ => {
                     if in_loop {
-                        loop_id += 1;
+                        followed += 1;
                     }
                     in_loop = false;
                 }
@@ -93,7 +98,7 @@ pub struct CutTarget {
     pub position: Point3<f64>,
     /// Needle direction into the material, unit.
     pub direction: Vector3<f64>,
-    /// Which loop of the path it lies on.
+    /// The loop it lies on: its index among the cut's loops (see [`NeedlePath::followed_loops`]).
     pub loop_id: usize,
 }
 
@@ -216,7 +221,7 @@ pub fn build_path(
     path.targets.push(home);
     let n = normal.try_normalize(1e-12).filter(|n| n.iter().all(|c| c.is_finite()));
     let mut last_exit: Option<(Point3<f64>, Vector3<f64>)> = None;
-    for l in loops {
+    for (index, l) in loops.iter().enumerate() {
         let side = match l.kind {
             LoopKind::Outer => 1.0,
             LoopKind::Hole => -1.0,
@@ -256,6 +261,7 @@ pub fn build_path(
             });
         }
         path.targets.push(Target { position: outside, direction: Some(into), kind: TargetKind::Approach });
+        path.followed_loops.push(index);
         for (p, d) in closed.iter().zip(&dirs) {
             path.targets.push(Target { position: *p, direction: Some(*d), kind: TargetKind::Cut });
         }

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 pub(crate) use fields::{row_field_names, row_fields, without_negative_zeros};
 pub(crate) use merge::merge_runs;
-pub(crate) use row::{Row, Stage, Status};
+pub(crate) use row::{Row, SkippedReason, Stage, Status};
 #[cfg(test)]
 pub(crate) use seal::SEAL_KEY;
 pub(crate) use seal::{sealed_line, JournalRow};
@@ -52,6 +52,11 @@ pub(crate) struct RunRecord {
     /// Which part of a sharded batch this run is (`--shard I/N`); absent for a whole batch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<ShardRecord>,
+    /// The folders whose `<object>.glb` scenes `report.html` embeds, searched in order: the run's
+    /// `--export`, then, with `--resume`, the earlier run's (for the rows it reused). Absent when
+    /// nothing was exported.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scenes: Vec<String>,
     /// One row per input, in input order.
     pub objects: Vec<Row>,
 }
@@ -85,6 +90,7 @@ impl RunRecord {
             finished: None,
             config,
             shard: None,
+            scenes: Vec::new(),
             objects,
         }
     }
@@ -100,6 +106,7 @@ impl RunRecord {
             finished: self.finished.clone(),
             config: self.config.clone(),
             shard: self.shard.clone(),
+            scenes: self.scenes.clone(),
             objects,
         }
     }

@@ -96,6 +96,10 @@ pub(crate) struct Row {
     pub skipped_singular: Option<u64>,
     pub skipped_collision: Option<u64>,
     pub skipped_access: Option<u64>,
+    /// Skipped cut targets by loop and reason (`joints.csv`'s reasons), loop by loop; in CSV
+    /// `loop=0 reason=range:q3 targets=4; …`.
+    #[serde(default)]
+    pub skipped_reasons: Vec<SkippedReason>,
     pub mean_tool_distance_mm: Option<f64>,
     pub max_tool_distance_mm: Option<f64>,
     pub p95_tool_distance_mm: Option<f64>,
@@ -138,6 +142,19 @@ pub(crate) struct Row {
     pub error_stage: Option<Stage>,
 }
 
+/// The skipped cut targets of one loop that share one reason (`skipped_reasons`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct SkippedReason {
+    /// The loop's index among the cut's loops (the `loop` of `loops.csv`).
+    #[serde(rename = "loop")]
+    pub loop_index: u64,
+    /// `reach`, `range:q3`, `tilt`, `singular`, `branch`, `floor:<part>`, `collision:<part>`,
+    /// `access:<why>`.
+    pub reason: String,
+    /// How many cut targets.
+    pub targets: u64,
+}
+
 /// The pipeline stage an object failed in (`error_stage`), so a dataset's failures can be
 /// counted by stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -175,6 +192,18 @@ impl Row {
     /// A row with only its name filled in and `status = ok`; stages fill in the rest.
     pub(crate) fn new(object: impl Into<String>, file: impl Into<String>) -> Self {
         Self { object: object.into(), file: file.into(), ..Self::default() }
+    }
+
+    /// The error's first clause, without the file name it starts with (whoever shows it names
+    /// the object), cut to `max_chars` characters with `…`; empty for a row without error.
+    pub(crate) fn error_summary(&self, max_chars: usize) -> String {
+        let text = self.error.strip_prefix(&format!("{}: ", self.file)).unwrap_or(&self.error);
+        let clause = text.split("; ").next().unwrap_or(text);
+        if clause.chars().count() > max_chars {
+            format!("{}…", clause.chars().take(max_chars).collect::<String>())
+        } else {
+            clause.to_owned()
+        }
     }
 
     /// Marks the row failed with `message`.

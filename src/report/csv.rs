@@ -1,6 +1,7 @@
 //! `metrics.csv`: one row per object, one column per `Row` field in declaration order, so the
 //! header is the output contract itself. Cells are plain values a spreadsheet or pandas reads
-//! without help: `None` is an empty cell, booleans `true`/`false`, warnings joined with `; `, and
+//! without help: `None` is an empty cell, booleans `true`/`false`, lists joined with `; ` (a record
+//! in a list as `key=value` pairs: `loop=0 reason=range:q3 targets=4`), and
 //! floats in Rust's shortest round-trip form (`1e-12`, `0.1`, `0.0` for `-0.0`), never rounded.
 //! Empty text (no error, no warnings) is [`EMPTY_TEXT`], not an empty cell: a column whose cells
 //! are all empty reads as numbers full of NaN in pandas, and `error` is empty in every good run.
@@ -59,7 +60,10 @@ fn cell(value: &Value) -> String {
         Value::Array(items) => {
             crate::text::csv_text(&items.iter().map(cell).collect::<Vec<_>>().join("; ")).into_owned()
         }
-        Value::Object(_) => value.to_string(),
+        // A record in a list (`skipped_reasons`): `key=value` pairs.
+        Value::Object(map) => {
+            map.iter().map(|(key, value)| format!("{key}={}", cell(value))).collect::<Vec<_>>().join(" ")
+        }
     }
 }
 

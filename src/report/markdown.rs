@@ -58,6 +58,7 @@ pub(crate) fn render(run: &RunRecord) -> String {
         results_table(&mut out, &run.objects);
     }
     thesis_table(&mut out, &run.objects);
+    skipped_tables(&mut out, &run.objects);
     problem_lists(&mut out, &run.objects);
     // Sections end in a blank line; the file ends in exactly one newline.
     out.truncate(out.trim_end().len());
@@ -74,6 +75,7 @@ pub(crate) const RESULT_COLUMNS: &[(&str, &str)] = &[
     ("re_v_pct", "RE_V [%]"),
     ("mean_tool_distance_mm", "mean tool distance [mm]"),
     ("status", "status"),
+    ("error", "error"),
     ("plane_method", "plane method"),
     ("loops", "loops"),
     ("holes", "holes"),
@@ -90,7 +92,11 @@ pub(crate) const RESULT_COLUMNS: &[(&str, &str)] = &[
 ];
 
 /// Columns holding text, which the table aligns left.
-pub(crate) const TEXT_COLUMNS: [&str; 3] = ["object", "status", "plane_method"];
+pub(crate) const TEXT_COLUMNS: [&str; 4] = ["object", "status", "error", "plane_method"];
+
+/// Longest error a results table shows, characters: its first clause, cut with `…` (the whole
+/// text is in the Errors section, and on hover in the HTML report).
+pub(crate) const TABLE_ERROR_CHARS: usize = 60;
 
 fn results_table(out: &mut String, rows: &[Row]) {
     let headers: Vec<&str> = RESULT_COLUMNS.iter().map(|(_, header)| *header).collect();
@@ -104,8 +110,9 @@ fn results_table(out: &mut String, rows: &[Row]) {
         let fields = row_fields(row);
         let cells: Vec<String> = RESULT_COLUMNS
             .iter()
-            .map(|(name, _)| {
-                fields.iter().find(|(field, _)| field == name).map_or_else(missing, |(_, v)| cell(v))
+            .map(|(name, _)| match *name {
+                "error" => escape(&row.error_summary(TABLE_ERROR_CHARS)),
+                _ => fields.iter().find(|(field, _)| field == name).map_or_else(missing, |(_, v)| cell(v)),
             })
             .collect();
         let _ = writeln!(out, "| {} |", cells.join(" | "));
@@ -164,6 +171,33 @@ fn thesis_table(out: &mut String, rows: &[Row]) {
         let _ = writeln!(out, "| {} |", cells.join(" | "));
     }
     out.push('\n');
+}
+
+/// For every object with skipped cut targets, how many per loop and reason.
+fn skipped_tables(out: &mut String, rows: &[Row]) {
+    let skipped: Vec<&Row> = rows.iter().filter(|r| !r.skipped_reasons.is_empty()).collect();
+    if skipped.is_empty() {
+        return;
+    }
+    out.push_str("## Skipped targets\n\n");
+    out.push_str(
+        "Cut targets the robot did not execute, by loop (its number in `loops.csv`) and reason \
+         (as in `joints.csv`; the families are the `skipped_*` columns).\n\n",
+    );
+    for row in skipped {
+        let _ = writeln!(
+            out,
+            "### {}: {} of {} targets skipped\n",
+            code(&row.object),
+            row.skipped_targets.unwrap_or(0),
+            row.targets.unwrap_or(0)
+        );
+        out.push_str("| loop | reason | targets |\n|--:|---|--:|\n");
+        for group in &row.skipped_reasons {
+            let _ = writeln!(out, "| {} | {} | {} |", group.loop_index, escape(&group.reason), group.targets);
+        }
+        out.push('\n');
+    }
 }
 
 /// Failed objects with their error, then repairs and suspicions of the others.

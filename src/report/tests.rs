@@ -1,7 +1,7 @@
 //! A fixed run shared by the exporter tests: three thesis objects, one object without robot
 //! stage, one that failed to load, so every kind of cell (tiny, missing, error) is exercised.
 
-use crate::record::{Row, RunRecord};
+use crate::record::{Row, RunRecord, SkippedReason};
 
 /// A fully measured ok row; the callers adjust what their case needs.
 fn ok_row(object: &str, triangles: u64, plane_method: &str) -> Row {
@@ -65,6 +65,11 @@ pub(crate) fn sample_run() -> RunRecord {
     bunny.max_tool_distance_mm = Some(1.5);
     bunny.p95_tool_distance_mm = Some(0.31);
     bunny.reached_pct = Some(99.53);
+    bunny.skipped_targets = Some(7);
+    (bunny.skipped_range, bunny.skipped_collision) = (Some(5), Some(2));
+    bunny.skipped_reasons = [(0, "range:q3", 4), (0, "floor:forearm", 2), (1, "range:q5", 1)]
+        .map(|(loop_index, reason, targets)| SkippedReason { loop_index, reason: reason.into(), targets })
+        .into();
     bunny.ik_ms = Some(120.0);
     bunny.total_ms = Some(140.5);
 

@@ -5,7 +5,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use crate::record::Row;
+use crate::record::{Row, SkippedReason};
 
 use super::collision::Capsule;
 use super::dh::Joints;
@@ -79,6 +79,17 @@ pub(crate) struct Splits {
     pub(crate) reach: usize,
 }
 
+/// The skipped cut targets of one loop that share one reason.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct SkippedGroup {
+    /// The loop's index among the cut's loops (`loops.csv`).
+    pub(crate) loop_id: usize,
+    /// The reason, as `joints.csv` writes it (`range:q3`, `floor:forearm`, `collision:needle`).
+    pub(crate) reason: String,
+    /// How many targets.
+    pub(crate) targets: usize,
+}
+
 /// The tracking of one object: the metrics and the executed motion.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Tracking {
@@ -102,6 +113,8 @@ pub(crate) struct Tracking {
     /// Skipped cut targets by reason family, in the order of [`REASON_FAMILIES`]; they sum to
     /// the skipped targets.
     pub(crate) skipped_by_family: [usize; REASON_FAMILIES.len()],
+    /// Skipped cut targets by loop and reason, in loop order and then by reason.
+    pub(crate) skipped_by_reason: Vec<SkippedGroup>,
     /// Over executed cut targets, millimetres; NaN when there are none.
     pub(crate) mean_tool_distance_mm: f64,
     /// See `mean_tool_distance_mm`.
@@ -261,6 +274,15 @@ impl Tracking {
         let [reach, range, singular, collision, access] = self.skipped_by_family.map(|n| Some(n as u64));
         (row.skipped_reach, row.skipped_range, row.skipped_singular) = (reach, range, singular);
         (row.skipped_collision, row.skipped_access) = (collision, access);
+        row.skipped_reasons = self
+            .skipped_by_reason
+            .iter()
+            .map(|g| SkippedReason {
+                loop_index: g.loop_id as u64,
+                reason: g.reason.clone(),
+                targets: g.targets as u64,
+            })
+            .collect();
         row.mean_tool_distance_mm = finite(self.mean_tool_distance_mm);
         row.max_tool_distance_mm = finite(self.max_tool_distance_mm);
         row.p95_tool_distance_mm = finite(self.p95_tool_distance_mm);
@@ -293,6 +315,17 @@ impl Tracking {
 /// Skipped targets of `plan` whose reason is in family `family` (see [`Infeasible::family`]).
 fn count_family(plan: &Plan, family: usize) -> usize {
     plan.outcomes.iter().filter(|o| o.as_ref().err().is_some_and(|r| r.family() == family)).count()
+}
+
+/// The skipped targets of `plan` grouped by their loop and reason.
+fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedGroup> {
+    let mut groups = std::collections::BTreeMap::<(usize, String), usize>::new();
+    for (target, outcome) in targets.iter().zip(&plan.outcomes) {
+        if let Err(reason) = outcome {
+            *groups.entry((target.loop_id, reason.to_string())).or_default() += 1;
+        }
+    }
+    groups.into_iter().map(|((loop_id, reason), targets)| SkippedGroup { loop_id, reason, targets }).collect()
 }
 
 /// The metrics of an executed plan.
@@ -423,6 +456,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
         infeasible_collision: count(|r| matches!(r, Infeasible::Collision(_) | Infeasible::Floor(_))),
         infeasible_access: count(|r| matches!(r, Infeasible::Access(_))),
         skipped_by_family: std::array::from_fn(|family| count_family(plan, family)),
+        skipped_by_reason: skipped_by_reason(targets, plan),
         mean_tool_distance_mm: mean(&mm),
         max_tool_distance_mm: mm.last().copied().unwrap_or(f64::NAN),
         p95_tool_distance_mm: percentile(&mm, 95.0),

@@ -1,6 +1,7 @@
 //! `report.html`: the run in one self-contained page that works offline from `file://` and
-//! fetches nothing. It has the metrics table (click a header to sort), inline SVG plots with hover
-//! labels, the comparison with the thesis, the errors and warnings, and for every object exported
+//! fetches nothing. It has the metrics table (click a header to sort, pick the columns; it scrolls
+//! sideways under a fixed object column), inline SVG plots with hover labels, the comparison with
+//! the thesis, the skipped targets by reason, the errors and warnings, and for every object exported
 //! with `--export` an interactive view of its `.glb` scene, embedded as base64. The viewer is our
 //! own ~400 lines of WebGL 2 (`viewer.js`), not a vendored engine: it needs only the glTF subset
 //! cutsim writes, and keeps the page a few tens of kilobytes plus the scenes (three.js with its
@@ -16,9 +17,10 @@ use base64::Engine as _;
 use serde_json::Value;
 
 use self::charts::{Axis, Dot, Point, Series};
-use super::markdown::{format_significant, MISSING, RESULT_COLUMNS, TEXT_COLUMNS};
+use super::markdown::{format_significant, MISSING, RESULT_COLUMNS, TABLE_ERROR_CHARS, TEXT_COLUMNS};
 use super::thesis::{thesis_row_for, THESIS_TABLE_4_1};
 use crate::record::{row_fields, Row, RunRecord, Status};
+use crate::robot::feasibility::REASON_FAMILIES;
 
 /// The report's file name inside the results directory.
 pub(crate) const FILE_NAME: &str = "report.html";
@@ -36,20 +38,28 @@ pub(crate) struct EmbeddedScene {
     pub(crate) glb: Vec<u8>,
 }
 
-/// Writes `report.html` into `out_dir`, embedding `<export_dir>/<object>.glb` of every object that
-/// has one. Without `export_dir` the report has no 3D views.
-pub(crate) fn write_report(run: &RunRecord, out_dir: &Path, export_dir: Option<&Path>) -> anyhow::Result<()> {
+/// Writes `report.html` into `out_dir`, embedding the scene `<object>.glb` of every ok object
+/// from the first of `scene_dirs` that has it. Returns the ok objects none of them has (without
+/// `scene_dirs` the report has no 3D views, and nothing is missing).
+pub(crate) fn write_report(
+    run: &RunRecord,
+    out_dir: &Path,
+    scene_dirs: &[&Path],
+) -> anyhow::Result<Vec<String>> {
     let mut scenes = Vec::new();
-    if let Some(dir) = export_dir {
-        for row in run.objects.iter().filter(|r| r.status == Status::Ok) {
-            let path = dir.join(format!("{}.glb", crate::export::stem::export_stem(&row.object)));
-            if path.is_file() {
+    let mut missing = Vec::new();
+    for row in run.objects.iter().filter(|r| r.status == Status::Ok && !scene_dirs.is_empty()) {
+        let name = format!("{}.glb", crate::export::stem::export_stem(&row.object));
+        match scene_dirs.iter().map(|dir| dir.join(&name)).find(|path| path.is_file()) {
+            Some(path) => {
                 let glb = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
                 scenes.push(EmbeddedScene { object: row.object.clone(), glb });
             }
+            None => missing.push(row.object.clone()),
         }
     }
-    crate::files::write_replacing(&out_dir.join(FILE_NAME), render(run, &scenes).as_bytes())
+    crate::files::write_replacing(&out_dir.join(FILE_NAME), render(run, &scenes).as_bytes())?;
+    Ok(missing)
 }
 
 /// Text made safe for HTML and SVG, in elements and in quoted attributes.
@@ -86,6 +96,7 @@ pub(crate) fn render(run: &RunRecord, scenes: &[EmbeddedScene]) -> String {
     results_table(&mut out, &run.objects);
     plots(&mut out, &run.objects);
     thesis_table(&mut out, &run.objects);
+    skipped_tables(&mut out, &run.objects);
     problems(&mut out, &run.objects);
     for scene in scenes {
         scene_view(&mut out, scene);
@@ -95,7 +106,18 @@ pub(crate) fn render(run: &RunRecord, scenes: &[EmbeddedScene]) -> String {
 }
 
 fn results_table(out: &mut String, rows: &[Row]) {
-    out.push_str("<h2>Results</h2><p class=\"hint\">Click a column header to sort.</p><div class=\"wide\"><table class=\"sortable\"><thead><tr>");
+    out.push_str(
+        "<h2>Results</h2><p class=\"hint\">Click a column header to sort; the table scrolls sideways \
+         with the object column in place.</p><details class=\"columns\"><summary>Columns</summary>",
+    );
+    for (column, (_, header)) in RESULT_COLUMNS.iter().enumerate().skip(1) {
+        let _ = write!(
+            out,
+            "<label><input type=\"checkbox\" checked data-column=\"{column}\"> {}</label>",
+            escape(header)
+        );
+    }
+    out.push_str("</details><div class=\"wide\"><table class=\"sortable results\"><thead><tr>");
     for (_, header) in RESULT_COLUMNS {
         let _ = write!(out, "<th>{}</th>", escape(header));
     }
@@ -107,6 +129,15 @@ fn results_table(out: &mut String, rows: &[Row]) {
             let value = fields.iter().find(|(field, _)| field == name).map_or(&Value::Null, |(_, v)| v);
             let class = if TEXT_COLUMNS.contains(name) { "" } else { " class=\"num\"" };
             match value {
+                // The error's first clause, the whole text on hover.
+                Value::String(s) if *name == "error" => {
+                    let _ = write!(
+                        out,
+                        "<td class=\"error\" title=\"{}\">{}</td>",
+                        escape(s),
+                        escape(&row.error_summary(TABLE_ERROR_CHARS))
+                    );
+                }
                 Value::Number(n) => {
                     let x = n.as_f64().unwrap_or(f64::NAN);
                     let text = if n.is_f64() { format_significant(x) } else { n.to_string() };
@@ -126,6 +157,51 @@ fn results_table(out: &mut String, rows: &[Row]) {
         out.push_str("</tr>");
     }
     out.push_str("</tbody></table></div>");
+}
+
+/// For every object with skipped cut targets, a folded table of them by loop and reason.
+fn skipped_tables(out: &mut String, rows: &[Row]) {
+    let skipped: Vec<&Row> = rows.iter().filter(|r| !r.skipped_reasons.is_empty()).collect();
+    if skipped.is_empty() {
+        return;
+    }
+    out.push_str(
+        "<h2>Skipped targets</h2><p class=\"hint\">Cut targets the robot did not execute, by loop \
+         (its number in <code>loops.csv</code>) and reason (as in <code>joints.csv</code>). Click an \
+         object to unfold.</p>",
+    );
+    for row in skipped {
+        let families: Vec<String> = REASON_FAMILIES
+            .iter()
+            .zip([
+                row.skipped_reach,
+                row.skipped_range,
+                row.skipped_singular,
+                row.skipped_collision,
+                row.skipped_access,
+            ])
+            .filter_map(|(family, n)| n.filter(|&n| n > 0).map(|n| format!("{family} {n}")))
+            .collect();
+        let _ = write!(
+            out,
+            "<details class=\"skipped\"><summary><code>{}</code>: {} of {} targets skipped ({})</summary>\
+             <table><thead><tr><th>loop</th><th>reason</th><th>targets</th></tr></thead><tbody>",
+            escape(&row.object),
+            row.skipped_targets.unwrap_or(0),
+            row.targets.unwrap_or(0),
+            families.join(", ")
+        );
+        for group in &row.skipped_reasons {
+            let _ = write!(
+                out,
+                "<tr><td class=\"num\">{}</td><td>{}</td><td class=\"num\">{}</td></tr>",
+                group.loop_index,
+                escape(&group.reason),
+                group.targets
+            );
+        }
+        out.push_str("</tbody></table></details>");
+    }
 }
 
 fn plots(out: &mut String, rows: &[Row]) {
@@ -277,7 +353,9 @@ fn scene_view(out: &mut String, scene: &EmbeddedScene) {
          <input class=\"scrub\" type=\"range\" min=\"0\" max=\"1\" step=\"0.001\" value=\"0\" aria-label=\"time\">\
          <span class=\"clock\"></span><label>gap between halves (view only) \
          <input class=\"gap\" type=\"range\" min=\"0\" max=\"0.06\" step=\"0.001\" value=\"0.02\"></label>\
-         </figcaption><div class=\"legend\"></div><p class=\"hint\">Drag to orbit, scroll to zoom. \
+         <button class=\"frame\" type=\"button\">whole cell</button>\
+         </figcaption><div class=\"legend\"></div><p class=\"hint\">Drag to orbit, scroll to zoom; \
+         <i>whole cell</i> frames the robot too. \
          The same scene is <code>{name}.glb</code> in the export folder.</p></figure>\
          <script type=\"application/octet-stream\" id=\"glb-{id}\">{data}</script></section>",
         name = escape(&scene.object),
@@ -318,6 +396,27 @@ mod tests {
         let ids: std::collections::BTreeSet<&str> =
             html.match_indices("id=\"glb-").map(|(at, _)| html[at..].split('"').nth(1).unwrap()).collect();
         assert_eq!(ids.len(), 3, "{ids:?}");
+    }
+
+    #[test]
+    fn skipped_targets_are_listed_by_loop_and_reason_and_errors_show_in_the_table() {
+        let html = render(&sample_run(), &[]);
+        assert!(
+            html.contains("<code>bunny</code>: 7 of 640 targets skipped (range 5, collision 2)"),
+            "{html}"
+        );
+        assert!(
+            html.contains("<tr><td class=\"num\">0</td><td>floor:forearm</td><td class=\"num\">2</td></tr>")
+        );
+        assert_eq!(html.matches("<details class=\"skipped\">").count(), 1, "only the bunny skipped targets");
+        let error = "vertex 3 has a NaN coordinate | line 5";
+        assert!(html.contains(&format!("<td class=\"error\" title=\"{error}\">{error}</td>")), "{html}");
+        let long = "x".repeat(200);
+        let mut run = sample_run();
+        run.objects[4].error = long.clone();
+        let html = render(&run, &[]);
+        let shown = format!("{}…", "x".repeat(TABLE_ERROR_CHARS));
+        assert!(html.contains(&format!("title=\"{long}\">{shown}</td>")), "shortened, the whole on hover");
     }
 
     #[test]
