@@ -3,6 +3,9 @@
 //! Chromium's own GPU notes are allowed), its 3D view must show the halves' colours, the views
 //! held at two times of the motion (`?t=3&paused`, `?t=7&paused`) must differ, and so must the
 //! view held at 10 s and the one playing from there (`--virtual-time-budget` runs the page clock).
+//! Driven by playwright-core (`browser/inspect.js`), each view must open on the cut (the halves'
+//! box over a quarter of the view, the cut face showing), hold its slider at a paused time and
+//! count the skipped targets in its legend, and the results table must fit a 1280 px window.
 
 mod common;
 
@@ -185,4 +188,144 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     let played = differing(&playing);
     assert!(played > 200, "playing from 10 s changed only {played} pixels: the motion does not advance");
     assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
+}
+
+/// The cut face is magenta (0.85, 0.10, 0.45): red well over blue, green low.
+fn like_cut_face([r, g, b]: [u8; 3]) -> bool {
+    let (r, g, b) = (r as f64, g as f64, b as f64);
+    r > 60.0 && g < 0.3 * r && b > 0.3 * r && b < 0.75 * r
+}
+
+/// The share of the shot that the box around the halves' pixels covers (the 0.5 % of pixels
+/// furthest out on each side left out, so a stray pixel does not stretch it), and how many pixels
+/// of the cut face show.
+fn halves_box_share(shot: &Shot) -> (f64, usize) {
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    let mut cut_face = 0;
+    for y in 0..shot.height {
+        for x in 0..shot.width {
+            let p = shot.pixel(x, y);
+            if like_cut_face(p) {
+                cut_face += 1;
+            }
+            if like_above(p) || like_below(p) || like_cut_face(p) {
+                xs.push(x);
+                ys.push(y);
+            }
+        }
+    }
+    if xs.len() < 100 {
+        return (0.0, cut_face);
+    }
+    xs.sort_unstable();
+    ys.sort_unstable();
+    let at = |v: &[usize], q: f64| v[((v.len() - 1) as f64 * q) as usize] as f64;
+    let width = at(&xs, 0.995) - at(&xs, 0.005) + 1.0;
+    let height = at(&ys, 0.995) - at(&ys, 0.005) + 1.0;
+    (width * height / (shot.width * shot.height) as f64, cut_face)
+}
+
+/// Runs `tests/browser/inspect.js` on `page` and returns what it printed.
+fn inspect(page: &Path, out: &Path) -> serde_json::Value {
+    let playwright = common::tools::npm_package(common::tools::PLAYWRIGHT_CORE);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/inspect.js");
+    let output = Command::new("node")
+        .arg(script)
+        .arg(&playwright)
+        .arg(chromium())
+        .arg(format!("file://{}", page.display()))
+        .arg(out)
+        .output()
+        .expect("node runs");
+    assert!(
+        output.status.success(),
+        "the page could not be inspected: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("inspect.js prints JSON")
+}
+
+#[test]
+fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fits_1280_px() {
+    let dir = tempfile::tempdir().unwrap();
+    let (export, results) = (dir.path().join("export"), dir.path().join("results"));
+    // Three shapes (a scan, a long bent tube, an object with a notch), and a file that fails.
+    let objects = ["bunny.obj", "banana.obj", "u_shape.obj"].map(object);
+    cutsim()
+        .args(["eval", "-q", "--export"])
+        .arg(&export)
+        .arg("--out")
+        .arg(&results)
+        .args(&objects)
+        .arg(common::fixture("empty.obj"))
+        .assert()
+        .code(2);
+    let out = artefacts().join("inspect");
+    std::fs::create_dir_all(&out).unwrap();
+    let seen = inspect(&results.join("report.html"), &out);
+    assert_eq!(seen["console"], serde_json::json!([]), "the page logged problems");
+    let rows = common::rows(&results);
+
+    let scenes = seen["scenes"].as_array().expect("a list of views");
+    assert_eq!(scenes.len(), objects.len(), "{seen}");
+    for scene in scenes {
+        let name = scene["object"].as_str().unwrap();
+        let shot = Shot::read(Path::new(scene["objectShot"].as_str().unwrap()));
+        let (share, cut_face) = halves_box_share(&shot);
+        assert!(
+            share >= 0.25,
+            "{name}: the halves' box covers {:.1} % of the view at first load",
+            100.0 * share
+        );
+        assert!(cut_face > 500, "{name}: only {cut_face} pixels of the cut face show at first load");
+        eprintln!(
+            "{name}: the halves' box covers {:.1} % of the view, {cut_face} pixels of cut face",
+            100.0 * share
+        );
+        // Paused at 3 s: the slider there too (to within its step), and the clock.
+        let (slider, step) = (scene["slider"].as_f64().unwrap(), scene["step"].as_f64().unwrap());
+        assert!((slider - 3.0).abs() <= step, "{name}: the slider is at {slider} s, paused at 3 s");
+        assert!(scene["clock"].as_str().unwrap().starts_with("3.00 / "), "{scene}");
+        // The whole cell: the robot in view, so the halves take a smaller share.
+        let (cell_share, _) = halves_box_share(&Shot::read(Path::new(scene["cellShot"].as_str().unwrap())));
+        assert!(cell_share < share / 2.0, "{name}: whole cell {cell_share:.3} vs object {share:.3}");
+        assert_eq!(scene["button"], "object");
+        // The legend counts the skipped targets by reason family, as the row does.
+        let row = common::row(&rows, name);
+        let mut listed = 0;
+        for entry in scene["legend"].as_array().unwrap().iter().filter_map(|e| e.as_str()) {
+            if let Some(rest) = entry.strip_prefix("skipped: ") {
+                let (family, count) = rest.split_once(" (").expect("skipped: FAMILY (N)");
+                let count: u64 = count.trim_end_matches(')').parse().expect("a count");
+                assert_eq!(count, row[format!("skipped_{family}")].as_u64().unwrap(), "{name}: {entry}");
+                listed += count;
+            }
+        }
+        assert_eq!(listed, row["skipped_targets"].as_u64().unwrap(), "{name}: {:?}", scene["legend"]);
+    }
+
+    let table = &seen["table"];
+    assert!(
+        table["pageScrollWidth"].as_f64() <= table["pageWidth"].as_f64(),
+        "the page scrolls sideways: {table}"
+    );
+    assert_eq!(table["tableScrolls"], true, "{table}");
+    let left = |key: &str| table[key].as_f64().unwrap();
+    assert!(
+        (left("objectLeftAfter") - left("objectLeftBefore")).abs() <= 1.0,
+        "the object column moved: {table}"
+    );
+    let headers = |key: &str| -> Vec<String> {
+        table[key].as_array().unwrap().iter().map(|h| h.as_str().unwrap().to_string()).collect()
+    };
+    assert!(headers("headers").contains(&"feasible [%]".to_string()), "{table}");
+    let after = headers("headersAfterHiding");
+    assert_eq!(after.len() + 1, headers("headers").len(), "{table}");
+    assert!(!after.contains(&"feasible [%]".to_string()), "{table}");
+    let error = &table["error"];
+    let full = common::row(&rows, "empty")["error"].as_str().unwrap().to_string();
+    assert_eq!(error["title"], full.as_str(), "the whole error on hover");
+    assert!(
+        !error["shown"].as_str().unwrap().is_empty() && error["shown"].as_str().unwrap().len() <= full.len()
+    );
 }

@@ -208,10 +208,17 @@ fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
     };
     let caps = f(bunny, "cap_triangles") as u64;
     assert_eq!(count("cut_face"), [3 * caps, 3 * caps], "each half's cap is its own primitive");
-    assert_eq!(count("skipped_targets"), [f(bunny, "skipped_targets") as u64]);
+    // The skipped targets as points, one primitive (and legend colour) per reason family.
+    for family in ["reach", "range", "singular", "collision", "access"] {
+        let name = format!("skipped_{family}");
+        let expected = f(bunny, &name) as u64;
+        let expected: Vec<u64> = if expected == 0 { vec![] } else { vec![expected] };
+        assert_eq!(count(&name), expected, "{name}");
+    }
+    assert!(f(bunny, "skipped_targets") > 0.0, "the bunny skips targets, so the scene shows some");
     assert!(primitives.iter().any(|(m, p)| m == "cut_loops" && p["mode"] == 1));
     assert!(primitives.iter().any(|(m, p)| m == "needle_path" && p["mode"] == 3));
-    assert!(primitives.iter().any(|(m, p)| m == "skipped_targets" && p["mode"] == 0));
+    assert!(primitives.iter().filter(|(m, _)| m.starts_with("skipped_")).all(|(_, p)| p["mode"] == 0));
 }
 
 fn rows_of(dir: &Path) -> Vec<Value> {
@@ -315,16 +322,27 @@ fn report_html_embeds_the_exported_scenes_from_eval_and_from_report() {
 
     let again = dir.path().join("again");
     let metrics = dir.path().join("results/metrics.json");
+    // Without --scenes, from the export folder the run recorded.
     cutsim().arg("report").arg(&metrics).arg("--out").arg(&again).assert().success();
     let page = std::fs::read_to_string(again.join("report.html")).unwrap();
-    assert!(!page.contains("<figure class=\"scene\""), "no scenes without --scenes");
+    assert!(page.contains(&embedded), "report embeds the recorded export folder's cube.glb");
+    // Moved away: the report says so and how to bring the view back.
+    let moved = dir.path().join("moved");
+    std::fs::create_dir(&moved).unwrap();
+    std::fs::rename(dir.path().join("cube.glb"), moved.join("cube.glb")).unwrap();
+    let output = cutsim().arg("report").arg(&metrics).arg("--out").arg(&again).output().unwrap();
+    assert!(output.status.success());
+    let said = String::from_utf8_lossy(&output.stderr);
+    assert!(said.contains("no 3D view of 1 object (cube)") && said.contains("--scenes DIR"), "{said}");
+    let page = std::fs::read_to_string(again.join("report.html")).unwrap();
+    assert!(!page.contains("<figure class=\"scene\""), "no scene where none is found");
     cutsim()
         .arg("report")
         .arg(&metrics)
         .arg("--out")
         .arg(&again)
         .arg("--scenes")
-        .arg(dir.path())
+        .arg(&moved)
         .assert()
         .success();
     let page = std::fs::read_to_string(again.join("report.html")).unwrap();

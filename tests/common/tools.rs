@@ -1,4 +1,5 @@
-//! External tools that some tests drive: Khronos' glTF-Validator (npm) and Debian's Chromium.
+//! External tools that some tests drive: Khronos' glTF-Validator and playwright-core (npm), and
+//! Debian's Chromium.
 //! A missing tool is installed, not skipped: npm packages into a cache under the target
 //! directory, system packages with apt-get when the tests run as root. A tool that cannot be
 //! installed fails the test with what to install.
@@ -10,6 +11,10 @@ use serde_json::Value;
 
 /// The validator version the tests pin (the npm package has only pre-release 2.0 builds).
 const GLTF_VALIDATOR: &str = "gltf-validator@2.0.0-dev.3.10";
+
+/// The browser driver the tests pin: playwright-core drives the system's Chromium (it downloads
+/// no browser of its own).
+pub(crate) const PLAYWRIGHT_CORE: &str = "playwright-core@1.65.2";
 
 /// Whether `program` runs (`program --version` exits 0).
 fn runs(program: &str) -> bool {
@@ -51,13 +56,15 @@ fn npm_cache() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("npm")
 }
 
-/// `node_modules/<name>` of the npm `package` (`name@version`), installed into the cache if missing.
+/// `node_modules/<name>` of the npm `package` (`name@version`), installed into its own folder of
+/// the cache if missing.
 /// Tests run in parallel, within a test binary and across binaries: the first to need the package
 /// installs it while holding an exclusive lock on the cache, and the others wait for it, so none
 /// reads a package another one's npm is still writing.
 pub(crate) fn npm_package(package: &str) -> PathBuf {
     let name = package.rsplit_once('@').map_or(package, |(name, _)| name);
-    let dir = npm_cache();
+    // A folder per package: npm prunes from its folder whatever another install put there.
+    let dir = npm_cache().join(package.replace(['/', '@'], "_"));
     std::fs::create_dir_all(&dir).unwrap();
     let lock = std::fs::File::create(dir.join(".install.lock")).expect("the npm cache's lock file");
     lock.lock().expect("the npm cache's lock");

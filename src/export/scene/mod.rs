@@ -23,6 +23,7 @@ use crate::cut::{CutResult, LoopKind};
 use crate::files::write_replacing;
 use crate::path::{NeedlePath, TargetKind};
 use crate::robot::cell::Positioner;
+use crate::robot::feasibility::REASON_FAMILIES;
 use crate::robot::{Robot, Tracking};
 
 /// Colours `[r, g, b, a]` of the scene's materials, shared with the HTML viewer's legend.
@@ -39,8 +40,15 @@ pub(crate) mod colours {
     pub(crate) const INSIDE_LOOPS: [f32; 4] = [0.60, 0.60, 0.60, 1.0];
     /// The needle path, all targets in order.
     pub(crate) const PATH: [f32; 4] = [0.10, 0.65, 0.25, 1.0];
-    /// Skipped (infeasible) cut targets.
-    pub(crate) const SKIPPED: [f32; 4] = [0.90, 0.05, 0.05, 1.0];
+    /// Skipped (infeasible) cut targets, by reason family in the order of `REASON_FAMILIES`
+    /// (reach, range, singular, collision, access).
+    pub(crate) const SKIPPED: [[f32; 4]; 5] = [
+        [0.90, 0.05, 0.05, 1.0],
+        [0.55, 0.15, 0.85, 1.0],
+        [0.95, 0.80, 0.05, 1.0],
+        [0.45, 0.25, 0.10, 1.0],
+        [0.00, 0.70, 0.80, 1.0],
+    ];
     /// The robot's link capsules, see-through so the cut stays visible.
     pub(crate) const LINKS: [f32; 4] = [0.35, 0.40, 0.48, 0.5];
     /// The needle.
@@ -182,7 +190,8 @@ fn add_loops(gltf: &mut GlbWriter, parent: Index<gltf_json::Node>, scene: &Objec
     }
 }
 
-/// The needle path as one line strip through every target, and the skipped cut targets as points.
+/// The needle path as one line strip through every target, and the skipped cut targets as points,
+/// one primitive and colour (material `skipped_<family>`) per reason family.
 fn add_path(gltf: &mut GlbWriter, parent: Index<gltf_json::Node>, motion: &SceneMotion) {
     let targets = &motion.path.targets;
     if targets.is_empty() {
@@ -197,16 +206,23 @@ fn add_path(gltf: &mut GlbWriter, parent: Index<gltf_json::Node>, motion: &Scene
     // joints.csv numbers cut targets among path.csv's `cut` rows, in order.
     let cut_rows: Vec<usize> =
         targets.iter().enumerate().filter(|(_, t)| t.kind == TargetKind::Cut).map(|(i, _)| i).collect();
-    let skipped: Vec<u32> = motion
-        .tracking
-        .records
-        .iter()
-        .filter(|r| r.reason.is_some())
-        .filter_map(|r| r.target.and_then(|k| cut_rows.get(k)).map(|&i| i as u32))
-        .collect();
-    if !skipped.is_empty() {
-        let material = gltf.material("skipped_targets", colours::SKIPPED);
-        parts.push(Part { positions, indices: Some(gltf.indices(&skipped)), material, mode: Mode::Points });
+    for (family, name) in REASON_FAMILIES.iter().enumerate() {
+        let skipped: Vec<u32> = motion
+            .tracking
+            .records
+            .iter()
+            .filter(|r| r.reason.is_some_and(|reason| reason.family() == family))
+            .filter_map(|r| r.target.and_then(|k| cut_rows.get(k)).map(|&i| i as u32))
+            .collect();
+        if !skipped.is_empty() {
+            let material = gltf.material(&format!("skipped_{name}"), colours::SKIPPED[family]);
+            parts.push(Part {
+                positions,
+                indices: Some(gltf.indices(&skipped)),
+                material,
+                mode: Mode::Points,
+            });
+        }
     }
     let mesh = gltf.mesh("needle_path", parts);
     let path = gltf.node(node("needle_path", Some(mesh), None, None));

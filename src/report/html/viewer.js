@@ -1,10 +1,12 @@
 // cutsim's scene viewer: draws the .glb scenes that report.html embeds, with WebGL 2 and nothing
 // else. It reads only what cutsim writes: float positions, u32 indices, base colours, node
 // translations and rotations, and LINEAR rotation channels. Triangles get flat normals from screen
-// derivatives (the halves carry no normals); the camera orbits the object by dragging, zooms with
-// the wheel; the slider scrubs the motion and "gap" pulls the halves apart along the cut's normal
-// (for viewing only) so the cut face shows. `?t=SECONDS` in the page's address starts the motion
-// there, and `&paused` holds it.
+// derivatives (the halves carry no normals). A view opens on the object: fitted to the halves'
+// bounds, from 30° above the cut plane, the halves pulled apart along its normal ("gap", for
+// viewing only) so the cut face shows; "whole cell" frames the robot too. The camera orbits by
+// dragging and zooms with the wheel; links fade where they come between the camera and the object,
+// so they never hide it. The slider scrubs the motion; `?t=SECONDS` in the page's address starts
+// it there, and `&paused` holds it.
 "use strict";
 (function () {
   const V = {
@@ -76,7 +78,28 @@
     return { json, bin };
   }
 
+  // The camera's axes looking from `view` (yaw about the vertical, pitch above the horizon): z
+  // towards the eye, x to the right, y up on the screen.
+  function viewAxes({ yaw, pitch }) {
+    const z = [Math.cos(pitch) * Math.sin(yaw), Math.sin(pitch), Math.cos(pitch) * Math.cos(yaw)];
+    const x = V.unit(V.cross([0, 1, 0], z));
+    return { x, y: V.cross(z, x), z };
+  }
+
+  // The least and greatest of `points` along `axis`.
+  function extent(points, axis) {
+    let lo = Infinity, hi = -Infinity;
+    for (const q of points) {
+      const d = V.dot(q, axis);
+      lo = Math.min(lo, d);
+      hi = Math.max(hi, d);
+    }
+    return [lo, hi];
+  }
+
   const COMPONENTS = { SCALAR: 1, VEC3: 3, VEC4: 4 };
+  // The camera's vertical field of view, radians.
+  const FIELD_OF_VIEW = 0.7;
   function accessor(doc, index) {
     const a = doc.json.accessors[index], view = doc.json.bufferViews[a.bufferView];
     const offset = (view.byteOffset || 0) + (a.byteOffset || 0), n = a.count * COMPONENTS[a.type];
@@ -98,10 +121,14 @@
   uniform vec4 uColour;
   uniform vec3 uEye;
   uniform bool uLit;
+  uniform float uFade;
   in vec3 vWorld;
   out vec4 colour;
   void main() {
     vec3 c = uColour.rgb;
+    float a = uColour.a;
+    // See-through parts fade out nearer the camera than the object (uFade: its distance).
+    if (a < 1.0 && uFade > 0.0) a *= clamp((distance(uEye, vWorld) - 0.6 * uFade) / (0.4 * uFade), 0.08, 1.0);
     if (uLit) {
       vec3 n = normalize(cross(dFdx(vWorld), dFdy(vWorld)));
       vec3 toEye = normalize(uEye - vWorld);
@@ -109,7 +136,7 @@
       float sky = 0.5 + 0.5 * n.y;
       c *= 0.25 + 0.6 * key + 0.2 * sky;
     }
-    colour = vec4(c, uColour.a);
+    colour = vec4(c, a);
   }`;
 
   function program(gl) {
@@ -126,7 +153,7 @@
     gl.linkProgram(p);
     if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
     const u = (name) => gl.getUniformLocation(p, name);
-    return { p, view: u("uView"), projection: u("uProjection"), model: u("uModel"), colour: u("uColour"), eye: u("uEye"), lit: u("uLit") };
+    return { p, view: u("uView"), projection: u("uProjection"), model: u("uModel"), colour: u("uColour"), eye: u("uEye"), lit: u("uLit"), fade: u("uFade") };
   }
 
   class Viewer {
@@ -140,14 +167,19 @@
       this.shader = program(gl);
       this.upload();
       this.animation();
-      this.frameCamera();
       this.controls();
+      this.frameCamera();
       // `report.html?t=4.5` starts every view 4.5 s into its motion (`&paused` holds it there).
       const query = new URLSearchParams(location.search);
       this.time = Math.min(Math.max(parseFloat(query.get("t")) || 0, 0), this.duration);
       this.playing = !query.has("paused");
-      if (state) Object.assign(this, state);
+      if (state) {
+        const { gapValue, ...rest } = state;
+        Object.assign(this, rest);
+        this.gap.value = gapValue;
+      }
       this.play.textContent = this.playing ? "pause" : "play";
+      this.showFraming();
       this.last = null;
       requestAnimationFrame((t) => this.tick(t));
     }
@@ -185,18 +217,27 @@
       );
       const legend = this.figure.querySelector(".legend");
       if (legend) {
+        // Points per material: the skipped targets' legend says how many of each reason.
+        const points = new Map();
+        for (const mesh of json.meshes || [])
+          for (const prim of mesh.primitives)
+            if (prim.mode === 0 && prim.indices !== undefined)
+              points.set(prim.material, (points.get(prim.material) || 0) + json.accessors[prim.indices].count);
         const seen = new Set();
-        for (const m of json.materials) {
-          if (seen.has(m.name)) continue;
+        json.materials.forEach((m, index) => {
+          if (seen.has(m.name)) return;
           seen.add(m.name);
           const c = m.pbrMetallicRoughness.baseColorFactor.slice(0, 3).map((v) => Math.round(v * 255));
           const item = document.createElement("span");
           // The name comes from the file: text, never markup.
           const swatch = document.createElement("i");
           swatch.style.background = `rgb(${c.map((v) => (Number.isFinite(v) ? v : 0)).join(",")})`;
-          item.append(swatch, String(m.name ?? "").replace(/_/g, " "));
+          const name = String(m.name ?? "");
+          const skipped = name.match(/^skipped_(.+)$/);
+          const label = skipped ? `skipped: ${skipped[1]} (${points.get(index) || 0})` : name.replace(/_/g, " ");
+          item.append(swatch, label);
           legend.appendChild(item);
-        }
+        });
       }
     }
 
@@ -261,25 +302,137 @@
       return out;
     }
 
-    frameCamera() {
-      const json = this.doc.json, world = this.pose(0);
-      this.directions = this.halfDirections(world);
+    // The halves' box in the world frame at `time` (their gap aside), or null without halves.
+    halvesBox(world) {
+      const json = this.doc.json;
       let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
       for (const i of this.directions.keys()) {
         const a = json.accessors[json.meshes[json.nodes[i].mesh].primitives[0].attributes.POSITION];
-        for (const corner of [a.min, a.max]) {
+        for (let k = 0; k < 8; k++) {
+          const corner = [0, 1, 2].map((axis) => ((k >> axis) & 1 ? a.max : a.min)[axis]);
           const p = M.point(world[i], corner);
-          lo = lo.map((v, k) => Math.min(v, p[k]));
-          hi = hi.map((v, k) => Math.max(v, p[k]));
+          lo = lo.map((v, j) => Math.min(v, p[j]));
+          hi = hi.map((v, j) => Math.max(v, p[j]));
         }
       }
-      const object = isFinite(lo[0]) ? V.scale(V.add(lo, hi), 0.5) : [0.3, 0.3, 0];
-      const size = isFinite(lo[0]) ? V.norm(V.sub(hi, lo)) : 0.2;
-      // Between the object and the arm's shoulder, so both are in view.
-      this.target = V.add(object, V.scale(V.sub([0, 0.29, 0], object), 0.45));
-      this.distance = Math.max(6 * size, 1.1);
-      this.yaw = 0.3;
-      this.pitch = 0.3;
+      return isFinite(lo[0]) ? { lo, hi, centre: V.scale(V.add(lo, hi), 0.5), size: V.norm(V.sub(hi, lo)) } : null;
+    }
+
+    // The halves' vertices in the world frame at `world`, each half moved by half of `gap` along
+    // its direction.
+    halfPoints(world, gap) {
+      const json = this.doc.json, points = [];
+      for (const [i, direction] of this.directions) {
+        const p = accessor(this.doc, json.meshes[json.nodes[i].mesh].primitives[0].attributes.POSITION);
+        const shift = V.scale(direction, gap / 2);
+        for (let k = 0; k < p.length; k += 3) points.push(V.add(M.point(world[i], [p[k], p[k + 1], p[k + 2]]), shift));
+      }
+      return points;
+    }
+
+    // Where to look and from how far, looking from `view` (yaw, pitch), so that `points` are
+    // centred in the view and each lies within `margin` of its edges.
+    fitView(points, view, margin) {
+      const { x, y, z } = viewAxes(view);
+      const aspect = this.aspect(), tan = Math.tan(FIELD_OF_VIEW / 2);
+      // As near as the edges allow, looking at `target`.
+      const nearest = (target) => {
+        let distance = 0;
+        for (const q of points) {
+          const r = V.sub(q, target), depth = V.dot(r, z);
+          distance = Math.max(
+            distance,
+            depth + Math.abs(V.dot(r, x)) / (margin * tan * aspect),
+            depth + Math.abs(V.dot(r, y)) / (margin * tan)
+          );
+        }
+        return distance;
+      };
+      // Centred as seen from afar, then, a few times, moved by the middle of the points' extent
+      // in perspective (the nearer half looks larger) and brought near again.
+      const middle = (axis) => {
+        const [lo, hi] = extent(points, axis);
+        return (lo + hi) / 2;
+      };
+      let target = V.add(V.scale(x, middle(x)), V.add(V.scale(y, middle(y)), V.scale(z, middle(z))));
+      for (let round = 0; round < 4; round++) {
+        const distance = nearest(target);
+        let [left, right, bottom, top] = [Infinity, -Infinity, Infinity, -Infinity];
+        for (const q of points) {
+          const r = V.sub(q, target), depth = distance - V.dot(r, z);
+          const [u, v] = [V.dot(r, x) / depth, V.dot(r, y) / depth];
+          [left, right, bottom, top] = [Math.min(left, u), Math.max(right, u), Math.min(bottom, v), Math.max(top, v)];
+        }
+        target = V.add(target, V.add(V.scale(x, ((left + right) / 2) * distance), V.scale(y, ((bottom + top) / 2) * distance)));
+      }
+      return { target, distance: nearest(target) };
+    }
+
+    aspect() {
+      return this.canvas.clientWidth / this.canvas.clientHeight || 16 / 9;
+    }
+
+    // The object view. The camera looks from 30° off the cut plane, and the halves are apart by
+    // 0.3 of their width across the normal, so about half of one cap shows past the other half.
+    // Of the directions around the normal (every 30°, from either side of the plane, none from
+    // under the floor) it takes the one in which the halves' outline best matches the view's
+    // shape (a ring seen from above, not edge-on), the usual side when shapes tie; then it comes
+    // as near as lets the halves span 90 % of the view's width or height.
+    frameCamera() {
+      const world = this.pose(0);
+      this.directions = this.halfDirections(world);
+      const box = this.halvesBox(world);
+      this.size = box ? box.size : 0.2;
+      this.object = box ? box.centre : [0.3, 0.3, 0];
+      this.cellView = { yaw: 0.3, pitch: 0.3, distance: Math.max(6 * this.size, 1.1) };
+      this.framing = "cell";
+      this.offset = [0, 0, 0];
+      const dirs = Array.from(this.directions.values());
+      if (!box || dirs.length !== 2) {
+        Object.assign(this, (this.objectView = this.cellView));
+        return;
+      }
+      // The cut's normal, from one half's cap towards the other.
+      const n = V.unit(V.sub(dirs[0], dirs[1]));
+      const extentOf = V.sub(box.hi, box.lo);
+      const width = V.norm(V.sub(extentOf, V.scale(n, V.dot(extentOf, n))));
+      this.gap.max = Math.max(0.06, 1.5 * this.size).toFixed(3);
+      this.gap.step = (this.gap.max / 200).toFixed(4);
+      this.gap.value = (0.3 * width).toFixed(4);
+      const points = this.halfPoints(world, parseFloat(this.gap.value));
+      const sample = points.filter((_, k) => k % Math.ceil(points.length / 4000) === 0);
+      const u = V.unit(Math.abs(n[0]) < 0.9 ? V.cross(n, [1, 0, 0]) : V.cross(n, [0, 0, 1])), v = V.cross(n, u);
+      const usual = viewAxes(this.cellView).z, aspect = this.aspect();
+      let best = null;
+      for (const side of [1, -1])
+        for (let k = 0; k < 12; k++) {
+          const along = V.add(V.scale(u, Math.cos((k * Math.PI) / 6)), V.scale(v, Math.sin((k * Math.PI) / 6)));
+          const eye = V.add(V.scale(along, Math.cos(Math.PI / 6)), V.scale(n, side * Math.sin(Math.PI / 6)));
+          if (eye[1] < -0.05) continue;
+          const view = { yaw: Math.atan2(eye[0], eye[2]), pitch: Math.min(1.3, Math.asin(Math.min(1, eye[1]))) };
+          const { x, y } = viewAxes(view);
+          const [a, b] = [extent(sample, x), extent(sample, y)].map(([lo, hi]) => hi - lo);
+          const shape = Math.min(a / aspect, b) / Math.max(a / aspect, b, 1e-12);
+          const score = shape + 0.1 * V.dot(eye, usual);
+          if (!best || score > best.score) best = { score, view };
+        }
+      const fitted = this.fitView(points, best.view, 0.9);
+      // The camera follows the halves as the positioner moves them: it keeps this offset from
+      // their box's centre.
+      this.offset = V.sub(fitted.target, this.object);
+      this.objectView = { ...best.view, distance: fitted.distance };
+      this.framing = "object";
+      Object.assign(this, this.objectView);
+    }
+
+    // Where the camera looks: the halves' centre now, or between the object and the shoulder.
+    cameraTarget(world) {
+      const box = this.halvesBox(world), object = V.add(box ? box.centre : this.object, this.offset);
+      return this.framing === "object" ? object : V.add(object, V.scale(V.sub([0, 0.29, 0], object), 0.45));
+    }
+
+    showFraming() {
+      this.frameButton.textContent = this.framing === "object" ? "whole cell" : "object";
     }
 
     controls() {
@@ -288,6 +441,12 @@
       this.scrub = f.querySelector(".scrub");
       this.clock = f.querySelector(".clock");
       this.gap = f.querySelector(".gap");
+      this.frameButton = f.querySelector(".frame");
+      this.frameButton.addEventListener("click", () => {
+        this.framing = this.framing === "object" ? "cell" : "object";
+        Object.assign(this, this.framing === "object" ? this.objectView : this.cellView);
+        this.showFraming();
+      });
       this.scrub.max = this.duration;
       this.scrub.step = this.duration / 2000 || 0.001;
       this.play.addEventListener("click", () => {
@@ -327,16 +486,17 @@
       const caption = this.figure.querySelector(".controls");
       caption.replaceWith(caption.cloneNode(true));
       this.figure.querySelector(".legend").textContent = "";
-      const { time, playing, yaw, pitch, distance } = this;
-      return { time, playing, yaw, pitch, distance };
+      const { time, playing, yaw, pitch, distance, framing } = this;
+      return { time, playing, yaw, pitch, distance, framing, gapValue: this.gap.value };
     }
 
     tick(now) {
       if (this.stopped) return;
       if (this.last !== null && this.playing && this.duration > 0) {
         this.time = (this.time + (now - this.last) / 1000) % this.duration;
-        this.scrub.value = this.time;
       }
+      // In every state: a view opened at `?t=3&paused` shows its slider at 3 s.
+      this.scrub.value = this.time;
       this.last = now;
       this.clock.textContent = `${this.time.toFixed(2)} / ${this.duration.toFixed(2)} s`;
       this.draw();
@@ -352,11 +512,14 @@
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
       gl.enable(gl.DEPTH_TEST);
       gl.useProgram(s.p);
-      const eye = V.add(this.target, V.scale([Math.cos(this.pitch) * Math.sin(this.yaw), Math.sin(this.pitch), Math.cos(this.pitch) * Math.cos(this.yaw)], this.distance));
-      gl.uniformMatrix4fv(s.view, false, M.lookAt(eye, this.target, [0, 1, 0]));
-      gl.uniformMatrix4fv(s.projection, false, M.perspective(0.7, canvas.width / canvas.height, 0.01, 20));
-      gl.uniform3fv(s.eye, eye);
       const world = this.pose(this.time), gap = parseFloat(this.gap.value) / 2;
+      const target = this.cameraTarget(world);
+      const eye = V.add(target, V.scale(viewAxes(this).z, this.distance));
+      gl.uniformMatrix4fv(s.view, false, M.lookAt(eye, target, [0, 1, 0]));
+      const near = Math.max(1e-3, Math.min(0.01, this.distance / 50));
+      gl.uniformMatrix4fv(s.projection, false, M.perspective(FIELD_OF_VIEW, canvas.width / canvas.height, near, 20));
+      gl.uniform3fv(s.eye, eye);
+      gl.uniform1f(s.fade, this.distance);
       const items = [];
       json.nodes.forEach((node, i) => {
         if (node.mesh === undefined) return;
@@ -415,6 +578,18 @@
     }
   }, { rootMargin: "300px" });
   for (const figure of document.querySelectorAll("figure.scene")) observer.observe(figure);
+
+  // Column choosers: a box per column of the results table shows or hides its cells.
+  for (const chooser of document.querySelectorAll("details.columns")) {
+    const table = chooser.nextElementSibling?.querySelector("table");
+    if (!table) continue;
+    for (const box of chooser.querySelectorAll("input[data-column]")) {
+      box.addEventListener("change", () => {
+        const column = Number(box.dataset.column);
+        for (const row of table.rows) if (row.cells[column]) row.cells[column].hidden = !box.checked;
+      });
+    }
+  }
 
   // Sortable tables: a click on a header sorts by that column (numbers by value), again to reverse.
   for (const table of document.querySelectorAll("table.sortable")) {
