@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::CommandFactory;
 
-use crate::check::ReportFormat;
+use crate::check::{error_output, report_output, ReportFormat, Sources};
 use crate::cli::{
     CheckArgs, Cli, Command, CompletionsArgs, CutArgs, EvalArgs, GenerateArgs, ManArgs, MergeArgs,
     ReportArgs, Verbosity,
@@ -98,25 +98,60 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `check`: warnings and the verdict on stderr, the document of `--format` on stdout. An input
+/// error is a document too (exit 2), so that a CI job collecting stdout always has one.
 fn check(args: &CheckArgs) -> Result<ExitCode> {
-    let outcome = crate::check::check_files(
-        &args.metrics,
-        &args.thresholds,
-        args.baseline.as_deref(),
-        &args.options(),
-    )?;
-    let verdict = outcome.to_string();
+    if args.init {
+        std::io::stdout().lock().write_all(crate::check::init_text().as_bytes())?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let (Some(metrics), Some(thresholds)) = (&args.metrics, &args.thresholds) else {
+        let missing = if args.metrics.is_none() { "a metrics file" } else { "--thresholds FILE" };
+        let message = format!(
+            "check needs {missing}: cutsim check METRICS.json --thresholds FILE (start a thresholds file with `cutsim check --init > thresholds.toml`)"
+        );
+        return check_error(args.format, &message);
+    };
+    let report =
+        match crate::check::check_files(metrics, thresholds, args.baseline.as_deref(), &args.options()) {
+            Ok(report) => report,
+            Err(error) => return check_error(args.format, &error.to_string()),
+        };
+    for warning in &report.warnings {
+        eprintln!("warning: {warning}");
+    }
     match args.format {
-        ReportFormat::Text => eprintln!("{verdict}"),
-        ReportFormat::Json => {
-            std::io::stdout().lock().write_all(crate::check::to_json(&outcome).as_bytes())?
-        }
-        ReportFormat::Junit => {
-            std::io::stdout().lock().write_all(crate::check::to_junit(&outcome).as_bytes())?;
-            eprintln!("{}", verdict.lines().last().unwrap_or_default());
+        ReportFormat::Text => eprintln!("{report}"),
+        format => {
+            let sources = Sources { metrics, thresholds };
+            std::io::stdout().lock().write_all(report_output(format, &report, sources).as_bytes())?;
+            eprintln!("{}", crate::check::summary(&report));
         }
     }
-    Ok(if outcome.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// A command line clap refused (or `--help`, `--version`): printed as clap prints it, and for
+/// `check --format json|junit|github` also as that document on stdout; clap's exit code.
+pub fn usage_error(error: &clap::Error) -> ExitCode {
+    if error.use_stderr() {
+        if let Some(format) = crate::cli::check_format_in(&std::env::args_os().collect::<Vec<_>>()) {
+            let text = error.render().to_string();
+            let message = text.trim_start_matches("error: ").trim_end();
+            // A closed stdout leaves the message on stderr, which follows.
+            let _ = std::io::stdout().lock().write_all(error_output(format, message).as_bytes());
+        }
+    }
+    // When even stderr is closed, there is no one left to tell.
+    let _ = error.print();
+    ExitCode::from(u8::try_from(error.exit_code()).unwrap_or(2))
+}
+
+/// `message`, the error that stopped `check`, as `format`'s document on stdout and on stderr.
+fn check_error(format: ReportFormat, message: &str) -> Result<ExitCode> {
+    std::io::stdout().lock().write_all(error_output(format, message).as_bytes())?;
+    eprintln!("error: {message}");
+    Ok(ExitCode::from(2))
 }
 
 fn merge(args: &MergeArgs) -> Result<ExitCode> {

@@ -35,5 +35,5 @@ pub mod robot;
 mod text;
 
 pub use cli::Cli;
-pub use commands::run;
+pub use commands::{run, usage_error};
 pub use robot::cell::{placement, Placement};

@@ -1,6 +1,7 @@
 //! The `cutsim` binary: parse the arguments, run the command, map the outcome to an exit code
 //! (0 ok, 1 a check failed, 2 bad usage or an object that could not be evaluated). A closed pipe
-//! (`cutsim generate --list | head -1`) ends quietly with 0.
+//! (`cutsim generate --list | head -1`) ends quietly with 0. A usage error goes through
+//! [`cutsim::usage_error`], which also writes it as `check --format`'s document.
 
 #![forbid(unsafe_code)]
 
@@ -9,7 +10,11 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
-    match cutsim::run(cutsim::Cli::parse()) {
+    let cli = match cutsim::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return cutsim::usage_error(&error),
+    };
+    match cutsim::run(cli) {
         Ok(code) => code,
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
         Err(error) => {

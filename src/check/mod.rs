@@ -9,12 +9,19 @@
 //! (`complete: false`) fails, unless the caller says it means it (`--allow-empty`,
 //! `--allow-incomplete`). A run or baseline that lists an object twice is refused, values that
 //! cannot be negative (RE_V, distances, shares, times) are bounded at 0 whatever the thresholds
-//! say, and a baseline `null` against a number counts as a change. [`format`] writes the verdict
-//! as text, JSON or JUnit XML.
+//! say, and a baseline `null` against a number counts as a change.
+//! One gate serves any dataset: names in the thresholds that match no object of the run are
+//! warnings (`--strict`: errors), and `expected_failures` lists objects known to fail, whose failed
+//! checks are reported but pass the gate; one that now passes is a warning (`--strict`: a
+//! failure, as pytest's `xfail(strict=True)`). [`init`] writes a starting file of the physical
+//! bounds. [`format`] writes the verdict, or the error that stopped it, as text, JSON, JUnit XML
+//! or GitHub workflow commands.
 
 mod baseline;
 mod bounds;
 mod format;
+mod init;
+mod names;
 mod outcome;
 mod thresholds;
 
@@ -22,7 +29,8 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub(crate) use baseline::{DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
-pub(crate) use format::{to_json, to_junit, ReportFormat};
+pub(crate) use format::{error_output, report_output, summary, ReportFormat, Sources};
+pub(crate) use init::init_text;
 pub(crate) use outcome::CheckReport;
 pub(crate) use thresholds::{Thresholds, ThresholdsError};
 
@@ -42,6 +50,9 @@ pub(crate) struct CheckOptions {
     pub allow_empty: bool,
     /// Judge a run with `complete: false` instead of failing it.
     pub allow_incomplete: bool,
+    /// Names in the thresholds that match no object are errors, not warnings, and an expected
+    /// failure that passes fails the gate.
+    pub strict: bool,
 }
 
 impl Default for CheckOptions {
@@ -51,6 +62,7 @@ impl Default for CheckOptions {
             timing_ratio: None,
             allow_empty: false,
             allow_incomplete: false,
+            strict: false,
         }
     }
 }
@@ -117,7 +129,7 @@ pub(crate) fn load_run(path: &Path) -> Result<RunRecord, CheckError> {
     })
 }
 
-/// `cutsim check`: loads the files and runs [`check_run`].
+/// `cutsim check`: loads the files and judges them.
 pub(crate) fn check_files(
     metrics: &Path,
     thresholds: &Path,
@@ -140,9 +152,14 @@ pub(crate) fn check_files(
     if let (Some(old), Some(path)) = (&old, baseline) {
         refuse_duplicates(old, path)?;
     }
-    let mut report = check_run(&run, &limits, old.as_ref(), options).map_err(|problem| {
+    let site = |table: &str, key: &str| Site(thresholds, lines.of_key(table, key)).to_string();
+    let mut report = judge(&run, &limits, old.as_ref(), options, &site).map_err(|problem| {
         CheckError::Thresholds { path: thresholds.to_path_buf(), line: lines.of_error(&problem), problem }
     })?;
+    if !options.allow_empty && report.checked == 0 {
+        let message = "no bound applies to an object of the run (the file has no [default] bounds, and its [objects.<name>] tables name other objects)".to_string();
+        return Err(CheckError::Empty { path: thresholds.to_path_buf(), message });
+    }
     if !run.complete && !options.allow_incomplete {
         report.checked += 1;
         report.fail(
@@ -175,24 +192,37 @@ fn refuse_duplicates(run: &RunRecord, path: &Path) -> Result<(), CheckError> {
 /// The object name of failures about the whole run rather than one object.
 pub(crate) const RUN: &str = "(run)";
 
-/// Checks `run` against `thresholds` and, if given, `baseline`. Failures come in run order,
-/// per object in `Row` field order, then objects that only the baseline has.
+/// Checks `run` against `thresholds` and, if given, `baseline`, with no file to name: the tests'
+/// way in ([`check_files`] names the thresholds file in its warnings).
+#[cfg(test)]
 pub(crate) fn check_run(
     run: &RunRecord,
     thresholds: &Thresholds,
     baseline: Option<&RunRecord>,
     options: &CheckOptions,
 ) -> Result<CheckReport, ThresholdsError> {
-    if let Some(object) =
-        thresholds.objects.keys().find(|name| !run.objects.iter().any(|row| &row.object == *name))
-    {
-        let present: Vec<&str> = run.objects.iter().map(|r| r.object.as_str()).collect();
-        return Err(ThresholdsError::UnknownObject { object: object.clone(), present: present.join(", ") });
-    }
+    judge(run, thresholds, baseline, options, &|_, _| "thresholds".to_string())
+}
+
+/// Where a key of the thresholds file is, `thresholds.toml:12`, given its table (`""` at the top
+/// level) and name.
+pub(super) type SiteOf<'a> = &'a dyn Fn(&str, &str) -> String;
+
+/// Checks `run` against `thresholds` and, if given, `baseline`; warnings about the thresholds
+/// file start with the `site` of the name. Failures come in run order, per object in `Row` field
+/// order, then objects that only the baseline has.
+fn judge(
+    run: &RunRecord,
+    thresholds: &Thresholds,
+    baseline: Option<&RunRecord>,
+    options: &CheckOptions,
+    site: SiteOf,
+) -> Result<CheckReport, ThresholdsError> {
     let mut report = CheckReport {
         objects: run.objects.iter().map(|r| r.object.clone()).collect(),
         ..CheckReport::default()
     };
+    names::warn_unmatched(run, thresholds, options, site, &mut report)?;
     for row in &run.objects {
         bounds::check_bounds(row, &thresholds.for_object(&row.object), &mut report);
         bounds::check_physical(row, &mut report);
@@ -200,6 +230,7 @@ pub(crate) fn check_run(
     if let Some(baseline) = baseline {
         baseline::compare_baseline(run, baseline, options, &mut report);
     }
+    names::set_apart_expected_failures(run, thresholds, options, site, &mut report);
     Ok(report)
 }
 
@@ -343,26 +374,13 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn thresholds_for_an_absent_object_are_an_error() {
-        let t = Thresholds::parse("[objects.suzanne]\nre_v_pct.max = 1").unwrap();
-        let err = check_run(&run(), &t, None, &CheckOptions::default()).unwrap_err();
-        assert_eq!(
-            err,
-            ThresholdsError::UnknownObject {
-                object: "suzanne".into(),
-                present: "cube, bunny, teapot".into()
-            }
-        );
-    }
-
-    #[test]
     fn bad_options_are_errors() {
         let bad = CheckOptions { tolerance_pct: -1.0, ..CheckOptions::default() };
         assert!(matches!(bad.validate(), Err(CheckError::BadOption { .. })));
     }
 
     /// `check_files` on `run` written to a file and `thresholds` as the thresholds file.
-    fn check_texts(
+    pub(super) fn check_texts(
         run: &RunRecord,
         thresholds: &str,
         options: &CheckOptions,

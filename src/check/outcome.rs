@@ -1,5 +1,8 @@
 //! What a check found: one [`Failure`] per failed comparison, with its numbers formatted at full
-//! precision, and the [`CheckReport`] that prints them and a one-line verdict.
+//! precision, and the [`CheckReport`] that prints them and a one-line verdict. The failures of an
+//! object listed in `expected_failures` are kept apart ([`CheckReport::expected`]): reported,
+//! but the gate passes. [`Warning`]s are what the gate did not judge, such as thresholds for
+//! objects the run does not have; they never fail it.
 
 use std::fmt;
 
@@ -26,6 +29,8 @@ pub(crate) enum FailureKind {
     ObjectNotInBaseline,
     /// The run did not finish.
     Incomplete,
+    /// Listed in `expected_failures`, but every check holds (a failure only with `--strict`).
+    UnexpectedPass,
 }
 
 impl fmt::Display for FailureKind {
@@ -42,6 +47,7 @@ impl fmt::Display for FailureKind {
             FailureKind::ObjectMissing => "object missing",
             FailureKind::ObjectNotInBaseline => "object not in baseline",
             FailureKind::Incomplete => "incomplete run",
+            FailureKind::UnexpectedPass => "expected failure passed",
         })
     }
 }
@@ -56,9 +62,32 @@ pub(crate) struct Failure {
     pub kind: FailureKind,
 }
 
+impl Failure {
+    /// What failed, without the object: `re_v_pct = 0.25, limit max 1e-10 (above max)`.
+    pub(crate) fn detail(&self) -> String {
+        format!("{} = {}, limit {} ({})", self.metric, self.value, self.limit, self.kind)
+    }
+}
+
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "{}: {} = {}, limit {} ({})", self.object, self.metric, self.value, self.limit, self.kind)
+        write!(f, "{}: {}", self.object, self.detail())
+    }
+}
+
+/// Something the gate did not judge and the user should know: a name in the thresholds that
+/// matches no object of the run, an expected failure that now passes.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Warning {
+    /// The object the warning is about.
+    pub object: String,
+    /// The whole message, naming the file and the fix.
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(&self.message)
     }
 }
 
@@ -66,6 +95,9 @@ impl fmt::Display for Failure {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct CheckReport {
     pub failures: Vec<Failure>,
+    /// Failed checks of the objects in `expected_failures`: reported, not failing the gate.
+    pub expected: Vec<Failure>,
+    pub warnings: Vec<Warning>,
     /// Number of individual comparisons made (bounds, baseline metrics, object presence).
     pub checked: usize,
     /// The run's objects, in run order: the test cases of a JUnit report.
@@ -97,12 +129,37 @@ impl CheckReport {
     }
 }
 
+impl CheckReport {
+    /// The objects with expected failures, each once, in report order.
+    pub(crate) fn expected_objects(&self) -> Vec<&str> {
+        let mut objects: Vec<&str> = Vec::new();
+        for failure in &self.expected {
+            if !objects.contains(&failure.object.as_str()) {
+                objects.push(&failure.object);
+            }
+        }
+        objects
+    }
+}
+
+/// `FAIL` and `XFAIL` lines (the latter: an object in `expected_failures` failed as expected),
+/// then the verdict. Warnings are not part of it: they go to stderr in every format.
 impl fmt::Display for CheckReport {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         for failure in &self.failures {
             writeln!(f, "FAIL {failure}")?;
         }
-        if self.passed() {
+        for failure in &self.expected {
+            writeln!(f, "XFAIL {failure}")?;
+        }
+        let as_expected = match self.expected.len() {
+            0 => String::new(),
+            n => format!("{n} failed as expected ({})", self.expected_objects().join(", ")),
+        };
+        if self.passed() && !self.expected.is_empty() {
+            let held = self.checked.saturating_sub(self.expected.len());
+            write!(f, "check passed: {held} of {} checks hold; {as_expected}", self.checked)
+        } else if self.passed() {
             match self.checked {
                 1 => write!(f, "check passed: 1 check holds"),
                 n => write!(f, "check passed: all {n} checks hold"),
@@ -118,7 +175,11 @@ impl fmt::Display for CheckReport {
                 self.checked,
                 objects.len(),
                 if objects.len() == 1 { "" } else { "s" }
-            )
+            )?;
+            if !as_expected.is_empty() {
+                write!(f, "; {as_expected}")?;
+            }
+            Ok(())
         }
     }
 }

@@ -1,6 +1,8 @@
-//! The thresholds file: a `[default]` table of bounds for every object and `[objects.<name>]`
-//! tables that override it per bound. A bound limits a number (`re_v_pct.max = 1e-10`) or pins a
-//! value (`status = "ok"`). Metric names and value types are checked against `Row` itself.
+//! The thresholds file: a `[default]` table of bounds for every object, `[objects.<name>]`
+//! tables that override it per bound, and `expected_failures`, the objects known to fail. A bound
+//! limits a number (`re_v_pct.max = 1e-10`) or pins a value (`status = "ok"`). Metric names and
+//! value types are checked against `Row` itself; object names only against a run, where a name
+//! that matches nothing is a warning (another dataset) or, with `--strict`, an error.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -38,26 +40,41 @@ impl MetricBounds {
 pub(crate) struct Thresholds {
     pub default: BTreeMap<String, MetricBounds>,
     pub objects: BTreeMap<String, BTreeMap<String, MetricBounds>>,
+    /// Objects known to fail: their failed checks are reported but do not fail the gate.
+    pub expected_failures: Vec<String>,
 }
+
+/// The top-level key of the objects known to fail.
+pub(crate) const EXPECTED_FAILURES: &str = "expected_failures";
 
 /// What is wrong with a thresholds file (or its fit to the metrics).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub(crate) enum ThresholdsError {
     #[error("malformed TOML: {message}")]
     Syntax { message: String },
-    #[error("unknown table `{key}`: use [default] and [objects.<name>]")]
+    #[error(
+        "unknown table `{key}`: use [default], [objects.<name>] and expected_failures = [\"<name>\", …]"
+    )]
     UnknownTable { key: String },
     #[error("unknown metric `{key}` in [{table}]; valid metrics: {valid}")]
     UnknownMetric { table: String, key: String, valid: String },
     #[error("`{key}` in [{table}]: {message}")]
     BadBound { table: String, key: String, message: String },
+    #[error(
+        "`expected_failures` must be a list of object names, e.g. expected_failures = [\"bunny\"]: {message}"
+    )]
+    BadExpectedFailures { message: String },
     #[error("[objects.{object}] names an object that is not in the metrics; objects there: {present}")]
     UnknownObject { object: String, present: String },
+    #[error(
+        "expected_failures names `{object}`, an object that is not in the metrics; objects there: {present}"
+    )]
+    UnknownExpectedFailure { object: String, present: String },
 }
 
 impl Thresholds {
     /// Parses a thresholds file's text. Metric names and value types are checked here, against
-    /// `Row`'s own fields; object names only in [`check_run`], which has the metrics.
+    /// `Row`'s own fields; object names only against a run ([`check_files`](super::check_files)).
     pub(crate) fn parse(text: &str) -> Result<Self, ThresholdsError> {
         let table: toml::Table = toml::from_str(text)
             .map_err(|e| ThresholdsError::Syntax { message: e.to_string().trim_end().to_string() })?;
@@ -80,6 +97,7 @@ impl Thresholds {
                         thresholds.objects.insert(object.clone(), parse_bounds(&name, bounds)?);
                     }
                 }
+                (EXPECTED_FAILURES, value) => thresholds.expected_failures = parse_names(value)?,
                 _ => return Err(ThresholdsError::UnknownTable { key: key.clone() }),
             }
         }
@@ -87,7 +105,7 @@ impl Thresholds {
     }
 
     /// Reads and parses a thresholds file; errors name it and the line. Also returns where each
-    /// key is, for errors found later ([`check_run`](super::check_run)'s unknown objects).
+    /// key is, for errors found later (names that match no object of the run).
     pub(crate) fn load(path: &Path) -> Result<(Self, KeyLines), CheckError> {
         let text = read(path)?;
         let lines = KeyLines::of(&text);
@@ -149,15 +167,48 @@ impl KeyLines {
 
     /// The line that `error` is about, when it is about one key.
     pub(crate) fn of_error(&self, error: &ThresholdsError) -> Option<usize> {
-        let (table, key) = match error {
+        error.key().and_then(|(table, key)| self.of_key(table, key))
+    }
+
+    /// The line of `key` in `table` (`""` for a top-level key).
+    pub(crate) fn of_key(&self, table: &str, key: &str) -> Option<usize> {
+        self.0.get(&(table.to_string(), key.to_string())).copied()
+    }
+}
+
+impl ThresholdsError {
+    /// The table and key the error is about, as [`KeyLines`] names them; none for a syntax error.
+    pub(crate) fn key(&self) -> Option<(&str, &str)> {
+        Some(match self {
             ThresholdsError::Syntax { .. } => return None,
+            ThresholdsError::BadExpectedFailures { .. } | ThresholdsError::UnknownExpectedFailure { .. } => {
+                ("", EXPECTED_FAILURES)
+            }
             ThresholdsError::UnknownTable { key } => ("", key.as_str()),
             ThresholdsError::UnknownMetric { table, key, .. }
             | ThresholdsError::BadBound { table, key, .. } => (table.as_str(), key.as_str()),
             ThresholdsError::UnknownObject { object, .. } => ("objects", object.as_str()),
-        };
-        self.0.get(&(table.to_string(), key.to_string())).copied()
+        })
     }
+}
+
+/// The object names of `expected_failures = ["a", "b"]`, each once.
+fn parse_names(value: &toml::Value) -> Result<Vec<String>, ThresholdsError> {
+    let bad = |message: String| ThresholdsError::BadExpectedFailures { message };
+    let toml::Value::Array(items) = value else {
+        return Err(bad(format!("got {}", value.type_str())));
+    };
+    let mut names: Vec<String> = Vec::with_capacity(items.len());
+    for item in items {
+        match item {
+            toml::Value::String(name) if names.contains(name) => {
+                return Err(bad(format!("`{name}` is listed twice")))
+            }
+            toml::Value::String(name) => names.push(name.clone()),
+            other => return Err(bad(format!("got {} among them", other.type_str()))),
+        }
+    }
+    Ok(names)
 }
 
 fn parse_bounds(
@@ -167,6 +218,13 @@ fn parse_bounds(
     let names = row_field_names();
     let mut out = BTreeMap::new();
     for (key, value) in entries {
+        if key == EXPECTED_FAILURES {
+            return Err(ThresholdsError::BadBound {
+                table: table.to_string(),
+                key: key.clone(),
+                message: "a top-level key: move it above the first [table]".into(),
+            });
+        }
         if !names.iter().any(|n| n == key) {
             return Err(ThresholdsError::UnknownMetric {
                 table: table.to_string(),
@@ -329,6 +387,24 @@ mod tests {
         let object = ThresholdsError::UnknownObject { object: "cube".into(), present: String::new() };
         assert_eq!(lines.of_error(&object), Some(6));
         assert_eq!(lines.of_error(&ThresholdsError::UnknownTable { key: "default".into() }), Some(2));
+    }
+
+    #[test]
+    fn expected_failures_are_a_top_level_list_of_names() {
+        let t = Thresholds::parse("expected_failures = [\"a\", \"b c\"]\n[default]\nloops = 1\n").unwrap();
+        assert_eq!(t.expected_failures, ["a", "b c"]);
+        for (text, needle) in [
+            ("expected_failures = \"a\"", "got string"),
+            ("expected_failures = [\"a\", 3]", "got integer among them"),
+            ("expected_failures = [\"a\", \"a\"]", "`a` is listed twice"),
+            ("[default]\nexpected_failures = [\"a\"]", "move it above the first [table]"),
+        ] {
+            let err = Thresholds::parse(text).unwrap_err();
+            assert!(err.to_string().contains(needle), "{text}: {err}");
+        }
+        let text = "# gate\nexpected_failures = 1\n";
+        assert_eq!(KeyLines::of(text).of_error(&Thresholds::parse(text).unwrap_err()), Some(2));
+        assert!(Thresholds::parse("expected_failures = [\"a\"]").unwrap().is_empty(), "it bounds nothing");
     }
 
     #[test]

@@ -46,7 +46,8 @@ pub(crate) enum Command {
     Generate(GenerateArgs),
     /// Rewrite report.md, plane_time.svg and report.html from a metrics.json.
     Report(ReportArgs),
-    /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure).
+    /// Check a metrics.json against thresholds and optionally a baseline run (exit 1 on failure);
+    /// `check --init > thresholds.toml` writes a starting thresholds file for any objects.
     Check(CheckArgs),
     /// Merge the results folders of the shards of one batch (`eval --shard I/N`) into one, with
     /// the tables a single run over all inputs writes.
@@ -141,13 +142,25 @@ pub(crate) struct ReportArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "Exit codes: 0 every check holds (expected failures may fail); 1 a check failed; 2 the \
+inputs could not be judged (then --format json, junit and github still print a document saying why)."
+)]
 pub(crate) struct CheckArgs {
-    /// The metrics.json of an `eval` run.
-    pub(crate) metrics: PathBuf,
+    /// The metrics.json of an `eval` run (required unless --init).
+    pub(crate) metrics: Option<PathBuf>,
 
-    /// Thresholds in TOML: a [default] table and [objects.NAME] overrides, e.g. `re_v_pct.max = 1e-10`.
-    #[arg(long)]
-    pub(crate) thresholds: PathBuf,
+    /// Thresholds in TOML (required unless --init): a [default] table for every object,
+    /// [objects."NAME"] overrides, e.g. `re_v_pct.max = 1e-10`, and expected_failures = ["NAME", …],
+    /// objects known to fail. Start one with --init.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) thresholds: Option<PathBuf>,
+
+    /// Print a thresholds file to stdout and exit: a [default] table of the physical bounds (they
+    /// hold for any objects, each commented with what it bounds) and commented examples of
+    /// [objects."NAME"] and expected_failures. `cutsim check --init > thresholds.toml`.
+    #[arg(long, conflicts_with_all = ["metrics", "thresholds", "baseline"])]
+    pub(crate) init: bool,
 
     /// A previous metrics.json; non-timing metrics that got worse by more than --tolerance fail.
     #[arg(long)]
@@ -176,9 +189,18 @@ pub(crate) struct CheckArgs {
     #[arg(long)]
     pub(crate) allow_incomplete: bool,
 
-    /// text: failures and a verdict on stderr. json: the same as one JSON object on stdout.
-    /// junit: JUnit XML on stdout (one test case per object, one failure per failed check), as
-    /// GitLab and Jenkins read it; the verdict line still goes to stderr.
+    /// For a gate made for these very objects: an [objects."NAME"] table or expected_failures
+    /// name that matches no object of the run is an error (exit 2), not a warning, and an
+    /// expected failure whose checks all hold fails the gate (exit 1), not a warning.
+    #[arg(long)]
+    pub(crate) strict: bool,
+
+    /// text: warnings, failures and a verdict on stderr. json: one JSON object on stdout
+    /// (passed, failures, expected_failures, warnings). junit: JUnit XML on stdout (one test case
+    /// per object, a failure per failed object, skipped for an expected failure), as GitLab and
+    /// Jenkins read it. github: GitHub Actions annotations on stdout (::error per failed check,
+    /// ::warning per warning). An input error is still a document in json, junit and github;
+    /// warnings and the verdict line always go to stderr too.
     #[arg(long, default_value_t = ReportFormat::Text, value_parser = parse_named::<ReportFormat>)]
     pub(crate) format: ReportFormat,
 }
@@ -190,6 +212,7 @@ impl CheckArgs {
             timing_ratio: self.timings.then_some(self.timing_ratio),
             allow_empty: self.allow_empty,
             allow_incomplete: self.allow_incomplete,
+            strict: self.strict,
         }
     }
 }
@@ -224,6 +247,25 @@ pub(crate) struct ManArgs {
     #[arg(long, value_name = "DIR")]
     pub(crate) out: Option<PathBuf>,
 }
+/// The `--format` of a `cutsim check` command line, read from the raw arguments (`--format junit`
+/// or `--format=junit`), for a usage error that clap found before it parsed the format.
+pub(crate) fn check_format_in(args: &[std::ffi::OsString]) -> Option<ReportFormat> {
+    let mut args = args.iter().skip(1).map(|a| a.to_str().unwrap_or_default());
+    if args.next() != Some("check") {
+        return None;
+    }
+    // The last one given wins, as it does for clap.
+    let mut format = None;
+    while let Some(arg) = args.next() {
+        if arg == "--format" {
+            format = args.next();
+        } else if let Some(value) = arg.strip_prefix("--format=") {
+            format = Some(value);
+        }
+    }
+    format.and_then(|value| value.parse().ok())
+}
+
 /// Parses a value with its type's own `FromStr` (which names what is wrong).
 fn parse_named<T: FromStr<Err = String>>(s: &str) -> Result<T, String> {
     s.parse()
@@ -260,6 +302,12 @@ mod tests {
         };
         assert_eq!(args.options(), CheckOptions::default());
         assert_eq!(args.timing_ratio, DEFAULT_TIMING_RATIO);
+        let Command::Check(args) = parse(&["check", "--init"]) else { panic!("not check") };
+        assert!(args.init && args.metrics.is_none() && args.thresholds.is_none());
+        let Command::Check(args) = parse(&["check", "--format", "github", "--strict"]) else {
+            panic!("not check")
+        };
+        assert!(args.options().strict && args.format == ReportFormat::Github);
     }
 
     #[test]
@@ -316,6 +364,21 @@ mod tests {
     }
 
     #[test]
+    fn the_check_format_is_found_before_clap_parses() {
+        let format = |args: &[&str]| {
+            let argv: Vec<std::ffi::OsString> =
+                std::iter::once("cutsim").chain(args.iter().copied()).map(Into::into).collect();
+            check_format_in(&argv)
+        };
+        assert_eq!(format(&["check", "m.json", "--format", "junit", "--bad"]), Some(ReportFormat::Junit));
+        assert_eq!(format(&["check", "--format=json", "--format", "github"]), Some(ReportFormat::Github));
+        assert_eq!(format(&["check", "--format", "junit", "--format=json"]), Some(ReportFormat::Json));
+        assert_eq!(format(&["check", "--format", "xml"]), None);
+        assert_eq!(format(&["eval", "--format", "junit"]), None);
+        assert_eq!(format(&["check", "--format"]), None);
+    }
+
+    #[test]
     fn bad_values_are_usage_errors() {
         for args in [
             &["eval", "--size", "-1"][..],
@@ -332,6 +395,8 @@ mod tests {
             &["eval", "--shard", "3/3"],
             &["merge", "a"],
             &["check", "m.json", "--thresholds", "t.toml", "--format", "xml"],
+            &["check", "--init", "m.json"],
+            &["check", "--init", "--thresholds", "t.toml"],
         ] {
             let argv = std::iter::once("cutsim").chain(args.iter().copied());
             assert!(Cli::try_parse_from(argv).is_err(), "{args:?}");
