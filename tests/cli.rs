@@ -122,3 +122,26 @@ fn warnings_show_unless_quiet_and_verbose_shows_key_figures() {
     let cube = verbose.lines().find(|l| l.starts_with("cube: ok")).unwrap_or_else(|| panic!("{verbose}"));
     assert!(cube.contains("12 triangles") && cube.contains("RE_V 0 %") && cube.contains("1 loop,"), "{cube}");
 }
+
+#[test]
+fn check_help_and_usage_errors_lead_to_init_and_strict() {
+    let help = cutsim().args(["check", "--help"]).output().expect("runs");
+    assert!(help.status.success(), "{}", stderr_of(&help));
+    let text = String::from_utf8_lossy(&help.stdout);
+    for needle in ["--init", "--strict", "expected_failures", "github", "Exit codes: 0"] {
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+    let bare = cutsim().arg("check").output().expect("runs");
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(bare.stdout.is_empty(), "text puts nothing on stdout");
+    assert!(
+        stderr_of(&bare)
+            .starts_with("error: check needs a metrics file: cutsim check METRICS.json --thresholds FILE")
+            && stderr_of(&bare).contains("cutsim check --init > thresholds.toml"),
+        "{}",
+        stderr_of(&bare)
+    );
+    let both = cutsim().args(["check", "--init", "--thresholds", "t.toml"]).output().expect("runs");
+    assert_eq!(both.status.code(), Some(2));
+    assert!(stderr_of(&both).contains("cannot be used with"), "{}", stderr_of(&both));
+}
