@@ -358,3 +358,45 @@ fn github_annotates_failures_warnings_and_errors() {
         "{text}"
     );
 }
+
+#[test]
+fn init_gates_a_fresh_eval_of_objects_named_as_none_shipped() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let made = dir.path().join("made");
+    let generate = cutsim()
+        .args(["generate", "--family", "cube", "--family", "capsule"])
+        .arg(&made)
+        .output()
+        .expect("runs");
+    assert!(generate.status.success(), "{}", stderr_of(&generate));
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).expect("mkdir");
+    for entry in std::fs::read_dir(&made).expect("read_dir") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "obj") {
+            let name = path.file_name().expect("a name").to_string_lossy().into_owned();
+            std::fs::copy(&path, mine.join(format!("scan {name}"))).expect("copy");
+        }
+    }
+    let out = dir.path().join("run");
+    let eval = cutsim().arg("eval").arg(&mine).args(["-q", "--out"]).arg(&out).output().expect("runs");
+    assert!(eval.status.success(), "{}", stderr_of(&eval));
+
+    let gate = dir.path().join("thresholds.toml");
+    let init = cutsim().args(["check", "--init"]).output().expect("runs");
+    std::fs::write(&gate, init.stdout).expect("write");
+    let check = cutsim()
+        .arg("check")
+        .arg(out.join("metrics.json"))
+        .arg("--thresholds")
+        .arg(&gate)
+        .args(["--format", "junit", "--strict"])
+        .output()
+        .expect("runs");
+    assert_eq!(check.status.code(), Some(0), "{}", stderr_of(&check));
+    let cases = junit_cases(&check.stdout);
+    let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
+    assert_eq!(names, ["scan capsule_long", "scan capsule_short", "scan cube"]);
+    assert!(cases.iter().all(|c| c.1.is_none()), "{cases:?}");
+    assert_eq!(stderr_of(&check).trim(), "check passed: all 42 checks hold");
+}
