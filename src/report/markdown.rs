@@ -188,7 +188,7 @@ fn skipped_tables(out: &mut String, rows: &[Row]) {
         let _ = writeln!(
             out,
             "### {}: {} of {} targets skipped\n",
-            code(&row.object),
+            text(&row.object),
             row.skipped_targets.unwrap_or(0),
             row.targets.unwrap_or(0)
         );
