@@ -111,7 +111,14 @@ fn report_command(args: &ReportArgs) -> Result<ExitCode> {
 /// error is a document too (exit 2), so that a CI job collecting stdout always has one.
 fn check(args: &CheckArgs) -> Result<ExitCode> {
     if args.init {
-        std::io::stdout().lock().write_all(crate::check::init_text().as_bytes())?;
+        let run = match &args.metrics {
+            Some(metrics) => match read_run(metrics) {
+                Ok(run) => Some(run),
+                Err(e) => return check_error(args.format, &format!("{e:#}")),
+            },
+            None => None,
+        };
+        std::io::stdout().lock().write_all(crate::check::init_text(run.as_ref()).as_bytes())?;
         return Ok(ExitCode::SUCCESS);
     }
     let (Some(metrics), Some(thresholds)) = (&args.metrics, &args.thresholds) else {

@@ -400,3 +400,32 @@ fn init_gates_a_fresh_eval_of_objects_named_as_none_shipped() {
     assert!(cases.iter().all(|c| c.1.is_none()), "{cases:?}");
     assert_eq!(stderr_of(&check).trim(), "check passed: all 42 checks hold");
 }
+
+#[test]
+fn init_given_a_run_without_the_robot_bounds_only_what_it_measured() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("results");
+    let eval = cutsim()
+        .args(["eval", "objects/cube.obj", "objects/torus_r3.obj", "--no-robot", "-q", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(eval.status.success(), "{}", stderr_of(&eval));
+    let metrics = out.join("metrics.json");
+    // The full file fails such a run on every robot metric, as missing.
+    let gate = dir.path().join("thresholds.toml");
+    let full = cutsim().args(["check", "--init"]).output().expect("runs");
+    std::fs::write(&gate, &full.stdout).expect("write");
+    let missing = cutsim().arg("check").arg(&metrics).arg("--thresholds").arg(&gate).output().expect("runs");
+    assert_eq!(missing.status.code(), Some(1), "{}", stderr_of(&missing));
+    // Made from the run, it keeps the cut's bounds and comments the robot's out.
+    let init = cutsim().args(["check", "--init"]).arg(&metrics).output().expect("runs");
+    assert_eq!(init.status.code(), Some(0), "{}", stderr_of(&init));
+    let text = String::from_utf8(init.stdout).expect("utf-8");
+    assert!(text.contains("\nre_v_pct.max = 1e-10") && text.contains("\n# collisions = 0"), "{text}");
+    std::fs::write(&gate, &text).expect("write");
+    let passed = cutsim().arg("check").arg(&metrics).arg("--thresholds").arg(&gate).output().expect("runs");
+    assert_eq!(passed.status.code(), Some(0), "{}", stderr_of(&passed));
+    // Two objects, status, RE_V and two volume-balance bounds each.
+    assert_eq!(stderr_of(&passed).trim(), "check passed: all 8 checks hold");
+}

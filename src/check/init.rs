@@ -5,6 +5,8 @@
 //! arm reaches) belong in `[objects."name"]` tables the user adds. The shipped `thresholds.toml`
 //! has these bounds, with these comments, as its `[default]`; a test holds the two equal.
 
+use crate::record::{row_fields, RunRecord};
+
 /// Each physical bound as its line in `[default]`, and what it bounds.
 pub(super) const PHYSICAL_BOUNDS: [(&str, &str); 14] = [
     ("status = \"ok\"", "every stage ran: loaded, repaired, cut, planned and executed"),
@@ -28,8 +30,19 @@ const COMMENT_COLUMN: usize = 36;
 
 /// The `[default]` table of [`PHYSICAL_BOUNDS`], one commented line each.
 pub(crate) fn default_table() -> String {
+    default_table_measured(&|_| true)
+}
+
+/// [`default_table`] with the bounds on metrics that `measured` says a run lacks commented out.
+fn default_table_measured(measured: &dyn Fn(&str) -> bool) -> String {
     let mut text = String::from("[default]\n");
     for (line, comment) in PHYSICAL_BOUNDS {
+        let metric = line.split(['.', ' ']).next().unwrap_or(line);
+        let (line, comment) = if measured(metric) {
+            (line.to_string(), comment)
+        } else {
+            (format!("# {line}"), "not measured by the run --init was given")
+        };
         match comment {
             "" => text.push_str(&format!("{line}\n")),
             _ => text.push_str(&format!("{line:<width$} # {comment}\n", width = COMMENT_COLUMN - 2)),
@@ -38,10 +51,20 @@ pub(crate) fn default_table() -> String {
     text
 }
 
+/// The metrics that some row of `run` has a value for.
+fn measured_by(run: &RunRecord) -> impl Fn(&str) -> bool + '_ {
+    let fields: Vec<Vec<(&'static str, serde_json::Value)>> = run.objects.iter().map(row_fields).collect();
+    move |metric: &str| {
+        fields.iter().any(|row| row.iter().any(|(name, value)| *name == metric && !value.is_null()))
+    }
+}
+
 /// The whole file `cutsim check --init` prints: how to use it, the commented-out
 /// `expected_failures` (a top-level key, so above the first table), [`default_table`], and a
-/// commented-out `[objects."name"]` table.
-pub(crate) fn init_text() -> String {
+/// commented-out `[objects."name"]` table. Given a `run` (`check --init METRICS`), the bounds on
+/// metrics none of its rows measured are commented out (a run `--no-robot` has no robot metrics,
+/// and a bound on a missing metric fails).
+pub(crate) fn init_text(run: Option<&RunRecord>) -> String {
     format!(
         "\
 # Thresholds for `cutsim check` (made by `cutsim check --init`):
@@ -63,7 +86,10 @@ pub(crate) fn init_text() -> String {
 # [objects.\"my part\"]
 # feasible_pct.min = 90            # at least 90 % of its cut targets executed
 ",
-        default_table()
+        match run {
+            Some(run) => default_table_measured(&measured_by(run)),
+            None => default_table(),
+        }
     )
 }
 
@@ -74,7 +100,7 @@ mod tests {
 
     #[test]
     fn init_is_a_gate_of_the_physical_bounds_only() {
-        let init = Thresholds::parse(&init_text()).unwrap();
+        let init = Thresholds::parse(&init_text(None)).unwrap();
         assert!(init.objects.is_empty() && init.expected_failures.is_empty(), "{init:?}");
         assert_eq!(init.default.len(), PHYSICAL_BOUNDS.len() - 1, "volume_balance has two bounds");
         assert_eq!(init.default["re_v_pct"].max, Some(1e-10));
@@ -84,10 +110,24 @@ mod tests {
     }
 
     #[test]
+    fn bounds_a_given_run_did_not_measure_are_commented_out() {
+        let mut row = crate::record::Row::new("cube", "cube.obj");
+        row.re_v_pct = Some(0.0);
+        row.volume_balance = Some(0.0);
+        let run = RunRecord::new(serde_json::Value::Null, vec![row]);
+        let text = init_text(Some(&run));
+        let init = Thresholds::parse(&text).unwrap();
+        let mut kept: Vec<&str> = init.default.keys().map(String::as_str).collect();
+        kept.sort_unstable();
+        assert_eq!(kept, ["re_v_pct", "status", "volume_balance"], "{text}");
+        assert!(text.contains("# limit_violations.max = 0"), "{text}");
+    }
+
+    #[test]
     fn the_shipped_default_is_the_init_default() {
         let shipped = include_str!("../../thresholds.toml");
         let (shipped_bounds, init) =
-            (Thresholds::parse(shipped).unwrap(), Thresholds::parse(&init_text()).unwrap());
+            (Thresholds::parse(shipped).unwrap(), Thresholds::parse(&init_text(None)).unwrap());
         assert_eq!(shipped_bounds.default, init.default);
         assert!(
             shipped.contains(&default_table()),
@@ -98,7 +138,7 @@ mod tests {
 
     #[test]
     fn the_commented_examples_parse_when_uncommented() {
-        let uncommented: String = init_text()
+        let uncommented: String = init_text(None)
             .lines()
             .map(|line| {
                 line.strip_prefix("# ")

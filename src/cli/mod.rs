@@ -158,8 +158,10 @@ pub(crate) struct CheckArgs {
 
     /// Print a thresholds file to stdout and exit: a [default] table of the physical bounds (they
     /// hold for any objects, each commented with what it bounds) and commented examples of
-    /// [objects."NAME"] and expected_failures. `cutsim check --init > thresholds.toml`.
-    #[arg(long, conflicts_with_all = ["metrics", "thresholds", "baseline"])]
+    /// [objects."NAME"] and expected_failures. `cutsim check --init > thresholds.toml`; with a
+    /// metrics file, the bounds on metrics its run did not measure (after `eval --no-robot`, the
+    /// robot's) are commented out.
+    #[arg(long, conflicts_with_all = ["thresholds", "baseline"])]
     pub(crate) init: bool,
 
     /// A previous metrics.json; non-timing metrics that got worse by more than --tolerance fail.
@@ -395,7 +397,6 @@ mod tests {
             &["eval", "--shard", "3/3"],
             &["merge", "a"],
             &["check", "m.json", "--thresholds", "t.toml", "--format", "xml"],
-            &["check", "--init", "m.json"],
             &["check", "--init", "--thresholds", "t.toml"],
         ] {
             let argv = std::iter::once("cutsim").chain(args.iter().copied());
