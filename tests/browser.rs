@@ -245,43 +245,39 @@ fn inspect(page: &Path, out: &Path) -> serde_json::Value {
     serde_json::from_slice(&output.stdout).expect("inspect.js prints JSON")
 }
 
-#[test]
-fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fits_1280_px() {
-    let dir = tempfile::tempdir().unwrap();
-    let (export, results) = (dir.path().join("export"), dir.path().join("results"));
-    // Three shapes (a scan, a long bent tube, an object with a notch), and a file that fails.
-    let objects = ["bunny.obj", "banana.obj", "u_shape.obj"].map(object);
+/// `cutsim eval -q --export DIR/export --out DIR/results ARGS`, which may fail on some objects.
+fn eval_exported(dir: &Path, args: &[std::ffi::OsString]) -> PathBuf {
+    let results = dir.join("results");
     cutsim()
         .args(["eval", "-q", "--export"])
-        .arg(&export)
+        .arg(dir.join("export"))
         .arg("--out")
         .arg(&results)
-        .args(&objects)
-        .arg(common::fixture("empty.obj"))
-        .assert()
-        .code(2);
-    let out = artefacts().join("inspect");
-    std::fs::create_dir_all(&out).unwrap();
-    let seen = inspect(&results.join("report.html"), &out);
-    assert_eq!(seen["console"], serde_json::json!([]), "the page logged problems");
-    let rows = common::rows(&results);
+        .args(args)
+        .output()
+        .expect("cutsim runs");
+    results
+}
 
-    let scenes = seen["scenes"].as_array().expect("a list of views");
-    assert_eq!(scenes.len(), objects.len(), "{seen}");
-    for scene in scenes {
+/// Each view of `seen` (inspect.js on the report of `rows`) opens on the cut: the halves' box over
+/// a quarter of it, the cut face showing, the slider at the paused 3 s, a smaller object in the
+/// whole cell, and the legend counting the skipped targets as the row does.
+fn assert_views_open_on_the_cut(seen: &serde_json::Value, rows: &[serde_json::Value]) {
+    assert_eq!(seen["console"], serde_json::json!([]), "the page logged problems");
+    for scene in seen["scenes"].as_array().expect("a list of views") {
         let name = scene["object"].as_str().unwrap();
         let shot = Shot::read(Path::new(scene["objectShot"].as_str().unwrap()));
         let (share, cut_face) = halves_box_share(&shot);
+        eprintln!(
+            "{name}: the halves' box covers {:.1} % of the view, {cut_face} pixels of cut face",
+            100.0 * share
+        );
         assert!(
             share >= 0.25,
             "{name}: the halves' box covers {:.1} % of the view at first load",
             100.0 * share
         );
         assert!(cut_face > 500, "{name}: only {cut_face} pixels of the cut face show at first load");
-        eprintln!(
-            "{name}: the halves' box covers {:.1} % of the view, {cut_face} pixels of cut face",
-            100.0 * share
-        );
         // Paused at 3 s: the slider there too (to within its step), and the clock.
         let (slider, step) = (scene["slider"].as_f64().unwrap(), scene["step"].as_f64().unwrap());
         assert!((slider - 3.0).abs() <= step, "{name}: the slider is at {slider} s, paused at 3 s");
@@ -291,7 +287,7 @@ fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fit
         assert!(cell_share < share / 2.0, "{name}: whole cell {cell_share:.3} vs object {share:.3}");
         assert_eq!(scene["button"], "object");
         // The legend counts the skipped targets by reason family, as the row does.
-        let row = common::row(&rows, name);
+        let row = common::row(rows, name);
         let mut listed = 0;
         for entry in scene["legend"].as_array().unwrap().iter().filter_map(|e| e.as_str()) {
             if let Some(rest) = entry.strip_prefix("skipped: ") {
@@ -303,6 +299,32 @@ fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fit
         }
         assert_eq!(listed, row["skipped_targets"].as_u64().unwrap(), "{name}: {:?}", scene["legend"]);
     }
+}
+
+#[test]
+fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fits_1280_px() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three shapes (a scan, a long bent tube, an object with a notch), and a file that fails.
+    let mut args: Vec<std::ffi::OsString> =
+        ["bunny.obj", "banana.obj", "u_shape.obj"].map(|name| object(name).into()).into();
+    args.push(common::fixture("empty.obj").into());
+    let results = eval_exported(&dir.path().join("fixed"), &args);
+    let out = artefacts().join("inspect");
+    std::fs::create_dir_all(&out).unwrap();
+    let seen = inspect(&results.join("report.html"), &out);
+    let rows = common::rows(&results);
+    assert_eq!(seen["scenes"].as_array().map(Vec::len), Some(3), "{seen}");
+    assert_views_open_on_the_cut(&seen, &rows);
+    // A positioner that tilts and turns the object: the view is carried with it.
+    let tilted = eval_exported(
+        &dir.path().join("tilted"),
+        &[object("cylinder_rod.obj").into(), "--positioner".into(), "tilt-turn".into()],
+    );
+    let out_tilted = artefacts().join("inspect-tilted");
+    std::fs::create_dir_all(&out_tilted).unwrap();
+    let seen_tilted = inspect(&tilted.join("report.html"), &out_tilted);
+    assert_eq!(seen_tilted["scenes"].as_array().map(Vec::len), Some(1), "{seen_tilted}");
+    assert_views_open_on_the_cut(&seen_tilted, &common::rows(&tilted));
 
     let table = &seen["table"];
     assert!(

@@ -3,7 +3,8 @@
 // translations and rotations, and LINEAR rotation channels. Triangles get flat normals from screen
 // derivatives (the halves carry no normals). A view opens on the object: fitted to the halves'
 // bounds, from 30° above the cut plane, the halves pulled apart along its normal ("gap", for
-// viewing only) so the cut face shows; "whole cell" frames the robot too. The camera orbits by
+// viewing only) so the cut face shows, and it turns with the positioner, so the cut stays in
+// view; "whole cell" frames the robot too. The camera orbits by
 // dragging and zooms with the wheel; links fade where they come between the camera and the object,
 // so they never hide it. The slider scrubs the motion; `?t=SECONDS` in the page's address starts
 // it there, and `&paused` holds it.
@@ -41,6 +42,17 @@
     },
     point(m, p) {
       return [0, 1, 2].map((r) => m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
+    },
+    // A direction turned by m's rotation, and back (the transpose: m holds no scale).
+    turn(m, v) {
+      return [0, 1, 2].map((r) => m[r] * v[0] + m[4 + r] * v[1] + m[8 + r] * v[2]);
+    },
+    unturn(m, v) {
+      return [0, 1, 2].map((c) => m[4 * c] * v[0] + m[4 * c + 1] * v[1] + m[4 * c + 2] * v[2]);
+    },
+    // The point whose image under m is p.
+    unpoint(m, p) {
+      return M.unturn(m, [p[0] - m[12], p[1] - m[13], p[2] - m[14]]);
     },
     perspective(fovy, aspect, near, far) {
       const f = 1 / Math.tan(fovy / 2), d = near - far;
@@ -381,12 +393,14 @@
     frameCamera() {
       const world = this.pose(0);
       this.directions = this.halfDirections(world);
+      // The same in each half's own frame, so the gap turns with the positioner.
+      this.localDirections = new Map(Array.from(this.directions, ([i, d]) => [i, M.unturn(world[i], d)]));
       const box = this.halvesBox(world);
       this.size = box ? box.size : 0.2;
       this.object = box ? box.centre : [0.3, 0.3, 0];
       this.cellView = { yaw: 0.3, pitch: 0.3, distance: Math.max(6 * this.size, 1.1) };
       this.framing = "cell";
-      this.offset = [0, 0, 0];
+      this.anchor = null;
       const dirs = Array.from(this.directions.values());
       if (!box || dirs.length !== 2) {
         Object.assign(this, (this.objectView = this.cellView));
@@ -417,18 +431,28 @@
           if (!best || score > best.score) best = { score, view };
         }
       const fitted = this.fitView(points, best.view, 0.9);
-      // The camera follows the halves as the positioner moves them: it keeps this offset from
-      // their box's centre.
-      this.offset = V.sub(fitted.target, this.object);
+      // The object view moves with the halves as the positioner turns and tilts them: its target
+      // and direction are held in the frame of the first half.
+      this.anchor = { node: this.directions.keys().next().value, start: world };
+      this.anchor.target = M.unpoint(world[this.anchor.node], fitted.target);
       this.objectView = { ...best.view, distance: fitted.distance };
       this.framing = "object";
       Object.assign(this, this.objectView);
     }
 
-    // Where the camera looks: the halves' centre now, or between the object and the shoulder.
-    cameraTarget(world) {
-      const box = this.halvesBox(world), object = V.add(box ? box.centre : this.object, this.offset);
-      return this.framing === "object" ? object : V.add(object, V.scale(V.sub([0, 0.29, 0], object), 0.45));
+    // Where the camera looks from, and at, and which way is up on the screen: the object view as
+    // fitted, carried with the halves; the cell view between the object and the shoulder.
+    camera(world) {
+      const axes = viewAxes(this);
+      if (this.framing === "object" && this.anchor) {
+        const now = world[this.anchor.node], then = this.anchor.start[this.anchor.node];
+        const carried = (v) => M.turn(now, M.unturn(then, v));
+        const target = M.point(now, this.anchor.target);
+        return { target, eye: V.add(target, V.scale(carried(axes.z), this.distance)), up: carried([0, 1, 0]) };
+      }
+      const box = this.halvesBox(world), object = box ? box.centre : this.object;
+      const target = V.add(object, V.scale(V.sub([0, 0.29, 0], object), 0.45));
+      return { target, eye: V.add(target, V.scale(axes.z, this.distance)), up: [0, 1, 0] };
     }
 
     showFraming() {
@@ -513,9 +537,8 @@
       gl.enable(gl.DEPTH_TEST);
       gl.useProgram(s.p);
       const world = this.pose(this.time), gap = parseFloat(this.gap.value) / 2;
-      const target = this.cameraTarget(world);
-      const eye = V.add(target, V.scale(viewAxes(this).z, this.distance));
-      gl.uniformMatrix4fv(s.view, false, M.lookAt(eye, target, [0, 1, 0]));
+      const { target, eye, up } = this.camera(world);
+      gl.uniformMatrix4fv(s.view, false, M.lookAt(eye, target, up));
       const near = Math.max(1e-3, Math.min(0.01, this.distance / 50));
       gl.uniformMatrix4fv(s.projection, false, M.perspective(FIELD_OF_VIEW, canvas.width / canvas.height, near, 20));
       gl.uniform3fv(s.eye, eye);
@@ -524,8 +547,8 @@
       json.nodes.forEach((node, i) => {
         if (node.mesh === undefined) return;
         let model = world[i];
-        const d = this.directions.get(i);
-        if (d && gap > 0) model = M.mul(M.trs(V.scale(d, gap), [0, 0, 0, 1]), model);
+        const d = this.localDirections.get(i);
+        if (d && gap > 0) model = M.mul(model, M.trs(V.scale(d, gap), [0, 0, 0, 1]));
         for (const prim of this.meshes[node.mesh]) items.push({ model, prim });
       });
       // Opaque first, then the see-through links without writing depth.
