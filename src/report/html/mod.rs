@@ -3,9 +3,9 @@
 //! sideways under a fixed object column), inline SVG plots with hover labels, the comparison with
 //! the thesis, the skipped targets by reason, the errors and warnings, and for every object exported
 //! with `--export` an interactive view of its `.glb` scene, embedded as base64. The viewer is our
-//! own ~400 lines of WebGL 2 (`viewer.js`), not a vendored engine: it needs only the glTF subset
-//! cutsim writes, and keeps the page a few tens of kilobytes plus the scenes (three.js with its
-//! loader would add about 700 kB to every report).
+//! own ~600 lines of WebGL 2 (`math.js`, `glb.js`, `viewer.js`, with the tables' `tables.js`), not a
+//! vendored engine: it needs only the glTF subset cutsim writes, and keeps the page a few tens of
+//! kilobytes plus the scenes (three.js with its loader would add about 700 kB to every report).
 
 mod charts;
 
@@ -25,7 +25,9 @@ use crate::robot::feasibility::REASON_FAMILIES;
 /// The report's file name inside the results directory.
 pub(crate) const FILE_NAME: &str = "report.html";
 
-const VIEWER: &str = include_str!("viewer.js");
+/// The page's script, in order: each file is a part of one function scope (see math.js).
+const SCRIPTS: [&str; 4] =
+    [include_str!("math.js"), include_str!("glb.js"), include_str!("viewer.js"), include_str!("tables.js")];
 const STYLE: &str = include_str!("report.css");
 
 /// Series colours: ours in method order, the thesis grey.
@@ -101,7 +103,11 @@ pub(crate) fn render(run: &RunRecord, scenes: &[EmbeddedScene]) -> String {
     for scene in scenes {
         scene_view(&mut out, scene);
     }
-    let _ = writeln!(out, "<script>{VIEWER}</script></body></html>");
+    let _ = writeln!(
+        out,
+        "<script>\"use strict\";\n(function () {{\n{}}})();</script></body></html>",
+        SCRIPTS.join("\n")
+    );
     out
 }
 

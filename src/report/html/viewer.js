@@ -1,122 +1,15 @@
-// cutsim's scene viewer: draws the .glb scenes that report.html embeds, with WebGL 2 and nothing
-// else. It reads only what cutsim writes: float positions, u32 indices, base colours, node
+// cutsim's viewer, part 3 of 4: draws the .glb scenes that report.html embeds, with WebGL 2 and
+// nothing else. It reads only what cutsim writes: float positions, u32 indices, base colours, node
 // translations and rotations, and LINEAR rotation channels. Triangles get flat normals from screen
-// derivatives (the halves carry no normals). A view opens on the object: fitted to the halves'
-// bounds, from 30° above the cut plane, the halves pulled apart along its normal ("gap", for
-// viewing only) so the cut face shows, and it turns with the positioner, so the cut stays in
-// view; "whole cell" frames the robot too. The camera orbits by
-// dragging and zooms with the wheel; links fade where they come between the camera and the object,
-// so they never hide it. The slider scrubs the motion; `?t=SECONDS` in the page's address starts
-// it there, and `&paused` holds it.
-"use strict";
-(function () {
-  const V = {
-    sub: (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]],
-    add: (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]],
-    scale: (a, s) => [a[0] * s, a[1] * s, a[2] * s],
-    cross: (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
-    dot: (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2],
-    norm: (a) => Math.hypot(a[0], a[1], a[2]),
-    unit: (a) => V.scale(a, 1 / (V.norm(a) || 1)),
-  };
-  // Column-major 4×4 matrices, as WebGL takes them.
-  const M = {
-    mul(a, b) {
-      const o = new Float32Array(16);
-      for (let c = 0; c < 4; c++)
-        for (let r = 0; r < 4; r++) {
-          let s = 0;
-          for (let k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
-          o[c * 4 + r] = s;
-        }
-      return o;
-    },
-    trs(t, q) {
-      const [x, y, z, w] = q;
-      return new Float32Array([
-        1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w), 0,
-        2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w), 0,
-        2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y), 0,
-        t[0], t[1], t[2], 1,
-      ]);
-    },
-    point(m, p) {
-      return [0, 1, 2].map((r) => m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
-    },
-    // A direction turned by m's rotation, and back (the transpose: m holds no scale).
-    turn(m, v) {
-      return [0, 1, 2].map((r) => m[r] * v[0] + m[4 + r] * v[1] + m[8 + r] * v[2]);
-    },
-    unturn(m, v) {
-      return [0, 1, 2].map((c) => m[4 * c] * v[0] + m[4 * c + 1] * v[1] + m[4 * c + 2] * v[2]);
-    },
-    // The point whose image under m is p.
-    unpoint(m, p) {
-      return M.unturn(m, [p[0] - m[12], p[1] - m[13], p[2] - m[14]]);
-    },
-    perspective(fovy, aspect, near, far) {
-      const f = 1 / Math.tan(fovy / 2), d = near - far;
-      return new Float32Array([f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) / d, -1, 0, 0, (2 * far * near) / d, 0]);
-    },
-    lookAt(eye, target, up) {
-      const z = V.unit(V.sub(eye, target)), x = V.unit(V.cross(up, z)), y = V.cross(z, x);
-      return new Float32Array([x[0], y[0], z[0], 0, x[1], y[1], z[1], 0, x[2], y[2], z[2], 0,
-        -V.dot(x, eye), -V.dot(y, eye), -V.dot(z, eye), 1]);
-    },
-  };
+// derivatives (the halves carry no normals). A view opens on the object: 30° off the cut plane, the
+// halves pulled apart along its normal ("gap", for viewing only) so a cap shows, fitted to the
+// halves, and carried with the positioner so the cut stays in view; "whole cell" frames the robot
+// too. The camera orbits by dragging and zooms with the wheel; links fade where they come between
+// the camera and the object, so they never hide it. The slider scrubs the motion; `?t=SECONDS` in
+// the page's address starts it there, and `&paused` holds it.
 
-  function slerp(a, b, f) {
-    let d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-    const s = d < 0 ? -1 : 1;
-    d = Math.abs(d);
-    if (d > 0.9995) {
-      const q = a.map((v, i) => v + (s * b[i] - v) * f);
-      const n = Math.hypot(...q);
-      return q.map((v) => v / n);
-    }
-    const th = Math.acos(d), sa = Math.sin((1 - f) * th) / Math.sin(th), sb = (s * Math.sin(f * th)) / Math.sin(th);
-    return a.map((v, i) => v * sa + b[i] * sb);
-  }
-
-  function parseGlb(bytes) {
-    const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-    if (dv.getUint32(0, true) !== 0x46546c67) throw new Error("not a GLB file");
-    const jsonLength = dv.getUint32(12, true);
-    const json = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLength)));
-    const binStart = 20 + jsonLength;
-    const binLength = dv.getUint32(binStart, true);
-    // A copy, so typed arrays over it start 4-byte aligned.
-    const bin = bytes.slice(binStart + 8, binStart + 8 + binLength).buffer;
-    return { json, bin };
-  }
-
-  // The camera's axes looking from `view` (yaw about the vertical, pitch above the horizon): z
-  // towards the eye, x to the right, y up on the screen.
-  function viewAxes({ yaw, pitch }) {
-    const z = [Math.cos(pitch) * Math.sin(yaw), Math.sin(pitch), Math.cos(pitch) * Math.cos(yaw)];
-    const x = V.unit(V.cross([0, 1, 0], z));
-    return { x, y: V.cross(z, x), z };
-  }
-
-  // The least and greatest of `points` along `axis`.
-  function extent(points, axis) {
-    let lo = Infinity, hi = -Infinity;
-    for (const q of points) {
-      const d = V.dot(q, axis);
-      lo = Math.min(lo, d);
-      hi = Math.max(hi, d);
-    }
-    return [lo, hi];
-  }
-
-  const COMPONENTS = { SCALAR: 1, VEC3: 3, VEC4: 4 };
   // The camera's vertical field of view, radians.
   const FIELD_OF_VIEW = 0.7;
-  function accessor(doc, index) {
-    const a = doc.json.accessors[index], view = doc.json.bufferViews[a.bufferView];
-    const offset = (view.byteOffset || 0) + (a.byteOffset || 0), n = a.count * COMPONENTS[a.type];
-    return a.componentType === 5125 ? new Uint32Array(doc.bin, offset, n) : new Float32Array(doc.bin, offset, n);
-  }
 
   const VERTEX = `#version 300 es
   uniform mat4 uView, uProjection, uModel;
@@ -575,12 +468,6 @@
     }
   }
 
-  function decode(base64) {
-    const text = atob(base64), bytes = new Uint8Array(text.length);
-    for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
-    return bytes;
-  }
-
   // A view runs only while its figure is on (or near) the screen: a report of many objects would
   // otherwise ask for more WebGL contexts than a browser keeps alive.
   const views = new Map();
@@ -601,38 +488,3 @@
     }
   }, { rootMargin: "300px" });
   for (const figure of document.querySelectorAll("figure.scene")) observer.observe(figure);
-
-  // Column choosers: a box per column of the results table shows or hides its cells.
-  for (const chooser of document.querySelectorAll("details.columns")) {
-    const table = chooser.nextElementSibling?.querySelector("table");
-    if (!table) continue;
-    for (const box of chooser.querySelectorAll("input[data-column]")) {
-      box.addEventListener("change", () => {
-        const column = Number(box.dataset.column);
-        for (const row of table.rows) if (row.cells[column]) row.cells[column].hidden = !box.checked;
-      });
-    }
-  }
-
-  // Sortable tables: a click on a header sorts by that column (numbers by value), again to reverse.
-  for (const table of document.querySelectorAll("table.sortable")) {
-    table.querySelectorAll("th").forEach((th, column) => {
-      th.addEventListener("click", () => {
-        const body = table.tBodies[0], rows = Array.from(body.rows);
-        const ascending = th.dataset.order !== "asc";
-        table.querySelectorAll("th").forEach((h) => delete h.dataset.order);
-        th.dataset.order = ascending ? "asc" : "desc";
-        const key = (row) => {
-          const cell = row.cells[column], v = cell.dataset.value;
-          return v !== undefined ? parseFloat(v) : cell.textContent;
-        };
-        rows.sort((a, b) => {
-          const x = key(a), y = key(b);
-          const order = typeof x === "number" && typeof y === "number" ? (isNaN(x) - isNaN(y)) || x - y : String(x).localeCompare(String(y));
-          return ascending ? order : -order;
-        });
-        rows.forEach((r) => body.appendChild(r));
-      });
-    });
-  }
-})();
