@@ -194,6 +194,31 @@ fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
     let posed = rows.iter().filter(|r| !r["q1"].is_empty()).count();
     assert!(checked * 10 >= posed * 9, "only {checked} of {posed} waypoints have a key");
 
+    // Between the keys too: the channels interpolated as a viewer does (slerp) replay every sample
+    // of motion.csv, the straight moves' samples the animation leaves out included.
+    let mut worst = 0.0f64;
+    let motion = joints(&dir.path().join("bunny.motion.csv"));
+    for r in &motion {
+        let time = num(r, "time_s");
+        let mut pose = scene.local(base);
+        for (joint, link) in &chain {
+            let (times, rotations) = &channels[joint];
+            let k = times.partition_point(|&t| t <= time).clamp(1, times.len() - 1);
+            let f = ((time - times[k - 1]) / (times[k] - times[k - 1])).clamp(0.0, 1.0);
+            let turn = rotation(rotations[k - 1]).slerp(&rotation(rotations[k]), f);
+            pose = pose * Isometry3::from_parts(Translation3::identity(), turn) * scene.local(*link);
+        }
+        let tip = pose * Point3::new(0.0, 0.0, 0.15);
+        worst = worst.max((tip - Point3::new(num(r, "tip_x"), num(r, "tip_y"), num(r, "tip_z"))).norm());
+    }
+    let keys = times.len();
+    assert!(
+        worst < 5e-5,
+        "between its {keys} keys the animation leaves the {} samples by {worst} m",
+        motion.len()
+    );
+    eprintln!("{keys} keys replay {} samples within {:.2e} m", motion.len(), worst);
+
     let metrics = rows_of(dir.path());
     let bunny = row(&metrics, "bunny");
     let primitives = scene.primitives_by_material();

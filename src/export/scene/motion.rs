@@ -29,14 +29,32 @@ pub(super) struct Key {
     pub(super) angles: [f64; JOINTS + 2],
 }
 
+/// Largest difference, radians, between an axis and the straight interpolation of the keys kept
+/// around it, for a key inside a move to be left out of the animation: 1e-5 rad on each joint puts
+/// the needle tip within about 0.03 mm of the sampled motion (arms under 1 m), well under a pixel.
+const KEY_TOLERANCE: f64 = 1e-5;
+
+/// Most keys one kept pair of keys may stand for (bounds the cost of thinning).
+const MAX_THINNED_RUN: usize = 512;
+
 /// The animation keys of the sampled motion: its key samples (the ends of every move and every
 /// sample of a straight move; between the ends of a joint move every joint turns linearly, as the
 /// channels interpolate), with extra keys so that no axis turns more than [`MAX_KEY_STEP`] between
 /// two, and times strictly increasing in `f32` as glTF asks (a sample at the time of the one
-/// before adds no key).
+/// before adds no key). Inside a move, keys that the straight interpolation of their neighbours
+/// reproduces within [`KEY_TOLERANCE`] are left out (a straight move is sampled finely, and most
+/// of its samples lie on such lines); the ends of every move stay, so every waypoint of
+/// `joints.csv` has its key.
 pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
     let mut keys: Vec<Key> = Vec::new();
-    for sample in samples.iter().filter(|s| s.key) {
+    // Whether each key ends or starts a move, and must stay.
+    let mut ends: Vec<bool> = Vec::new();
+    let key_samples: Vec<&MotionSample> = samples.iter().filter(|s| s.key).collect();
+    for (i, sample) in key_samples.iter().enumerate() {
+        let move_end = i + 1 == key_samples.len()
+            || i == 0
+            || key_samples[i - 1].segment != sample.segment
+            || key_samples[i + 1].segment != sample.segment;
         let pose = sample.pose;
         let mut angles = [0.0; JOINTS + 2];
         angles[..JOINTS].copy_from_slice(&pose.q);
@@ -44,6 +62,7 @@ pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
         let next = Key { time: sample.time_s, angles };
         let Some(last) = keys.last().copied() else {
             keys.push(next);
+            ends.push(true);
             continue;
         };
         let turn = (0..JOINTS + 2).map(|j| (next.angles[j] - last.angles[j]).abs()).fold(0.0, f64::max);
@@ -56,10 +75,50 @@ pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
             };
             if key.time as f32 > keys[keys.len() - 1].time as f32 {
                 keys.push(key);
+                ends.push(move_end && s == steps);
+            } else if move_end && s == steps {
+                // The sample at the time of the key before stands for it.
+                *ends.last_mut().expect("a key before") = true;
             }
         }
     }
-    keys
+    thin(&keys, &ends)
+}
+
+/// `keys` without those inside a run that the straight interpolation between the run's ends
+/// reproduces within [`KEY_TOLERANCE`]; keys marked in `keep` stay, and no two kept keys are
+/// further apart than [`MAX_KEY_STEP`] on any axis.
+fn thin(keys: &[Key], keep: &[bool]) -> Vec<Key> {
+    let Some(&first) = keys.first() else { return Vec::new() };
+    let mut kept = vec![first];
+    let mut start = 0;
+    while start + 1 < keys.len() {
+        let mut end = start + 1;
+        while end + 1 < keys.len()
+            && !keep[end]
+            && end - start < MAX_THINNED_RUN
+            && straight(&keys[start..=end + 1])
+        {
+            end += 1;
+        }
+        kept.push(keys[end]);
+        start = end;
+    }
+    kept
+}
+
+/// Whether every key of `run` lies within [`KEY_TOLERANCE`] of the straight interpolation between
+/// its first and last, which turn no axis more than [`MAX_KEY_STEP`] apart.
+fn straight(run: &[Key]) -> bool {
+    let (a, b) = (run[0], run[run.len() - 1]);
+    let span = b.time - a.time;
+    (0..JOINTS + 2).all(|j| (b.angles[j] - a.angles[j]).abs() <= MAX_KEY_STEP)
+        && run[1..run.len() - 1].iter().all(|k| {
+            let f = if span > 0.0 { (k.time - a.time) / span } else { 0.0 };
+            (0..JOINTS + 2).all(|j| {
+                (k.angles[j] - (a.angles[j] + (b.angles[j] - a.angles[j]) * f)).abs() <= KEY_TOLERANCE
+            })
+        })
 }
 
 fn rz(angle: f64) -> [f32; 4] {
@@ -220,6 +279,35 @@ mod tests {
             tip: nalgebra::Point3::origin(),
             axis: Vector3::z(),
             key,
+        }
+    }
+
+    #[test]
+    fn keys_inside_a_move_on_a_straight_line_are_left_out_and_the_ends_of_moves_stay() {
+        // One move turning q1 steadily (100 samples), one bending it along a parabola, one more.
+        let mut records: Vec<MotionSample> = Vec::new();
+        for i in 0..=100 {
+            records.push(MotionSample { segment: 1, ..sample(i as f64 * 0.01, i as f64 * 0.001, 0.0, true) });
+        }
+        for i in 1..=100 {
+            let t = 1.0 + i as f64 * 0.01;
+            let bent = 0.1 + 0.02 * (i as f64 / 100.0).powi(2);
+            records.push(MotionSample { segment: 2, ..sample(t, bent, 0.0, true) });
+        }
+        records.push(MotionSample { segment: 3, ..sample(2.5, 0.4, 0.0, true) });
+        let keys = motion_keys(&records);
+        let times: Vec<f64> = keys.iter().map(|k| k.time).collect();
+        // The steady move is its two ends; the bent one keeps what the line cannot stand for.
+        assert_eq!(&times[..2], [0.0, 1.0]);
+        assert!(times.contains(&2.0) && times.contains(&2.5), "{times:?}");
+        assert!(keys.len() > 4 && keys.len() < 60, "{} keys", keys.len());
+        // Every sample is replayed within the tolerance by the kept keys.
+        for r in &records {
+            let k = keys.partition_point(|k| k.time <= r.time_s).clamp(1, keys.len() - 1);
+            let (a, b) = (keys[k - 1], keys[k]);
+            let f = (r.time_s - a.time) / (b.time - a.time);
+            let replayed = a.angles[0] + (b.angles[0] - a.angles[0]) * f.clamp(0.0, 1.0);
+            assert!((replayed - r.pose.q[0]).abs() <= KEY_TOLERANCE * 1.000_001, "at {} s", r.time_s);
         }
     }
 
