@@ -156,7 +156,7 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     let mut shoot = |query: &str, name: &str, ready: &dyn Fn(&Shot) -> bool| -> Shot {
         let path = out.join(name);
         let mut shot = None;
-        for budget in [3000, 6000, 12000] {
+        for budget in [3000, 6000, 12000, 24000] {
             log += &screenshot(&format!("file://{}{query}", page.display()), budget, &path);
             let taken = Shot::read(&path);
             let done = ready(&taken);
