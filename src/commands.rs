@@ -315,7 +315,11 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     run.shard = shard;
     // This run's scenes first, then the earlier run's for the rows it reuses.
     let mut scene_dirs: Vec<PathBuf> = config.export_dir.iter().cloned().collect();
-    scene_dirs.extend(resume.scenes.iter().filter(|d| !scene_dirs.contains(d)).cloned().collect::<Vec<_>>());
+    for dir in &resume.scenes {
+        if !scene_dirs.contains(dir) {
+            scene_dirs.push(dir.clone());
+        }
+    }
     run.scenes = scene_dirs.iter().map(|d| d.display().to_string()).collect();
     let output = RunOutput::create(lock, &run, resume.carried())?;
     let verbosity = args.verbosity;

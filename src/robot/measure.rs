@@ -79,17 +79,6 @@ pub(crate) struct Splits {
     pub(crate) reach: usize,
 }
 
-/// The skipped cut targets of one loop that share one reason.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct SkippedGroup {
-    /// The loop's index among the cut's loops (`loops.csv`).
-    pub(crate) loop_id: usize,
-    /// The reason, as `joints.csv` writes it (`range:q3`, `floor:forearm`, `collision:needle`).
-    pub(crate) reason: String,
-    /// How many targets.
-    pub(crate) targets: usize,
-}
-
 /// The tracking of one object: the metrics and the executed motion.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Tracking {
@@ -114,7 +103,7 @@ pub(crate) struct Tracking {
     /// the skipped targets.
     pub(crate) skipped_by_family: [usize; REASON_FAMILIES.len()],
     /// Skipped cut targets by loop and reason, in loop order and then by reason.
-    pub(crate) skipped_by_reason: Vec<SkippedGroup>,
+    pub(crate) skipped_by_reason: Vec<SkippedReason>,
     /// Over executed cut targets, millimetres; NaN when there are none.
     pub(crate) mean_tool_distance_mm: f64,
     /// See `mean_tool_distance_mm`.
@@ -274,15 +263,7 @@ impl Tracking {
         let [reach, range, singular, collision, access] = self.skipped_by_family.map(|n| Some(n as u64));
         (row.skipped_reach, row.skipped_range, row.skipped_singular) = (reach, range, singular);
         (row.skipped_collision, row.skipped_access) = (collision, access);
-        row.skipped_reasons = self
-            .skipped_by_reason
-            .iter()
-            .map(|g| SkippedReason {
-                loop_index: g.loop_id as u64,
-                reason: g.reason.clone(),
-                targets: g.targets as u64,
-            })
-            .collect();
+        row.skipped_reasons = self.skipped_by_reason.clone();
         row.mean_tool_distance_mm = finite(self.mean_tool_distance_mm);
         row.max_tool_distance_mm = finite(self.max_tool_distance_mm);
         row.p95_tool_distance_mm = finite(self.p95_tool_distance_mm);
@@ -318,14 +299,17 @@ fn count_family(plan: &Plan, family: usize) -> usize {
 }
 
 /// The skipped targets of `plan` grouped by their loop and reason.
-fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedGroup> {
-    let mut groups = std::collections::BTreeMap::<(usize, String), usize>::new();
+fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedReason> {
+    let mut groups = std::collections::BTreeMap::<(usize, String), u64>::new();
     for (target, outcome) in targets.iter().zip(&plan.outcomes) {
         if let Err(reason) = outcome {
             *groups.entry((target.loop_id, reason.to_string())).or_default() += 1;
         }
     }
-    groups.into_iter().map(|((loop_id, reason), targets)| SkippedGroup { loop_id, reason, targets }).collect()
+    groups
+        .into_iter()
+        .map(|((loop_id, reason), targets)| SkippedReason { loop_index: loop_id as u64, reason, targets })
+        .collect()
 }
 
 /// The metrics of an executed plan.

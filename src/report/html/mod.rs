@@ -50,7 +50,9 @@ pub(crate) fn write_report(
 ) -> anyhow::Result<Vec<String>> {
     let mut scenes = Vec::new();
     let mut missing = Vec::new();
-    for row in run.objects.iter().filter(|r| r.status == Status::Ok && !scene_dirs.is_empty()) {
+    // Without folders to look in, the report has no views and none is missing.
+    let wanted = run.objects.iter().filter(|r| r.status == Status::Ok && !scene_dirs.is_empty());
+    for row in wanted {
         let name = format!("{}.glb", crate::export::stem::export_stem(&row.object));
         match scene_dirs.iter().map(|dir| dir.join(&name)).find(|path| path.is_file()) {
             Some(path) => {
