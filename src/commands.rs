@@ -15,7 +15,7 @@ use crate::cli::{
     CheckArgs, Cli, Command, CompletionsArgs, CutArgs, EvalArgs, GenerateArgs, ManArgs, MergeArgs,
     ReportArgs, Verbosity,
 };
-use crate::eval::{collect_inputs, evaluate_object, run_batch, BatchOptions, Resume};
+use crate::eval::{collect_inputs, evaluate_object, no_inputs_message, run_batch, BatchOptions, Resume};
 use crate::output::{FolderLock, RunOutput};
 use crate::record::{merge_runs, now_utc, read_run, Row, RunRecord, Status};
 use crate::report::markdown::format_significant;
@@ -284,10 +284,7 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
     }
     let inputs = collected.inputs;
     if inputs.is_empty() {
-        anyhow::bail!(
-            "no mesh files (.obj, .stl, .ply, .off, .gltf, .glb) in {}; give mesh files or directories of them",
-            list_paths(&args.inputs())
-        );
+        anyhow::bail!(no_inputs_message(&args.inputs()));
     }
     let (inputs, shard) = match args.shard {
         Some(shard) => {
@@ -444,8 +441,4 @@ fn key_figures(row: &Row) -> String {
 fn create_out_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the output directory {}", dir.display()))
-}
-
-fn list_paths(paths: &[PathBuf]) -> String {
-    paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
 }

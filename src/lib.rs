@@ -16,6 +16,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod api;
 mod check;
 mod cli;
 mod commands;

@@ -3,6 +3,7 @@
 //! default is taken from the constant or `Default` impl that owns it, never typed twice.
 
 mod eval_args;
+pub(crate) mod settings;
 
 use std::path::PathBuf;
 use std::str::FromStr;

@@ -150,6 +150,15 @@ fn find_meshes(
     Ok(())
 }
 
+/// The error of a batch whose `paths` hold no mesh file.
+pub(crate) fn no_inputs_message(paths: &[PathBuf]) -> String {
+    let paths: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    format!(
+        "no mesh files (.obj, .stl, .ply, .off, .gltf, .glb) in {}; give mesh files or directories of them",
+        paths.join(", ")
+    )
+}
+
 fn is_mesh_extension(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
@@ -173,6 +182,23 @@ pub(crate) fn export_evaluated(dir: &Path, row: &mut Row, artifacts: &crate::exp
         Ok(()) => row.warnings.extend(crate::export::stem::shortened_note(&row.object)),
         Err(e) => row.fail_in(Stage::Export, format!("{}: {e:#}", row.file)),
     }
+}
+
+/// The row of one input as a batch writes it: evaluated, exported with `--export`, and with the
+/// input's size and hash.
+pub(crate) fn evaluate_input(input: &Input, config: &EvalConfig) -> Row {
+    let identity = identify(&input.path, config.max_input_mb.saturating_mul(1_000_000)).ok();
+    evaluate_identified(input, identity, config)
+}
+
+fn evaluate_identified(input: &Input, identity: Option<InputIdentity>, config: &EvalConfig) -> Row {
+    let Evaluated { mut row, artifacts } = evaluate_object(&input.path, &input.object, config);
+    if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
+        export_evaluated(dir, &mut row, &artifacts);
+    }
+    row.input_bytes = identity.as_ref().map(|id| id.bytes);
+    row.input_sha256 = identity.map(|id| id.sha256);
+    row
 }
 
 /// How the batch reports progress and which earlier rows it may reuse.
@@ -220,13 +246,7 @@ pub(crate) fn run_batch(
             let was_reused = reused.is_some();
             let row = reused.unwrap_or_else(|| {
                 progress.set_message(input.object.clone());
-                let Evaluated { mut row, artifacts } = evaluate_object(&input.path, &input.object, config);
-                if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
-                    export_evaluated(dir, &mut row, &artifacts);
-                }
-                row.input_bytes = identity.as_ref().map(|id| id.bytes);
-                row.input_sha256 = identity.map(|id| id.sha256);
-                row
+                evaluate_identified(input, identity, config)
             });
             let lines = (options.finished)(&row);
             if !lines.is_empty() {
@@ -255,7 +275,7 @@ pub(crate) fn run_batch(
     Ok(BatchOutcome { record, reused })
 }
 
-fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
+pub(crate) fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
     let target = if quiet || !std::io::stderr().is_terminal() {
         ProgressDrawTarget::hidden()
     } else {

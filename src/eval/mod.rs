@@ -14,10 +14,17 @@ mod resume;
 mod shard;
 
 pub(crate) use crate::robot::cell::{ObjectSize, Positioner, Units};
-pub(crate) use batch::{collect_inputs, export_evaluated, object_name, run_batch, BatchOptions};
+pub(crate) use batch::{
+    collect_inputs, evaluate_input, export_evaluated, no_inputs_message, object_name, progress_bar,
+    run_batch, BatchOptions, Input,
+};
 pub(crate) use config::{
     EvalConfig, PlacementMode, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
 };
-pub(crate) use object::{evaluate_object, Evaluated};
+pub(crate) use error::EvalError;
+pub(crate) use object::{
+    cut_at, evaluate_object, evaluate_source, plane_and_cut, prepare_in_unit_frame, Evaluated, PlaneCut,
+    Source,
+};
 pub(crate) use resume::Resume;
 pub(crate) use shard::Shard;

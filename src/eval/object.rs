@@ -10,9 +10,9 @@ use super::error::EvalError;
 use super::EvalConfig;
 use crate::cut::{cut_mesh, CutError, CutResult, LoopKind};
 use crate::export::Artifacts;
-use crate::mesh::{self, Frame};
+use crate::mesh::{self, Frame, Mesh, MeshError};
 use crate::plane::retry::retry_planes;
-use crate::plane::{find_halving_plane, PlaneSearch};
+use crate::plane::{find_halving_plane, Plane, PlaneSearch};
 use crate::record::{without_negative_zeros, Row, Stage};
 
 /// One object's row, and what `--export` writes when it was asked for and the object got that far.
@@ -23,16 +23,33 @@ pub(crate) struct Evaluated {
     pub(crate) artifacts: Option<Artifacts>,
 }
 
+/// Where an object's mesh comes from.
+pub(crate) enum Source<'a> {
+    /// A mesh file, read and turned z-up from its up axis.
+    File(&'a Path),
+    /// A mesh held in memory (the library's callers), turned z-up from `--up` (default z).
+    Mesh(Mesh),
+}
+
 /// Evaluates the object in `path` under the name `object`.
 pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) -> Evaluated {
+    evaluate_source(Source::File(path), object, config)
+}
+
+/// Evaluates the object of `source` under the name `object`; a mesh in memory has an empty
+/// `file` column, and its errors name no file.
+pub(crate) fn evaluate_source(source: Source, object: &str, config: &EvalConfig) -> Evaluated {
     let started = Instant::now();
-    let file = path.display().to_string();
+    let file = match &source {
+        Source::File(path) => path.display().to_string(),
+        Source::Mesh(_) => String::new(),
+    };
     let mut row = Row::new(object, &file);
     // The stage under way, so a panic is charged to it.
     let stage = std::cell::Cell::new(Stage::Load);
     // A bug must cost one row, not the batch: a panic becomes this object's error.
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        run_pipeline(path, config, &mut row, &stage)
+        run_pipeline(source, config, &mut row, &stage)
     }));
     let error = match outcome {
         Ok(Ok(artifacts)) => {
@@ -49,9 +66,32 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
             EvalError::Internal { stage: stage.get(), message: what.to_owned() }
         }
     };
-    row.fail_in(error.stage(), format!("{file}: {error}"));
+    let message = if file.is_empty() { error.to_string() } else { format!("{file}: {error}") };
+    row.fail_in(error.stage(), message);
     row.total_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     Evaluated { row: without_negative_zeros(row), artifacts: None }
+}
+
+/// The cut along `plane` (unit frame), given rather than searched: a degenerate section that
+/// shows the surface intersects itself resolves the solid first (as [`plane_and_cut`] does), then
+/// the same plane is cut again; any other failure is the answer.
+pub(crate) fn cut_at(
+    prepared: &mut mesh::PreparedMesh,
+    plane: Plane,
+    config: &EvalConfig,
+) -> Result<PlaneCut, EvalError> {
+    let search = PlaneSearch { plane, evaluations: 0, elapsed_ms: 0.0, relative_error: f64::NAN };
+    let started = Instant::now();
+    let cut = match cut_mesh(prepared, &plane, config.on_plane_epsilon) {
+        Err(e) if retryable(&e) && !prepared.resolved => {
+            *prepared =
+                mesh::resolve(prepared.clone()).map_err(|r| EvalError::Plane(format!("{e}; then: {r}")))?;
+            cut_mesh(prepared, &plane, config.on_plane_epsilon)?
+        }
+        cut => cut?,
+    };
+    let cut_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(PlaneCut { search, cut, cut_ms, retries: 0 })
 }
 
 /// The halving plane and the cut along it. A plane whose section is degenerate (loops that
@@ -59,7 +99,10 @@ pub(crate) fn evaluate_object(path: &Path, object: &str, config: &EvalConfig) ->
 /// resolved first if it was not (the section showed the surface intersects itself), then the
 /// candidates of `plane::retry` are tried in their order. Returns the search of the plane that
 /// cut and how many planes failed before it; when every one fails, the error lists them.
-fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Result<PlaneCut, EvalError> {
+pub(crate) fn plane_and_cut(
+    prepared: &mut mesh::PreparedMesh,
+    config: &EvalConfig,
+) -> Result<PlaneCut, EvalError> {
     let cut = |prepared: &mesh::PreparedMesh, search: PlaneSearch, retries: u64| {
         let started = Instant::now();
         let cut = cut_mesh(prepared, &search.plane, config.on_plane_epsilon)?;
@@ -96,11 +139,11 @@ fn plane_and_cut(prepared: &mut mesh::PreparedMesh, config: &EvalConfig) -> Resu
 }
 
 /// The plane that cut, its cut, and how many planes failed before it.
-struct PlaneCut {
-    search: PlaneSearch,
-    cut: CutResult,
-    cut_ms: f64,
-    retries: u64,
+pub(crate) struct PlaneCut {
+    pub(crate) search: PlaneSearch,
+    pub(crate) cut: CutResult,
+    pub(crate) cut_ms: f64,
+    pub(crate) retries: u64,
 }
 
 /// The row's mesh columns and warnings from `prepared` (unit frame); returns the volume in file
@@ -128,21 +171,27 @@ fn retryable(error: &CutError) -> bool {
 const PIPELINE_BYTES_PER_TRIANGLE: usize = 160;
 const PIPELINE_BYTES_PER_VERTEX: usize = 24;
 
+/// Checks the memory the mesh stages need, moves `raw` into its unit frame and prepares it there:
+/// prepare, the plane search and the cut work in the unit frame, and their results go back to
+/// file units through the frame returned.
+pub(crate) fn prepare_in_unit_frame(mut raw: Mesh) -> Result<(mesh::PreparedMesh, Frame), MeshError> {
+    let pipeline =
+        PIPELINE_BYTES_PER_TRIANGLE * raw.triangles.len() + PIPELINE_BYTES_PER_VERTEX * raw.positions.len();
+    mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")?;
+    let frame = Frame::of(&raw.positions)?;
+    frame.mesh_to_unit(&mut raw);
+    Ok((mesh::prepare(raw)?, frame))
+}
+
 fn run_pipeline(
-    path: &Path,
+    source: Source,
     config: &EvalConfig,
     row: &mut Row,
     stage: &std::cell::Cell<Stage>,
 ) -> Result<Option<Artifacts>, EvalError> {
     let started = Instant::now();
-    let mut raw = super::input::read_z_up(path, config, row)?;
-    let pipeline =
-        PIPELINE_BYTES_PER_TRIANGLE * raw.triangles.len() + PIPELINE_BYTES_PER_VERTEX * raw.positions.len();
-    mesh::headroom(pipeline, "mesh stages (weld, repair, plane search and cut)")?;
-    // Prepare, plane and cut work in the unit frame; their results come back in file units.
-    let frame = Frame::of(&raw.positions)?;
-    frame.mesh_to_unit(&mut raw);
-    let mut prepared = mesh::prepare(raw)?;
+    let raw = super::input::read_z_up(source, config, row)?;
+    let (mut prepared, frame) = prepare_in_unit_frame(raw)?;
     row.load_ms = Some(started.elapsed().as_secs_f64() * 1e3);
     describe_solid(row, &prepared, &frame)?;
     stage.set(Stage::Plane);

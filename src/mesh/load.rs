@@ -139,7 +139,7 @@ pub(crate) fn kind_of(file_type: &std::fs::FileType) -> &'static str {
 
 /// The checks every format shares: faces exist, every index names a vertex, every coordinate is
 /// finite (the first bad vertex is named, 1-based as in the file).
-fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
+pub(crate) fn check_raw(mesh: &Mesh) -> Result<(), MeshError> {
     // Pieces of this many items, each a plain loop without early exit (which compiles to vector
     // code); the parallel `any` and `position_first` stop early between pieces only.
     const PIECE: usize = 1 << 14;

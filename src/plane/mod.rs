@@ -89,6 +89,12 @@ impl Plane {
         self.normal.dot(&p.coords) - self.offset
     }
 
+    /// The plane of file coordinates in unit coordinates (the inverse of [`Plane::to_file`]).
+    pub fn to_unit(&self, frame: &Frame) -> Self {
+        let centre = frame.to_file(&Point3::origin()).coords;
+        Self { normal: self.normal, offset: (self.offset - self.normal.dot(&centre)) / frame.length(1.0) }
+    }
+
     /// The plane of unit coordinates in file coordinates: `n·u = d` is `n·x = scale·d + n·centre`.
     pub fn to_file(&self, frame: &Frame) -> Self {
         let offset = frame.length(self.offset) + self.normal.dot(&frame.to_file(&Point3::origin()).coords);

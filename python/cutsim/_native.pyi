@@ -1,0 +1,142 @@
+"""Type stubs of cutsim's extension module (re-exported by the cutsim package)."""
+
+import os
+from typing import Any, Iterable, Optional, Protocol, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class _HasMesh(Protocol):
+    """Anything with .vertices (n×3) and .faces (m×3): a trimesh.Trimesh, a cutsim.Solid."""
+
+    @property
+    def vertices(self) -> npt.ArrayLike: ...
+    @property
+    def faces(self) -> npt.ArrayLike: ...
+
+Vertices = Union[npt.ArrayLike, _HasMesh]
+PathLike = Union[str, "os.PathLike[str]"]
+Half = Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]
+
+class Error(Exception):
+    """Base class of cutsim's errors."""
+
+    row: dict[str, Any]
+    """With evaluate(): the object's row (status "error"), as evaluate_many would return it."""
+
+class MeshError(Error):
+    """The mesh does not bound a solid cutsim can repair, or its file cannot be read."""
+
+class CutError(Error):
+    """No closed cut: the plane misses the object, or no halving plane gives a closed section."""
+
+class RobotError(Error):
+    """The needle path, the placement or the robot's plan failed."""
+
+class MeshWarning(UserWarning):
+    """A repair or a suspicion about the mesh."""
+
+class Solid:
+    """A solid as cutsim's eval prepares it: welded, repaired, outward, in file units, z-up."""
+
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def faces(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def up(self) -> str: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def shells(self) -> int: ...
+    @property
+    def closed(self) -> bool: ...
+    @property
+    def repaired(self) -> bool: ...
+    @property
+    def volume(self) -> float: ...
+
+class Plane:
+    """A plane normal·x = offset: a halving plane found, or one to cut along."""
+
+    def __init__(self, normal: Sequence[float], offset: float) -> None: ...
+    @property
+    def normal(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def offset(self) -> float: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def re_v_pct(self) -> float: ...
+
+class Loop:
+    """One closed loop of the section."""
+
+    @property
+    def points(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def kind(self) -> str:
+        """"outer", "hole" or "inside"."""
+    @property
+    def solid(self) -> int: ...
+
+class Cut:
+    """Two closed halves and their section, in the input's coordinates."""
+
+    @property
+    def above(self) -> Half: ...
+    @property
+    def below(self) -> Half: ...
+    @property
+    def loops(self) -> list[Loop]: ...
+    @property
+    def plane(self) -> Plane: ...
+    @property
+    def retries(self) -> int: ...
+    @property
+    def cap_area(self) -> float: ...
+    @property
+    def volume(self) -> float: ...
+    @property
+    def volume_above(self) -> float: ...
+    @property
+    def volume_below(self) -> float: ...
+    @property
+    def warnings(self) -> list[str]: ...
+
+def load(path: PathLike, up: Optional[str] = None) -> Solid:
+    """Read a mesh file and repair it as `cutsim eval` does, turned z-up."""
+
+def halving_plane(
+    vertices: Vertices,
+    faces: Optional[npt.ArrayLike] = None,
+    method: str = "exact",
+    seed: Optional[int] = None,
+) -> Plane:
+    """The plane that halves the solid's volume ("exact", "box" or "normal:x,y,z")."""
+
+def cut(
+    vertices: Vertices,
+    faces: Optional[npt.ArrayLike] = None,
+    plane: Union[Plane, Tuple[Sequence[float], float], None] = None,
+) -> Cut:
+    """Split the solid into two closed halves along `plane`, or its exact halving plane."""
+
+def evaluate(
+    source: Union[PathLike, Vertices, Tuple[npt.ArrayLike, npt.ArrayLike]],
+    *,
+    name: Optional[str] = None,
+    **settings: Any,
+) -> dict[str, Any]:
+    """One object's row of metrics.json; the settings are eval's long flags with _ for -."""
+
+def evaluate_many(
+    paths: Union[PathLike, Iterable[PathLike]],
+    jobs: Optional[int] = None,
+    *,
+    progress: bool = True,
+    **settings: Any,
+) -> list[dict[str, Any]]:
+    """The rows `cutsim eval PATHS...` writes, in its order; failed objects are error rows."""

@@ -1,0 +1,70 @@
+"""The work runs with the GIL released, and Ctrl-C stops a batch."""
+
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import cutsim
+
+BUNNY = "objects/bunny.obj"
+
+
+def timed(fn):
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def test_two_threads_take_about_the_time_of_one(at_root):
+    # The robot stage of one object runs on one core, so two objects on two threads overlap
+    # only if the GIL is released while they run.
+    cutsim.evaluate(BUNNY)
+    one = min(timed(lambda: cutsim.evaluate(BUNNY)) for _ in range(2))
+
+    def two_threads():
+        threads = [threading.Thread(target=cutsim.evaluate, args=(BUNNY,)) for _ in range(2)]
+        [t.start() for t in threads]
+        [t.join() for t in threads]
+
+    both = min(timed(two_threads) for _ in range(2))
+    # Held, the GIL would make it 2.0x; released, 1.0x on two free cores.
+    assert both < 1.5 * one, f"two threads {both:.2f} s, one {one:.2f} s"
+
+
+def test_python_runs_while_a_cut_is_under_way():
+    import trimesh
+
+    m = trimesh.creation.icosphere(subdivisions=7)
+    ticks = 0
+    done = threading.Event()
+
+    def count():
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    before = ticks
+    for _ in range(3):
+        cutsim.cut(m.vertices, m.faces)
+    during = ticks - before
+    done.set()
+    counter.join()
+    assert during > 1000, f"the counting thread ran {during} times during three cuts"
+
+
+def test_ctrl_c_interrupts_a_long_evaluate_many(at_root):
+    script = "import cutsim; cutsim.evaluate_many(['objects'] * 1, jobs=1, progress=False)"
+    child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    assert child.poll() is None, "the batch over objects/ takes longer than 3 s"
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    _, stderr = child.communicate(timeout=30)
+    waited = time.perf_counter() - sent
+    assert "KeyboardInterrupt" in stderr
+    assert child.returncode != 0
+    assert waited < 2.0, f"stopped {waited:.2f} s after Ctrl-C"

@@ -1,0 +1,292 @@
+//! The library's entry points for programs that embed cutsim (the Python package is one): the
+//! pipeline's own steps, on a file or on a mesh held in memory, with `eval`'s settings and rows.
+//! Nothing here computes what the pipeline does not: [`load`] is `eval`'s reading and repair,
+//! [`cut`] its plane search and cut (retries included), [`evaluate_file`] and [`evaluate_many`]
+//! its rows, as `metrics.json` holds them. Errors carry the command line's messages.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+pub use crate::cli::settings::Setting;
+pub use crate::cut::{CutLoop, LoopKind};
+pub use crate::mesh::{Axis, Mesh};
+pub use crate::plane::{Plane, PlaneMethod};
+
+use crate::eval::{self, EvalConfig, PlaneCut, Source};
+use crate::mesh::load::check_raw;
+use crate::mesh::{read_mesh_z_up, Frame, MeshError, PreparedMesh, DEFAULT_MAX_INPUT_MB};
+use crate::plane::find_halving_plane;
+use crate::record::without_negative_zeros;
+
+/// The seed of the seeded plane search (`box`) when none is given, as `eval --seed`'s default.
+pub const DEFAULT_SEED: u64 = crate::eval::DEFAULT_SEED;
+
+/// The settings of an evaluation, checked as `cutsim eval` checks its flags.
+#[derive(Debug, Clone, Default)]
+pub struct Settings(EvalConfig);
+
+impl Settings {
+    /// The settings named after `eval`'s long flags (`max_tilt` for `--max-tilt`), or the command
+    /// line's message for a bad one.
+    pub fn from_flags(settings: &[(String, Setting)]) -> Result<Self, String> {
+        crate::cli::settings::eval_config(settings).map(Self)
+    }
+}
+
+/// Which step refused the input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Reading, welding or repairing the mesh: it does not bound a solid.
+    Mesh,
+    /// No closed cut: the plane misses the object, or no plane gives a closed section.
+    Cut,
+}
+
+/// Why a step failed, with the command line's message (a file's errors start with its path).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Error {
+    /// The step.
+    pub kind: ErrorKind,
+    /// What went wrong and what to do about it.
+    pub message: String,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl Error {
+    fn mesh(error: MeshError, file: Option<&Path>) -> Self {
+        let message = match file {
+            Some(path) => format!("{}: {error}", path.display()),
+            None => error.to_string(),
+        };
+        Self { kind: ErrorKind::Mesh, message }
+    }
+}
+
+impl From<eval::EvalError> for Error {
+    fn from(error: eval::EvalError) -> Self {
+        let kind = match error {
+            eval::EvalError::Mesh(_) => ErrorKind::Mesh,
+            _ => ErrorKind::Cut,
+        };
+        Self { kind, message: error.to_string() }
+    }
+}
+
+/// A mesh as `eval` prepares it: welded, repaired, outward; in file units, z-up.
+#[derive(Debug, Clone)]
+pub struct Solid {
+    /// The prepared mesh.
+    pub mesh: Mesh,
+    /// The up axis it was turned z-up from.
+    pub up: Axis,
+    /// Repairs and suspicions, one sentence each (the row's `warnings`).
+    pub warnings: Vec<String>,
+    /// Connected components.
+    pub shells: usize,
+    /// Closed as read, before any hole was filled.
+    pub closed: bool,
+    /// Holes were filled or triangles turned.
+    pub repaired: bool,
+    /// Enclosed volume, file units³.
+    pub volume: f64,
+}
+
+/// Reads and prepares the mesh file at `path` as `eval` does, turned z-up from `up` (default: its
+/// format's up axis).
+pub fn load(path: &Path, up: Option<Axis>) -> Result<Solid, Error> {
+    let error = |e| Error::mesh(e, Some(path));
+    let (raw, up) = read_mesh_z_up(path, DEFAULT_MAX_INPUT_MB, up).map_err(error)?;
+    let (mut prepared, frame) = eval::prepare_in_unit_frame(raw).map_err(error)?;
+    prepared.to_file(&frame).map_err(error)?;
+    Ok(Solid {
+        up,
+        warnings: prepared.warnings,
+        shells: prepared.shells,
+        closed: prepared.closed,
+        repaired: prepared.repaired,
+        volume: prepared.mass.volume,
+        mesh: prepared.mesh,
+    })
+}
+
+/// A halving plane and what it took to find it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalvingPlane {
+    /// `n·x = d` in the mesh's coordinates.
+    pub plane: Plane,
+    /// How many times the volume on one side was computed (0 for a plane given to [`cut`]).
+    pub evaluations: usize,
+    /// |V_above − V_below| / V in % (eq. 4 of the thesis): the search's own, or the halves' after
+    /// [`cut`].
+    pub re_v_pct: f64,
+}
+
+/// `mesh` (its own coordinates, not turned) checked and prepared in its unit frame.
+fn prepare(mesh: Mesh) -> Result<(PreparedMesh, Frame), Error> {
+    check_raw(&mesh).map_err(|e| Error::mesh(e, None))?;
+    eval::prepare_in_unit_frame(mesh).map_err(|e| Error::mesh(e, None))
+}
+
+/// The halving plane of `mesh` by `method` (seeded by `seed` for `box`), after the repair `eval`
+/// does, with the repair's warnings.
+pub fn halving_plane(
+    mesh: Mesh,
+    method: PlaneMethod,
+    seed: u64,
+) -> Result<(HalvingPlane, Vec<String>), Error> {
+    let (prepared, frame) = prepare(mesh)?;
+    let search = find_halving_plane(&prepared.mesh, &prepared.mass, method, seed);
+    let found = HalvingPlane {
+        plane: search.plane.to_file(&frame),
+        evaluations: search.evaluations,
+        re_v_pct: search.relative_error * 100.0,
+    };
+    Ok((found, prepared.warnings))
+}
+
+/// Two closed halves of a solid and their section, in the mesh's coordinates.
+#[derive(Debug, Clone)]
+pub struct Halves {
+    /// The part with `n·x ≥ d`, closed by its cap.
+    pub above: Mesh,
+    /// The part with `n·x ≤ d`, closed by its cap.
+    pub below: Mesh,
+    /// The section's loops.
+    pub loops: Vec<CutLoop>,
+    /// The plane cut; its `re_v_pct` is the halves'.
+    pub plane: HalvingPlane,
+    /// Planes tried after the chosen one could not be cut (`plane_retries`).
+    pub retries: u64,
+    /// Area of one cap.
+    pub cap_area: f64,
+    /// Volumes of the repaired solid and of its halves.
+    pub volume: f64,
+    /// Volume of `above`.
+    pub volume_above: f64,
+    /// Volume of `below`.
+    pub volume_below: f64,
+    /// The repair's warnings, and the resolving of a surface that intersects itself.
+    pub warnings: Vec<String>,
+}
+
+/// Cuts `mesh` (after `eval`'s repair) along `plane`, or along the exact halving plane, tried
+/// again with `eval`'s other candidates when its section is degenerate.
+pub fn cut(mesh: Mesh, plane: Option<Plane>) -> Result<Halves, Error> {
+    let (mut prepared, frame) = prepare(mesh)?;
+    let config = EvalConfig::default();
+    let PlaneCut { search, mut cut, retries, .. } = match plane {
+        Some(plane) => eval::cut_at(&mut prepared, plane.to_unit(&frame), &config)?,
+        None => eval::plane_and_cut(&mut prepared, &config)?,
+    };
+    cut.to_file(&frame);
+    prepared.to_file(&frame).map_err(|e| Error::mesh(e, None))?;
+    let volume = prepared.mass.volume;
+    let plane = HalvingPlane {
+        plane: search.plane.to_file(&frame),
+        evaluations: search.evaluations,
+        re_v_pct: (cut.volume_above - cut.volume_below).abs() / volume * 100.0,
+    };
+    Ok(Halves {
+        above: cut.above,
+        below: cut.below,
+        loops: cut.loops,
+        plane,
+        retries,
+        cap_area: cut.cap_area,
+        volume,
+        volume_above: cut.volume_above,
+        volume_below: cut.volume_below,
+        warnings: prepared.warnings,
+    })
+}
+
+/// The row `cutsim eval PATH` writes for `path` (its `metrics.json` object, timings aside),
+/// exported as `--export` asks.
+pub fn evaluate_file(path: &Path, settings: &Settings) -> Row {
+    let input = eval::Input { path: path.to_path_buf(), object: eval::object_name(path) };
+    Row(eval::evaluate_input(&input, &settings.0))
+}
+
+/// The row of a mesh held in memory, named `object`: its `file` is empty, its up axis z unless
+/// the settings' `up` says otherwise. `--export` writes its files under `object`'s name.
+pub fn evaluate_mesh(mesh: Mesh, object: &str, settings: &Settings) -> Row {
+    let eval::Evaluated { mut row, artifacts } =
+        eval::evaluate_source(Source::Mesh(mesh), object, &settings.0);
+    if let (Some(dir), Some(artifacts)) = (&settings.0.export_dir, artifacts) {
+        eval::export_evaluated(dir, &mut row, &artifacts);
+    }
+    Row(without_negative_zeros(row))
+}
+
+/// The rows `cutsim eval PATHS…` writes, in its order and with its object names (directories
+/// searched as it searches them), evaluated on `jobs` threads, with a progress bar when `progress`
+/// and stderr is a terminal.
+/// Once `cancel` is set no further object starts, and the rows are `None`; the error is the
+/// command line's for inputs it cannot list or that hold no mesh.
+pub fn evaluate_many(
+    paths: &[PathBuf],
+    settings: &Settings,
+    jobs: usize,
+    progress: bool,
+    cancel: &AtomicBool,
+) -> Result<Option<Vec<Row>>, String> {
+    let collected = eval::collect_inputs(paths).map_err(|e| format!("{e:#}"))?;
+    if collected.inputs.is_empty() {
+        return Err(eval::no_inputs_message(paths));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start the worker threads: {e}"))?;
+    let progress = eval::progress_bar(collected.inputs.len() as u64, !progress);
+    let rows: Vec<Option<Row>> = pool.install(|| {
+        collected
+            .inputs
+            .par_iter()
+            .map(|input| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                progress.set_message(input.object.clone());
+                let row = Row(eval::evaluate_input(input, &settings.0));
+                progress.inc(1);
+                Some(row)
+            })
+            .collect()
+    });
+    progress.finish_and_clear();
+    Ok(rows.into_iter().collect())
+}
+
+/// One object's row of the results table: serialised, it is that object in `metrics.json`, with
+/// its fields in the table's order.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(transparent)]
+pub struct Row(crate::record::Row);
+
+impl Row {
+    /// The object failed (`status` is `error`).
+    pub fn failed(&self) -> bool {
+        self.0.status == crate::record::Status::Error
+    }
+
+    /// Why the object failed, empty when it did not.
+    pub fn error(&self) -> &str {
+        &self.0.error
+    }
+
+    /// The stage it failed in (`load`, `plane`, `cut`, `path`, `robot`, `export`), if it failed.
+    pub fn error_stage(&self) -> Option<&'static str> {
+        self.0.error_stage.map(|stage| stage.as_str())
+    }
+}
