@@ -1,7 +1,7 @@
 //! The library's entry points for programs that embed cutsim (the Python package is one): the
 //! pipeline's own steps, on a file or on a mesh held in memory, with `eval`'s settings and rows.
-//! Nothing here computes what the pipeline does not: [`load`] is `eval`'s reading and repair,
-//! [`cut`] its plane search and cut (retries included), [`evaluate_file`] and [`evaluate_many`]
+//! Nothing here computes what the pipeline does not: [`load`] and [`solid`] are `eval`'s reading
+//! and repair, [`Solid::cut`] its plane search and cut (retries included), [`evaluate_file`] and [`evaluate_many`]
 //! its rows, as `metrics.json` holds them. Errors carry the command line's messages.
 
 use std::fmt;
@@ -82,23 +82,97 @@ impl From<eval::EvalError> for Error {
     }
 }
 
-/// A mesh as `eval` prepares it: welded, repaired, outward; in file units, z-up.
+/// A mesh as `eval` prepares it (welded, repaired, outward), kept prepared so that it can be cut
+/// along many planes without preparing it again.
 #[derive(Debug, Clone)]
 pub struct Solid {
-    /// The prepared mesh.
-    pub mesh: Mesh,
-    /// The up axis it was turned z-up from.
+    /// The prepared mesh, in its unit frame.
+    prepared: PreparedMesh,
+    frame: Frame,
+    /// The up axis it was turned z-up from (z for a mesh given in memory).
     pub up: Axis,
+}
+
+impl Solid {
+    fn new((prepared, frame): (PreparedMesh, Frame), up: Axis) -> Self {
+        Self { prepared, frame, up }
+    }
+
+    /// The prepared mesh in the input's coordinates.
+    pub fn mesh(&self) -> Mesh {
+        let mut mesh = self.prepared.mesh.clone();
+        self.frame.mesh_to_file(&mut mesh);
+        mesh
+    }
+
     /// Repairs and suspicions, one sentence each (the row's `warnings`).
-    pub warnings: Vec<String>,
+    pub fn warnings(&self) -> &[String] {
+        &self.prepared.warnings
+    }
+
     /// Connected components.
-    pub shells: usize,
+    pub fn shells(&self) -> usize {
+        self.prepared.shells
+    }
+
     /// Closed as read, before any hole was filled.
-    pub closed: bool,
+    pub fn closed(&self) -> bool {
+        self.prepared.closed
+    }
+
     /// Holes were filled or triangles turned.
-    pub repaired: bool,
-    /// Enclosed volume, file units³.
-    pub volume: f64,
+    pub fn repaired(&self) -> bool {
+        self.prepared.repaired
+    }
+
+    /// Enclosed volume in the input's units³.
+    pub fn volume(&self) -> Result<f64, Error> {
+        self.frame.checked_volume(self.prepared.mass.volume).map_err(|e| Error::mesh(e, None))
+    }
+
+    /// The halving plane by `method` (seeded by `seed` for `box`).
+    pub fn halving_plane(&self, method: PlaneMethod, seed: u64) -> HalvingPlane {
+        let search = find_halving_plane(&self.prepared.mesh, &self.prepared.mass, method, seed);
+        HalvingPlane {
+            plane: search.plane.to_file(&self.frame),
+            evaluations: search.evaluations,
+            re_v_pct: search.relative_error * 100.0,
+        }
+    }
+
+    /// The two closed halves along `plane`, or along the exact halving plane, tried again with
+    /// `eval`'s other candidates when its section is degenerate.
+    pub fn cut(&self, plane: Option<Plane>) -> Result<Halves, Error> {
+        let config = EvalConfig::default();
+        let (PlaneCut { search, mut cut, retries, .. }, resolved) = match plane {
+            Some(plane) => eval::cut_at(&self.prepared, plane.to_unit(&self.frame), &config)?,
+            None => {
+                let mut prepared = self.prepared.clone();
+                let cut = eval::plane_and_cut(&mut prepared, &config)?;
+                (cut, prepared.resolved.then_some(prepared).filter(|_| !self.prepared.resolved))
+            }
+        };
+        let solid = resolved.as_ref().unwrap_or(&self.prepared);
+        cut.to_file(&self.frame);
+        let volume = self.frame.checked_volume(solid.mass.volume).map_err(|e| Error::mesh(e, None))?;
+        let plane = HalvingPlane {
+            plane: search.plane.to_file(&self.frame),
+            evaluations: search.evaluations,
+            re_v_pct: (cut.volume_above - cut.volume_below).abs() / volume * 100.0,
+        };
+        Ok(Halves {
+            above: cut.above,
+            below: cut.below,
+            loops: cut.loops,
+            plane,
+            retries,
+            cap_area: cut.cap_area,
+            volume,
+            volume_above: cut.volume_above,
+            volume_below: cut.volume_below,
+            warnings: solid.warnings.clone(),
+        })
+    }
 }
 
 /// Reads and prepares the mesh file at `path` as `eval` does, turned z-up from `up` (default: its
@@ -106,17 +180,13 @@ pub struct Solid {
 pub fn load(path: &Path, up: Option<Axis>) -> Result<Solid, Error> {
     let error = |e| Error::mesh(e, Some(path));
     let (raw, up) = read_mesh_z_up(path, DEFAULT_MAX_INPUT_MB, up).map_err(error)?;
-    let (mut prepared, frame) = eval::prepare_in_unit_frame(raw).map_err(error)?;
-    prepared.to_file(&frame).map_err(error)?;
-    Ok(Solid {
-        up,
-        warnings: prepared.warnings,
-        shells: prepared.shells,
-        closed: prepared.closed,
-        repaired: prepared.repaired,
-        volume: prepared.mass.volume,
-        mesh: prepared.mesh,
-    })
+    Ok(Solid::new(eval::prepare_in_unit_frame(raw).map_err(error)?, up))
+}
+
+/// `mesh` (in its own coordinates, not turned) checked and prepared as `eval` prepares a file's.
+pub fn solid(mesh: Mesh) -> Result<Solid, Error> {
+    check_raw(&mesh).map_err(|e| Error::mesh(e, None))?;
+    Ok(Solid::new(eval::prepare_in_unit_frame(mesh).map_err(|e| Error::mesh(e, None))?, Axis::Z))
 }
 
 /// A halving plane and what it took to find it.
@@ -124,34 +194,11 @@ pub fn load(path: &Path, up: Option<Axis>) -> Result<Solid, Error> {
 pub struct HalvingPlane {
     /// `n·x = d` in the mesh's coordinates.
     pub plane: Plane,
-    /// How many times the volume on one side was computed (0 for a plane given to [`cut`]).
+    /// How many times the volume on one side was computed (0 for a plane given to [`Solid::cut`]).
     pub evaluations: usize,
     /// |V_above − V_below| / V in % (eq. 4 of the thesis): the search's own, or the halves' after
-    /// [`cut`].
+    /// [`Solid::cut`].
     pub re_v_pct: f64,
-}
-
-/// `mesh` (its own coordinates, not turned) checked and prepared in its unit frame.
-fn prepare(mesh: Mesh) -> Result<(PreparedMesh, Frame), Error> {
-    check_raw(&mesh).map_err(|e| Error::mesh(e, None))?;
-    eval::prepare_in_unit_frame(mesh).map_err(|e| Error::mesh(e, None))
-}
-
-/// The halving plane of `mesh` by `method` (seeded by `seed` for `box`), after the repair `eval`
-/// does, with the repair's warnings.
-pub fn halving_plane(
-    mesh: Mesh,
-    method: PlaneMethod,
-    seed: u64,
-) -> Result<(HalvingPlane, Vec<String>), Error> {
-    let (prepared, frame) = prepare(mesh)?;
-    let search = find_halving_plane(&prepared.mesh, &prepared.mass, method, seed);
-    let found = HalvingPlane {
-        plane: search.plane.to_file(&frame),
-        evaluations: search.evaluations,
-        re_v_pct: search.relative_error * 100.0,
-    };
-    Ok((found, prepared.warnings))
 }
 
 /// Two closed halves of a solid and their section, in the mesh's coordinates.
@@ -177,37 +224,6 @@ pub struct Halves {
     pub volume_below: f64,
     /// The repair's warnings, and the resolving of a surface that intersects itself.
     pub warnings: Vec<String>,
-}
-
-/// Cuts `mesh` (after `eval`'s repair) along `plane`, or along the exact halving plane, tried
-/// again with `eval`'s other candidates when its section is degenerate.
-pub fn cut(mesh: Mesh, plane: Option<Plane>) -> Result<Halves, Error> {
-    let (mut prepared, frame) = prepare(mesh)?;
-    let config = EvalConfig::default();
-    let PlaneCut { search, mut cut, retries, .. } = match plane {
-        Some(plane) => eval::cut_at(&mut prepared, plane.to_unit(&frame), &config)?,
-        None => eval::plane_and_cut(&mut prepared, &config)?,
-    };
-    cut.to_file(&frame);
-    prepared.to_file(&frame).map_err(|e| Error::mesh(e, None))?;
-    let volume = prepared.mass.volume;
-    let plane = HalvingPlane {
-        plane: search.plane.to_file(&frame),
-        evaluations: search.evaluations,
-        re_v_pct: (cut.volume_above - cut.volume_below).abs() / volume * 100.0,
-    };
-    Ok(Halves {
-        above: cut.above,
-        below: cut.below,
-        loops: cut.loops,
-        plane,
-        retries,
-        cap_area: cut.cap_area,
-        volume,
-        volume_above: cut.volume_above,
-        volume_below: cut.volume_below,
-        warnings: prepared.warnings,
-    })
 }
 
 /// The row `cutsim eval PATH` writes for `path` (its `metrics.json` object, timings aside),

@@ -6,7 +6,9 @@
 On the bunny (objects/bunny.obj) and the 1.31M-triangle icosphere (trimesh.creation.icosphere(8)),
 each cut through the mesh's centre of mass with the normal (1, 2, 3): the time of
 cutsim.cut(m.vertices, m.faces, plane), arrays in and out and the repair it does first included,
-and of m.slice_plane(...) for each side. Prints one JSON object of medians (ms) and ratios.
+and of m.slice_plane(...) for each side; and of cutsim.cut(solid, plane) on a cutsim.Solid prepared
+beforehand (the repair skipped, as for many planes through one object). Prints one JSON object of
+medians (ms) and ratios.
 """
 import argparse
 import json
@@ -44,11 +46,18 @@ def compare(m, reps):
     def with_cutsim():
         cutsim.cut(m.vertices, m.faces, (n, d))
 
-    with_cutsim()  # warm: the first call loads nothing, but pages the arrays in
+    solid = cutsim.Solid(m.vertices, m.faces)
+
+    def prepared():
+        cutsim.cut(solid, plane=(n, d))
+
+    with_cutsim()  # warm: the first call pages the arrays in
     ours = median_ms(with_cutsim, reps)
     theirs = median_ms(with_trimesh, reps)
+    again = median_ms(prepared, reps)
     return {"triangles": len(m.faces), "cutsim_ms": round(ours, 2), "trimesh_ms": round(theirs, 2),
-            "ratio": round(theirs / ours, 2)}
+            "ratio": round(theirs / ours, 2), "solid_cut_ms": round(again, 2),
+            "solid_ratio": round(theirs / again, 2)}
 
 
 def main():

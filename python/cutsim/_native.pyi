@@ -39,8 +39,10 @@ class MeshWarning(UserWarning):
     """A repair or a suspicion about the mesh."""
 
 class Solid:
-    """A solid as cutsim's eval prepares it: welded, repaired, outward, in file units, z-up."""
+    """A solid as cutsim's eval prepares it: welded, repaired, outward; in the input's units, a
+    file turned z-up. It stays prepared: cut(solid, plane) and halving_plane(solid) skip the repair."""
 
+    def __init__(self, vertices: Vertices, faces: Optional[npt.ArrayLike] = None) -> None: ...
     @property
     def vertices(self) -> npt.NDArray[np.float64]: ...
     @property

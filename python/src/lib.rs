@@ -170,39 +170,121 @@ fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
     Ok(())
 }
 
-/// A solid as cutsim's `eval` prepares it: welded, repaired, outward, in the file's units and
-/// turned z-up.
-#[pyclass(frozen, get_all, module = "cutsim")]
+/// A solid as cutsim's eval prepares it: welded, repaired, outward; in the input's units, a file
+/// turned z-up. Solid(vertices, faces) prepares arrays (or a trimesh.Trimesh); cutsim.load reads a
+/// file. It stays prepared: cut(solid, plane) and halving_plane(solid) skip the repair.
+#[pyclass(frozen, module = "cutsim")]
 struct Solid {
+    inner: Arc<api::Solid>,
     /// n×3 float64 vertex positions.
+    #[pyo3(get)]
     vertices: Py<PyArray2<f64>>,
     /// m×3 int64 corner indices, counter-clockwise seen from outside.
+    #[pyo3(get)]
     faces: Py<PyArray2<i64>>,
-    /// The file's up axis it was turned z-up from: "x", "y" or "z".
-    up: String,
-    /// The repairs and suspicions (each also issued as a cutsim.MeshWarning).
-    warnings: Vec<String>,
-    /// Connected components.
-    shells: usize,
-    /// Closed as read, before any hole was filled.
-    closed: bool,
-    /// Holes were filled or triangles turned.
-    repaired: bool,
-    /// Enclosed volume, file units³.
+    /// Enclosed volume, the input's units³.
+    #[pyo3(get)]
     volume: f64,
 }
 
 #[pymethods]
 impl Solid {
+    #[new]
+    #[pyo3(signature = (vertices, faces = None))]
+    fn py_new(
+        py: Python<'_>,
+        vertices: &Bound<'_, PyAny>,
+        faces: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mesh = mesh_arg(vertices, faces)?;
+        let solid = detached(py, || {}, move || api::solid(mesh))?.map_err(library_error)?;
+        Self::of(py, solid)
+    }
+
+    /// The file's up axis it was turned z-up from: "x", "y" or "z" (z for arrays).
+    #[getter]
+    fn up(&self) -> &'static str {
+        self.inner.up.as_str()
+    }
+
+    /// The repairs and suspicions (each also issued as a cutsim.MeshWarning).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings().to_vec()
+    }
+
+    /// Connected components.
+    #[getter]
+    fn shells(&self) -> usize {
+        self.inner.shells()
+    }
+
+    /// Closed as read, before any hole was filled.
+    #[getter]
+    fn closed(&self) -> bool {
+        self.inner.closed()
+    }
+
+    /// Holes were filled or triangles turned.
+    #[getter]
+    fn repaired(&self) -> bool {
+        self.inner.repaired()
+    }
+
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "cutsim.Solid({} vertices, {} faces, volume={}, shells={})",
             self.vertices.bind(py).shape()[0],
             self.faces.bind(py).shape()[0],
             self.volume,
-            self.shells
+            self.inner.shells()
         )
     }
+}
+
+impl Solid {
+    fn of(py: Python<'_>, solid: api::Solid) -> PyResult<Self> {
+        warn_all(py, solid.warnings())?;
+        let (vertices, faces) = mesh_arrays(py, &solid.mesh())?;
+        let volume = solid.volume().map_err(library_error)?;
+        Ok(Self { inner: Arc::new(solid), vertices: vertices.unbind(), faces: faces.unbind(), volume })
+    }
+}
+
+/// What to cut: a prepared cutsim.Solid, or arrays to prepare first.
+enum Input {
+    Solid(Arc<api::Solid>),
+    Mesh(Mesh),
+}
+
+impl Input {
+    fn of(vertices: &Bound<'_, PyAny>, faces: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        match (vertices.cast::<Solid>(), faces) {
+            (Ok(solid), None) => Ok(Self::Solid(Arc::clone(&solid.get().inner))),
+            _ => mesh_arg(vertices, faces).map(Self::Mesh),
+        }
+    }
+
+    fn solid(self) -> Result<Arc<api::Solid>, api::Error> {
+        match self {
+            Self::Solid(solid) => Ok(solid),
+            Self::Mesh(mesh) => api::solid(mesh).map(Arc::new),
+        }
+    }
+
+    /// The warnings a solid given has issued already.
+    fn issued(&self) -> Vec<String> {
+        match self {
+            Self::Solid(solid) => solid.warnings().to_vec(),
+            Self::Mesh(_) => Vec::new(),
+        }
+    }
+}
+
+/// Issues the warnings not among `issued`.
+fn warn_new(py: Python<'_>, warnings: &[String], issued: &[String]) -> PyResult<()> {
+    let new: Vec<String> = warnings.iter().filter(|w| !issued.contains(w)).cloned().collect();
+    warn_all(py, &new)
 }
 
 /// A plane n·x = offset: the halving plane found, or one to cut along.
@@ -340,18 +422,7 @@ impl Cut {
 fn load(py: Python<'_>, path: PathBuf, up: Option<&str>) -> PyResult<Solid> {
     let up = up.map(str::parse::<Axis>).transpose().map_err(PyValueError::new_err)?;
     let solid = detached(py, || {}, move || api::load(&path, up))?.map_err(library_error)?;
-    warn_all(py, &solid.warnings)?;
-    let (vertices, faces) = mesh_arrays(py, &solid.mesh)?;
-    Ok(Solid {
-        vertices: vertices.unbind(),
-        faces: faces.unbind(),
-        up: solid.up.as_str().into(),
-        warnings: solid.warnings,
-        shells: solid.shells,
-        closed: solid.closed,
-        repaired: solid.repaired,
-        volume: solid.volume,
-    })
+    Solid::of(py, solid)
 }
 
 /// The plane that halves the solid's volume, after eval's repair. `method`: "exact" (through the
@@ -367,12 +438,20 @@ fn halving_plane(
     method: &str,
     seed: Option<u64>,
 ) -> PyResult<Plane> {
-    let mesh = mesh_arg(vertices, faces)?;
+    let input = Input::of(vertices, faces)?;
     let method: api::PlaneMethod = method.parse().map_err(PyValueError::new_err)?;
     let seed = seed.unwrap_or(cutsim::api::DEFAULT_SEED);
-    let (found, warnings) =
-        detached(py, || {}, move || api::halving_plane(mesh, method, seed))?.map_err(library_error)?;
-    warn_all(py, &warnings)?;
+    let issued = input.issued();
+    let (found, warnings) = detached(
+        py,
+        || {},
+        move || {
+            let solid = input.solid()?;
+            Ok::<_, api::Error>((solid.halving_plane(method, seed), solid.warnings().to_vec()))
+        },
+    )?
+    .map_err(library_error)?;
+    warn_new(py, &warnings, &issued)?;
     Plane::of(py, &found)
 }
 
@@ -390,10 +469,11 @@ fn cut(
     faces: Option<&Bound<'_, PyAny>>,
     plane: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Cut> {
-    let mesh = mesh_arg(vertices, faces)?;
+    let input = Input::of(vertices, faces)?;
     let plane = plane.map(plane_arg).transpose()?;
-    let halves = detached(py, || {}, move || api::cut(mesh, plane))?.map_err(library_error)?;
-    warn_all(py, &halves.warnings)?;
+    let issued = input.issued();
+    let halves = detached(py, || {}, move || input.solid()?.cut(plane))?.map_err(library_error)?;
+    warn_new(py, &halves.warnings, &issued)?;
     let half = |mesh: &Mesh| -> PyResult<Py<PyTuple>> {
         let (v, f) = mesh_arrays(py, mesh)?;
         Ok(PyTuple::new(py, [v.into_any(), f.into_any()])?.unbind())

@@ -37,6 +37,21 @@ def test_cut_takes_a_trimesh_a_plane_or_normal_and_offset():
     assert small.volume == pytest.approx(2.0)
 
 
+def test_a_solid_is_prepared_once_and_cuts_as_its_arrays_do():
+    m = trimesh.creation.icosphere(subdivisions=4)
+    solid = cutsim.Solid(m)
+    assert solid.closed and not solid.repaired and solid.shells == 1 and solid.up == "z"
+    assert solid.volume == pytest.approx(m.volume, rel=1e-12)
+    for plane in [None, ([1, 2, 3], 0.1), cutsim.Plane([0, 0, 1], -0.5)]:
+        mine, theirs = cutsim.cut(solid, plane=plane), cutsim.cut(m.vertices, m.faces, plane)
+        for a, b in zip(mine.above + mine.below, theirs.above + theirs.below):
+            assert np.array_equal(a, b)
+        assert (mine.volume_above, mine.cap_area) == (theirs.volume_above, theirs.cap_area)
+    assert cutsim.halving_plane(solid).offset == cutsim.halving_plane(m).offset
+    # A solid is a mesh like any other: evaluate takes it too.
+    assert cutsim.evaluate(solid, name="ball", no_robot=True)["object"] == "ball"
+
+
 def test_halving_plane_by_each_method():
     m = trimesh.creation.box(extents=(3.0, 2.0, 1.0))
     exact = cutsim.halving_plane(m)

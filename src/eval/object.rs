@@ -74,24 +74,25 @@ pub(crate) fn evaluate_source(source: Source, object: &str, config: &EvalConfig)
 
 /// The cut along `plane` (unit frame), given rather than searched: a degenerate section that
 /// shows the surface intersects itself resolves the solid first (as [`plane_and_cut`] does), then
-/// the same plane is cut again; any other failure is the answer.
+/// the same plane is cut again, and the resolved solid comes back with the cut; any other failure
+/// is the answer.
 pub(crate) fn cut_at(
-    prepared: &mut mesh::PreparedMesh,
+    prepared: &mesh::PreparedMesh,
     plane: Plane,
     config: &EvalConfig,
-) -> Result<PlaneCut, EvalError> {
+) -> Result<(PlaneCut, Option<mesh::PreparedMesh>), EvalError> {
     let search = PlaneSearch { plane, evaluations: 0, elapsed_ms: 0.0, relative_error: f64::NAN };
     let started = Instant::now();
-    let cut = match cut_mesh(prepared, &plane, config.on_plane_epsilon) {
+    let (cut, resolved) = match cut_mesh(prepared, &plane, config.on_plane_epsilon) {
         Err(e) if retryable(&e) && !prepared.resolved => {
-            *prepared =
+            let resolved =
                 mesh::resolve(prepared.clone()).map_err(|r| EvalError::Plane(format!("{e}; then: {r}")))?;
-            cut_mesh(prepared, &plane, config.on_plane_epsilon)?
+            (cut_mesh(&resolved, &plane, config.on_plane_epsilon)?, Some(resolved))
         }
-        cut => cut?,
+        cut => (cut?, None),
     };
     let cut_ms = started.elapsed().as_secs_f64() * 1e3;
-    Ok(PlaneCut { search, cut, cut_ms, retries: 0 })
+    Ok((PlaneCut { search, cut, cut_ms, retries: 0 }, resolved))
 }
 
 /// The halving plane and the cut along it. A plane whose section is degenerate (loops that
