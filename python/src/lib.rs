@@ -428,7 +428,8 @@ fn load(py: Python<'_>, path: PathBuf, up: Option<&str>) -> PyResult<Solid> {
 /// The plane that halves the solid's volume, after eval's repair. `method`: "exact" (through the
 /// centroid, a root of V_above(n) − V/2 to machine precision), "box" (the 2020 thesis' Box complex
 /// search, seeded by `seed`) or "normal:x,y,z" (this direction; the offset is solved). Pass
-/// vertices (n×3) and faces (m×3), or one object with .vertices and .faces (a trimesh.Trimesh).
+/// vertices (n×3) and faces (m×3), one object with .vertices and .faces (a trimesh.Trimesh), or
+/// a cutsim.Solid (prepared already).
 #[pyfunction]
 #[pyo3(signature = (vertices, faces = None, method = "exact", seed = None))]
 fn halving_plane(
@@ -458,8 +459,9 @@ fn halving_plane(
 /// Splits the solid into two closed halves along `plane` (a cutsim.Plane or (normal, offset)),
 /// or along its exact halving plane (with eval's other candidates when that section is
 /// degenerate). The mesh is repaired as eval repairs it first; the halves, loops and volumes are
-/// in the input's coordinates. Pass vertices (n×3) and faces (m×3), or one object with .vertices
-/// and .faces (a trimesh.Trimesh). Raises cutsim.MeshError (not a solid) or cutsim.CutError
+/// in the input's coordinates. Pass vertices (n×3) and faces (m×3), one object with .vertices
+/// and .faces (a trimesh.Trimesh), or a cutsim.Solid, whose repair is done already (cut one
+/// object along many planes that way). Raises cutsim.MeshError (not a solid) or cutsim.CutError
 /// (the plane misses the object, or no closed section).
 #[pyfunction]
 #[pyo3(signature = (vertices, faces = None, plane = None))]
@@ -533,7 +535,7 @@ fn row_dict<'py>(py: Python<'py>, row: &api::Row) -> PyResult<Bound<'py, PyAny>>
 }
 
 /// Evaluates one object as `cutsim eval` does and returns its row: the same keys and values as
-/// an object of metrics.json (timings aside). `source` is a mesh file's path, or (vertices, faces),
+/// an object of metrics.json (only the *_ms timings differ from run to run). `source` is a mesh file's path, or (vertices, faces),
 /// or an object with .vertices and .faces (named `name`, default "mesh"; taken as z-up unless
 /// up= says otherwise). The settings are eval's long flags with _ for -, checked as eval checks
 /// them: evaluate("bunny.obj", no_robot=True), max_tilt=20, positioner="turntable",
