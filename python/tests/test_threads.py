@@ -6,6 +6,8 @@ import sys
 import threading
 import time
 
+import pytest
+
 import cutsim
 
 BUNNY = "objects/bunny.obj"
@@ -19,18 +21,22 @@ def timed(fn):
 
 def test_two_threads_take_about_the_time_of_one(at_root):
     # The robot stage of one object runs on one core, so two objects on two threads overlap
-    # only if the GIL is released while they run.
-    cutsim.evaluate(BUNNY)
-    one = min(timed(lambda: cutsim.evaluate(BUNNY)) for _ in range(2))
-
+    # only if the GIL is released while they run. Held, the GIL would make it 2.0x; released,
+    # 1.0x on two free cores. A shared machine may take a core away for a while: three tries.
     def two_threads():
         threads = [threading.Thread(target=cutsim.evaluate, args=(BUNNY,)) for _ in range(2)]
         [t.start() for t in threads]
         [t.join() for t in threads]
 
-    both = min(timed(two_threads) for _ in range(2))
-    # Held, the GIL would make it 2.0x; released, 1.0x on two free cores.
-    assert both < 1.5 * one, f"two threads {both:.2f} s, one {one:.2f} s"
+    cutsim.evaluate(BUNNY)
+    ratios = []
+    for _ in range(3):
+        one = timed(lambda: cutsim.evaluate(BUNNY))
+        both = timed(two_threads)
+        ratios.append(both / one)
+        if ratios[-1] < 1.5:
+            return
+    pytest.fail(f"two threads took {', '.join(f'{r:.2f}' for r in ratios)} times one thread's time")
 
 
 def test_python_runs_while_a_cut_is_under_way():
