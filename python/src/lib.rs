@@ -1,5 +1,6 @@
 //! The Python bindings of cutsim: they convert and nothing else. numpy arrays become the library's
-//! [`Mesh`], keyword settings become `eval`'s flags ([`Settings::from_flags`]), and the library's
+//! [`cutsim::api::Mesh`], keyword settings become `eval`'s flags
+//! ([`cutsim::api::Settings::from_flags`]), and the library's
 //! halves, planes and rows ([`cutsim::api`]) become arrays, small classes and dicts. Every call
 //! runs on a worker thread with the GIL released, while this thread wakes every 50 ms to let
 //! Ctrl-C through.
