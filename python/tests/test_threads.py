@@ -22,7 +22,8 @@ def timed(fn):
 def test_two_threads_take_about_the_time_of_one(at_root):
     # The robot stage of one object runs on one core, so two objects on two threads overlap
     # only if the GIL is released while they run. Held, the GIL would make it 2.0x; released,
-    # 1.0x on two free cores. A shared machine may take a core away for a while: three tries.
+    # 1.0x on two free cores (their parallel parts share the pool, so a little more). A shared
+    # machine may take a core away for a while: the least of three runs, twice.
     def two_threads():
         threads = [threading.Thread(target=cutsim.evaluate, args=(BUNNY,)) for _ in range(2)]
         [t.start() for t in threads]
@@ -30,9 +31,10 @@ def test_two_threads_take_about_the_time_of_one(at_root):
 
     cutsim.evaluate(BUNNY)
     ratios = []
-    for _ in range(3):
-        one = timed(lambda: cutsim.evaluate(BUNNY))
-        both = timed(two_threads)
+    for _ in range(2):
+        # The least of three of each: what the work takes when nothing else interrupts it.
+        one = min(timed(lambda: cutsim.evaluate(BUNNY)) for _ in range(3))
+        both = min(timed(two_threads) for _ in range(3))
         ratios.append(both / one)
         if ratios[-1] < 1.5:
             return
