@@ -1,6 +1,8 @@
 //! From Python to the library and back: arrays (anything numpy can read as n×3) to a [`Mesh`],
 //! keyword settings to `eval`'s flags, and meshes and rows to numpy arrays and dicts.
 
+use std::borrow::Cow;
+
 use cutsim::api::{self, Mesh, Setting, Settings};
 use nalgebra::Point3;
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyArrayMethods, PyUntypedArrayMethods};
@@ -36,31 +38,36 @@ pub(crate) fn mesh_arg(vertices: &Bound<'_, PyAny>, faces: Option<&Bound<'_, PyA
             )));
         }
     }
+    // Row-major copies only for arrays that are not contiguous already.
+    let coordinates: Cow<[f64]> = match vertices.as_slice() {
+        Ok(flat) => Cow::Borrowed(flat),
+        Err(_) => Cow::Owned(vertices.as_array().iter().copied().collect()),
+    };
+    let corners: Cow<[i64]> = match faces.as_slice() {
+        Ok(flat) => Cow::Borrowed(flat),
+        Err(_) => Cow::Owned(faces.as_array().iter().copied().collect()),
+    };
     let n = vertices.shape()[0];
-    let positions: Vec<Point3<f64>> = match vertices.as_slice() {
-        Ok(flat) => flat.chunks_exact(3).map(|p| Point3::new(p[0], p[1], p[2])).collect(),
-        Err(_) => vertices.as_array().rows().into_iter().map(|p| Point3::new(p[0], p[1], p[2])).collect(),
-    };
-    let index = |k: usize, i: i64| {
-        u32::try_from(i).ok().filter(|&i| (i as usize) < n).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "faces[{k}] has vertex index {i}, but the vertices are numbered 0 to {}",
-                n as i64 - 1
-            ))
-        })
-    };
-    let triangle = |k: usize, t: [i64; 3]| Ok([index(k, t[0])?, index(k, t[1])?, index(k, t[2])?]);
-    let triangles: PyResult<Vec<[u32; 3]>> = match faces.as_slice() {
-        Ok(flat) => flat.chunks_exact(3).enumerate().map(|(k, t)| triangle(k, [t[0], t[1], t[2]])).collect(),
-        Err(_) => faces
-            .as_array()
-            .rows()
-            .into_iter()
-            .enumerate()
-            .map(|(k, t)| triangle(k, [t[0], t[1], t[2]]))
-            .collect(),
-    };
-    Ok(Mesh::new(positions, triangles?))
+    if u32::try_from(n).is_err() {
+        return Err(PyValueError::new_err(format!(
+            "{n} vertices are more than cutsim numbers ({})",
+            u32::MAX
+        )));
+    }
+    // One branch-free pass (a negative index is a huge u64), then the conversion without checks.
+    let count = n as u64;
+    if !corners.iter().fold(true, |ok, &i| ok & ((i as u64) < count)) {
+        let (at, i) =
+            corners.iter().enumerate().find(|&(_, &i)| i as u64 >= count).expect("one is out of range");
+        return Err(PyValueError::new_err(format!(
+            "faces[{}] has vertex index {i}, but the vertices are numbered 0 to {}",
+            at / 3,
+            n as i64 - 1
+        )));
+    }
+    let positions = coordinates.chunks_exact(3).map(|p| Point3::new(p[0], p[1], p[2])).collect();
+    let triangles = corners.chunks_exact(3).map(|t| [t[0] as u32, t[1] as u32, t[2] as u32]).collect();
+    Ok(Mesh::new(positions, triangles))
 }
 
 /// `(vertices n×3 float64, faces m×3 int64)`.
