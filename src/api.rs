@@ -247,7 +247,7 @@ pub fn evaluate_mesh(mesh: Mesh, object: &str, settings: &Settings) -> Row {
 /// The rows `cutsim eval PATHS…` writes, in its order and with its object names (directories
 /// searched as it searches them), evaluated on `jobs` threads, with a progress bar when `progress`
 /// and stderr is a terminal.
-/// Once `cancel` is set no further object starts, and the rows are `None`; the error is the
+/// Once `cancel` is set no further object starts, and the answer is `None`; the error is the
 /// command line's for inputs it cannot list or that hold no mesh.
 pub fn evaluate_many(
     paths: &[PathBuf],
@@ -255,7 +255,7 @@ pub fn evaluate_many(
     jobs: usize,
     progress: bool,
     cancel: &AtomicBool,
-) -> Result<Option<Vec<Row>>, String> {
+) -> Result<Option<Batch>, String> {
     let collected = eval::collect_inputs(paths).map_err(|e| format!("{e:#}"))?;
     if collected.inputs.is_empty() {
         return Err(eval::no_inputs_message(paths));
@@ -281,7 +281,18 @@ pub fn evaluate_many(
             .collect()
     });
     progress.finish_and_clear();
-    Ok(rows.into_iter().collect())
+    let skipped = collected.skipped_line();
+    Ok(rows.into_iter().collect::<Option<Vec<Row>>>().map(|rows| Batch { rows, skipped }))
+}
+
+/// The rows of a batch, and what its directories held that is not a mesh.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    /// One row per input, in the command line's order.
+    pub rows: Vec<Row>,
+    /// `skipped 3 files: 2 .urdf, 1 .dae` (the line `eval` prints), when a directory held files
+    /// cutsim does not read.
+    pub skipped: Option<String>,
 }
 
 /// One object's row of the results table: serialised, it is that object in `metrics.json`, with

@@ -69,6 +69,8 @@ fn rows_of_files_and_of_meshes_in_memory_agree() {
     )
     .unwrap()
     .expect("not cancelled");
+    assert_eq!(many.skipped, None);
+    let many = many.rows;
     assert_eq!(many.len(), 2);
     assert!(!many[0].failed() && many[1].failed());
     assert_eq!(many[1].error(), "missing.obj: file not found; check the path");
@@ -76,6 +78,17 @@ fn rows_of_files_and_of_meshes_in_memory_agree() {
     // Cancelled before it starts, a batch evaluates nothing.
     let cancelled = api::evaluate_many(&[path], &quick, 1, false, &AtomicBool::new(true)).unwrap();
     assert!(cancelled.is_none());
+    // A folder's other files are named as eval names them.
+    let objects = api::evaluate_many(
+        &[Path::new(env!("CARGO_MANIFEST_DIR")).join("objects")],
+        &quick,
+        2,
+        false,
+        &AtomicBool::new(false),
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(objects.skipped.as_deref(), Some("skipped 1 file: 1 .md"));
 }
 
 #[test]

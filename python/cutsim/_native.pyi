@@ -141,4 +141,5 @@ def evaluate_many(
     progress: bool = True,
     **settings: Any,
 ) -> list[dict[str, Any]]:
-    """The rows `cutsim eval PATHS...` writes, in its order; failed objects are error rows."""
+    """The rows `cutsim eval PATHS...` writes, in its order; failed objects are error rows, and
+    files in the directories that are not meshes are named in a UserWarning."""

@@ -39,13 +39,16 @@ pub(crate) fn library_error(error: api::Error) -> PyErr {
     }
 }
 
+/// Issues each of `warnings` as a cutsim.MeshWarning.
 pub(crate) fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
     let category = py.get_type::<MeshWarning>();
-    for warning in warnings {
-        let message = CString::new(warning.replace('\0', " ")).expect("no NUL left");
-        PyErr::warn(py, category.as_any(), &message, 2)?;
-    }
-    Ok(())
+    warnings.iter().try_for_each(|warning| warn(py, &category, warning))
+}
+
+/// Issues `message` as a warning of `category`, attributed to the caller's line.
+pub(crate) fn warn(py: Python<'_>, category: &Bound<'_, pyo3::types::PyType>, message: &str) -> PyResult<()> {
+    let message = CString::new(message.replace('\0', " ")).expect("no NUL left");
+    PyErr::warn(py, category.as_any(), &message, 2)
 }
 
 /// Issues the warnings not among `issued`.

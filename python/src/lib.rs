@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use cutsim::api::{self, Axis, Mesh};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -21,7 +21,7 @@ mod worker;
 
 use classes::{plane_arg, Cut, Input, Loop, Plane, Solid};
 use convert::{mesh_arg, mesh_arrays, points_array, row_dict, settings_arg};
-use errors::{library_error, warn_new, CutError, Error, MeshError, MeshWarning, RobotError};
+use errors::{library_error, warn, warn_new, CutError, Error, MeshError, MeshWarning, RobotError};
 use worker::detached;
 
 /// Reads a mesh file (OBJ, STL, PLY, OFF, glTF/GLB, told apart by content) and repairs it as
@@ -163,7 +163,8 @@ fn evaluate<'py>(
 
 /// The rows `cutsim eval PATHS...` writes, in its order and with its object names: files, or
 /// directories searched recursively for mesh files. `jobs` worker threads (default: the number of
-/// cores; rows do not depend on it). A failed object is a row with status "error", as in
+/// cores; rows do not depend on it). Files in the directories that are not meshes are named in a
+/// UserWarning, as eval names them. A failed object is a row with status "error", as in
 /// metrics.json; pandas.DataFrame(rows) is the table of metrics.csv. Settings as for evaluate().
 /// Ctrl-C stops the batch: no further object starts, and KeyboardInterrupt is raised at once.
 #[pyfunction]
@@ -189,14 +190,17 @@ fn evaluate_many<'py>(
     };
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&cancel);
-    let rows = detached(
+    let batch = detached(
         py,
         || cancel.store(true, Ordering::Relaxed),
         move || api::evaluate_many(&paths, &settings, jobs, progress, &flag),
     )?
     .map_err(PyValueError::new_err)?
     .ok_or_else(|| PyRuntimeError::new_err("the batch was cancelled"))?;
-    rows.iter().map(|row| row_dict(py, row)).collect()
+    if let Some(line) = &batch.skipped {
+        warn(py, &py.get_type::<PyUserWarning>(), line)?;
+    }
+    batch.rows.iter().map(|row| row_dict(py, row)).collect()
 }
 
 /// cutsim: cut 3D objects exactly in half with a simulated robot arm, and measure how well it went.

@@ -55,7 +55,8 @@ def csv_cell(value):
 
 
 def test_a_dataframe_of_the_rows_is_the_csv_table(at_root, tmp_path):
-    rows = cutsim.evaluate_many("objects", progress=False, no_robot=True)
+    with pytest.warns(UserWarning, match="^skipped 1 file: 1 .md$"):
+        rows = cutsim.evaluate_many("objects", progress=False, no_robot=True)
     frame = pd.DataFrame(rows)
     cli = tmp_path / "cli_no_robot"
     subprocess.run([cli_binary(), "eval", "objects", "--no-robot", "--out", cli, "--quiet"], check=True)
