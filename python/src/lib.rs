@@ -114,10 +114,10 @@ fn cut(
 }
 
 /// Evaluates one object as `cutsim eval` does and returns its row: the same keys and values as
-/// an object of metrics.json (only the *_ms timings differ from run to run). `source` is a mesh file's path, or (vertices, faces),
-/// or an object with .vertices and .faces (named `name`, default "mesh"; taken as z-up unless
-/// up= says otherwise). The settings are eval's long flags with _ for -, checked as eval checks
-/// them: evaluate("bunny.obj", no_robot=True), max_tilt=20, positioner="turntable",
+/// an object of metrics.json (only the *_ms timings differ from run to run). `source` is a mesh
+/// file's path, or (vertices, faces), or an object with .vertices and .faces (named `name`,
+/// default "mesh"; taken as z-up unless up= says otherwise). The settings are eval's long flags
+/// with _ for -, checked as eval checks them: no_robot=True, max_tilt=20, positioner="turntable",
 /// export="scenes" (writes eval --export's files). A bad setting raises ValueError with eval's
 /// message; an object that fails raises cutsim.MeshError, CutError or RobotError by the stage it
 /// failed in, with the row as the exception's .row.
