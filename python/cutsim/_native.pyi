@@ -1,12 +1,29 @@
 """Type stubs of cutsim's extension module (re-exported by the cutsim package)."""
 
 import os
-from typing import Any, Iterable, Optional, Protocol, Sequence, Tuple, Union
+from typing import Any, Iterable, Optional, Protocol, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "Error",
+    "MeshError",
+    "CutError",
+    "RobotError",
+    "MeshWarning",
+    "Solid",
+    "Plane",
+    "Loop",
+    "Cut",
+    "load",
+    "halving_plane",
+    "cut",
+    "evaluate",
+    "evaluate_many",
+    "__version__",
+]
 
 class _HasMesh(Protocol):
     """Anything with .vertices (n×3) and .faces (m×3): a trimesh.Trimesh, a cutsim.Solid."""
@@ -16,9 +33,9 @@ class _HasMesh(Protocol):
     @property
     def faces(self) -> npt.ArrayLike: ...
 
-Vertices = Union[npt.ArrayLike, _HasMesh]
-PathLike = Union[str, "os.PathLike[str]"]
-Half = Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]
+_Vertices = Union[npt.ArrayLike, _HasMesh]
+_PathLike = Union[str, "os.PathLike[str]"]
+_Half = Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]
 
 class Error(Exception):
     """Base class of cutsim's errors."""
@@ -38,11 +55,12 @@ class RobotError(Error):
 class MeshWarning(UserWarning):
     """A repair or a suspicion about the mesh."""
 
+@final
 class Solid:
     """A solid as cutsim's eval prepares it: welded, repaired, outward; in the input's units, a
     file turned z-up. It stays prepared: cut(solid, plane) and halving_plane(solid) skip the repair."""
 
-    def __init__(self, vertices: Vertices, faces: Optional[npt.ArrayLike] = None) -> None: ...
+    def __new__(cls, vertices: _Vertices, faces: Optional[npt.ArrayLike] = None) -> Solid: ...
     @property
     def vertices(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -60,10 +78,11 @@ class Solid:
     @property
     def volume(self) -> float: ...
 
+@final
 class Plane:
     """A plane normal·x = offset: a halving plane found, or one to cut along."""
 
-    def __init__(self, normal: Sequence[float], offset: float) -> None: ...
+    def __new__(cls, normal: Sequence[float], offset: float) -> Plane: ...
     @property
     def normal(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -73,6 +92,7 @@ class Plane:
     @property
     def re_v_pct(self) -> float: ...
 
+@final
 class Loop:
     """One closed loop of the section."""
 
@@ -84,13 +104,14 @@ class Loop:
     @property
     def solid(self) -> int: ...
 
+@final
 class Cut:
     """Two closed halves and their section, in the input's coordinates."""
 
     @property
-    def above(self) -> Half: ...
+    def above(self) -> _Half: ...
     @property
-    def below(self) -> Half: ...
+    def below(self) -> _Half: ...
     @property
     def loops(self) -> list[Loop]: ...
     @property
@@ -108,11 +129,11 @@ class Cut:
     @property
     def warnings(self) -> list[str]: ...
 
-def load(path: PathLike, up: Optional[str] = None) -> Solid:
+def load(path: _PathLike, up: Optional[str] = None) -> Solid:
     """Read a mesh file and repair it as `cutsim eval` does, turned z-up."""
 
 def halving_plane(
-    vertices: Vertices,
+    vertices: _Vertices,
     faces: Optional[npt.ArrayLike] = None,
     method: str = "exact",
     seed: Optional[int] = None,
@@ -120,14 +141,14 @@ def halving_plane(
     """The plane that halves the solid's volume ("exact", "box" or "normal:x,y,z")."""
 
 def cut(
-    vertices: Vertices,
+    vertices: _Vertices,
     faces: Optional[npt.ArrayLike] = None,
     plane: Union[Plane, Tuple[Sequence[float], float], None] = None,
 ) -> Cut:
     """Split the solid into two closed halves along `plane`, or its exact halving plane."""
 
 def evaluate(
-    source: Union[PathLike, Vertices, Tuple[npt.ArrayLike, npt.ArrayLike]],
+    source: Union[_PathLike, _Vertices, Tuple[npt.ArrayLike, npt.ArrayLike]],
     *,
     name: Optional[str] = None,
     **settings: Any,
@@ -135,7 +156,7 @@ def evaluate(
     """One object's row of metrics.json; the settings are eval's long flags with _ for -."""
 
 def evaluate_many(
-    paths: Union[PathLike, Iterable[PathLike]],
+    paths: Union[_PathLike, Iterable[_PathLike]],
     jobs: Optional[int] = None,
     *,
     progress: bool = True,
