@@ -1,8 +1,9 @@
 //! The library's entry points for programs that embed cutsim (the Python package is one): the
 //! pipeline's own steps, on a file or on a mesh held in memory, with `eval`'s settings and rows.
 //! Nothing here computes what the pipeline does not: [`load`] and [`solid`] are `eval`'s reading
-//! and repair, [`Solid::cut`] its plane search and cut (retries included), [`evaluate_file`] and [`evaluate_many`]
-//! its rows, as `metrics.json` holds them. Errors carry the command line's messages.
+//! and repair, [`Solid::cut`] its plane search and cut (retries included), [`evaluate_file`] and
+//! [`evaluate_many`] its rows, as `metrics.json` holds them. Errors carry the command line's
+//! messages.
 
 use std::fmt;
 use std::path::{Path, PathBuf};

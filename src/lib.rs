@@ -12,7 +12,8 @@
 //! Lower layers never import higher ones: mesh → plane → cut → path → robot → eval → report,
 //! check → commands.
 //!
-//! The public API is what the binary, the integration tests and the benchmarks need.
+//! The public API is what the binary, the integration tests and the benchmarks need, and [`api`],
+//! the entry points for programs that embed cutsim (the Python package in `python/`).
 
 #![forbid(unsafe_code)]
 
