@@ -20,7 +20,6 @@ use crate::eval::{self, EvalConfig, PlaneCut, Source};
 use crate::mesh::load::check_raw;
 use crate::mesh::{read_mesh_z_up, Frame, MeshError, PreparedMesh, DEFAULT_MAX_INPUT_MB};
 use crate::plane::find_halving_plane;
-use crate::record::without_negative_zeros;
 
 /// The seed of the seeded plane search (`box`) when none is given, as `eval --seed`'s default.
 pub const DEFAULT_SEED: u64 = crate::eval::DEFAULT_SEED;
@@ -150,7 +149,9 @@ impl Solid {
             None => {
                 let mut prepared = self.prepared.clone();
                 let cut = eval::plane_and_cut(&mut prepared, &config)?;
-                (cut, prepared.resolved.then_some(prepared).filter(|_| !self.prepared.resolved))
+                // The solid this cut resolved, if it was not resolved before.
+                let newly_resolved = prepared.resolved && !self.prepared.resolved;
+                (cut, newly_resolved.then_some(prepared))
             }
         };
         let solid = resolved.as_ref().unwrap_or(&self.prepared);
@@ -237,12 +238,7 @@ pub fn evaluate_file(path: &Path, settings: &Settings) -> Row {
 /// The row of a mesh held in memory, named `object`: its `file` is empty, its up axis z unless
 /// the settings' `up` says otherwise. `--export` writes its files under `object`'s name.
 pub fn evaluate_mesh(mesh: Mesh, object: &str, settings: &Settings) -> Row {
-    let eval::Evaluated { mut row, artifacts } =
-        eval::evaluate_source(Source::Mesh(mesh), object, &settings.0);
-    if let (Some(dir), Some(artifacts)) = (&settings.0.export_dir, artifacts) {
-        eval::export_evaluated(dir, &mut row, &artifacts);
-    }
-    Row(without_negative_zeros(row))
+    Row(eval::evaluate_exported(Source::Mesh(mesh), object, &settings.0))
 }
 
 /// The rows `cutsim eval PATHS…` writes, in its order and with its object names (directories

@@ -120,6 +120,11 @@ pub(crate) fn settings_arg(settings: Option<&Bound<'_, PyDict>>) -> PyResult<Set
     Settings::from_flags(&flags).map_err(PyValueError::new_err)
 }
 
+/// A str or an os.PathLike: a path, not a mesh or a list of paths.
+pub(crate) fn is_path(value: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(value.is_instance_of::<pyo3::types::PyString>() || value.hasattr("__fspath__")?)
+}
+
 /// A row as a dict (metrics.json's object).
 pub(crate) fn row_dict<'py>(py: Python<'py>, row: &api::Row) -> PyResult<Bound<'py, PyAny>> {
     pythonize::pythonize(py, row).map_err(|e| PyRuntimeError::new_err(format!("cannot convert the row: {e}")))

@@ -20,7 +20,7 @@ mod errors;
 mod worker;
 
 use classes::{plane_arg, Cut, Input, Loop, Plane, Solid};
-use convert::{mesh_arg, mesh_arrays, points_array, row_dict, settings_arg};
+use convert::{is_path, mesh_arg, mesh_arrays, points_array, row_dict, settings_arg};
 use errors::{library_error, warn, warn_new, CutError, Error, MeshError, MeshWarning, RobotError};
 use worker::detached;
 
@@ -130,11 +130,7 @@ fn evaluate<'py>(
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let settings = settings_arg(settings)?;
-    let path = if source.is_instance_of::<pyo3::types::PyString>() || source.hasattr("__fspath__")? {
-        Some(source.extract::<PathBuf>()?)
-    } else {
-        None
-    };
+    let path = if is_path(source)? { Some(source.extract::<PathBuf>()?) } else { None };
     let row = match path {
         Some(path) => detached(py, || {}, move || api::evaluate_file(&path, &settings))?,
         None => {
@@ -177,12 +173,11 @@ fn evaluate_many<'py>(
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let settings = settings_arg(settings)?;
-    let paths: Vec<PathBuf> =
-        if paths.is_instance_of::<pyo3::types::PyString>() || paths.hasattr("__fspath__")? {
-            vec![paths.extract()?]
-        } else {
-            paths.try_iter()?.map(|p| p?.extract()).collect::<PyResult<_>>()?
-        };
+    let paths: Vec<PathBuf> = if is_path(paths)? {
+        vec![paths.extract()?]
+    } else {
+        paths.try_iter()?.map(|p| p?.extract()).collect::<PyResult<_>>()?
+    };
     let jobs = match jobs {
         Some(0) => return Err(PyValueError::new_err("jobs must be at least 1")),
         Some(jobs) => jobs,

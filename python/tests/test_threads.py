@@ -45,23 +45,28 @@ def test_python_runs_while_a_cut_is_under_way():
     import trimesh
 
     m = trimesh.creation.icosphere(subdivisions=7)
-    ticks = 0
+    cutsim.cut(m.vertices, m.faces)
+    seen = []
     done = threading.Event()
 
     def count():
-        nonlocal ticks
         while not done.is_set():
-            ticks += 1
+            seen.append(time.perf_counter())
 
     counter = threading.Thread(target=count)
     counter.start()
-    before = ticks
-    for _ in range(3):
-        cutsim.cut(m.vertices, m.faces)
-    during = ticks - before
+    time.sleep(0.05)
+    start = time.perf_counter()
+    cutsim.cut(m.vertices, m.faces)
+    end = time.perf_counter()
     done.set()
     counter.join()
-    assert during > 1000, f"the counting thread ran {during} times during three cuts"
+    # With the GIL held the counter would stand still for the whole call; released, it runs
+    # throughout, its longest pause a few switch intervals (5 ms each).
+    inside = [start] + [t for t in seen if start < t < end] + [end]
+    longest = max(b - a for a, b in zip(inside, inside[1:]))
+    assert end - start > 0.02, "the cut is long enough to tell"
+    assert longest < 0.5 * (end - start), f"the counter paused {longest * 1e3:.1f} ms of a {(end - start) * 1e3:.1f} ms cut"
 
 
 def test_ctrl_c_interrupts_a_long_evaluate_many(at_root):

@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use super::identity::{identify, InputIdentity};
-use super::{evaluate_object, EvalConfig, Evaluated};
+use super::{evaluate_source, EvalConfig, Evaluated, Source};
 use crate::output::RunOutput;
 use crate::record::{now_utc, Row, RunRecord, Stage};
 use crate::text::plural;
@@ -192,12 +192,18 @@ pub(crate) fn evaluate_input(input: &Input, config: &EvalConfig) -> Row {
 }
 
 fn evaluate_identified(input: &Input, identity: Option<InputIdentity>, config: &EvalConfig) -> Row {
-    let Evaluated { mut row, artifacts } = evaluate_object(&input.path, &input.object, config);
+    let mut row = evaluate_exported(Source::File(&input.path), &input.object, config);
+    row.input_bytes = identity.as_ref().map(|id| id.bytes);
+    row.input_sha256 = identity.map(|id| id.sha256);
+    row
+}
+
+/// The row of `source` named `object`, its files exported when `--export` asks for them.
+pub(crate) fn evaluate_exported(source: Source, object: &str, config: &EvalConfig) -> Row {
+    let Evaluated { mut row, artifacts } = evaluate_source(source, object, config);
     if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
         export_evaluated(dir, &mut row, &artifacts);
     }
-    row.input_bytes = identity.as_ref().map(|id| id.bytes);
-    row.input_sha256 = identity.map(|id| id.sha256);
     row
 }
 

@@ -15,8 +15,8 @@ mod shard;
 
 pub(crate) use crate::robot::cell::{ObjectSize, Positioner, Units};
 pub(crate) use batch::{
-    collect_inputs, evaluate_input, export_evaluated, no_inputs_message, object_name, progress_bar,
-    run_batch, BatchOptions, Input,
+    collect_inputs, evaluate_exported, evaluate_input, export_evaluated, no_inputs_message, object_name,
+    progress_bar, run_batch, BatchOptions, Input,
 };
 pub(crate) use config::{
     EvalConfig, PlacementMode, RobotSettings, DEFAULT_MAX_TILT_DEG, DEFAULT_SEED, DEFAULT_SIZE,
