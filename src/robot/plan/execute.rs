@@ -1,33 +1,60 @@
 //! Building the executed motion from the chosen poses: a straight cut ([`super::linear`]) where
 //! consecutive targets of a loop join on one branch; otherwise back along the slit to a clear
-//! retract, straight out along the needle, a travel outside the object in joint space (direct,
-//! lifted, over home, or over a staging pose), and a straight plunge. Every move is checked before
-//! it is taken. A target feasible in itself with no clear way in is skipped as `access`, naming
-//! what blocked the way. The plan always ends at home: when no way home is clear from the end of
-//! the last cut, the motion goes back the way it came to the latest pose that has one.
+//! retract, straight out along the needle until it is wholly out of the material, a travel
+//! outside the object in joint space (direct, lifted, over home, or around the object by
+//! [`super::detour`]), and a straight plunge. Every move is checked before it is taken. A target
+//! feasible in itself with no clear way in is skipped as `access`, naming what blocked the way.
+//! The plan always ends at home: when no way home is clear from the end of the last cut, the
+//! motion goes back the way it came to the latest pose that has one.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::{Candidate, CutTarget, Line, LinearMove, Plan, Planner, Pose, Waypoint, WaypointKind};
-use crate::robot::ccd::restart_seed;
 use crate::robot::cell::PositionerAngles;
+use crate::robot::collision::Collider;
 use crate::robot::dh::Joints;
-use crate::robot::feasibility::Infeasible;
+use crate::robot::feasibility::{Infeasible, NEEDLE};
 
 /// Candidates tried per target when the programme's pick finds no way in: the pick and the
 /// nearest others. More rarely help and each costs swept moves.
 const FALLBACK_CANDIDATES: usize = 3;
 
-/// Staging poses tried between two arm configurations when no simpler route is clear.
-const STAGING_POSES: usize = 24;
+/// Detour searches per target at most: each that finds nothing costs its whole budget.
+const DETOURS_PER_TARGET: usize = 2;
 
-/// Shares of the clearance tried for a retract, longest first: near a joint limit or the wrist
-/// singularity a shorter way out may exist where the full one does not.
-const RETRACT_SHARES: [f64; 3] = [1.0, 1.0 / 3.0, 1.0 / 10.0];
+/// Shares of the clearance tried for a retract, in order: the full one; shorter ones, since near a
+/// joint limit or the wrist singularity a shorter way out may exist where the full one does not;
+/// then (after the depth at which the needle leaves the material, see [`exit_depth`]) farther
+/// ones, from where a way in may be clear where none is from nearer.
+const RETRACT_SHARES: [f64; 5] = [1.0, 1.0 / 3.0, 1.0 / 10.0, 2.5, 4.0];
 
-/// Shares of the clearance tried for the plunge when no way in is clear from the usual retract:
-/// with the needle in the cut plane it may slide in along its slit from farther out.
-const THROUGH_SHARES: [f64; 2] = [2.5, 4.0];
+/// Step of the search for where the needle's axis leaves the material, metres.
+const EXIT_STEP: f64 = 0.002;
+
+/// How far back along the needle axis the tip at `tip` (robot frame) must go to be out of `solid`
+/// for good: the last point of the ray `tip − s·axis` inside it, found at steps of [`EXIT_STEP`]
+/// back from where the ray leaves the solid's bounding ball; 0 when none is inside. A needle lying
+/// in the cut plane, with its tip on a loop inside another (a hole's rim), reaches across the
+/// material in its slit: pulled back less than this it is still in the material, and no joint move
+/// can start from there.
+fn exit_depth(solid: &Collider, tip: &Point3<f64>, axis: &Vector3<f64>) -> f64 {
+    let w = tip - solid.centre();
+    let along = axis.dot(&w);
+    let disc = along * along - w.norm_squared() + solid.bound() * solid.bound();
+    if disc <= 0.0 {
+        return 0.0;
+    }
+    let far = along + disc.sqrt();
+    if far <= 0.0 {
+        return 0.0;
+    }
+    let steps = (far / EXIT_STEP).ceil() as usize;
+    (0..=steps)
+        .rev()
+        .map(|k| far * k as f64 / steps as f64)
+        .find(|&s| solid.contains_point(&(tip - axis * s)))
+        .unwrap_or(0.0)
+}
 
 /// The motion as it is built: waypoints and the straight moves they name.
 #[derive(Default)]
@@ -60,6 +87,15 @@ impl Motion {
 /// One cut of a continuous run: the target, its pose, and its waypoint index.
 type RunStep = (usize, Candidate, usize);
 
+/// A way into a cut target: the pose taken, the retract pose the plunge starts from, the route
+/// there (after the way out of the run before) and the plunge.
+struct WayIn {
+    candidate: Candidate,
+    plunge_from: Waypoint,
+    route: Vec<Waypoint>,
+    plunge: LinearMove,
+}
+
 impl Planner<'_> {
     /// The straight line between two cut targets with their poses.
     fn cut_line(&self, a: (&CutTarget, &Candidate), b: (&CutTarget, &Candidate)) -> Line {
@@ -69,32 +105,55 @@ impl Planner<'_> {
         Line { from, to, from_axis, to_axis, from_goal, to_goal }
     }
 
-    /// The feasible pose of the same branch on the needle axis behind the tip, the first of
-    /// `shares` of the clearance that has one, and the straight move out to it.
+    /// The distances tried for a retract of candidate `c` of `target`, in order: the shares of
+    /// [`RETRACT_SHARES`] of the clearance, with the depth at which the needle leaves the material
+    /// plus the clearance after the shorter ones when the needle's axis crosses material.
+    fn retract_distances(&self, target: &CutTarget, c: &Candidate) -> Vec<f64> {
+        let clearance = self.options.clearance;
+        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
+        let mut distances: Vec<f64> = RETRACT_SHARES.iter().map(|s| s * clearance).collect();
+        let depth = exit_depth(self.solid(c.angle), &tip, &axis);
+        if depth > 0.0 {
+            distances.insert(3, depth + clearance);
+        }
+        distances
+    }
+
+    /// The pose of `c`'s branch `distance` back along the needle axis from the tip, with the needle
+    /// wholly out of the material, and the straight move out to it; or why there is none.
     fn retract(
         &self,
         target: &CutTarget,
         c: &Candidate,
-        shares: &[f64],
+        distance: f64,
     ) -> Result<(Pose, LinearMove), Infeasible> {
         let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
         let goal = self.target_at(target, c.angle).1;
+        let out = tip - axis * distance;
+        let q = self.pose(&out, &axis, c.branch, c.angle)?;
+        if !self.needle_out(&q, c.angle) {
+            return Err(Infeasible::Collision(NEEDLE));
+        }
+        let pose = Pose { q, positioner: c.pose.positioner };
+        let line =
+            Line { from: tip, to: out, from_axis: axis, to_axis: axis, from_goal: goal, to_goal: goal };
+        self.linear_move(&line, &c.pose, &pose, c.branch).map(|m| (pose, m))
+    }
+
+    /// Whether no point of the needle at `q` is in the solid at positioner setting `angle`, slit or
+    /// not: only then can a joint-space move start.
+    fn needle_out(&self, q: &Joints, angle: usize) -> bool {
+        let robot = self.robot();
+        let frames = robot.chain.forward(q);
+        let needle = robot.posed_capsules(&frames, true).last().expect("the needle comes last");
+        !self.solid(angle).capsule_touches(&needle.capsule)
+    }
+
+    /// The first retract of `c` (see [`Planner::retract_distances`]), or the first reason.
+    fn first_retract(&self, target: &CutTarget, c: &Candidate) -> Result<(Pose, LinearMove), Infeasible> {
         let mut first = None;
-        for &share in shares {
-            let out = tip - axis * (self.options.clearance * share);
-            let attempt = self.pose(&out, &axis, c.branch, c.angle).and_then(|q| {
-                let pose = Pose { q, positioner: c.pose.positioner };
-                let line = Line {
-                    from: tip,
-                    to: out,
-                    from_axis: axis,
-                    to_axis: axis,
-                    from_goal: goal,
-                    to_goal: goal,
-                };
-                self.linear_move(&line, &c.pose, &pose, c.branch).map(|m| (pose, m))
-            });
-            match attempt {
+        for d in self.retract_distances(target, c) {
+            match self.retract(target, c, d) {
                 Ok(found) => return Ok(found),
                 Err(reason) => {
                     first.get_or_insert(reason);
@@ -104,28 +163,29 @@ impl Planner<'_> {
         Err(first.unwrap_or(Infeasible::Reach))
     }
 
-    /// A pose lifted from the retract pose of `target` (candidate `c`), away from the object with
-    /// a feasible pose and a clear move from the retract pose: by `lift` along `direction`,
-    /// straight up, or further back along the needle.
-    fn lifted(&self, target: &CutTarget, c: &Candidate, direction: &Vector3<f64>) -> Option<Pose> {
-        let (tip, axis) = self.aim_at(target, &c.direction, c.angle);
-        let out = tip - axis * self.options.clearance;
+    /// A pose lifted from `retract` (on `branch` at positioner setting `angle`, the tip at the end of
+    /// `line`), away from the object with a feasible pose and a clear move from `retract`: by `lift`
+    /// along `direction`, straight up, or further back along the needle.
+    fn lifted(
+        &self,
+        retract: &Pose,
+        line: &Line,
+        branch: usize,
+        angle: usize,
+        direction: &Vector3<f64>,
+    ) -> Option<Pose> {
+        let (out, axis) = (line.to, line.to_axis);
         let lift = self.options.lift;
-        let retract =
-            self.pose(&out, &axis, c.branch, c.angle).ok().map(|q| Pose { q, positioner: c.pose.positioner });
         [direction * lift, Vector3::z() * lift, -axis * lift].iter().find_map(|away| {
-            let q = self.pose(&(out + away), &axis, c.branch, c.angle).ok()?;
-            let pose = Pose { q, positioner: c.pose.positioner };
-            match retract {
-                Some(r) if self.sweep(&r, &pose).is_some() => None,
-                _ => Some(pose),
-            }
+            let q = self.pose(&(out + away), &axis, branch, angle).ok()?;
+            let pose = Pose { q, positioner: retract.positioner };
+            self.sweep(retract, &pose).is_none().then_some(pose)
         })
     }
 
     /// Moves from `from` (outside the object) to `to` (outside): directly, else over the lifted
-    /// poses, else over home, else (with `staging`) over one of the staging poses; the waypoints
-    /// after `from`, or the first hit of the direct move.
+    /// poses, else over home, else (with `detour`) around the object by [`Planner::detour`]; the
+    /// waypoints after `from`, or the first hit of the direct move.
     fn travel(
         &self,
         from: &Waypoint,
@@ -133,7 +193,7 @@ impl Planner<'_> {
         to: &Waypoint,
         to_lift: Option<Pose>,
         home: &Joints,
-        staging: bool,
+        detour: bool,
     ) -> Result<Vec<Waypoint>, Infeasible> {
         // The positioner moves only while the arm holds still.
         let hold = |w: &Waypoint, positioner: PositionerAngles| Waypoint {
@@ -188,34 +248,25 @@ impl Planner<'_> {
                 return Ok(steps);
             }
         }
-        // A change of arm configuration can sweep the arm through the object whichever way it
-        // starts: try one staging pose in between, from a fixed spread over the joint space.
-        if !staging {
-            return Err(first_hit.unwrap_or(Infeasible::Reach));
+        // A change of arm configuration can sweep the arm through the object whichever simple way
+        // it takes (the waist swinging a folded arm past it, the wrist flipping the needle through
+        // it): search the joint space around it. The positioner turns first, at `from`.
+        let blocked = first_hit.unwrap_or(Infeasible::Reach);
+        if !detour {
+            return Err(blocked);
         }
-        let (start, end) = (up_from.unwrap_or(*from), up_to.unwrap_or(*to));
-        for k in 0..STAGING_POSES {
-            let q = restart_seed(self.robot(), k, &from.pose.q);
-            let stage =
-                Waypoint::joint(Pose { q, positioner: from.pose.positioner }, WaypointKind::Lift, None, None);
-            if self.pose_collides(&stage.pose) {
-                continue;
-            }
-            let mut stops = Vec::new();
-            if start.pose != from.pose {
-                stops.push(start);
-            }
-            stops.push(stage);
-            if end.pose != to.pose {
-                stops.push(end);
-            }
-            stops.push(*to);
-            let steps = route(&stops);
-            if self.chain_hit(from, &steps).is_none() {
-                return Ok(steps);
-            }
+        let positioner = to.pose.positioner;
+        let via = self.detour(&from.pose.q, &to.pose.q, positioner).ok_or(blocked)?;
+        let mut stops: Vec<Waypoint> = via
+            .into_iter()
+            .map(|q| Waypoint::joint(Pose { q, positioner }, WaypointKind::Lift, None, None))
+            .collect();
+        stops.push(*to);
+        let steps = route(&stops);
+        match self.chain_hit(from, &steps) {
+            None => Ok(steps),
+            Some(_) => Err(blocked),
         }
-        Err(first_hit.unwrap_or(Infeasible::Reach))
     }
 
     /// The first hit along `from → steps[0] → steps[1] …` (joint moves).
@@ -248,7 +299,7 @@ impl Planner<'_> {
                 back.push((*entry, arrived.reversed()));
                 return back;
             }
-            if let Ok((out, line)) = self.retract(&targets[i], &c, &RETRACT_SHARES) {
+            if let Ok((out, line)) = self.first_retract(&targets[i], &c) {
                 back.push((Waypoint::joint(out, WaypointKind::Retract, Some(i), Some(c.branch)), line));
                 return back;
             }
@@ -271,16 +322,16 @@ impl Planner<'_> {
         motion: &Motion,
         lift_normal: &Vector3<f64>,
     ) -> (Vec<(Waypoint, LinearMove)>, Option<Pose>) {
-        let (Some(&(j, pc, _)), Some(entry)) = (run.last(), entry) else {
+        let (Some(&(_, pc, _)), Some(entry)) = (run.last(), entry) else {
             return (Vec::new(), Some(motion.last().pose));
         };
         let out = self.exit(targets, run, &entry, motion);
-        let last = out.last().map_or(entry, |(w, _)| *w);
-        let (k, kc) = last
-            .target
-            .and_then(|t| run.iter().find(|(r, _, _)| *r == t).map(|&(r, c, _)| (r, c)))
-            .unwrap_or((j, pc));
-        (out, self.lifted(&targets[k], &kc, &self.lift_direction(lift_normal, kc.angle)))
+        // A run keeps one branch and positioner setting, its entry and exit too.
+        let direction = self.lift_direction(lift_normal, pc.angle);
+        let lift = out
+            .last()
+            .and_then(|(w, line)| self.lifted(&w.pose, &line.line, pc.branch, pc.angle, &direction));
+        (out, lift)
     }
 
     /// Up and along the cut plane's normal (`lift_normal`, canonical frame) at table angle index
@@ -308,8 +359,8 @@ impl Planner<'_> {
         // The continuous run of cuts the needle is in, and the retract pose it entered by.
         let mut run: Vec<RunStep> = Vec::new();
         let mut entry: Option<Waypoint> = None;
-        // The pose from which the last target tried found no way in.
-        let mut blocked_from: Option<Pose> = None;
+        // The pose from which the last targets tried found no way in, and how many of them.
+        let mut blocked: Option<(Pose, usize)> = None;
         for (i, choice) in chosen.iter().enumerate() {
             let options = match choice {
                 Ok(options) if !options.is_empty() => options,
@@ -357,49 +408,33 @@ impl Planner<'_> {
             // Reconnect: out of the material (if in it), travel outside, plunge.
             let (way_out, from_lift) = self.leave(targets, &run, entry, &motion, lift_normal);
             let from = way_out.last().map_or_else(|| motion.last(), |(w, _)| *w);
-            // After a target with no way in from here, its neighbours get the cheaper search only
-            // (no staging poses, no fallback candidates): tried for every one of them, these were
-            // most of a plan's time and rarely found a way the first target's search had not.
-            let staging = blocked_from != Some(from.pose);
-            let mut first_reason = None;
-            // In a blocked streak only the programme's pick is tried.
-            for c in options.iter().take(if staging { FALLBACK_CANDIDATES } else { 1 }) {
-                let way_in = |shares: &[f64]| {
-                    self.retract(target, c, shares).and_then(|(p, out)| {
-                        let plunge_from = Waypoint::joint(p, WaypointKind::Retract, Some(i), Some(c.branch));
-                        let to_lift = self.lifted(target, c, &self.lift_direction(lift_normal, c.angle));
-                        self.travel(&from, from_lift, &plunge_from, to_lift, home, staging)
-                            .map(|route| (plunge_from, route, out.reversed()))
-                    })
-                };
-                // A needle lying in the cut plane may enter through material along its slit: from
-                // farther out, a way in may exist where none does from the usual retract.
-                let attempt =
-                    way_in(&RETRACT_SHARES).or_else(|first| way_in(&THROUGH_SHARES).map_err(|_| first));
-                match attempt {
-                    Ok((plunge_from, route, plunge)) => {
-                        for (w, line) in &way_out {
-                            motion.push(*w, Some(line.clone()));
-                        }
-                        for w in route {
-                            motion.push(w, None);
-                        }
-                        let w = motion.push(cut_of(c, split), Some(plunge));
-                        outcomes[i] = Ok(w);
-                        run = vec![(i, *c, w)];
-                        entry = Some(plunge_from);
-                        blocked_from = None;
-                        first_reason = None;
-                        break;
+            // After a target with no way in from here, its neighbours get the cheap search (the
+            // programme's pick, no detour) but for the full one at every doubling of the streak:
+            // tried for every one of them, the full search was most of a plan's time and rarely
+            // found a way the first target's search had not.
+            let full = match blocked {
+                Some((pose, failed)) if pose == from.pose => failed.is_power_of_two(),
+                _ => true,
+            };
+            match self.way_in(target, i, options, &from, from_lift, full, home, lift_normal) {
+                Ok(way) => {
+                    for (w, line) in &way_out {
+                        motion.push(*w, Some(line.clone()));
                     }
-                    Err(reason) => {
-                        first_reason.get_or_insert(reason);
+                    for w in way.route {
+                        motion.push(w, None);
                     }
+                    let w = motion.push(cut_of(&way.candidate, split), Some(way.plunge));
+                    outcomes[i] = Ok(w);
+                    run = vec![(i, way.candidate, w)];
+                    entry = Some(way.plunge_from);
+                    blocked = None;
                 }
-            }
-            if let Some(reason) = first_reason {
-                outcomes[i] = Err(reason.on_the_way());
-                blocked_from = Some(from.pose);
+                Err(reason) => {
+                    outcomes[i] = Err(reason.on_the_way());
+                    let failed = blocked.filter(|(pose, _)| *pose == from.pose).map_or(0, |(_, n)| n);
+                    blocked = Some((from.pose, failed + 1));
+                }
             }
         }
         // Out and home.
@@ -409,6 +444,57 @@ impl Planner<'_> {
         }
         self.go_home(&mut motion, from_lift, home);
         Plan { waypoints: motion.waypoints, outcomes, lines: motion.lines }
+    }
+
+    /// A way into `target` (the `i`-th; `options` its poses, the programme's pick first) from
+    /// `from`, outside the object (`from_lift` a pose lifted from it): for every option (with
+    /// `full` the first [`FALLBACK_CANDIDATES`], else the pick) and every retract of it, the simple
+    /// routes; then, with `full`, up to [`DETOURS_PER_TARGET`] of the same around the object. Or
+    /// the first reason none was clear.
+    #[allow(clippy::too_many_arguments)]
+    fn way_in(
+        &self,
+        target: &CutTarget,
+        i: usize,
+        options: &[Candidate],
+        from: &Waypoint,
+        from_lift: Option<Pose>,
+        full: bool,
+        home: &Joints,
+        lift_normal: &Vector3<f64>,
+    ) -> Result<WayIn, Infeasible> {
+        let mut first_reason = None;
+        let mut blocked = Vec::new();
+        for c in options.iter().take(if full { FALLBACK_CANDIDATES } else { 1 }) {
+            let direction = self.lift_direction(lift_normal, c.angle);
+            for distance in self.retract_distances(target, c) {
+                let (p, out) = match self.retract(target, c, distance) {
+                    Ok(found) => found,
+                    Err(reason) => {
+                        first_reason.get_or_insert(reason);
+                        continue;
+                    }
+                };
+                let plunge_from = Waypoint::joint(p, WaypointKind::Retract, Some(i), Some(c.branch));
+                let to_lift = self.lifted(&p, &out.line, c.branch, c.angle, &direction);
+                match self.travel(from, from_lift, &plunge_from, to_lift, home, false) {
+                    Ok(route) => {
+                        return Ok(WayIn { candidate: *c, plunge_from, route, plunge: out.reversed() })
+                    }
+                    Err(reason) => {
+                        first_reason.get_or_insert(reason);
+                        blocked.push((*c, plunge_from, to_lift, out));
+                    }
+                }
+            }
+        }
+        let detours = if full { DETOURS_PER_TARGET } else { 0 };
+        for (c, plunge_from, to_lift, out) in blocked.into_iter().take(detours) {
+            if let Ok(route) = self.travel(from, from_lift, &plunge_from, to_lift, home, true) {
+                return Ok(WayIn { candidate: c, plunge_from, route, plunge: out.reversed() });
+            }
+        }
+        Err(first_reason.unwrap_or(Infeasible::Reach))
     }
 
     /// Ends `motion` at home: from its last pose, or else back the way it came (every move
@@ -428,9 +514,9 @@ impl Planner<'_> {
                 None,
             );
             // Home needs no lift of its own (a lifted home would end the plan on a `lift`); the
-            // staging poses only from the end, where the plan is.
-            let (lift, staging) = if k == end { (from_lift, true) } else { (None, false) };
-            let Ok(route) = self.travel(&from, lift, &home_end, None, home, staging) else { continue };
+            // detour only from the end, where the plan is.
+            let (lift, detour) = if k == end { (from_lift, true) } else { (None, false) };
+            let Ok(route) = self.travel(&from, lift, &home_end, None, home, detour) else { continue };
             for m in (k..end).rev() {
                 let back = motion.line_to(m + 1).map(LinearMove::reversed);
                 let w = motion.waypoints[m];
@@ -458,6 +544,20 @@ mod tests {
     fn far_cube() -> Collider {
         let (v, t) = box_mesh(Point3::origin(), Vector3::repeat(0.01));
         Collider::new(&v, &t).expect("closed cube")
+    }
+
+    #[test]
+    fn the_exit_depth_is_where_the_needle_axis_leaves_the_material() {
+        let (v, t) = crate::robot::collision::tests::sphere_mesh(Point3::origin(), 0.05, 48);
+        let ball = Collider::new(&v, &t).expect("closed ball");
+        // A tip inside, the needle pointing out along +x: pulled back, its axis crosses the whole
+        // ball and leaves it at x = −0.05 (the mesh's polygon a little inside the sphere).
+        let depth = exit_depth(&ball, &Point3::new(0.03, 0.0, 0.0), &Vector3::x());
+        assert!((0.08 - EXIT_STEP..=0.08).contains(&depth), "{depth}");
+        // A tip on the surface with the needle pointing in: nothing of the ball behind it.
+        assert_eq!(exit_depth(&ball, &Point3::new(0.05, 0.0, 0.0), &-Vector3::x()), 0.0);
+        // A needle whose axis misses the ball.
+        assert_eq!(exit_depth(&ball, &Point3::new(0.0, 0.2, 0.0), &Vector3::x()), 0.0);
     }
 
     #[test]

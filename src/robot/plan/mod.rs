@@ -4,15 +4,17 @@
 //! along each loop picks one pose per target for the least motion time, a branch or positioner
 //! change costing a reconnect. The motion is then built: adjacent targets are joined by a straight cut
 //! ([`linear`], solved in closed form at samples no robot point moves more than 1 mm between);
-//! otherwise the needle retracts straight along its axis, travels outside in joint space (swept
-//! so that no robot point moves more than 2 mm between checks; lifted if the direct move hits),
-//! and plunges straight again. A target without a feasible pose is skipped with its reason, one
+//! otherwise the needle retracts straight along its axis until it is out of the material, travels
+//! outside in joint space (swept so that no robot point moves more than 2 mm between checks;
+//! lifted, over home or around the object by a sampling search if the direct move hits), and
+//! plunges straight again. A target without a feasible pose is skipped with its reason, one
 //! without a clear way in or out as `access`. Nothing is ever reached by driving through the
 //! object or by giving up the direction. Files: [`candidates`] (the poses of a target),
-//! [`programme`] (the choice along a loop), [`execute`] (the motion), [`linear`] and [`sweep`]
-//! (the moves and their checks).
+//! [`programme`] (the choice along a loop), [`execute`] (the motion), [`detour`] (the way around
+//! the object), [`linear`] and [`sweep`] (the moves and their checks).
 
 mod candidates;
+mod detour;
 mod execute;
 mod linear;
 mod programme;
