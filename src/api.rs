@@ -130,7 +130,9 @@ impl Solid {
         self.frame.checked_volume(self.prepared.mass.volume).map_err(|e| Error::mesh(e, None))
     }
 
-    /// The halving plane by `method` (seeded by `seed` for `box`).
+    /// The halving plane by `method` (seeded by `seed` for `box`). [`PlaneMethod::Robot`] chooses
+    /// by the robot's plans, which only an evaluation makes ([`evaluate_mesh`]): here it is the
+    /// exact plane, where that search starts.
     pub fn halving_plane(&self, method: PlaneMethod, seed: u64) -> HalvingPlane {
         let search = find_halving_plane(&self.prepared.mesh, &self.prepared.mass, method, seed);
         HalvingPlane {

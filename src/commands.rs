@@ -40,7 +40,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 fn cut(args: &CutArgs) -> Result<ExitCode> {
-    let config = args.config();
+    let config = match args.config() {
+        Ok(config) => config,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return Ok(ExitCode::from(2));
+        }
+    };
     let object = crate::eval::object_name(&args.mesh);
     let crate::eval::Evaluated { mut row, artifacts } = evaluate_object(&args.mesh, &object, &config);
     if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {

@@ -138,7 +138,8 @@ def halving_plane(
     method: str = "exact",
     seed: Optional[int] = None,
 ) -> Plane:
-    """The plane that halves the solid's volume ("exact", "box" or "normal:x,y,z")."""
+    """The plane that halves the solid's volume ("exact", "box" or "normal:x,y,z"; the robot's
+    choice, "robot", is evaluate(..., plane="robot")'s)."""
 
 def cut(
     vertices: _Vertices,

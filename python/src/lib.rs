@@ -38,7 +38,8 @@ fn load(py: Python<'_>, path: PathBuf, up: Option<&str>) -> PyResult<Solid> {
 
 /// The plane that halves the solid's volume, after eval's repair. `method`: "exact" (through the
 /// centroid, a root of V_above(n) − V/2 to machine precision), "box" (the 2020 thesis' Box complex
-/// search, seeded by `seed`) or "normal:x,y,z" (this direction; the offset is solved). Pass
+/// search, seeded by `seed`) or "normal:x,y,z" (this direction; the offset is solved); the robot's
+/// choice of plane, "robot", is made by its plans: evaluate(..., plane="robot"). Pass
 /// vertices (n×3) and faces (m×3), one object with .vertices and .faces (a trimesh.Trimesh), or
 /// a cutsim.Solid (prepared already).
 #[pyfunction]
@@ -52,6 +53,12 @@ fn halving_plane(
 ) -> PyResult<Plane> {
     let input = Input::of(vertices, faces)?;
     let method: api::PlaneMethod = method.parse().map_err(PyValueError::new_err)?;
+    if method == api::PlaneMethod::Robot {
+        return Err(PyValueError::new_err(
+            "method 'robot' chooses the plane by what the robot executes: use \
+             cutsim.evaluate(mesh, plane='robot'); halving_plane takes exact, box or normal:x,y,z",
+        ));
+    }
     let seed = seed.unwrap_or(cutsim::api::DEFAULT_SEED);
     let issued = input.issued();
     let (found, warnings) = detached(

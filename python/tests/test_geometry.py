@@ -61,8 +61,11 @@ def test_halving_plane_by_each_method():
     assert list(along.normal) == [0.0, 0.0, 1.0] and along.offset == pytest.approx(0.0, abs=1e-15)
     boxed = cutsim.halving_plane(m, method="box", seed=7)
     assert boxed.re_v_pct < 1.0
-    with pytest.raises(ValueError, match="^unknown plane method 'best'; use exact, box or normal:x,y,z$"):
+    with pytest.raises(ValueError, match="^unknown plane method 'best'; use exact, box, robot or normal:x,y,z$"):
         cutsim.halving_plane(m, method="best")
+    # The robot's plane is chosen by its plans: evaluate makes them.
+    with pytest.raises(ValueError, match="plane='robot'"):
+        cutsim.halving_plane(m, method="robot")
 
 
 def test_load_repairs_as_eval_does_and_warns(root):

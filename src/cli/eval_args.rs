@@ -263,6 +263,11 @@ pub(crate) struct PlaneArgs {
     /// box: the 2020 thesis' Box complex search, seeded by --seed (the baseline; like the thesis,
     /// it clips every triangle for each evaluation).
     /// normal:x,y,z: cut with this direction; the offset that halves the volume is solved.
+    /// robot (eval with the robot stage only): of the exact halving planes (one for every normal),
+    /// the one whose plan executes the most cut targets, ties to the shorter cycle: normals over a
+    /// hemisphere are screened by a coarse placement search, the exact plane and the best few are
+    /// placed and planned in full (feasible_pct against exact_plane_feasible_pct shows the gain;
+    /// about 2.3 times the time of exact on the shipped objects).
     #[arg(long, default_value_t = PlaneMethod::default(), value_parser = parse_named::<PlaneMethod>, verbatim_doc_comment)]
     pub(crate) plane: PlaneMethod,
 
@@ -274,10 +279,18 @@ pub(crate) struct PlaneArgs {
 impl EvalArgs {
     /// The evaluation settings these arguments ask for, or a usage error naming the flag.
     pub(crate) fn config(&self) -> Result<EvalConfig, String> {
+        let robot = self.robot.settings()?;
+        if self.plane.plane == PlaneMethod::Robot && robot.is_none() {
+            return Err(
+                "--plane robot chooses the halving plane by what the robot executes, which --no-robot \
+                        skips: drop --no-robot, or give --plane exact"
+                    .into(),
+            );
+        }
         Ok(EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
-            robot: self.robot.settings()?,
+            robot,
             export_dir: self.export.clone(),
             max_input_mb: self.max_input_mb,
             up: self.up.up,

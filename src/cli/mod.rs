@@ -13,6 +13,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::check::{CheckOptions, ReportFormat, DEFAULT_TIMING_RATIO, DEFAULT_TOLERANCE_PCT};
 use crate::eval::{EvalConfig, DEFAULT_SEED};
 use crate::generate::DEFAULT_RESOLUTION;
+use crate::plane::PlaneMethod;
 pub(crate) use eval_args::{EvalArgs, PlaneArgs, UpArgs};
 
 /// The parsed command line.
@@ -90,15 +91,24 @@ pub(crate) struct CutArgs {
 }
 
 impl CutArgs {
-    pub(crate) fn config(&self) -> EvalConfig {
-        EvalConfig {
+    /// The settings of the cut, or a usage error naming the flag.
+    pub(crate) fn config(&self) -> Result<EvalConfig, String> {
+        if self.plane.plane == PlaneMethod::Robot {
+            return Err(
+                "--plane robot chooses the halving plane by what the robot executes, and cut runs no \
+                        robot: use `cutsim eval MESH --plane robot --export DIR` (the halves are written \
+                        there), or give cut --plane exact"
+                    .into(),
+            );
+        }
+        Ok(EvalConfig {
             plane: self.plane.plane,
             seed: self.plane.seed,
             robot: None,
             export_dir: Some(self.out.clone()),
             up: self.up.up,
             ..EvalConfig::default()
-        }
+        })
     }
 }
 
@@ -316,8 +326,14 @@ mod tests {
     #[test]
     fn cut_and_generate_defaults() {
         let Command::Cut(args) = parse(&["cut", "a.obj"]) else { panic!("not cut") };
-        let config = args.config();
+        let config = args.config().unwrap();
         assert_eq!((config.plane, config.seed, config.robot), (PlaneMethod::default(), DEFAULT_SEED, None));
+        let Command::Cut(args) = parse(&["cut", "a.obj", "--plane", "robot"]) else { panic!("not cut") };
+        let message = args.config().unwrap_err();
+        assert!(
+            message.contains("cut runs no robot") && message.contains("eval MESH --plane robot"),
+            "{message}"
+        );
         let Command::Generate(args) = parse(&["generate"]) else { panic!("not generate") };
         assert_eq!((args.seed, args.resolution), (DEFAULT_SEED, DEFAULT_RESOLUTION));
     }
@@ -333,6 +349,10 @@ mod tests {
         assert_eq!((robot.at, robot.arm.tool_length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
         let Command::Eval(args) = parse(&["eval", "--no-robot"]) else { panic!("not eval") };
         assert_eq!(args.config().unwrap().robot, None);
+        // The robot's plane needs the robot.
+        assert_eq!(eval_config(&["--plane", "robot"]).unwrap().plane, PlaneMethod::Robot);
+        let message = eval_config(&["--plane", "robot", "--no-robot"]).unwrap_err();
+        assert!(message.contains("--no-robot") && message.contains("--plane exact"), "{message}");
     }
 
     /// The config of `cutsim eval ARGS`, or its usage error.
@@ -356,7 +376,7 @@ mod tests {
     fn the_up_axis_reaches_the_config() {
         assert_eq!(eval_config(&["--up", "y"]).unwrap().up, Some(Axis::Y));
         let Command::Cut(args) = parse(&["cut", "a.glb", "--up", "z"]) else { panic!("not cut") };
-        assert_eq!(args.config().up, Some(Axis::Z));
+        assert_eq!(args.config().unwrap().up, Some(Axis::Z));
     }
 
     #[test]

@@ -11,7 +11,10 @@ mod identity;
 mod input;
 mod object;
 mod resume;
+mod robot_plane;
 mod shard;
+#[cfg(test)]
+mod wider_tests;
 
 pub(crate) use crate::robot::cell::{ObjectSize, Positioner, Units};
 pub(crate) use batch::{

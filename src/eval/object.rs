@@ -6,13 +6,15 @@
 use std::path::Path;
 use std::time::Instant;
 
+use super::cell::RobotObject;
 use super::error::EvalError;
+use super::robot_plane::choose_plane;
 use super::EvalConfig;
 use crate::cut::{cut_mesh, CutError, CutResult, LoopKind};
 use crate::export::Artifacts;
 use crate::mesh::{self, Frame, Mesh, MeshError};
 use crate::plane::retry::retry_planes;
-use crate::plane::{find_halving_plane, Plane, PlaneSearch};
+use crate::plane::{find_halving_plane, Plane, PlaneMethod, PlaneSearch};
 use crate::record::{without_negative_zeros, Row, Stage};
 
 /// One object's row, and what `--export` writes when it was asked for and the object got that far.
@@ -184,6 +186,37 @@ pub(crate) fn prepare_in_unit_frame(mut raw: Mesh) -> Result<(mesh::PreparedMesh
     Ok((mesh::prepare(raw)?, frame))
 }
 
+/// The plane the object is cut along: file coordinates, the search that found it (unit
+/// coordinates), and its cut (file coordinates).
+pub(crate) struct ChosenPlane {
+    pub(crate) plane: Plane,
+    pub(crate) search: PlaneSearch,
+    pub(crate) cut: CutResult,
+    pub(crate) cut_ms: f64,
+    pub(crate) retries: u64,
+}
+
+/// The row's plane and cut columns from `chosen` (`volume`: the object's, file units).
+fn describe_cut(row: &mut Row, chosen: &ChosenPlane, method: PlaneMethod, volume: f64) {
+    let (plane, search, cut) = (&chosen.plane, &chosen.search, &chosen.cut);
+    row.plane_method = Some(method.name());
+    row.plane_nx = Some(plane.normal.x);
+    row.plane_ny = Some(plane.normal.y);
+    row.plane_nz = Some(plane.normal.z);
+    row.plane_d = Some(plane.offset);
+    row.plane_evaluations = Some(search.evaluations as u64);
+    row.plane_retries = Some(chosen.retries);
+    row.plane_ms = Some(search.elapsed_ms);
+    row.cut_ms = Some(chosen.cut_ms);
+    // RE_V (eq. 4) from the two closed halves, not from the search.
+    row.re_v_pct = Some((cut.volume_above - cut.volume_below).abs() / volume * 100.0);
+    row.volume_balance = Some((cut.volume_above + cut.volume_below - volume) / volume);
+    row.loops = Some(cut.loops.len() as u64);
+    row.holes = Some(cut.loops.iter().filter(|l| l.kind == LoopKind::Hole).count() as u64);
+    row.cap_triangles = Some(cut.cap_triangles as u64);
+    row.cap_area = Some(cut.cap_area);
+}
+
 fn run_pipeline(
     source: Source,
     config: &EvalConfig,
@@ -199,40 +232,49 @@ fn run_pipeline(
     let PlaneCut { search, mut cut, cut_ms, retries } = plane_and_cut(&mut prepared, config)?;
     // The cut may have resolved the solid.
     let volume = describe_solid(row, &prepared, &frame)?;
-
-    let plane = search.plane.to_file(&frame);
-    row.plane_method = Some(config.plane.name());
-    row.plane_nx = Some(plane.normal.x);
-    row.plane_ny = Some(plane.normal.y);
-    row.plane_nz = Some(plane.normal.z);
-    row.plane_d = Some(plane.offset);
-    row.plane_evaluations = Some(search.evaluations as u64);
-    row.plane_retries = Some(retries);
-    row.plane_ms = Some(search.elapsed_ms);
-    row.re_v_pct = Some(search.relative_error * 100.0);
-    row.cut_ms = Some(cut_ms);
     stage.set(Stage::Cut);
     cut.to_file(&frame);
-    prepared.to_file(&frame)?;
-    // RE_V (eq. 4) from the two closed halves, not from the search.
-    row.re_v_pct = Some((cut.volume_above - cut.volume_below).abs() / volume * 100.0);
-    row.volume_balance = Some((cut.volume_above + cut.volume_below - volume) / volume);
-    row.loops = Some(cut.loops.len() as u64);
-    row.holes = Some(cut.loops.iter().filter(|l| l.kind == LoopKind::Hole).count() as u64);
-    row.cap_triangles = Some(cut.cap_triangles as u64);
-    row.cap_area = Some(cut.cap_area);
+    let mut chosen = ChosenPlane { plane: search.plane.to_file(&frame), search, cut, cut_ms, retries };
+    describe_cut(row, &chosen, config.plane, volume);
+    row.plane_candidates = Some(1);
+    let keep = config.export_dir.is_some();
+    let robot = match &config.robot {
+        Some(settings) => {
+            stage.set(Stage::Path);
+            let (object, path) = RobotObject::new(&prepared, &frame, settings, &chosen.plane, &chosen.cut)?;
+            stage.set(Stage::Robot);
+            let planned = object.plan(&path);
+            row.plane_planned = Some(1);
+            let (path, planned) = match config.plane {
+                PlaneMethod::Robot => {
+                    let exact = (chosen, path, planned);
+                    let choice = choose_plane(&prepared, &frame, config, &object, exact, row)?;
+                    chosen = choice.plane;
+                    describe_cut(row, &chosen, config.plane, volume);
+                    (choice.path, choice.planned)
+                }
+                PlaneMethod::Exact => {
+                    row.exact_plane_feasible_pct = Some(planned.executed_pct());
+                    (path, planned)
+                }
+                PlaneMethod::Box | PlaneMethod::Normal(_) => (path, planned),
+            };
+            warn_of_inside_loops(row, &chosen.cut);
+            object.finish(&path, planned, keep, row)
+        }
+        None => {
+            warn_of_inside_loops(row, &chosen.cut);
+            None
+        }
+    };
+    Ok(keep.then_some(Artifacts { plane: chosen.plane, cut: chosen.cut, robot }))
+}
+
+/// The warning of a cut whose loops lie inside other shells' material.
+fn warn_of_inside_loops(row: &mut Row, cut: &CutResult) {
     let inside = cut.loops.iter().filter(|l| l.kind == LoopKind::Inside).count();
     if inside > 0 {
         row.warnings
             .push(format!("{inside} cut loops lie inside other shells' material and cannot be reached"));
     }
-    let keep = config.export_dir.is_some();
-    let robot = match &config.robot {
-        Some(settings) => {
-            stage.set(Stage::Path);
-            super::cell::run_robot(&prepared, &plane, &cut, settings, keep, row, stage)?
-        }
-        None => None,
-    };
-    Ok(keep.then_some(Artifacts { plane, cut, robot }))
 }

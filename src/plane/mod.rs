@@ -1,9 +1,12 @@
 //! The halving plane: the plane `n·x = d` that splits the object's volume into two equal parts.
-//! Three methods: `exact` (default) roots `V_above − V/2` on a great circle of normals through
-//! the centroid; `box` is the thesis' Box complex search, the baseline, run as the thesis ran it
-//! (a clipping pass over all triangles per evaluation); `normal:x,y,z` keeps a given direction
-//! and solves the offset, `V_above(d)` being monotone in `d` with `dV_above/dd = −section area`.
-//! `exact` and `normal` query a [`VolumeTree`], which also gives the derivatives for Newton steps.
+//! Three methods here: `exact` (default) roots `V_above − V/2` on a great circle of normals
+//! through the centroid; `box` is the thesis' Box complex search, the baseline, run as the thesis
+//! ran it (a clipping pass over all triangles per evaluation); `normal:x,y,z` keeps a given
+//! direction and solves the offset, `V_above(d)` being monotone in `d` with `dV_above/dd =
+//! −section area`. `exact` and `normal` query a [`VolumeTree`], which also gives the derivatives
+//! for Newton steps. Every normal has one halving plane, so a fourth method, `robot`, chooses
+//! among them by what the robot executes; it needs the robot and lives with the evaluation
+//! (`eval`), using [`HalvingPlanes`] for the offsets.
 
 pub(crate) mod box_complex;
 pub(crate) mod clip;
@@ -35,6 +38,10 @@ pub enum PlaneMethod {
     Box,
     /// Halve the volume with this cutting direction (need not be unit).
     Normal([f64; 3]),
+    /// The halving plane whose plan the robot executes best, searched over the normals by the
+    /// evaluation's robot stage (`--plane robot`); without a robot it is `Exact`, where that search
+    /// starts.
+    Robot,
 }
 
 impl PlaneMethod {
@@ -44,6 +51,7 @@ impl PlaneMethod {
             Self::Exact => "exact".into(),
             Self::Box => "box".into(),
             Self::Normal(n) => format!("normal:{},{},{}", n[0], n[1], n[2]),
+            Self::Robot => "robot".into(),
         }
     }
 }
@@ -61,9 +69,10 @@ impl FromStr for PlaneMethod {
         match s {
             "exact" => Ok(Self::Exact),
             "box" => Ok(Self::Box),
+            "robot" => Ok(Self::Robot),
             _ => {
                 let Some(rest) = s.strip_prefix("normal:") else {
-                    return Err(format!("unknown plane method '{s}'; use exact, box or normal:x,y,z"));
+                    return Err(format!("unknown plane method '{s}'; use exact, box, robot or normal:x,y,z"));
                 };
                 match crate::text::parse_xyz(rest) {
                     Some([x, y, z]) if x * x + y * y + z * z > 0.0 => Ok(Self::Normal([x, y, z])),
@@ -120,7 +129,7 @@ pub fn find_halving_plane(mesh: &Mesh, mass: &MassProperties, method: PlaneMetho
     let start = Instant::now();
     let origin = mass.centroid;
     let (normal, d_rel, evaluations, tree) = match method {
-        PlaneMethod::Exact => {
+        PlaneMethod::Exact | PlaneMethod::Robot => {
             let tree = VolumeTree::new(mesh, origin);
             let (n, k) = exact::exact_normal(&tree, mass);
             (exact::upward(n), 0.0, k, Some(tree))
@@ -145,6 +154,31 @@ pub fn find_halving_plane(mesh: &Mesh, mass: &MassProperties, method: PlaneMetho
     let relative_error = ((2.0 * above - total) / total).abs();
     let plane = Plane { normal, offset: d_rel + normal.dot(&origin.coords) };
     PlaneSearch { plane, evaluations, elapsed_ms, relative_error }
+}
+
+/// The halving planes of one mesh for many normals, on one volume tree: what `--plane robot`
+/// compares. Each is exact, as `normal:x,y,z` is.
+pub(crate) struct HalvingPlanes<'m> {
+    tree: VolumeTree<'m>,
+    origin: Point3<f64>,
+}
+
+impl<'m> HalvingPlanes<'m> {
+    /// The tree of `mesh` about its volume centroid.
+    pub(crate) fn new(mesh: &'m Mesh, mass: &MassProperties) -> Self {
+        Self { tree: VolumeTree::new(mesh, mass.centroid), origin: mass.centroid }
+    }
+
+    /// The halving plane with unit normal `normal`, timed from its call.
+    pub(crate) fn along(&self, normal: &Vector3<f64>) -> PlaneSearch {
+        let start = Instant::now();
+        let (d, evaluations) = halving_offset(&self.tree, normal);
+        let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
+        let total = self.tree.volume();
+        let relative_error = ((2.0 * self.tree.volume_above(normal, d) - total) / total).abs();
+        let plane = Plane { normal: *normal, offset: d + normal.dot(&self.origin.coords) };
+        PlaneSearch { plane, evaluations, elapsed_ms, relative_error }
+    }
 }
 
 /// Newton steps in `d` below this share of the mesh's extent are the last.

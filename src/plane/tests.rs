@@ -11,7 +11,30 @@ fn parses_methods() {
     assert_eq!("normal:0,0,2".parse::<PlaneMethod>(), Ok(PlaneMethod::Normal([0.0, 0.0, 2.0])));
     assert!("normal:0,0,0".parse::<PlaneMethod>().is_err());
     assert!("normal:1,nan,0".parse::<PlaneMethod>().is_err());
-    assert!("fast".parse::<PlaneMethod>().unwrap_err().contains("exact, box or normal"));
+    assert!("fast".parse::<PlaneMethod>().unwrap_err().contains("exact, box, robot or normal"));
+    // `robot` names itself; on its own (no robot) it is the exact plane.
+    assert_eq!("robot".parse::<PlaneMethod>(), Ok(PlaneMethod::Robot));
+    assert_eq!(PlaneMethod::Robot.to_string(), "robot");
+    let mesh = box_mesh(Point3::new(0.0, 0.0, 0.0), Point3::new(3.0, 2.0, 1.0));
+    let mass = mass_properties(&mesh);
+    let (exact, robot) = (PlaneMethod::Exact, PlaneMethod::Robot);
+    assert_eq!(
+        find_halving_plane(&mesh, &mass, robot, 1).plane,
+        find_halving_plane(&mesh, &mass, exact, 1).plane
+    );
+}
+
+#[test]
+fn the_planes_of_many_normals_share_a_tree_and_each_halves_the_volume() {
+    let mesh = icosphere(3, 1.0);
+    let mass = mass_properties(&mesh);
+    let planes = HalvingPlanes::new(&mesh, &mass);
+    for n in [Vector3::x(), Vector3::new(0.3, -0.4, 0.866).normalize(), Vector3::z()] {
+        let alone = find_halving_plane(&mesh, &mass, PlaneMethod::Normal(n.into()), 1);
+        let shared = planes.along(&n);
+        assert!(shared.relative_error <= 1e-12, "{n}: {}", shared.relative_error);
+        assert_eq!(shared.plane, alone.plane);
+    }
 }
 
 #[test]

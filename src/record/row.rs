@@ -56,6 +56,10 @@ pub(crate) struct Row {
     pub plane_evaluations: Option<u64>,
     /// Planes tried after the chosen one could not be cut (`plane::retry`); 0 when it could.
     pub plane_retries: Option<u64>,
+    /// Normals the plane search compared (`robot`: screened, the exact plane's among them; 1 for
+    /// the other methods), and how many of their planes were placed and planned in full.
+    pub plane_candidates: Option<u64>,
+    pub plane_planned: Option<u64>,
     pub plane_ms: Option<f64>,
     /// |V1 − V2| / V in %, thesis eq. 4.
     pub re_v_pct: Option<f64>,
@@ -85,6 +89,12 @@ pub(crate) struct Row {
     pub dropped_loops: Option<u64>,
     pub targets: Option<u64>,
     pub feasible_pct: Option<f64>,
+    /// The share the `exact` plane's plan executes (`exact` and `robot` rows): the gain of
+    /// `robot` is `feasible_pct` minus this.
+    pub exact_plane_feasible_pct: Option<f64>,
+    /// The share of the chosen placement's targets feasible one at a time, which the placement
+    /// search screens by; the plan executes `feasible_pct` of them.
+    pub placement_feasible_pct: Option<f64>,
     pub skipped_targets: Option<u64>,
     pub infeasible_reach: Option<u64>,
     pub infeasible_range: Option<u64>,

@@ -149,6 +149,13 @@ fn thesis_table(out: &mut String, rows: &[Row]) {
          triangle counts show where a mesh is not the thesis' own (a different resolution of the \
          same model, or a generated stand-in of the same kind).\n\n",
     );
+    if matched.iter().any(|(row, _)| row.plane_method.as_deref() == Some("robot")) {
+        out.push_str(
+            "These planes are `--plane robot`'s, chosen by what the robot executes: their plane time \
+             includes every placement and plan the search compared. The thesis' own problem is the \
+             `exact` plane (`--plane exact`, the default).\n\n",
+        );
+    }
     out.push_str(
         "| object | triangles | thesis | plane time [ms] | thesis | RE_V [%] | thesis \
          | mean tool distance [mm] | thesis |\n",

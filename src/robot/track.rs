@@ -156,7 +156,7 @@ pub(crate) mod tests {
         let robot = Robot::default();
         let cell = Cell {
             robot: &robot,
-            solid: &solid,
+            solid,
             centre: Point3::new(0.35, 0.1, 0.25),
             yaw: 0.0,
             positioner: Positioner::None,
@@ -231,7 +231,13 @@ pub(crate) mod tests {
 
     fn cube_planner<'a>(robot: &'a Robot, solid: &'a Collider) -> Planner<'a> {
         Planner::new(
-            Cell { robot, solid, centre: Point3::new(0.3, 0.0, 0.3), yaw: 0.0, positioner: Positioner::None },
+            Cell {
+                robot,
+                solid: solid.clone(),
+                centre: Point3::new(0.3, 0.0, 0.3),
+                yaw: 0.0,
+                positioner: Positioner::None,
+            },
             PlanOptions::default(),
         )
     }

@@ -38,7 +38,7 @@ pub(crate) struct Cell<'a> {
     /// The arm.
     pub(crate) robot: &'a Robot,
     /// The object's solid, canonical frame.
-    pub(crate) solid: &'a Collider,
+    pub(crate) solid: Collider,
     /// The placed centroid, robot frame: the positioner's axes pass through it.
     pub(crate) centre: Point3<f64>,
     /// Turn of the object about the vertical with the positioner at zero, radians.

@@ -180,7 +180,7 @@ mod tests {
         let (robot, ball, left, right) = ball_between_two_reaches();
         let cell = Cell {
             robot: &robot,
-            solid: &ball,
+            solid: ball.clone(),
             centre: Point3::new(0.45, 0.0, 0.25),
             yaw: 0.0,
             positioner: Positioner::None,
@@ -211,7 +211,7 @@ mod tests {
         let (robot, ball, left, _) = ball_between_two_reaches();
         let cell = Cell {
             robot: &robot,
-            solid: &ball,
+            solid: ball.clone(),
             centre: robot.tip(&left),
             yaw: 0.0,
             positioner: Positioner::None,

@@ -570,7 +570,7 @@ mod tests {
         let solid = far_cube();
         let cell = Cell {
             robot: &robot,
-            solid: &solid,
+            solid,
             centre: Point3::new(-0.6, 0.0, 0.3),
             yaw: 0.0,
             positioner: Positioner::None,

@@ -69,6 +69,17 @@ impl Planner<'_> {
         chosen
     }
 
+    /// The motion time of `plan`, seconds: each straight move at its steps' durations, each joint
+    /// move at its slowest axis (what the tracking reports as `cycle_time_s`).
+    pub(crate) fn duration(&self, plan: &Plan) -> f64 {
+        (1..plan.waypoints.len())
+            .map(|k| match plan.line_to(k) {
+                Some(line) => self.linear_steps(line).iter().sum(),
+                None => self.move_time(&plan.waypoints[k - 1].pose, &plan.waypoints[k].pose),
+            })
+            .sum()
+    }
+
     /// The plan by the closed form: candidates, dynamic programming per loop, execution.
     pub(crate) fn plan(&self, targets: &[CutTarget], home: &Joints, lift_normal: &Vector3<f64>) -> Plan {
         let found: Vec<Result<Vec<Candidate>, Infeasible>> =

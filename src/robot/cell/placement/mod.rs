@@ -19,6 +19,7 @@ use crate::plane::Plane;
 use crate::robot::cell::Positioner;
 use crate::robot::{Collider, FeasibilityOptions, Robot};
 use lattice::{cone_rings, Counter, Evaluator, Key, Memo};
+use rayon::prelude::*;
 
 /// A cut target: tip position and needle direction (unit, into the material).
 pub type NeedleTarget = (Point3<f64>, Vector3<f64>);
@@ -58,15 +59,27 @@ impl SearchObject {
         Self { base, collider, radius, min_z: if min_z.is_finite() { min_z } else { 0.0 } }
     }
 
-    /// From a prepared (closed, outward) mesh, scaled and centred as `base` says.
+    /// From a prepared (closed, outward) mesh, scaled and centred as `base` says, cut along
+    /// `plane` (file coordinates).
     pub fn from_prepared(prepared: &PreparedMesh, base: Placement, plane: &Plane) -> Result<Self, String> {
         let vertices: Vec<Point3<f64>> = prepared.mesh.positions.iter().map(|p| base.canonical(p)).collect();
-        let collider = Collider::of_outward_solid(&vertices, &prepared.mesh.triangles, Point3::origin())
+        Ok(Self::uncut(base, &vertices, &prepared.mesh.triangles)?.cut_along(plane))
+    }
+
+    /// From the vertices of a closed, outward mesh in the canonical frame of `base`, with no
+    /// slit: [`SearchObject::cut_along`] gives the same solid cut along any plane at no cost.
+    pub fn uncut(base: Placement, vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Result<Self, String> {
+        let collider = Collider::of_outward_solid(vertices, triangles, Point3::origin())
             .map_err(|e| format!("collision model: {e}"))?;
+        Ok(Self::new(base, collider, vertices))
+    }
+
+    /// The same object with the needle's slit along `plane` (file coordinates).
+    pub fn cut_along(&self, plane: &Plane) -> Self {
         // The cut plane in the canonical frame: the same normal, the offset of a file point on it.
         let on_plane = Point3::from(plane.normal * plane.offset);
-        let collider = collider.with_slit(&plane.normal, plane.normal.dot(&base.canonical(&on_plane).coords));
-        Ok(Self::new(base, collider, &vertices))
+        let offset = plane.normal.dot(&self.base.canonical(&on_plane).coords);
+        Self { collider: self.collider.with_slit(&plane.normal, offset), ..self.clone() }
     }
 }
 
@@ -204,19 +217,7 @@ pub fn rank_placements(
     positioner: &Positioner,
     cost: Option<&dyn Fn(&Placement) -> f64>,
 ) -> Vec<PlacementChoice> {
-    let eval = Evaluator {
-        robot,
-        object,
-        targets,
-        opts,
-        positioner: *positioner,
-        angles: positioner.settings(),
-        turntable: positioner.turns(),
-        exact: false,
-        cone: cone_rings(opts.feasibility.max_tilt),
-        yaw_divisions: ((TAU / opts.yaw_step).round() as i32).max(1),
-        z_floor: object.floor_height(positioner),
-    };
+    let eval = evaluator(robot, object, targets, opts, positioner, false);
     let count = |k: Key, subset: &[usize]| eval.count(k, subset);
     let mut ranked = search_with(&eval, &count, targets.len(), cost);
     // The share reported is exact; the search compared settled counts, which never exceed it.
@@ -228,6 +229,61 @@ pub fn rank_placements(
         choice.share_pct = pct(choice.feasible as u32, targets.len());
     }
     ranked
+}
+
+/// The counter of feasible targets for these settings; `exact` decides every collision exactly,
+/// else only what the distance field settles (the search's own counts).
+fn evaluator<'a>(
+    robot: &'a Robot,
+    object: &'a SearchObject,
+    targets: &'a [NeedleTarget],
+    opts: &'a PlacementOptions,
+    positioner: &Positioner,
+    exact: bool,
+) -> Evaluator<'a> {
+    Evaluator {
+        robot,
+        object,
+        targets,
+        opts,
+        positioner: *positioner,
+        angles: positioner.settings(),
+        turntable: positioner.turns(),
+        exact,
+        cone: cone_rings(opts.feasibility.max_tilt),
+        yaw_divisions: ((TAU / opts.yaw_step).round() as i32).max(1),
+        z_floor: object.floor_height(positioner),
+    }
+}
+
+/// Targets a screen scores its lattice on (see [`screen_share`]).
+const SCREEN_TARGETS: usize = 12;
+
+/// Best lattice points of a screen scored on every target.
+const SCREEN_POINTS: usize = 3;
+
+/// A quick estimate of the share [`search_placement`] would find, for comparing many cuts of one
+/// object: the coarse lattice at twice the search's spacing (100 mm and 60° by default) scored on
+/// at most [`SCREEN_TARGETS`] targets, then every target at its [`SCREEN_POINTS`] best points
+/// (settled counts: a lower bound). In %; 0 when no lattice placement meets the constraints.
+pub fn screen_share(
+    robot: &Robot,
+    object: &SearchObject,
+    targets: &[NeedleTarget],
+    opts: &PlacementOptions,
+    positioner: &Positioner,
+) -> f64 {
+    let coarse = PlacementOptions { coarse: opts.coarse.max(1) * 2, ..*opts };
+    let eval = evaluator(robot, object, targets, &coarse, positioner, false);
+    let keys = eval.coarse_lattice();
+    let n = targets.len();
+    let subset: Vec<usize> = (0..n).step_by(n.div_ceil(SCREEN_TARGETS).max(1)).collect();
+    let counts: Vec<u32> = keys.par_iter().map(|&k| eval.count(k, &subset)).collect();
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by(|&a, &b| counts[b].cmp(&counts[a]).then(eval.preference(keys[a], keys[b])));
+    let all: Vec<usize> = (0..n).collect();
+    let best = order.iter().take(SCREEN_POINTS).map(|&i| eval.count(keys[i], &all)).max();
+    best.map_or(0.0, |c| pct(c, n))
 }
 
 /// `count` of `n` in % (100 without targets).
@@ -363,19 +419,7 @@ pub fn feasible_count(
     positioner: &Positioner,
 ) -> usize {
     let opts = PlacementOptions { feasibility: *feasibility, ..PlacementOptions::default() };
-    let eval = Evaluator {
-        robot,
-        object,
-        targets,
-        opts: &opts,
-        positioner: *positioner,
-        angles: positioner.settings(),
-        turntable: positioner.turns(),
-        exact: true,
-        cone: cone_rings(opts.feasibility.max_tilt),
-        yaw_divisions: 1,
-        z_floor: 0.0,
-    };
+    let eval = evaluator(robot, object, targets, &opts, positioner, true);
     let all: Vec<usize> = (0..targets.len()).collect();
     eval.count_pose(placement.centre, placement.yaw, &all) as usize
 }
