@@ -22,8 +22,7 @@ use crate::path::{build_path, check_target_count, CutTarget, NeedlePath, PathOpt
 use crate::plane::Plane;
 use crate::record::Row;
 use crate::robot::cell::placement::{
-    feasible_count, rank_placements, screen_share, NeedleTarget, PlacementChoice, PlacementOptions,
-    SearchObject,
+    feasible_count, rank_placements, NeedleTarget, PlacementChoice, PlacementOptions, Screen, SearchObject,
 };
 use crate::robot::cell::{Cell, Placement, Positioner};
 use crate::robot::{track, FeasibilityOptions, IkOptions, PlanOptions, Planner, Pose, Robot, TimedPlan};
@@ -58,6 +57,8 @@ pub(crate) struct RobotObject<'s> {
     object: SearchObject,
     /// Largest box edge of the placed object, metres.
     extent: f64,
+    /// The lattice that screens its cuts (`auto`), laid once.
+    screen: std::sync::OnceLock<Screen>,
 }
 
 /// A cut as the robot stage takes it: the plane (file coordinates), its loops in the canonical
@@ -152,7 +153,8 @@ impl<'s> RobotObject<'s> {
             prepared.mesh.positions.iter().map(|p| fixed.canonical(&frame.to_file(p))).collect();
         let object =
             SearchObject::uncut(fixed, &vertices, &prepared.mesh.triangles).map_err(EvalError::Robot)?;
-        Ok((Self { settings, fixed, object, extent: (hi - lo).max() * scale }, path))
+        let extent = (hi - lo).max() * scale;
+        Ok((Self { settings, fixed, object, extent, screen: std::sync::OnceLock::new() }, path))
     }
 
     /// The cut along `plane` with `loops` (both file coordinates) as needle targets; an error when
@@ -170,7 +172,7 @@ impl<'s> RobotObject<'s> {
     }
 
     /// A quick estimate of the share of `cut`'s targets the placement search would find feasible,
-    /// % (see [`screen_share`]); at the fixed placement, the share feasible there.
+    /// % (see [`Screen`]); at the fixed placement, the share feasible there.
     pub(crate) fn screen(&self, cut: &CutPath) -> f64 {
         let object = self.object.cut_along(&cut.plane);
         let needles: Vec<NeedleTarget> = cut.targets.iter().map(|t| (t.position, t.direction)).collect();
@@ -193,8 +195,11 @@ impl<'s> RobotObject<'s> {
                 }
             }
             PlacementMode::Auto => {
-                let opts = PlacementOptions { feasibility, ..PlacementOptions::default() };
-                screen_share(robot, &object, &needles, &opts, &self.settings.positioner)
+                let screen = self.screen.get_or_init(|| {
+                    let opts = PlacementOptions { feasibility, ..PlacementOptions::default() };
+                    Screen::new(robot, &self.object, &opts, &self.settings.positioner)
+                });
+                screen.share(robot, &object, &needles)
             }
         }
     }

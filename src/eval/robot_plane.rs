@@ -3,14 +3,17 @@
 //! Every normal has exactly one halving plane and `n`, `−n` give the same one, so the choice is
 //! a search over a hemisphere of normals. Many are screened cheaply: each plane's offset is
 //! solved on one volume tree, the mesh cut, and its targets scored on a coarse lattice of
-//! placements ([`RobotObject::screen`]). The best few are refined by their neighbours, and the
-//! exact plane with the leaders is placed and planned in full. The plane whose plan executes the
-//! largest share of its targets wins, ties to the shorter cycle and then to the exact plane, so
-//! the choice never executes less than `exact`.
+//! placements ([`RobotObject::screen`]; it predicts the plan's share within a few points). The
+//! best few are refined by their neighbours in two rounds, and the leaders are placed and planned
+//! in full beside the exact plane, until one executes every target. The plane whose plan
+//! executes the largest share of its targets wins, ties to the shorter cycle and then to the
+//! exact plane, so the choice never executes less than `exact`. An object whose exact plane
+//! executes every target keeps it without a search.
 
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 use super::cell::{CutPath, Planned, RobotObject};
 use super::error::EvalError;
@@ -24,11 +27,18 @@ use crate::record::Row;
 /// Normals screened first, spread evenly over the hemisphere (a Fibonacci lattice).
 const SCREENED_NORMALS: usize = 32;
 
-/// The best screened normals whose neighbours are screened too.
+/// The best screened normals whose neighbours are screened too, in each of two rounds.
 const REFINED: usize = 3;
 
-/// Planes placed and planned in full beside the exact one, best screened first.
+/// Planes placed and planned in full beside the exact one, best screened first, until one
+/// executes every target.
 const PLANNED: usize = 2;
+
+/// Planes planned beyond [`PLANNED`] at most, each only while its screen promises more than the
+/// best plan so far executes by [`PROMISE_PCT`] (the screen estimates the share feasible one
+/// target at a time, which a plan does not exceed; a coarse lattice finds a little less).
+const MORE_PLANNED: usize = 2;
+const PROMISE_PCT: f64 = 1.0;
 
 /// Normals closer than this to one already planned are not planned again, radians (1°).
 const SAME_NORMAL: f64 = std::f64::consts::PI / 180.0;
@@ -75,23 +85,19 @@ struct Screened {
     order: usize,
 }
 
-/// The search's state: the object, its tree, and what the planes cost.
+/// What the search works on: the object in unit coordinates, its tree, and its robot stage.
 struct Search<'a, 's> {
     prepared: &'a PreparedMesh,
     frame: &'a Frame,
     config: &'a EvalConfig,
     object: &'a RobotObject<'s>,
     planes: HalvingPlanes<'a>,
-    /// Volume evaluations of every plane solved.
-    evaluations: usize,
 }
 
 impl Search<'_, '_> {
-    /// The halving plane along `normal`, its cut (unit coordinates) and its path; `None` when the
-    /// plane gives no closed cut or no usable path (another normal will).
-    fn cut(&mut self, normal: &Vector3<f64>) -> Option<(ChosenPlane, CutPath)> {
-        let search: PlaneSearch = self.planes.along(normal);
-        self.evaluations += search.evaluations;
+    /// The cut of the halving plane `search` found (unit coordinates) and its path; `None` when
+    /// the plane gives no closed cut or no usable path (another normal will).
+    fn cut(&self, search: PlaneSearch) -> Option<(ChosenPlane, CutPath)> {
         let started = Instant::now();
         let cut = cut_mesh(self.prepared, &search.plane, self.config.on_plane_epsilon).ok()?;
         let cut_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -108,10 +114,26 @@ impl Search<'_, '_> {
         Some((ChosenPlane { plane, search, cut, cut_ms, retries: 0 }, path))
     }
 
-    /// The screen of `normal`, the `order`-th screened.
-    fn screen(&mut self, normal: Vector3<f64>, order: usize) -> Option<Screened> {
-        let (_, path) = self.cut(&normal)?;
-        Some(Screened { normal, share: self.object.screen(&path), targets: path.targets.len(), order })
+    /// The screens of `normals` (in parallel), numbered from `first`, and the volume evaluations
+    /// their planes took.
+    fn screen(&self, normals: &[Vector3<f64>], first: usize) -> (Vec<Screened>, usize) {
+        let screened: Vec<(Option<Screened>, usize)> = normals
+            .par_iter()
+            .enumerate()
+            .map(|(k, &normal)| {
+                let search = self.planes.along(&normal);
+                let evaluations = search.evaluations;
+                let screened = self.cut(search).map(|(_, path)| Screened {
+                    normal,
+                    share: self.object.screen(&path),
+                    targets: path.targets.len(),
+                    order: first + k,
+                });
+                (screened, evaluations)
+            })
+            .collect();
+        let evaluations = screened.iter().map(|s| s.1).sum();
+        (screened.into_iter().filter_map(|s| s.0).collect(), evaluations)
     }
 }
 
@@ -144,49 +166,55 @@ pub(crate) fn choose_plane<'s>(
         return Ok(best);
     }
     let exact_normal = upward(&best.plane.plane.normal);
-    let mut search = Search {
-        prepared,
-        frame,
-        config,
-        object,
-        planes: HalvingPlanes::new(&prepared.mesh, &prepared.mass),
-        evaluations: 0,
-    };
+    let planes = HalvingPlanes::new(&prepared.mesh, &prepared.mass);
+    let search = Search { prepared, frame, config, object, planes };
 
     // Screen the hemisphere, the exact plane's normal first, then around the best.
-    let mut screened: Vec<Screened> = Vec::new();
-    let mut tried = 0;
-    for normal in std::iter::once(exact_normal).chain(hemisphere(SCREENED_NORMALS)) {
-        screened.extend(search.screen(normal, tried));
-        tried += 1;
-    }
+    let mut normals = vec![exact_normal];
+    normals.extend(hemisphere(SCREENED_NORMALS));
+    let (mut screened, mut evaluations) = search.screen(&normals, 0);
+    let mut tried = normals.len();
     let rank = |list: &mut Vec<Screened>| {
         list.sort_by(|a, b| {
             b.share.total_cmp(&a.share).then(a.targets.cmp(&b.targets)).then(a.order.cmp(&b.order))
         })
     };
     rank(&mut screened);
-    // Half the lattice's spacing: a hemisphere of 2π sr in SCREENED_NORMALS cells.
+    // Two rounds around the best, at half and a quarter of the lattice's spacing (a hemisphere
+    // of 2π sr in SCREENED_NORMALS cells), unless a screen promises every target already.
     let step = 0.5 * (std::f64::consts::TAU / SCREENED_NORMALS as f64).sqrt();
-    let leaders: Vec<Vector3<f64>> = screened.iter().take(REFINED).map(|s| s.normal).collect();
-    for normal in leaders.iter().flat_map(|n| neighbours(n, step)) {
-        screened.extend(search.screen(normal, tried));
-        tried += 1;
+    for step in [step, step / 2.0] {
+        if screened.first().is_some_and(|s| s.share >= 100.0) {
+            break;
+        }
+        let around: Vec<Vector3<f64>> =
+            screened.iter().take(REFINED).flat_map(|s| neighbours(&s.normal, step)).collect();
+        let (refined, more) = search.screen(&around, tried);
+        screened.extend(refined);
+        (tried, evaluations) = (tried + around.len(), evaluations + more);
+        rank(&mut screened);
     }
-    rank(&mut screened);
 
-    // Plan the leaders in full beside the exact plane, until one executes every target; the best
-    // plan wins.
+    // Plan the leaders in full beside the exact plane, until one executes every target: the
+    // first PLANNED, then up to MORE_PLANNED more while their screens promise more than the best
+    // plan executes. The best plan wins.
     let mut planned_normals = vec![exact_normal];
     for s in &screened {
-        if planned_normals.len() > PLANNED || best.planned.executed_pct() >= 100.0 {
+        let alternatives = planned_normals.len() - 1;
+        let promising = s.share > best.planned.executed_pct() + PROMISE_PCT;
+        if best.planned.executed_pct() >= 100.0
+            || alternatives >= PLANNED + MORE_PLANNED
+            || (alternatives >= PLANNED && !promising)
+        {
             break;
         }
         if planned_normals.iter().any(|n| n.angle(&s.normal) < SAME_NORMAL) {
             continue;
         }
         planned_normals.push(s.normal);
-        let Some((mut plane, path)) = search.cut(&s.normal) else { continue };
+        let plane = search.planes.along(&s.normal);
+        evaluations += plane.evaluations;
+        let Some((mut plane, path)) = search.cut(plane) else { continue };
         let planned = object.plan(&path);
         if planned.beats(&best.planned) {
             plane.cut.to_file(frame);
@@ -195,7 +223,7 @@ pub(crate) fn choose_plane<'s>(
     }
     row.plane_candidates = Some(tried as u64);
     row.plane_planned = Some(planned_normals.len() as u64);
-    best.plane.search.evaluations += search.evaluations;
+    best.plane.search.evaluations += evaluations;
     best.plane.search.elapsed_ms += started.elapsed().as_secs_f64() * 1e3;
     Ok(best)
 }

@@ -256,8 +256,8 @@ fn evaluator<'a>(
     }
 }
 
-/// Targets a screen scores its lattice on (see [`screen_share`]).
-const SCREEN_TARGETS: usize = 12;
+/// Targets a screen scores its lattice on (see [`Screen`]).
+const SCREEN_TARGETS: usize = 8;
 
 /// Best lattice points of a screen scored on every target.
 const SCREEN_POINTS: usize = 3;
@@ -265,25 +265,47 @@ const SCREEN_POINTS: usize = 3;
 /// A quick estimate of the share [`search_placement`] would find, for comparing many cuts of one
 /// object: the coarse lattice at twice the search's spacing (100 mm and 60° by default) scored on
 /// at most [`SCREEN_TARGETS`] targets, then every target at its [`SCREEN_POINTS`] best points
-/// (settled counts: a lower bound). In %; 0 when no lattice placement meets the constraints.
-pub fn screen_share(
-    robot: &Robot,
-    object: &SearchObject,
-    targets: &[NeedleTarget],
-    opts: &PlacementOptions,
-    positioner: &Positioner,
-) -> f64 {
-    let coarse = PlacementOptions { coarse: opts.coarse.max(1) * 2, ..*opts };
-    let eval = evaluator(robot, object, targets, &coarse, positioner, false);
-    let keys = eval.coarse_lattice();
-    let n = targets.len();
-    let subset: Vec<usize> = (0..n).step_by(n.div_ceil(SCREEN_TARGETS).max(1)).collect();
-    let counts: Vec<u32> = keys.par_iter().map(|&k| eval.count(k, &subset)).collect();
-    let mut order: Vec<usize> = (0..keys.len()).collect();
-    order.sort_by(|&a, &b| counts[b].cmp(&counts[a]).then(eval.preference(keys[a], keys[b])));
-    let all: Vec<usize> = (0..n).collect();
-    let best = order.iter().take(SCREEN_POINTS).map(|&i| eval.count(keys[i], &all)).max();
-    best.map_or(0.0, |c| pct(c, n))
+/// (settled counts: a lower bound). The lattice depends only on the object's bounds, so it is laid
+/// once for every cut.
+pub struct Screen {
+    opts: PlacementOptions,
+    positioner: Positioner,
+    keys: Vec<Key>,
+}
+
+impl Screen {
+    /// The screen of `object` (any cut of it) held by `positioner`.
+    pub fn new(
+        robot: &Robot,
+        object: &SearchObject,
+        opts: &PlacementOptions,
+        positioner: &Positioner,
+    ) -> Self {
+        let opts = PlacementOptions { coarse: opts.coarse.max(1) * 2, ..*opts };
+        let keys = evaluator(robot, object, &[], &opts, positioner, false).coarse_lattice();
+        Self { opts, positioner: *positioner, keys }
+    }
+
+    /// The estimated share of `targets` (of `object`, cut along their plane), %; 0 when no lattice
+    /// placement meets the constraints.
+    pub fn share(&self, robot: &Robot, object: &SearchObject, targets: &[NeedleTarget]) -> f64 {
+        let eval = evaluator(robot, object, targets, &self.opts, &self.positioner, false);
+        let n = targets.len();
+        let subset: Vec<usize> = (0..n).step_by(n.div_ceil(SCREEN_TARGETS).max(1)).collect();
+        let counts: Vec<u32> = self.keys.par_iter().map(|&k| eval.count(k, &subset)).collect();
+        let mut order: Vec<usize> = (0..self.keys.len()).collect();
+        order.sort_by(|&a, &b| counts[b].cmp(&counts[a]).then(eval.preference(self.keys[a], self.keys[b])));
+        let all: Vec<usize> = (0..n).collect();
+        let best: Vec<u32> = order
+            .iter()
+            .take(SCREEN_POINTS)
+            .map(|&i| self.keys[i])
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&k| eval.count(k, &all))
+            .collect();
+        best.into_iter().max().map_or(0.0, |c| pct(c, n))
+    }
 }
 
 /// `count` of `n` in % (100 without targets).
