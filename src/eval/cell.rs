@@ -38,10 +38,6 @@ fn placed_path(path: &NeedlePath, placement: &Placement) -> NeedlePath {
     placed
 }
 
-/// Executed share (of all targets, %) at which a placement's plan is taken without planning the
-/// next-ranked ones: within this of the share the search found feasible there.
-const PLAN_SHORTFALL_PCT: f64 = 10.0;
-
 /// What the robot stage holds at its peak per triangle of the object (the collision model's
 /// mesh, trees, pseudo-normals and grid), with a margin: measured 404 B on a 327,680-triangle
 /// icosphere.
@@ -409,10 +405,14 @@ fn cut_path(
     Ok(CutPath { plane: *plane, loops, targets: probe.cut_targets(), dropped_loops: probe.dropped_loops })
 }
 
-/// Of the `ranked` placements (most robust first), the first whose plan executes all but
-/// [`PLAN_SHORTFALL_PCT`] of what the search found feasible there; failing that, the one whose
-/// plan executes the most (the more robust of equals). Plans are made lazily, most robust first,
-/// so an object whose first plan executes is planned once.
+/// A ranked placement is planned when the targets feasible there exceed what the best plan so far
+/// executes by more than this share of all targets, %: a plan executes only feasible targets, and
+/// a point more is worth a plan (0 would plan 30 % more on `objects/` for +0.05 points pooled).
+const PLAN_PROMISE_PCT: f64 = 1.0;
+
+/// Of the `ranked` placements (most robust first), the one whose plan executes the most, the more
+/// robust of equals; a placement that cannot beat the best plan so far by [`PLAN_PROMISE_PCT`] is
+/// not planned, so an object whose first plan executes what was feasible there is planned once.
 fn executed_best<P>(
     ranked: &[PlacementChoice],
     plan_at: impl Fn(&Placement) -> (P, TimedPlan),
@@ -420,15 +420,13 @@ fn executed_best<P>(
     let executed = |plan: &TimedPlan| plan.plan.outcomes.iter().filter(|o| o.is_ok()).count();
     let mut best: Option<(PlacementChoice, P, TimedPlan)> = None;
     for choice in ranked {
-        let (planner, plan) = plan_at(&choice.placement);
-        let done = executed(&plan);
-        let short = 100.0 * (choice.feasible as f64 - done as f64);
-        let enough = short <= PLAN_SHORTFALL_PCT * choice.targets as f64;
-        if best.as_ref().is_none_or(|b| done > executed(&b.2)) {
-            best = Some((*choice, planner, plan));
+        let promise = |b: &TimedPlan| executed(b) as f64 + PLAN_PROMISE_PCT / 100.0 * choice.targets as f64;
+        if best.as_ref().is_some_and(|b| choice.feasible as f64 <= promise(&b.2)) {
+            continue;
         }
-        if enough {
-            break;
+        let (planner, plan) = plan_at(&choice.placement);
+        if best.as_ref().is_none_or(|b| executed(&plan) > executed(&b.2)) {
+            best = Some((*choice, planner, plan));
         }
     }
     best
@@ -464,7 +462,7 @@ mod tests {
 
     #[test]
     fn a_placement_whose_plan_falls_short_is_passed_over() {
-        let ranked = [choice(0.30, 99), choice(0.31, 97), choice(0.32, 97)];
+        let ranked = [choice(0.30, 99), choice(0.31, 97), choice(0.32, 95)];
         let planned = std::cell::Cell::new(0);
         let run = |executes: &dyn Fn(f64) -> usize| {
             planned.set(0);
@@ -475,12 +473,13 @@ mod tests {
             let (chosen, (), plan) = executed_best(&ranked, plan_at).expect("a choice");
             (chosen.placement.centre.x, plan.plan.outcomes.iter().filter(|o| o.is_ok()).count())
         };
-        // The first falls 43 points short, the second executes within 10 points: it is taken
-        // without planning the third.
-        let first_short = |x: f64| if x < 0.305 { 56 } else { 94 };
-        assert_eq!(run(&first_short), (0.31, 94));
+        // The first falls 43 points short; the second executes 96, which the third (95 feasible)
+        // cannot beat by a point: it is not planned.
+        let first_short = |x: f64| if x < 0.305 { 56 } else { 96 };
+        assert_eq!(run(&first_short), (0.31, 96));
         assert_eq!(planned.get(), 2);
-        // None is good enough: every one is planned and the one executing most wins.
+        // Each could still beat the best so far: every one is planned and the one executing most
+        // wins.
         let all_short = |x: f64| {
             if x < 0.305 {
                 56
@@ -492,6 +491,19 @@ mod tests {
         };
         assert_eq!(run(&all_short), (0.32, 80));
         assert_eq!(planned.get(), 3);
+        // A less robust placement that executes more is found even when the first is close to
+        // what was feasible at it.
+        let second_better = |x: f64| {
+            if x < 0.305 {
+                92
+            } else if x < 0.315 {
+                97
+            } else {
+                90
+            }
+        };
+        assert_eq!(run(&second_better), (0.31, 97));
+        assert_eq!(planned.get(), 2);
     }
 
     #[test]
