@@ -30,6 +30,19 @@ def test_evaluate_gives_the_command_lines_row(cli_results, at_root):
     assert row["status"] == "ok" and row["targets"] > 0
 
 
+def test_the_robots_choice_of_plane_is_the_command_lines(at_root, tmp_path):
+    # `plane="robot"` as `--plane robot`: the same row, and the gain over the exact plane in it.
+    cli = tmp_path / "cli"
+    subprocess.run([cli_binary(), "eval", "objects/teapot.obj", "--plane", "robot", "--out", cli, "--quiet"], check=True)
+    theirs = cli_rows(cli)[0]
+    mine = cutsim.evaluate("objects/teapot.obj", plane="robot")
+    assert without_timings(mine) == without_timings(theirs)
+    assert mine["plane_method"] == "robot" and mine["plane_planned"] >= 2
+    assert mine["feasible_pct"] > mine["exact_plane_feasible_pct"]
+    with pytest.raises(ValueError, match="--no-robot"):
+        cutsim.evaluate("objects/teapot.obj", plane="robot", no_robot=True)
+
+
 def test_evaluate_many_gives_the_command_lines_rows(cli_results, at_root):
     objects = sorted(str(p.relative_to(at_root)) for p in (at_root / "objects").glob("*.obj"))
     rows = cutsim.evaluate_many(objects, progress=False)

@@ -88,15 +88,19 @@ pub(crate) struct Planned<'s> {
     warnings: Vec<String>,
 }
 
+/// `count` of `n` targets in % (100 without targets).
+fn share_pct(count: usize, n: usize) -> f64 {
+    if n == 0 {
+        100.0
+    } else {
+        100.0 * count as f64 / n as f64
+    }
+}
+
 impl Planned<'_> {
     /// Executed share of the cut's targets, % (100 without targets).
     pub(crate) fn executed_pct(&self) -> f64 {
-        let n = self.plan.plan.outcomes.len();
-        if n == 0 {
-            100.0
-        } else {
-            100.0 * self.executed as f64 / n as f64
-        }
+        share_pct(self.executed, self.plan.plan.outcomes.len())
     }
 
     /// Whether this plan is better than `other` of the same cut or another: a larger executed
@@ -176,19 +180,9 @@ impl<'s> RobotObject<'s> {
         let robot: &Robot = &self.settings.arm;
         match self.settings.placement {
             PlacementMode::Fixed => {
-                let n = feasible_count(
-                    robot,
-                    &object,
-                    &needles,
-                    &self.fixed,
-                    &feasibility,
-                    &self.settings.positioner,
-                );
-                if needles.is_empty() {
-                    100.0
-                } else {
-                    100.0 * n as f64 / needles.len() as f64
-                }
+                let positioner = &self.settings.positioner;
+                let n = feasible_count(robot, &object, &needles, &self.fixed, &feasibility, positioner);
+                share_pct(n, needles.len())
             }
             PlacementMode::Auto => {
                 let screen = self.screen.get_or_init(|| {
@@ -248,21 +242,14 @@ impl<'s> RobotObject<'s> {
     }
 
     /// The plan of `cut` with `positioner` and the tilt cone `max_tilt`: at the fixed placement,
-    /// or (`auto`) of the ranked placements the most robust whose plan executes all but
-    /// [`PLAN_SHORTFALL_PCT`] of what was feasible there, else the one whose plan executes most.
+    /// or (`auto`) at the ranked placement whose plan executes most ([`executed_best`]); at the
+    /// fixed one, with a warning, when no searched placement meets the constraints.
     fn plan_with(&self, cut: &CutPath, positioner: Positioner, max_tilt: f64) -> Planned<'s> {
         let started = Instant::now();
         let robot: &'s Robot = &self.settings.arm;
         let object = self.object.cut_along(&cut.plane);
         let options = self.plan_options(max_tilt);
         let needles: Vec<NeedleTarget> = cut.targets.iter().map(|t| (t.position, t.direction)).collect();
-        let pct = |count: usize| {
-            if needles.is_empty() {
-                100.0
-            } else {
-                100.0 * count as f64 / needles.len() as f64
-            }
-        };
         let home = robot.home;
         let plan_at = |placement: &Placement| {
             let cell = Cell {
@@ -276,33 +263,31 @@ impl<'s> RobotObject<'s> {
             let plan = planner.timed_plan(&cut.targets, &home, &cut.plane.normal);
             (planner, plan)
         };
-        let mut warnings = Vec::new();
         let at_fixed = |warnings: Vec<String>| {
             let screened =
                 feasible_count(robot, &object, &needles, &self.fixed, &options.feasibility, &positioner);
             let (planner, plan) = plan_at(&self.fixed);
-            (self.fixed, None, pct(screened), planner, plan, warnings)
+            (self.fixed, None, share_pct(screened, needles.len()), planner, plan, warnings)
         };
         let (placement, choice, screened_pct, planner, plan, warnings) = match self.settings.placement {
-            PlacementMode::Fixed => at_fixed(warnings),
+            PlacementMode::Fixed => at_fixed(Vec::new()),
             PlacementMode::Auto => {
                 let search =
                     PlacementOptions { feasibility: options.feasibility, ..PlacementOptions::default() };
                 let ranked = rank_placements(robot, &object, &needles, &search, &positioner, None);
                 match executed_best(&ranked, plan_at) {
                     Some((choice, planner, plan)) => {
-                        (choice.placement, Some(choice), choice.share_pct, planner, plan, warnings)
+                        (choice.placement, Some(choice), choice.share_pct, planner, plan, Vec::new())
                     }
                     None => {
                         let size = match self.settings.size {
                             ObjectSize::Fit(size) => size.to_string(),
                             ObjectSize::Keep { .. } => format!("{:.3}", self.extent),
                         };
-                        warnings.push(format!(
+                        at_fixed(vec![format!(
                             "no placement keeps the whole {size} m object in reach, above the floor and clear \
                              of the base; placed at --at"
-                        ));
-                        at_fixed(warnings)
+                        )])
                     }
                 }
             }
