@@ -216,7 +216,17 @@ fn a_bad_arm_file_is_a_usage_error_naming_the_file_and_the_parameter() {
         (
             "range.toml",
             arm_text("irb120").replacen("range_deg = [-165, 165]", "range_deg = [165, -165]", 1),
-            "joint 1: range_deg",
+            "joint 1 (waist): range_deg",
+        ),
+        (
+            "no_accel.toml",
+            arm_text("irb120").replacen("accel_deg_s2 = 50\n", "", 1),
+            "joint 1 (waist): accel_deg_s2 is missing",
+        ),
+        (
+            "zero_accel.toml",
+            arm_text("irb120").replacen("accel_deg_s2 = 84", "accel_deg_s2 = 0", 1),
+            "joint 6 (flange turn): accel_deg_s2 = 0 must be a positive number",
         ),
         (
             "home.toml",

@@ -35,7 +35,7 @@ pub(crate) enum Direction {
 /// it exceeds both `tolerance % × |baseline|` and the floor, so two values both below the floor
 /// always compare as equal. Floors are in the metric's own unit. Every other numeric or boolean
 /// field is [`Direction::Equal`] with [`EQUAL_FLOOR`]; fields ending in `_ms` are timings.
-pub(super) const DIRECTIONS: [(&str, Direction, f64); 14] = [
+pub(super) const DIRECTIONS: [(&str, Direction, f64); 17] = [
     // %, so 1e-10 % is ~1e-12 relative: far below any real halving error, above round-off.
     ("re_v_pct", Direction::LowerIsBetter, 1e-10),
     // Relative; the halves of a closed mesh sum to V within a few ULPs of a sum over N triangles.
@@ -55,6 +55,10 @@ pub(super) const DIRECTIONS: [(&str, Direction, f64); 14] = [
     ("collisions", Direction::LowerIsBetter, 0.0),
     // Simulated robot time, deterministic (not a wall-clock timing); s.
     ("cycle_time_s", Direction::LowerIsBetter, 1e-9),
+    ("cut_time_s", Direction::LowerIsBetter, 1e-9),
+    // Shares of the limits: any value at most 1 is as good as another; 1e-6 is the gate's slack.
+    ("max_joint_speed_ratio", Direction::LowerIsBetter, 1e-6),
+    ("max_joint_accel_ratio", Direction::LowerIsBetter, 1e-6),
     ("reached_pct", Direction::HigherIsBetter, 1e-9),
 ];
 

@@ -66,7 +66,7 @@ pub(super) fn check_bounds(row: &Row, bounds: &BTreeMap<String, MetricBounds>, r
 
 /// Metrics that cannot be negative whatever the thresholds say: a negative value is a corrupt or
 /// forged row. (Counts are unsigned in the row and cannot even be read negative.)
-pub(super) const PHYSICAL_MINIMA: [&str; 11] = [
+pub(super) const PHYSICAL_MINIMA: [&str; 14] = [
     "re_v_pct",
     "volume",
     "cap_area",
@@ -78,6 +78,9 @@ pub(super) const PHYSICAL_MINIMA: [&str; 11] = [
     "mean_orientation_error_deg",
     "max_orientation_error_deg",
     "cycle_time_s",
+    "cut_time_s",
+    "max_joint_speed_ratio",
+    "max_joint_accel_ratio",
 ];
 
 /// The built-in bounds of every row: [`PHYSICAL_MINIMA`] and timings at least 0, NaN nowhere.

@@ -8,7 +8,7 @@
 use crate::record::{row_fields, RunRecord};
 
 /// Each physical bound as its line in `[default]`, and what it bounds.
-pub(super) const PHYSICAL_BOUNDS: [(&str, &str); 14] = [
+pub(super) const PHYSICAL_BOUNDS: [(&str, &str); 16] = [
     ("status = \"ok\"", "every stage ran: loaded, repaired, cut, planned and executed"),
     ("re_v_pct.max = 1e-10", "|V1 − V2| / V in %, from the two closed halves"),
     ("volume_balance.max = 1e-12", "(V_above + V_below − V) / V: the halves hold the whole volume"),
@@ -23,6 +23,8 @@ pub(super) const PHYSICAL_BOUNDS: [(&str, &str); 14] = [
     ("mean_path_deviation_mm.max = 0.1", "the same, averaged along the moves"),
     ("max_plane_deviation_mm.max = 0.1", "any needle point inside the object, from the cut plane"),
     ("max_direction_error_deg.max = 1.0", "the needle from the desired direction along the moves"),
+    ("max_joint_speed_ratio.max = 1.000001", "every axis' speed over its limit, by finite differences"),
+    ("max_joint_accel_ratio.max = 1.000001", "the same for accelerations (1e-6: rounding of the times)"),
 ];
 
 /// The column comments start at, as in the shipped file.

@@ -18,7 +18,8 @@ use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
-    IkMethod, Robot, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL, DEFAULT_TOOL_LENGTH,
+    IkMethod, Robot, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL,
+    DEFAULT_TOOL_LENGTH,
 };
 
 #[derive(Debug, Args)]
@@ -181,6 +182,11 @@ pub(crate) struct RobotArgs {
     #[arg(long, value_name = "MM_PER_S", default_value_t = DEFAULT_CUT_SPEED * 1e3, value_parser = positive)]
     pub(crate) cut_speed: f64,
 
+    /// Tip acceleration limit of those straight moves, mm/s²: every move starts and stops at rest,
+    /// the joints within their own acceleration limits (the arm file's accel_deg_s2) as well.
+    #[arg(long, value_name = "MM_PER_S2", default_value_t = DEFAULT_CUT_ACCEL * 1e3, value_parser = positive)]
+    pub(crate) cut_accel: f64,
+
     /// CCD sweeps (flange to waist) per target at most.
     #[arg(long, alias = "ik-iters", default_value_t = DEFAULT_IK_MAX_SWEEPS,
           value_parser = clap::value_parser!(u64).range(1..=100_000))]
@@ -222,6 +228,7 @@ impl RobotArgs {
             positioner: self.positioner,
             max_tilt: self.max_tilt.to_radians(),
             cut_speed: self.cut_speed * 1e-3,
+            cut_accel: self.cut_accel * 1e-3,
         };
         settings.check_reach().map_err(|e| format!("{e}; move it closer (default --at {default_at})"))?;
         Ok(Some(settings))

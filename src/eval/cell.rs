@@ -167,6 +167,7 @@ impl<'s> RobotObject<'s> {
         PlanOptions {
             feasibility: FeasibilityOptions { max_tilt, ..FeasibilityOptions::default() },
             cut_speed: self.settings.cut_speed,
+            cut_accel: self.settings.cut_accel,
             ..PlanOptions::default()
         }
     }

@@ -12,7 +12,7 @@ use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::cell::{ObjectSize, Positioner, Units, TILT_TURN, TURNTABLE};
 use crate::robot::IkMethod;
-use crate::robot::{Robot, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
+use crate::robot::{Robot, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL};
 
 /// Everything the per-object pipeline needs to know. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -78,6 +78,9 @@ pub(crate) struct RobotSettings {
     /// where a joint's speed limit needs it.
     #[serde(rename = "cut_speed_m_s")]
     pub cut_speed: f64,
+    /// Largest tip acceleration along those moves, m/s².
+    #[serde(rename = "cut_accel_m_s2")]
+    pub cut_accel: f64,
 }
 
 /// The arm as `metrics.json` records it.
@@ -139,6 +142,7 @@ impl Default for RobotSettings {
             positioner: Positioner::default(),
             max_tilt: DEFAULT_MAX_TILT_DEG.to_radians(),
             cut_speed: DEFAULT_CUT_SPEED,
+            cut_accel: DEFAULT_CUT_ACCEL,
         }
     }
 }

@@ -132,6 +132,11 @@ pub(crate) struct Row {
     pub collisions: Option<u64>,
     pub colliding_poses: Option<u64>,
     pub cycle_time_s: Option<f64>,
+    /// The part of the cycle with the needle in the material (the straight moves), and the highest
+    /// speed and acceleration of any axis over the motion as shares of its limits.
+    pub cut_time_s: Option<f64>,
+    pub max_joint_speed_ratio: Option<f64>,
+    pub max_joint_accel_ratio: Option<f64>,
     /// Feasible share the placement search expected, and its worst case nearby.
     pub placement_share_pct: Option<f64>,
     pub placement_worst_pct: Option<f64>,

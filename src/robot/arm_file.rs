@@ -1,4 +1,4 @@
-//! Arms as data: a TOML file gives the DH table with ranges and speeds, the kinematic family whose
+//! Arms as data: a TOML file gives the DH table with ranges, speeds and accelerations, the kinematic family whose
 //! closed form solves it, the link capsules, the home pose, the base radius and where an object
 //! goes by default. The files of `robots/` are built in (`--robot NAME`); any other file is read by
 //! path. Angles are degrees in the file (converted as `deg·π/180`), lengths metres; every value is
@@ -38,7 +38,6 @@ struct ArmFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct JointEntry {
-    #[allow(dead_code)]
     name: String,
     offset_deg: f64,
     d: f64,
@@ -46,6 +45,8 @@ struct JointEntry {
     alpha_deg: f64,
     range_deg: [f64; 2],
     speed_deg_s: f64,
+    /// Read as an option so that a file without it is told which joint lacks it.
+    accel_deg_s2: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -145,15 +146,25 @@ impl Robot {
 }
 
 fn joint(i: usize, j: &JointEntry) -> Result<DhJoint, String> {
+    let which = format!("joint {} ({})", i + 1, j.name);
     let finite = [j.offset_deg, j.d, j.a, j.alpha_deg, j.range_deg[0], j.range_deg[1], j.speed_deg_s];
     if !finite.iter().all(|v| v.is_finite()) {
-        return Err(format!("joint {}: a value is not finite", i + 1));
+        return Err(format!("{which}: a value is not finite"));
     }
     if j.range_deg[0] >= j.range_deg[1] {
-        return Err(format!("joint {}: range_deg = {:?} is empty; give [min, max]", i + 1, j.range_deg));
+        return Err(format!("{which}: range_deg = {:?} is empty; give [min, max]", j.range_deg));
     }
     if j.speed_deg_s <= 0.0 {
-        return Err(format!("joint {}: speed_deg_s = {} must be positive", i + 1, j.speed_deg_s));
+        return Err(format!("{which}: speed_deg_s = {} must be positive", j.speed_deg_s));
+    }
+    let accel = j.accel_deg_s2.ok_or_else(|| {
+        format!(
+            "{which}: accel_deg_s2 is missing: give the joint's acceleration limit in °/s² (makers rarely \
+             publish one; a MoveIt configuration's joint_limits.yaml has max_acceleration in rad/s²)"
+        )
+    })?;
+    if !(accel.is_finite() && accel > 0.0) {
+        return Err(format!("{which}: accel_deg_s2 = {accel} must be a positive number"));
     }
     Ok(DhJoint {
         offset: rad(j.offset_deg),
@@ -162,6 +173,7 @@ fn joint(i: usize, j: &JointEntry) -> Result<DhJoint, String> {
         alpha: rad(j.alpha_deg),
         range: JointRange::new(rad(j.range_deg[0]), rad(j.range_deg[1])),
         speed: rad(j.speed_deg_s),
+        accel: rad(accel),
     })
 }
 

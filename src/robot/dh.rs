@@ -86,6 +86,8 @@ pub struct DhJoint {
     pub range: JointRange,
     /// Maximum joint speed, rad/s.
     pub speed: f64,
+    /// Maximum joint acceleration, rad/s².
+    pub accel: f64,
 }
 
 impl DhJoint {
@@ -240,6 +242,7 @@ mod tests {
             alpha: -0.7,
             range: JointRange::symmetric(PI),
             speed: 1.0,
+            accel: 1.0,
         };
         let q = 0.4;
         let expected = Isometry3::rotation(Vector3::z() * (q + j.offset))

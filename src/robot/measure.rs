@@ -1,16 +1,17 @@
 //! The metrics of an executed plan: at the targets (the thesis' mean tool distance, eq. 5,
 //! `d̄ = Σ d_i / n`, and the needle's orientation), along every straight move at each sample and
 //! midway between two (path, plane and direction deviations), over every sample of the motion
-//! (limit violations, colliding poses, time), and the skipped targets and split moves by reason.
+//! (limit violations, colliding poses, time, speeds and accelerations), and the skipped targets and split moves by reason.
 
 use nalgebra::{Point3, Vector3};
 
 use crate::record::{Row, SkippedReason};
 
 use super::collision::Capsule;
-use super::dh::Joints;
+use super::dh::{Joints, JOINTS};
 use super::feasibility::{Infeasible, REASON_FAMILIES};
 use super::plan::{CutTarget, LinearMove, Plan, Planner, Pose, Waypoint, WaypointKind};
+use super::timing::{difference_ratios, AXES};
 
 /// A cut target counts as reached within this distance, metres (1 mm).
 pub(crate) const REACHED_DISTANCE: f64 = 1e-3;
@@ -57,9 +58,6 @@ pub(crate) struct MotionSample {
     /// Needle tip and axis, robot frame.
     pub(crate) tip: Point3<f64>,
     pub(crate) axis: Vector3<f64>,
-    /// The start or end of a move, or a sample of a straight move: a joint move between two of
-    /// these is linear in every joint, so an animation needs no other keys.
-    pub(crate) key: bool,
 }
 
 /// Straight moves that could not be taken between targets cut one after the other, by reason.
@@ -135,9 +133,17 @@ pub(crate) struct Tracking {
     pub(crate) collisions: usize,
     /// Colliding samples over the executed motion.
     pub(crate) colliding_poses: usize,
-    /// Duration of the sampled motion, seconds: straight moves at the cut speed or slower where a
-    /// joint's speed limit needs it, joint moves at the slowest joint's (or the positioner's) limit.
+    /// Duration of the sampled motion, seconds: every move from rest to rest, straight moves
+    /// time-optimal along their path, joint moves on one trapezoidal profile of all axes (see
+    /// [`crate::robot::timing`]).
     pub(crate) cycle_time_s: f64,
+    /// The part of it spent in straight moves (cut, back, plunge, retract), seconds.
+    pub(crate) cut_time_s: f64,
+    /// The highest speed of any axis between two samples, as a share of its limit.
+    pub(crate) max_joint_speed_ratio: f64,
+    /// The highest acceleration of any axis at a sample (finite differences, the ends at rest),
+    /// as a share of its limit.
+    pub(crate) max_joint_accel_ratio: f64,
     /// Cut targets that the closed form executes (whichever method is executed).
     pub(crate) analytic_executed: usize,
     /// Cut targets whose CCD answer passes the feasibility test.
@@ -285,6 +291,9 @@ impl Tracking {
         row.collisions = Some(self.collisions as u64);
         row.colliding_poses = Some(self.colliding_poses as u64);
         row.cycle_time_s = finite(self.cycle_time_s);
+        row.cut_time_s = finite(self.cut_time_s);
+        row.max_joint_speed_ratio = finite(self.max_joint_speed_ratio);
+        row.max_joint_accel_ratio = finite(self.max_joint_accel_ratio);
         row.analytic_feasible_pct = pct(self.analytic_executed);
         row.ccd_feasible_pct = pct(self.ccd_feasible);
         row.ccd_loss_pct = pct(self.ccd_loss);
@@ -312,6 +321,20 @@ fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedReason> {
         .collect()
 }
 
+/// The highest speed and acceleration of any axis over the samples, as shares of their limits, by
+/// the finite differences a reader of `motion.csv` takes.
+fn axis_ratios(planner: &Planner, samples: &[MotionSample]) -> (f64, f64) {
+    let times: Vec<f64> = samples.iter().map(|s| s.time_s).collect();
+    let axes: Vec<[f64; AXES]> = samples
+        .iter()
+        .map(|s| {
+            std::array::from_fn(|j| if j < JOINTS { s.pose.q[j] } else { s.pose.positioner[j - JOINTS] })
+        })
+        .collect();
+    let limits = planner.limits();
+    difference_ratios(&times, &axes, &limits.speed, &limits.accel)
+}
+
 /// The metrics of an executed plan.
 pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> Tracking {
     let robot = planner.robot();
@@ -319,6 +342,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
     let mut samples: Vec<MotionSample> = Vec::new();
     let mut along = AlongCut::default();
     let mut time = 0.0;
+    let mut cut_time = 0.0;
     let mut next_target = 0;
     let skipped_record = |i: usize, reason: Infeasible, time_s: f64| MotionRecord {
         kind: "cut",
@@ -333,7 +357,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
         split: None,
         time_s,
     };
-    let sample = |time_s: f64, kind: &'static str, segment: usize, pose: Pose, key: bool| {
+    let sample = |time_s: f64, kind: &'static str, segment: usize, pose: Pose| {
         let frames = robot.chain.forward(&pose.q);
         MotionSample {
             time_s,
@@ -342,32 +366,34 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
             pose,
             tip: frames.tool_tip(robot.tool_length),
             axis: frames.tool_axis(),
-            key,
         }
     };
     for (k, w) in plan.waypoints.iter().enumerate() {
         if k == 0 {
-            samples.push(sample(0.0, "home", 0, w.pose, true));
+            samples.push(sample(0.0, "home", 0, w.pose));
         } else {
             let from = &plan.waypoints[k - 1];
             let kind = move_kind(from, w, w.line.is_some());
             match plan.line_to(k) {
                 Some(motion) => {
-                    let steps = planner.linear_steps(motion);
-                    for (m, dt) in steps.iter().enumerate() {
-                        time += dt;
-                        samples.push(sample(time, kind, k, motion.pose(m + 1), true));
+                    let times = planner.linear_times(motion);
+                    for (m, t) in times.iter().enumerate().skip(1) {
+                        samples.push(sample(time + t, kind, k, motion.pose(m)));
                     }
+                    let duration = times.last().copied().unwrap_or(0.0);
+                    time += duration;
+                    cut_time += duration;
                     along.add(planner, motion, matches!(kind, "cut" | "back"));
                 }
                 None => {
+                    // Samples evenly along the joint-space line, timed by its profile.
                     let poses = planner.ordered_samples(&from.pose, &w.pose);
-                    let duration = planner.move_time(&from.pose, &w.pose);
+                    let profile = planner.joint_profile(&from.pose, &w.pose);
                     let n = poses.len() - 1;
                     for (m, pose) in poses.into_iter().enumerate().skip(1) {
-                        samples.push(sample(time + duration * m as f64 / n as f64, kind, k, pose, m == n));
+                        samples.push(sample(time + profile.time_at(m as f64 / n as f64), kind, k, pose));
                     }
-                    time += duration;
+                    time += profile.duration;
                 }
             }
         }
@@ -430,6 +456,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
     }
     let n = targets.len();
     let measured = |x: f64| if along.measured { x } else { f64::NAN };
+    let (max_joint_speed_ratio, max_joint_accel_ratio) = axis_ratios(planner, &samples);
     Tracking {
         targets: n,
         executed: executed.len(),
@@ -465,6 +492,9 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
             .count(),
         colliding_poses: planner.colliding_poses(plan),
         cycle_time_s: time,
+        cut_time_s: cut_time,
+        max_joint_speed_ratio,
+        max_joint_accel_ratio,
         records,
         samples,
         analytic_executed: 0,

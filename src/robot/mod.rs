@@ -1,7 +1,7 @@
-//! The robot: an arm read from its data file (DH chain with ranges and speeds, the closed form of
+//! The robot: an arm read from its data file (DH chain with ranges, speeds and accelerations, the closed form of
 //! its kinematic family, link capsules), CCD inverse kinematics, exact collision checks against
 //! the object, feasibility of a pose, the plan of a feasible cut (with an optional positioner),
-//! motion timing, and the metrics of the motion.
+//! the motion's timing under speed and acceleration limits, and the metrics of the motion.
 //!
 //! Everything is in the robot base frame (metres, z up, x forward). The tool is a straight needle
 //! along the flange z axis; its tip is the point that follows the path, its axis the direction that
@@ -16,9 +16,9 @@ mod distance_field;
 pub mod feasibility;
 pub mod ik;
 mod measure;
-pub(crate) mod motion;
 pub(crate) mod plan;
 mod segment_mesh;
+pub(crate) mod timing;
 pub(crate) mod track;
 
 pub use ccd::{solve, IkOptions, IkSolution};
@@ -28,7 +28,7 @@ pub(crate) use dh::Frames;
 pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
 pub use ik::{Branches, ClosedForm, Kinematics, NeedleBranches, NeedleSolver};
-pub(crate) use plan::{PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_SPEED};
+pub(crate) use plan::{PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED};
 pub(crate) use track::{track, IkMethod, Tracking};
 
 use nalgebra::{Isometry3, Point3, Vector3};

@@ -1,7 +1,8 @@
-//! External tools that some tests drive: Khronos' glTF-Validator and playwright-core (npm), and
-//! Debian's Chromium.
+//! External tools that some tests drive: Khronos' glTF-Validator and playwright-core (npm),
+//! TOPP-RA (PyPI), and Debian's Chromium.
 //! A missing tool is installed, not skipped: npm packages into a cache under the target
-//! directory, system packages with apt-get when the tests run as root. A tool that cannot be
+//! directory, Python packages into a venv there, system packages with apt-get when the tests run
+//! as root. A tool that cannot be
 //! installed fails the test with what to install.
 
 use std::path::{Path, PathBuf};
@@ -81,6 +82,35 @@ pub(crate) fn npm_package(package: &str) -> PathBuf {
     }
     drop(lock);
     installed
+}
+
+/// The Python of a venv under the target directory (`target/tmp/venv-<name>`) with the PyPI
+/// `packages` (`name==version`) installed, made on first use under a lock as [`npm_package`] is.
+pub(crate) fn python_venv(name: &str, packages: &[&str]) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("venv-{name}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let lock = std::fs::File::create(dir.with_extension("lock")).expect("the venv's lock file");
+    lock.lock().expect("the venv's lock");
+    let python = dir.join("bin").join("python");
+    let done = dir.join(".installed");
+    let wanted = packages.join(" ");
+    if std::fs::read_to_string(&done).ok().as_deref() != Some(wanted.as_str()) {
+        if !runs("python3") {
+            apt_install(&["python3", "python3-venv"], "the test needs Python 3");
+        }
+        let venv =
+            Command::new("python3").args(["-m", "venv", "--clear"]).arg(&dir).status().expect("python3 runs");
+        assert!(venv.success(), "python3 -m venv failed (Debian: apt-get install python3-venv)");
+        let pip = Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+            .args(packages)
+            .status()
+            .expect("pip runs");
+        assert!(pip.success(), "pip install {wanted} failed (it needs PyPI)");
+        std::fs::write(&done, &wanted).unwrap();
+    }
+    drop(lock);
+    python
 }
 
 /// Khronos' glTF-Validator's report on `glb` (its JSON: `issues.numErrors`, `issues.messages`…).

@@ -37,24 +37,21 @@ const KEY_TOLERANCE: f64 = 1e-5;
 /// Most keys one kept pair of keys may stand for (bounds the cost of thinning).
 const MAX_THINNED_RUN: usize = 512;
 
-/// The animation keys of the sampled motion: its key samples (the ends of every move and every
-/// sample of a straight move; between the ends of a joint move every joint turns linearly, as the
-/// channels interpolate), with extra keys so that no axis turns more than [`MAX_KEY_STEP`] between
-/// two, and times strictly increasing in `f32` as glTF asks (a sample at the time of the one
-/// before adds no key). Inside a move, keys that the straight interpolation of their neighbours
-/// reproduces within [`KEY_TOLERANCE`] are left out (a straight move is sampled finely, and most
-/// of its samples lie on such lines); the ends of every move stay, so every waypoint of
-/// `joints.csv` has its key.
+/// The animation keys of the sampled motion: its samples, with extra keys so that no axis turns
+/// more than [`MAX_KEY_STEP`] between two, and times strictly increasing in `f32` as glTF asks (a
+/// sample at the time of the one before adds no key). Inside a move, keys that the straight
+/// interpolation of their neighbours reproduces within [`KEY_TOLERANCE`] are left out (moves are
+/// sampled finely, and in their cruise most samples lie on such lines); the ends of every move
+/// stay, so every waypoint of `joints.csv` has its key.
 pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
     let mut keys: Vec<Key> = Vec::new();
     // Whether each key ends or starts a move, and must stay.
     let mut ends: Vec<bool> = Vec::new();
-    let key_samples: Vec<&MotionSample> = samples.iter().filter(|s| s.key).collect();
-    for (i, sample) in key_samples.iter().enumerate() {
-        let move_end = i + 1 == key_samples.len()
+    for (i, sample) in samples.iter().enumerate() {
+        let move_end = i + 1 == samples.len()
             || i == 0
-            || key_samples[i - 1].segment != sample.segment
-            || key_samples[i + 1].segment != sample.segment;
+            || samples[i - 1].segment != sample.segment
+            || samples[i + 1].segment != sample.segment;
         let pose = sample.pose;
         let mut angles = [0.0; JOINTS + 2];
         angles[..JOINTS].copy_from_slice(&pose.q);
@@ -270,7 +267,7 @@ mod tests {
     use super::*;
     use crate::robot::Pose;
 
-    fn sample(time_s: f64, q1: f64, table: f64, key: bool) -> MotionSample {
+    fn sample(time_s: f64, q1: f64, table: f64) -> MotionSample {
         MotionSample {
             time_s,
             kind: "transit",
@@ -278,7 +275,6 @@ mod tests {
             pose: Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], positioner: [table, 0.0] },
             tip: nalgebra::Point3::origin(),
             axis: Vector3::z(),
-            key,
         }
     }
 
@@ -287,14 +283,14 @@ mod tests {
         // One move turning q1 steadily (100 samples), one bending it along a parabola, one more.
         let mut records: Vec<MotionSample> = Vec::new();
         for i in 0..=100 {
-            records.push(MotionSample { segment: 1, ..sample(i as f64 * 0.01, i as f64 * 0.001, 0.0, true) });
+            records.push(MotionSample { segment: 1, ..sample(i as f64 * 0.01, i as f64 * 0.001, 0.0) });
         }
         for i in 1..=100 {
             let t = 1.0 + i as f64 * 0.01;
             let bent = 0.1 + 0.02 * (i as f64 / 100.0).powi(2);
-            records.push(MotionSample { segment: 2, ..sample(t, bent, 0.0, true) });
+            records.push(MotionSample { segment: 2, ..sample(t, bent, 0.0) });
         }
-        records.push(MotionSample { segment: 3, ..sample(2.5, 0.4, 0.0, true) });
+        records.push(MotionSample { segment: 3, ..sample(2.5, 0.4, 0.0) });
         let keys = motion_keys(&records);
         let times: Vec<f64> = keys.iter().map(|k| k.time).collect();
         // The steady move is its two ends; the bent one keeps what the line cannot stand for.
@@ -313,14 +309,8 @@ mod tests {
 
     #[test]
     fn long_turns_get_extra_keys_and_times_strictly_increase() {
-        let records = [
-            sample(0.0, 0.0, 0.0, true),
-            // Inside a joint move: the keys at its ends replay it.
-            sample(0.5, 9.0, 9.0, false),
-            sample(1.0, 3.0, 0.0, true),
-            sample(1.0, 3.0, 0.0, true),
-            sample(2.0, 3.0, -2.0, true),
-        ];
+        let records =
+            [sample(0.0, 0.0, 0.0), sample(1.0, 3.0, 0.0), sample(1.0, 3.0, 0.0), sample(2.0, 3.0, -2.0)];
         let keys = motion_keys(&records);
         // 3 rad of q1 in two steps of 1.5, then 2 rad of the table in two steps of 1.
         let times: Vec<f64> = keys.iter().map(|k| k.time).collect();

@@ -21,6 +21,8 @@ pub struct PositionerAxis {
     pub range: JointRange,
     /// Speed, rad/s.
     pub speed: f64,
+    /// Acceleration, rad/s².
+    pub accel: f64,
     /// Angles tried per target: every `step` radians over the range, radians.
     pub step: f64,
 }
@@ -60,19 +62,25 @@ pub enum Positioner {
     },
 }
 
-/// A turn axis for objects of a few kilograms: ±180°, 90 °/s, angles tried every 15°.
+/// A turn axis for objects of a few kilograms: ±180°, 90 °/s reached in half a second (180 °/s²,
+/// a choice: makers of positioners publish speeds, not accelerations), angles tried every 15°.
 const TURN: PositionerAxis =
-    PositionerAxis { range: JointRange::symmetric(PI), speed: FRAC_PI_2, step: PI / 12.0 };
+    PositionerAxis { range: JointRange::symmetric(PI), speed: FRAC_PI_2, accel: PI, step: PI / 12.0 };
 
 /// A rotary table (`--positioner turntable`).
 pub const TURNTABLE: Positioner = Positioner::Turntable { turn: TURN };
 
 /// A tilt-and-turn positioner (`--positioner tilt-turn`) in the style of ABB's IRBP A: tilt ±90°
-/// at 60 °/s, tried every 30°; turn as the turntable's. The speeds are below a small industrial
-/// positioner's rating (IRBP A-250: 150 °/s tilt, 180 °/s turn), as for a fixture carrying a
-/// part that must not shift.
+/// at 60 °/s reached in half a second (120 °/s²), tried every 30°; turn as the turntable's. The
+/// speeds are below a small industrial positioner's rating (IRBP A-250: 150 °/s tilt, 180 °/s
+/// turn), as for a fixture carrying a part that must not shift.
 pub const TILT_TURN: Positioner = Positioner::TiltTurn {
-    tilt: PositionerAxis { range: JointRange::symmetric(FRAC_PI_2), speed: PI / 3.0, step: PI / 6.0 },
+    tilt: PositionerAxis {
+        range: JointRange::symmetric(FRAC_PI_2),
+        speed: PI / 3.0,
+        accel: 2.0 * PI / 3.0,
+        step: PI / 6.0,
+    },
     turn: TURN,
 };
 
@@ -112,14 +120,14 @@ impl Positioner {
         }
     }
 
-    /// Time to move the axes from `a` to `b` at their speeds (all at once), seconds.
-    /// (The planner's dynamic programme asks this for every pair of candidates: no allocation.)
-    pub(crate) fn move_time(&self, a: &PositionerAngles, b: &PositionerAngles) -> f64 {
-        let time = |i: usize, axis: &PositionerAxis| (b[i] - a[i]).abs() / axis.speed;
+    /// Speed (rad/s) and acceleration (rad/s²) limits of q7 and q8; infinite for an axis it does
+    /// not have (which never moves).
+    pub(crate) fn limits(&self) -> ([f64; 2], [f64; 2]) {
+        let none = f64::INFINITY;
         match self {
-            Self::None => 0.0,
-            Self::Turntable { turn } => time(0, turn),
-            Self::TiltTurn { tilt, turn } => time(0, tilt).max(time(1, turn)),
+            Self::None => ([none; 2], [none; 2]),
+            Self::Turntable { turn } => ([turn.speed, none], [turn.accel, none]),
+            Self::TiltTurn { tilt, turn } => ([tilt.speed, turn.speed], [tilt.accel, turn.accel]),
         }
     }
 
@@ -194,10 +202,12 @@ mod tests {
     }
 
     #[test]
-    fn moves_take_the_slowest_axis_time() {
-        assert_eq!(Positioner::None.move_time(&[0.0, 0.0], &[0.0, 0.0]), 0.0);
-        assert_relative_eq!(TURNTABLE.move_time(&[0.0, 0.0], &[FRAC_PI_2, 0.0]), 1.0, epsilon = 1e-15);
-        // 90° of tilt at 60 °/s outlasts 90° of turn at 90 °/s.
-        assert_relative_eq!(TILT_TURN.move_time(&[0.0, 0.0], &[FRAC_PI_2, FRAC_PI_2]), 1.5, epsilon = 1e-12);
+    fn each_axis_has_its_limits_and_absent_ones_never_bind() {
+        assert_eq!(Positioner::None.limits().0, [f64::INFINITY; 2]);
+        assert_eq!(TURNTABLE.limits(), ([FRAC_PI_2, f64::INFINITY], [PI, f64::INFINITY]));
+        let (speed, accel) = TILT_TURN.limits();
+        assert_relative_eq!(speed[0], PI / 3.0);
+        assert_relative_eq!(accel[0], 2.0 * PI / 3.0);
+        assert_eq!((speed[1], accel[1]), (FRAC_PI_2, PI));
     }
 }

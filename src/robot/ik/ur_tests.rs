@@ -28,7 +28,15 @@ const fn deg(d: f64) -> f64 {
 
 /// A UR5e joint: ±360°, 180 °/s (UR5e technical specification), no offset.
 const fn ur_joint(d: f64, a: f64, alpha: f64) -> DhJoint {
-    DhJoint { offset: 0.0, d, a, alpha, range: JointRange::symmetric(deg(360.0)), speed: deg(180.0) }
+    DhJoint {
+        offset: 0.0,
+        d,
+        a,
+        alpha,
+        range: JointRange::symmetric(deg(360.0)),
+        speed: deg(180.0),
+        accel: 5.0,
+    }
 }
 
 /// UR5e, Universal Robots' published DH parameters ("DH parameters for calculations of
@@ -50,7 +58,7 @@ const UR5E: DhChain = DhChain {
 const HOME: Joints = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
 
 fn opw_joint(offset: f64, d: f64, a: f64, alpha: f64, range: JointRange) -> DhJoint {
-    DhJoint { offset, d, a, alpha, range, speed: deg(250.0) }
+    DhJoint { offset, d, a, alpha, range, speed: deg(250.0), accel: deg(50.0) }
 }
 
 /// A spherical-wrist (OPW) arm's table, for the structure check only.

@@ -11,10 +11,10 @@ use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
 use super::{Planner, Pose};
 use crate::robot::cell::PositionerAngles;
-use crate::robot::dh::Joints;
+use crate::robot::dh::{Joints, JOINTS};
 use crate::robot::feasibility::{sweep_intervals, wrist_singular, Infeasible, MIN_TILT};
 use crate::robot::ik::{first_out_of_range, NeedleBranches};
-use crate::robot::motion::segment_time;
+use crate::robot::timing::time_optimal;
 
 /// Largest change of any joint between two samples of a straight move, radians (5°).
 pub(crate) const MAX_JOINT_JUMP: f64 = 5.0 * std::f64::consts::PI / 180.0;
@@ -171,17 +171,18 @@ impl Planner<'_> {
         }
     }
 
-    /// Durations of the steps between the samples of a straight move, seconds: each the longer of
-    /// the cut speed along the tip's segment and the slowest joint at its speed limit.
-    pub(crate) fn linear_steps(&self, motion: &LinearMove) -> Vec<f64> {
+    /// The times of the samples of a straight move from its start, seconds: time-optimal from
+    /// rest to rest along the path of its samples, each joint within its speed and acceleration
+    /// limits and the tip within the cut speed and acceleration along its segment.
+    pub(crate) fn linear_times(&self, motion: &LinearMove) -> Vec<f64> {
         let length = motion.line.length();
-        let chain = &self.robot().chain;
-        (1..motion.q.len())
-            .map(|k| {
-                let along = (motion.s[k] - motion.s[k - 1]) * length / self.options.cut_speed;
-                along.max(segment_time(chain, &motion.q[k - 1], &motion.q[k]))
-            })
-            .collect()
+        let points: Vec<[f64; JOINTS + 1]> = motion
+            .q
+            .iter()
+            .zip(&motion.s)
+            .map(|(q, s)| std::array::from_fn(|j| if j < JOINTS { q[j] } else { s * length }))
+            .collect();
+        time_optimal(&motion.s, &points, &self.path_limits)
     }
 }
 

@@ -29,14 +29,20 @@ use rustc_hash::FxHashMap;
 
 use super::cell::{Cell, Positioner, PositionerAngles};
 use super::collision::Collider;
-use super::dh::Joints;
+use super::dh::{Joints, JOINTS};
 use super::feasibility::{sweep_radii, FeasibilityOptions, Infeasible};
+use super::timing::{AxisLimits, PathLimit, AXES};
 use super::Robot;
 pub(crate) use crate::path::CutTarget;
 
 /// Tip speed of straight moves when none is configured, m/s: 50 mm/s, ABB's predefined `v50`, a
 /// moderate speed for a blade or needle in foam and soft material.
 pub(crate) const DEFAULT_CUT_SPEED: f64 = 0.05;
+
+/// Tip acceleration of straight moves when none is configured, m/s²: 1 m/s² takes the tip to v50
+/// in 50 ms and 1.25 mm, a moderate ramp for a needle in soft material (ABB and UR publish no
+/// Cartesian acceleration limit; on the IRB 120 the joints' limits bind before it on most moves).
+pub(crate) const DEFAULT_CUT_ACCEL: f64 = 1.0;
 
 /// How the plan is made.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +56,8 @@ pub(crate) struct PlanOptions {
     /// Speed of the tip along a straight move, m/s; a move is slower where a joint's speed limit
     /// needs it.
     pub(crate) cut_speed: f64,
+    /// Largest acceleration of the tip along a straight move, m/s².
+    pub(crate) cut_accel: f64,
     /// Retract distance along the needle, metres.
     pub(crate) clearance: f64,
     /// Lift along the plane normal (and then up) when a move outside the object hits it, metres.
@@ -66,6 +74,7 @@ impl Default for PlanOptions {
             max_step: 0.002,
             max_linear_step: 0.001,
             cut_speed: DEFAULT_CUT_SPEED,
+            cut_accel: DEFAULT_CUT_ACCEL,
             clearance: crate::path::DEFAULT_CLEARANCE,
             lift: crate::path::DEFAULT_LIFT,
             reconnect_cost: 1.0,
@@ -196,6 +205,10 @@ pub(crate) struct Planner<'a> {
     angles: Vec<PositionerAngles>,
     solids: Vec<Collider>,
     radii: Joints,
+    /// Speed and acceleration limits of the arm's joints and the positioner's axes.
+    limits: AxisLimits,
+    /// The same for a straight move's path: the arm's joints and the tip along its segment.
+    path_limits: [PathLimit; JOINTS + 1],
     /// Collision answers by joints and positioner angles (bit patterns), see [`Planner::check`].
     memo: RefCell<FxHashMap<SampleKey, Option<Infeasible>>>,
     /// Answers of [`Planner::sweep`] by the poses at both ends.
@@ -208,7 +221,28 @@ impl<'a> Planner<'a> {
         let angles = cell.positioner.settings();
         let solids = angles.iter().map(|a| cell.solid.placed(&cell.isometry(a))).collect();
         let radii = sweep_radii(cell.robot);
-        Self { cell, options, angles, solids, radii, memo: RefCell::default(), sweeps: RefCell::default() }
+        let (table_speed, table_accel) = cell.positioner.limits();
+        let arm = &cell.robot.chain.joints;
+        let limits = AxisLimits {
+            speed: std::array::from_fn(|j| if j < JOINTS { arm[j].speed } else { table_speed[j - JOINTS] }),
+            accel: std::array::from_fn(|j| if j < JOINTS { arm[j].accel } else { table_accel[j - JOINTS] }),
+        };
+        let path_limits = std::array::from_fn(|j| match j {
+            j if j < JOINTS => PathLimit { speed: arm[j].speed, accel: arm[j].accel },
+            _ => PathLimit { speed: options.cut_speed, accel: options.cut_accel },
+        });
+        debug_assert_eq!(AXES, JOINTS + 2);
+        Self {
+            cell,
+            options,
+            angles,
+            solids,
+            radii,
+            limits,
+            path_limits,
+            memo: RefCell::default(),
+            sweeps: RefCell::default(),
+        }
     }
 
     /// The arm.
@@ -245,6 +279,11 @@ impl<'a> Planner<'a> {
     /// The placed solid at positioner setting `angle`.
     pub(crate) fn solid(&self, angle: usize) -> &Collider {
         &self.solids[angle]
+    }
+
+    /// Speed and acceleration limits of the cell's axes.
+    pub(crate) fn limits(&self) -> &AxisLimits {
+        &self.limits
     }
 
     /// Feasibility options of this plan.

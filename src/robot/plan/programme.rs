@@ -5,18 +5,27 @@
 use nalgebra::Vector3;
 
 use super::{Candidate, CutTarget, Plan, Planner, Pose, TimedPlan};
-use crate::robot::dh::Joints;
+use crate::robot::dh::{Joints, JOINTS};
 use crate::robot::feasibility::Infeasible;
-use crate::robot::motion::segment_time;
+use crate::robot::timing::{JointProfile, AXES};
 
 /// Least cost of a plan ending at a candidate, and the (target, candidate) it came from.
 type Step = (f64, Option<(usize, usize)>);
 
 impl Planner<'_> {
-    /// Motion time between two poses: the arm's slowest joint, or the positioner's.
+    /// The timing of the joint move between two poses: every axis of the arm and the positioner
+    /// on one profile, within its speed and acceleration limits.
+    pub(crate) fn joint_profile(&self, a: &Pose, b: &Pose) -> JointProfile {
+        let delta: [f64; AXES] = std::array::from_fn(|j| match j {
+            j if j < JOINTS => b.q[j] - a.q[j],
+            j => b.positioner[j - JOINTS] - a.positioner[j - JOINTS],
+        });
+        JointProfile::new(&delta, self.limits())
+    }
+
+    /// Duration of the joint move between two poses, seconds.
     pub(crate) fn move_time(&self, a: &Pose, b: &Pose) -> f64 {
-        let arm = segment_time(&self.robot().chain, &a.q, &b.q);
-        arm.max(self.positioner().move_time(&a.positioner, &b.positioner))
+        self.joint_profile(a, b).duration
     }
 
     /// Branch and angle per target of one loop by dynamic programming: least motion time, a
@@ -69,12 +78,12 @@ impl Planner<'_> {
         chosen
     }
 
-    /// The motion time of `plan`, seconds: each straight move at its steps' durations, each joint
-    /// move at its slowest axis (what the tracking reports as `cycle_time_s`).
+    /// The motion time of `plan`, seconds: each straight move time-optimal along its path, each
+    /// joint move on its profile (what the tracking reports as `cycle_time_s`).
     pub(crate) fn duration(&self, plan: &Plan) -> f64 {
         (1..plan.waypoints.len())
             .map(|k| match plan.line_to(k) {
-                Some(line) => self.linear_steps(line).iter().sum(),
+                Some(line) => self.linear_times(line).last().copied().unwrap_or(0.0),
                 None => self.move_time(&plan.waypoints[k - 1].pose, &plan.waypoints[k].pose),
             })
             .sum()
