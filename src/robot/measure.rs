@@ -322,9 +322,9 @@ fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedReason> {
 }
 
 /// The highest speed and acceleration of any axis over the samples, as shares of their limits, by
-/// the finite differences a reader of `motion.csv` takes.
-fn axis_ratios(planner: &Planner, samples: &[MotionSample]) -> (f64, f64) {
-    let times: Vec<f64> = samples.iter().map(|s| s.time_s).collect();
+/// the finite differences a reader of `motion.csv` takes; `steps` are the times between the
+/// samples within their moves.
+fn axis_ratios(planner: &Planner, samples: &[MotionSample], steps: &[f64]) -> (f64, f64) {
     let axes: Vec<[f64; AXES]> = samples
         .iter()
         .map(|s| {
@@ -332,7 +332,7 @@ fn axis_ratios(planner: &Planner, samples: &[MotionSample]) -> (f64, f64) {
         })
         .collect();
     let limits = planner.limits();
-    difference_ratios(&times, &axes, &limits.speed, &limits.accel)
+    difference_ratios(steps, &axes, &limits.speed, &limits.accel)
 }
 
 /// The metrics of an executed plan.
@@ -343,6 +343,8 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
     let mut along = AlongCut::default();
     let mut time = 0.0;
     let mut cut_time = 0.0;
+    // The time from each sample to the next, from the times within each move.
+    let mut steps = vec![0.0];
     let mut next_target = 0;
     let skipped_record = |i: usize, reason: Infeasible, time_s: f64| MotionRecord {
         kind: "cut",
@@ -379,6 +381,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
                     let times = planner.linear_times(motion);
                     for (m, t) in times.iter().enumerate().skip(1) {
                         samples.push(sample(time + t, kind, k, motion.pose(m)));
+                        steps.push(t - times[m - 1]);
                     }
                     let duration = times.last().copied().unwrap_or(0.0);
                     time += duration;
@@ -390,8 +393,10 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
                     let poses = planner.ordered_samples(&from.pose, &w.pose);
                     let profile = planner.joint_profile(&from.pose, &w.pose);
                     let n = poses.len() - 1;
+                    let at = |m: usize| profile.time_at(m as f64 / n as f64);
                     for (m, pose) in poses.into_iter().enumerate().skip(1) {
-                        samples.push(sample(time + profile.time_at(m as f64 / n as f64), kind, k, pose));
+                        samples.push(sample(time + at(m), kind, k, pose));
+                        steps.push(at(m) - at(m - 1));
                     }
                     time += profile.duration;
                 }
@@ -456,7 +461,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
     }
     let n = targets.len();
     let measured = |x: f64| if along.measured { x } else { f64::NAN };
-    let (max_joint_speed_ratio, max_joint_accel_ratio) = axis_ratios(planner, &samples);
+    let (max_joint_speed_ratio, max_joint_accel_ratio) = axis_ratios(planner, &samples, &steps);
     Tracking {
         targets: n,
         executed: executed.len(),

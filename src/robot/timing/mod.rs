@@ -33,21 +33,23 @@ pub(crate) struct AxisLimits {
     pub(crate) accel: [f64; AXES],
 }
 
-/// The highest speed and acceleration over `points` at `times` as shares of `limits` (per
-/// coordinate, the highest share): the speed between two samples is their difference over their
-/// step, the acceleration at a sample the difference of the speeds on either side over the mean of
-/// the two steps. The motion starts and ends at rest: before the first sample and after the last
-/// the speed is 0 over a step of 0. Steps of no time (a sample repeated) are passed over.
+/// The highest speed and acceleration over `points` as shares of `limits` (per coordinate, the
+/// highest share), `steps[k]` the time from point `k − 1` to point `k` (`steps[0]` unused): the
+/// speed between two points is their difference over their step, the acceleration at a point the
+/// difference of the speeds on either side over the mean of the two steps. The motion starts and
+/// ends at rest: before the first point and after the last the speed is 0 over a step of 0. Steps
+/// of no time (a point repeated) are passed over. (Steps, not times: the differences of a long
+/// motion's times would lose digits that the steps within a move keep.)
 pub(crate) fn difference_ratios<const N: usize>(
-    times: &[f64],
+    steps: &[f64],
     points: &[[f64; N]],
     speed: &[f64; N],
     accel: &[f64; N],
 ) -> (f64, f64) {
     let mut speeds: Vec<([f64; N], f64)> = vec![([0.0; N], 0.0)];
     let mut speed_ratio = 0.0_f64;
-    for k in 1..points.len().min(times.len()) {
-        let dt = times[k] - times[k - 1];
+    for k in 1..points.len().min(steps.len()) {
+        let dt = steps[k];
         if dt <= 0.0 {
             continue;
         }
@@ -72,6 +74,11 @@ pub(crate) fn difference_ratios<const N: usize>(
     (speed_ratio, accel_ratio)
 }
 
+/// The steps between consecutive `times` (the first 0).
+pub(crate) fn steps(times: &[f64]) -> Vec<f64> {
+    std::iter::once(0.0).chain(times.windows(2).map(|w| w[1] - w[0])).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,12 +89,12 @@ mod tests {
         // speed 1.9 stops in one step of 0.1 s, which is what the end at rest asks.
         let times: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
         let points: Vec<[f64; 1]> = times.iter().map(|t| [t * t]).collect();
-        let (speed, accel) = difference_ratios(&times, &points, &[2.0], &[2.0]);
+        let (speed, accel) = difference_ratios(&steps(&times), &points, &[2.0], &[2.0]);
         assert!((speed - 0.95).abs() < 1e-12, "{speed}");
         // The stop at the end: 1.9 over half a step of 0.1 s.
         assert!((accel - 19.0).abs() < 1e-9, "{accel}");
         let stopped: Vec<[f64; 1]> = vec![[0.0], [0.01], [0.03], [0.04]];
-        let (_, accel) = difference_ratios(&[0.0, 0.1, 0.2, 0.3], &stopped, &[1.0], &[2.0]);
+        let (_, accel) = difference_ratios(&[0.0, 0.1, 0.1, 0.1], &stopped, &[1.0], &[2.0]);
         // 0.1 m/s reached from rest within half a step: 2 m/s², the limit.
         assert!((accel - 1.0).abs() < 1e-12, "{accel}");
     }

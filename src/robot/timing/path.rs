@@ -183,7 +183,7 @@ pub(crate) fn time_optimal<const N: usize>(
     let mut times: Vec<f64> = sample_at.iter().map(|&i| t[i]).collect();
     let speed = limits.map(|l| l.speed);
     let accel = limits.map(|l| l.accel);
-    let (speed_ratio, accel_ratio) = super::difference_ratios(&times, points, &speed, &accel);
+    let (speed_ratio, accel_ratio) = super::difference_ratios(&super::steps(&times), points, &speed, &accel);
     let slower = speed_ratio.max(accel_ratio.sqrt());
     if slower > 1.0 {
         for time in &mut times {
@@ -228,7 +228,7 @@ mod tests {
         let limits = [PathLimit { speed: 2.0, accel: 3.0 }, PathLimit { speed: 1.0, accel: 1.0 }];
         let times = time_optimal(&s, &points, &limits);
         let (speed, accel) = super::super::difference_ratios(
-            &times,
+            &super::super::steps(&times),
             &points,
             &limits.map(|l| l.speed),
             &limits.map(|l| l.accel),

@@ -62,7 +62,7 @@ impl JointProfile {
 
 #[cfg(test)]
 mod tests {
-    use super::super::difference_ratios;
+    use super::super::{difference_ratios, steps};
     use super::*;
 
     fn limits() -> AxisLimits {
@@ -99,7 +99,7 @@ mod tests {
         let times: Vec<f64> = (0..=n).map(|k| profile.time_at(k as f64 / n as f64)).collect();
         let points: Vec<[f64; AXES]> =
             (0..=n).map(|k| std::array::from_fn(|j| delta[j] * k as f64 / n as f64)).collect();
-        let (speed, accel) = difference_ratios(&times, &points, &limits.speed, &limits.accel);
+        let (speed, accel) = difference_ratios(&steps(&times), &points, &limits.speed, &limits.accel);
         assert!(speed <= 1.0 + 1e-9 && accel <= 1.0 + 1e-9, "{speed} {accel}");
         assert!(accel > 0.99, "the slowest axis runs at its limit: {accel}");
     }
