@@ -91,8 +91,8 @@ fn init_writes_a_gate_that_judges_objects_it_has_never_seen() {
     let run = other_objects(&dir.path().join("metrics.json"), |_, _| {});
     let passed = cutsim().arg("check").arg(&run).arg("--thresholds").arg(&gate).output().expect("runs");
     assert_eq!(passed.status.code(), Some(0), "{}", stderr_of(&passed));
-    // 32 objects, 14 bounds each (volume_balance has two), all judged.
-    assert_eq!(stderr_of(&passed).trim(), "check passed: all 448 checks hold");
+    // 32 objects, 16 bounds each (volume_balance has two), all judged.
+    assert_eq!(stderr_of(&passed).trim(), "check passed: all 512 checks hold");
 
     let broken = other_objects(&dir.path().join("metrics.json"), |i, row| {
         if i == 3 {
@@ -134,7 +134,7 @@ fn shipped_tables_for_absent_objects_warn_and_with_strict_are_errors() {
             "{line}"
         );
     }
-    assert!(message.ends_with("check passed: all 448 checks hold\n"), "{message}");
+    assert!(message.ends_with("check passed: all 512 checks hold\n"), "{message}");
 
     let strict = shipped(&["--strict"]);
     assert_eq!(strict.status.code(), Some(2));
@@ -398,7 +398,7 @@ fn init_gates_a_fresh_eval_of_objects_named_as_none_shipped() {
     let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
     assert_eq!(names, ["scan capsule_long", "scan capsule_short", "scan cube"]);
     assert!(cases.iter().all(|c| c.1.is_none()), "{cases:?}");
-    assert_eq!(stderr_of(&check).trim(), "check passed: all 42 checks hold");
+    assert_eq!(stderr_of(&check).trim(), "check passed: all 48 checks hold");
 }
 
 #[test]

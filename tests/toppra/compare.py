@@ -66,6 +66,9 @@ def compare(file, limits, low, high):
     speed = np.array([math.inf if v is None else v for v in limits["speed"]])
     accel = np.array([math.inf if v is None else v for v in limits["accel"]])
     ratios, ours, theirs, failures = [], 0.0, 0.0, []
+    # The straight moves' time with exact stops, and at their speed limits with no stop at all
+    # (each step at its slowest coordinate's speed): what blending through zones could save at most.
+    stopped, unstopped = 0.0, 0.0
     for kind, samples in moves(rows):
         duration = samples[-1]["time_s"] - samples[0]["time_s"]
         q = np.array([[s["q%d" % j] for j in range(1, 9)] for s in samples])
@@ -82,6 +85,8 @@ def compare(file, limits, low, high):
             # its all-zero constraint rows).
             moving = [j for j in range(7) if np.ptp(points[:, j]) > 0]
             points, vlim, alim = points[:, moving], vlim[moving], alim[moving]
+            stopped += duration
+            unstopped += float(np.sum(np.max(np.abs(np.diff(points, axis=0)) / vlim, axis=1)))
         else:
             moving = [j for j in range(8) if q[-1, j] != q[0, j]]
             if not moving:
@@ -114,7 +119,8 @@ def compare(file, limits, low, high):
     print(f"{file}: cycle {ours:.2f} s, TOPP-RA {theirs:.2f} s ({ours / theirs:.4f}x); "
           f"straight moves {len(straight)} at {min(straight, default=1):.4f}-{max(straight, default=1):.4f}x, "
           f"joint moves {len(joint)} at {min(joint, default=1):.4f}-{max(joint, default=1):.4f}x; "
-          f"finite differences: speed {speed_ratio:.6f}, acceleration {accel_ratio:.6f} of the limits")
+          f"finite differences: speed {speed_ratio:.6f}, acceleration {accel_ratio:.6f} of the limits; "
+          f"straight moves {stopped:.2f} s with exact stops, {unstopped:.2f} s at their speed limits without")
     if speed_ratio > 1.01 or accel_ratio > 1.01:
         failures.append(f"{file}: finite differences at {speed_ratio:.4f} (speed) and "
                         f"{accel_ratio:.4f} (acceleration) of the limits")
