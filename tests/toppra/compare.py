@@ -42,7 +42,18 @@ def moves(rows):
     return out
 
 
-def toppra_duration(ss, points, vlim, alim):
+def toppra_duration(ss, points, vlim, alim, scales=(1.0,)):
+    """TOPP-RA's duration of the path; the path parameter is scaled by each of `scales` in turn
+    until TOPP-RA's solver succeeds (a reparametrization leaves the time-optimal duration as it is,
+    but TOPP-RA's numerics fail on some short moves with one scale and not another)."""
+    for scale in scales:
+        duration = toppra_once(ss * scale, points, vlim, alim)
+        if duration is not None:
+            return duration, scale != scales[0]
+    raise RuntimeError(f"TOPP-RA found no parametrization at any of the scales {scales}")
+
+
+def toppra_once(ss, points, vlim, alim):
     path = ta.SplineInterpolator(ss, points, bc_type="natural")
     vel = constraint.JointVelocityConstraint(np.column_stack([-vlim, vlim]))
     # Collocation: the constraints at the grid points, as cutsim's own pass (TOPP-RA's default,
@@ -52,9 +63,7 @@ def toppra_duration(ss, points, vlim, alim):
     )
     instance = algo.TOPPRA([vel, acc], path, parametrizer="ParametrizeConstAccel")
     trajectory = instance.compute_trajectory(0, 0)
-    if trajectory is None:
-        raise RuntimeError("TOPP-RA found no parametrization")
-    return trajectory.duration
+    return None if trajectory is None else trajectory.duration
 
 
 def compare(file, limits, low, high):
@@ -69,6 +78,7 @@ def compare(file, limits, low, high):
     # The straight moves' time with exact stops, and at their speed limits with no stop at all
     # (each step at its slowest coordinate's speed): what blending through zones could save at most.
     stopped, unstopped = 0.0, 0.0
+    rescaled = 0
     for kind, samples in moves(rows):
         duration = samples[-1]["time_s"] - samples[0]["time_s"]
         q = np.array([[s["q%d" % j] for j in range(1, 9)] for s in samples])
@@ -78,6 +88,8 @@ def compare(file, limits, low, high):
             if along[-1] <= 0:
                 continue
             ss = along / along[-1]
+            # Failing the share of the move, the tip's travel in millimetres.
+            scales = (1.0, 1e3 * along[-1])
             points = np.column_stack([q[:, :6], along])
             vlim = np.append(speed[:6], limits["cut_speed"])
             alim = np.append(accel[:6], limits["cut_accel"])
@@ -92,9 +104,11 @@ def compare(file, limits, low, high):
             if not moving:
                 continue
             ss = np.array([0.0, 1.0])
+            scales = (1.0,)
             points = q[[0, -1]][:, moving]
             vlim, alim = speed[moving], accel[moving]
-        reference = toppra_duration(ss, points, vlim, alim)
+        reference, retried = toppra_duration(ss, points, vlim, alim, scales)
+        rescaled += retried
         ratio = duration / reference
         ratios.append((ratio, kind))
         ours += duration
@@ -120,7 +134,8 @@ def compare(file, limits, low, high):
           f"straight moves {len(straight)} at {min(straight, default=1):.4f}-{max(straight, default=1):.4f}x, "
           f"joint moves {len(joint)} at {min(joint, default=1):.4f}-{max(joint, default=1):.4f}x; "
           f"finite differences: speed {speed_ratio:.6f}, acceleration {accel_ratio:.6f} of the limits; "
-          f"straight moves {stopped:.2f} s with exact stops, {unstopped:.2f} s at their speed limits without")
+          f"straight moves {stopped:.2f} s with exact stops, {unstopped:.2f} s at their speed limits without; "
+          f"{rescaled} moves parametrized by the tip's travel in mm")
     if speed_ratio > 1.01 or accel_ratio > 1.01:
         failures.append(f"{file}: finite differences at {speed_ratio:.4f} (speed) and "
                         f"{accel_ratio:.4f} (acceleration) of the limits")
