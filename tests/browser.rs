@@ -120,6 +120,10 @@ fn console_problems(log: &str) -> Vec<String> {
         .collect()
 }
 
+/// Held by each test while it drives Chromium: two software-rendered browsers at once on a small
+/// machine leave a headless screenshot's page half loaded (a scene of a megabyte or more).
+static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Where the screenshots stay after the run, for a look when the test fails.
 fn artefacts() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
@@ -129,6 +133,7 @@ fn artefacts() -> PathBuf {
 
 #[test]
 fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
+    let _browser = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let (export, results) = (dir.path().join("export"), dir.path().join("results"));
     cutsim()
@@ -150,13 +155,13 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     ];
     // Headless Chromium's frame clock advances unevenly against the virtual time budget: on a
     // busy or freshly started machine a view may not have started (it starts when it scrolls into
-    // sight) or may have rendered only a frame or two. Such a shot is taken again with a longer
-    // budget before the test gives up.
+    // sight) or may have rendered only a frame or two, and a large page may not have been read
+    // whole. Such a shot is taken again, with a longer budget, before the test gives up.
     let mut log = String::new();
     let mut shoot = |query: &str, name: &str, ready: &dyn Fn(&Shot) -> bool| -> Shot {
         let path = out.join(name);
         let mut shot = None;
-        for budget in [3000, 6000, 12000, 24000] {
+        for budget in [3000, 6000, 12000, 24000, 24000, 48000] {
             log += &screenshot(&format!("file://{}{query}", page.display()), budget, &path);
             let taken = Shot::read(&path);
             let done = ready(&taken);
@@ -303,6 +308,7 @@ fn assert_views_open_on_the_cut(seen: &serde_json::Value, rows: &[serde_json::Va
 
 #[test]
 fn each_view_opens_on_the_cut_the_slider_follows_a_paused_time_and_the_table_fits_1280_px() {
+    let _browser = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     // Three shapes (a scan, a long bent tube, an object with a notch), and a file that fails.
     let mut args: Vec<std::ffi::OsString> =

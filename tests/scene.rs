@@ -172,15 +172,17 @@ fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
         parent = link;
     }
     scene.child(parent, "needle");
-    let times = &channels[&chain[0].0].0;
 
     let rows = joints(&dir.path().join("bunny.joints.csv"));
     let mut checked = 0;
     for r in rows.iter().filter(|r| !r["q1"].is_empty()) {
         let time = num(r, "time_s") as f32 as f64;
-        let Some(key) = times.iter().position(|&t| t == time) else { continue };
+        // Each channel has its own keys; a waypoint ends a move, which every channel keys.
+        let keys: Option<Vec<usize>> =
+            chain.iter().map(|(joint, _)| channels[joint].0.iter().position(|&t| t == time)).collect();
+        let Some(keys) = keys else { continue };
         let mut pose = scene.local(base);
-        for (joint, link) in &chain {
+        for ((joint, link), key) in chain.iter().zip(keys) {
             let (_, rotations) = &channels[joint];
             pose = pose
                 * Isometry3::from_parts(Translation3::identity(), rotation(rotations[key]))
@@ -211,13 +213,13 @@ fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
         let tip = pose * Point3::new(0.0, 0.0, 0.15);
         worst = worst.max((tip - Point3::new(num(r, "tip_x"), num(r, "tip_y"), num(r, "tip_z"))).norm());
     }
-    let keys = times.len();
+    let keys: usize = channels.values().map(|(times, _)| times.len()).sum();
     assert!(
         worst < 5e-5,
         "between its {keys} keys the animation leaves the {} samples by {worst} m",
         motion.len()
     );
-    eprintln!("{keys} keys replay {} samples within {:.2e} m", motion.len(), worst);
+    eprintln!("{keys} keys over the six channels replay {} samples within {:.2e} m", motion.len(), worst);
 
     let metrics = rows_of(dir.path());
     let bunny = row(&metrics, "bunny");
@@ -312,7 +314,6 @@ fn the_tilt_and_turn_nodes_carry_the_targets_to_where_the_arm_met_them() {
     scene.child(on, "cube");
     let (tilt_times, tilt_rotations) = &channels[&tilt];
     let (turn_times, turn_rotations) = &channels[&turn];
-    assert_eq!(tilt_times, turn_times);
 
     let cut_points = cut_points(&dir.path().join("cube.path.csv"));
     let (mut checked, mut tilted) = (0, 0);
@@ -321,11 +322,12 @@ fn the_tilt_and_turn_nodes_carry_the_targets_to_where_the_arm_met_them() {
         .filter(|r| r["kind"] == "cut" && r["feasible"] == "true")
     {
         let time = num(r, "time_s") as f32 as f64;
-        let Some(key) = tilt_times.iter().position(|&t| t == time) else { continue };
+        let key = |times: &[f64]| times.iter().position(|&t| t == time);
+        let (Some(tilt_key), Some(turn_key)) = (key(tilt_times), key(turn_times)) else { continue };
         let k: usize = r["cut_target"].parse().unwrap();
         let place = scene.local(tilt).translation
-            * Isometry3::from_parts(Translation3::identity(), rotation(tilt_rotations[key]))
-            * Isometry3::from_parts(Translation3::identity(), rotation(turn_rotations[key]))
+            * Isometry3::from_parts(Translation3::identity(), rotation(tilt_rotations[tilt_key]))
+            * Isometry3::from_parts(Translation3::identity(), rotation(turn_rotations[turn_key]))
             * scene.local(on);
         let at = place * cut_points[k];
         let target = Point3::new(num(r, "target_x"), num(r, "target_y"), num(r, "target_z"));

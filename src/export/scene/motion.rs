@@ -3,7 +3,8 @@
 //! from the sampled motion (`motion.csv`) at its `time_s`, so a viewer replays what was measured.
 //! Between two keys the motion is linear in joint space, and a LINEAR rotation channel about one
 //! fixed axis is linear in the angle as long as a step turns less than 180° (slerp takes the short
-//! way), so longer moves get extra keys.
+//! way), so longer moves get extra keys. Each axis has its own channel and times, thinned on its
+//! own: a joint that hardly moves in a move needs few keys where the others accelerate.
 
 use gltf_json::mesh::Mode;
 use gltf_json::{Animation, Index, Node};
@@ -37,13 +38,16 @@ const KEY_TOLERANCE: f64 = 1e-5;
 /// Most keys one kept pair of keys may stand for (bounds the cost of thinning).
 const MAX_THINNED_RUN: usize = 512;
 
+/// Every animation key of the sampled motion, and whether each ends or starts a move.
+pub(super) struct MotionKeys {
+    keys: Vec<Key>,
+    ends: Vec<bool>,
+}
+
 /// The animation keys of the sampled motion: its samples, with extra keys so that no axis turns
 /// more than [`MAX_KEY_STEP`] between two, and times strictly increasing in `f32` as glTF asks (a
-/// sample at the time of the one before adds no key). Inside a move, keys that the straight
-/// interpolation of their neighbours reproduces within [`KEY_TOLERANCE`] are left out (moves are
-/// sampled finely, and in their cruise most samples lie on such lines); the ends of every move
-/// stay, so every waypoint of `joints.csv` has its key.
-pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
+/// sample at the time of the one before adds no key). [`MotionKeys::channel`] thins them per axis.
+pub(super) fn motion_keys(samples: &[MotionSample]) -> MotionKeys {
     let mut keys: Vec<Key> = Vec::new();
     // Whether each key ends or starts a move, and must stay.
     let mut ends: Vec<bool> = Vec::new();
@@ -79,13 +83,28 @@ pub(super) fn motion_keys(samples: &[MotionSample]) -> Vec<Key> {
             }
         }
     }
-    thin(&keys, &ends)
+    MotionKeys { keys, ends }
+}
+
+impl MotionKeys {
+    /// The first key, the pose the scene starts in.
+    pub(super) fn first(&self) -> Option<&Key> {
+        self.keys.first()
+    }
+
+    /// The keys of `axis`'s channel: inside a move, keys that the straight interpolation of
+    /// their neighbours reproduces within [`KEY_TOLERANCE`] on this axis are left out (moves are
+    /// sampled finely, and where an axis cruises or hardly moves most samples lie on such lines);
+    /// the ends of every move stay, so every waypoint of `joints.csv` has its key on every axis.
+    pub(super) fn channel(&self, axis: usize) -> Vec<Key> {
+        thin(&self.keys, &self.ends, axis)
+    }
 }
 
 /// `keys` without those inside a run that the straight interpolation between the run's ends
-/// reproduces within [`KEY_TOLERANCE`]; keys marked in `keep` stay, and no two kept keys are
-/// further apart than [`MAX_KEY_STEP`] on any axis.
-fn thin(keys: &[Key], keep: &[bool]) -> Vec<Key> {
+/// reproduces within [`KEY_TOLERANCE`] on `axis`; keys marked in `keep` stay, and no two kept keys
+/// are further apart than [`MAX_KEY_STEP`] on it.
+fn thin(keys: &[Key], keep: &[bool], axis: usize) -> Vec<Key> {
     let Some(&first) = keys.first() else { return Vec::new() };
     let mut kept = vec![first];
     let mut start = 0;
@@ -94,7 +113,7 @@ fn thin(keys: &[Key], keep: &[bool]) -> Vec<Key> {
         while end + 1 < keys.len()
             && !keep[end]
             && end - start < MAX_THINNED_RUN
-            && straight(&keys[start..=end + 1])
+            && straight(&keys[start..=end + 1], axis)
         {
             end += 1;
         }
@@ -104,17 +123,16 @@ fn thin(keys: &[Key], keep: &[bool]) -> Vec<Key> {
     kept
 }
 
-/// Whether every key of `run` lies within [`KEY_TOLERANCE`] of the straight interpolation between
-/// its first and last, which turn no axis more than [`MAX_KEY_STEP`] apart.
-fn straight(run: &[Key]) -> bool {
+/// Whether every key of `run` lies within [`KEY_TOLERANCE`] on `axis` of the straight
+/// interpolation between its first and last, which turn it no more than [`MAX_KEY_STEP`] apart.
+fn straight(run: &[Key], axis: usize) -> bool {
     let (a, b) = (run[0], run[run.len() - 1]);
     let span = b.time - a.time;
-    (0..JOINTS + 2).all(|j| (b.angles[j] - a.angles[j]).abs() <= MAX_KEY_STEP)
+    let (from, to) = (a.angles[axis], b.angles[axis]);
+    (to - from).abs() <= MAX_KEY_STEP
         && run[1..run.len() - 1].iter().all(|k| {
             let f = if span > 0.0 { (k.time - a.time) / span } else { 0.0 };
-            (0..JOINTS + 2).all(|j| {
-                (k.angles[j] - (a.angles[j] + (b.angles[j] - a.angles[j]) * f)).abs() <= KEY_TOLERANCE
-            })
+            (k.angles[axis] - (from + (to - from) * f)).abs() <= KEY_TOLERANCE
         })
 }
 
@@ -232,9 +250,7 @@ pub(super) fn add_robot_and_animation(
         gltf.adopt(frame, object);
     }
 
-    if keys.len() >= 2 {
-        let times: Vec<f32> = keys.iter().map(|k| k.time as f32).collect();
-        let times = gltf.times(&times);
+    if keys.keys.len() >= 2 {
         let mut animation = Animation {
             name: Some(format!("{} motion", scene.object)),
             channels: Vec::new(),
@@ -242,19 +258,21 @@ pub(super) fn add_robot_and_animation(
             extensions: None,
             extras: Default::default(),
         };
+        // One channel per axis, each with its keys and their times.
+        let mut channel =
+            |gltf: &mut GlbWriter, node: Index<Node>, axis: usize, turn: &dyn Fn(f64) -> [f32; 4]| {
+                let kept = keys.channel(axis);
+                let times = gltf.times(&kept.iter().map(|k| k.time as f32).collect::<Vec<_>>());
+                let rotations: Vec<[f32; 4]> = kept.iter().map(|k| turn(k.angles[axis])).collect();
+                gltf.rotation_channel(&mut animation, node, times, &rotations);
+            };
         for (j, (joint, dh)) in joint_nodes.iter().zip(&robot.chain.joints).enumerate() {
-            let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[j] + dh.offset)).collect();
-            gltf.rotation_channel(&mut animation, *joint, times, &rotations);
+            channel(gltf, *joint, j, &|angle| rz(angle + dh.offset));
         }
         if let Some(((first, axis), second)) = axes {
-            let rotations: Vec<[f32; 4]> = keys
-                .iter()
-                .map(|k| quaternion(&UnitQuaternion::from_axis_angle(&axis, k.angles[JOINTS])))
-                .collect();
-            gltf.rotation_channel(&mut animation, first, times, &rotations);
+            channel(gltf, first, JOINTS, &|angle| quaternion(&UnitQuaternion::from_axis_angle(&axis, angle)));
             if let Some(turn) = second {
-                let rotations: Vec<[f32; 4]> = keys.iter().map(|k| rz(k.angles[JOINTS + 1])).collect();
-                gltf.rotation_channel(&mut animation, turn, times, &rotations);
+                channel(gltf, turn, JOINTS + 1, &rz);
             }
         }
         gltf.animation(animation);
@@ -291,7 +309,9 @@ mod tests {
             records.push(MotionSample { segment: 2, ..sample(t, bent, 0.0) });
         }
         records.push(MotionSample { segment: 3, ..sample(2.5, 0.4, 0.0) });
-        let keys = motion_keys(&records);
+        let keys = motion_keys(&records).channel(0);
+        // The table does not move: its channel is the ends of the moves.
+        assert_eq!(motion_keys(&records).channel(JOINTS).len(), 5);
         let times: Vec<f64> = keys.iter().map(|k| k.time).collect();
         // The steady move is its two ends; the bent one keeps what the line cannot stand for.
         assert_eq!(&times[..2], [0.0, 1.0]);
@@ -311,10 +331,14 @@ mod tests {
     fn long_turns_get_extra_keys_and_times_strictly_increase() {
         let records =
             [sample(0.0, 0.0, 0.0), sample(1.0, 3.0, 0.0), sample(1.0, 3.0, 0.0), sample(2.0, 3.0, -2.0)];
-        let keys = motion_keys(&records);
+        let keys = motion_keys(&records).keys;
         // 3 rad of q1 in two steps of 1.5, then 2 rad of the table in two steps of 1.
         let times: Vec<f64> = keys.iter().map(|k| k.time).collect();
         assert_eq!(times, [0.0, 0.5, 1.0, 1.5, 2.0]);
+        // Each channel keeps the steps of its own turn and not the other's.
+        let times_of = |axis| motion_keys(&records).channel(axis).iter().map(|k| k.time).collect::<Vec<_>>();
+        assert_eq!(times_of(0), [0.0, 0.5, 1.0, 2.0]);
+        assert_eq!(times_of(JOINTS), [0.0, 1.0, 1.5, 2.0]);
         assert_eq!(keys[1].angles[0], 1.5);
         assert_eq!(keys[3].angles[JOINTS], -1.0);
         for pair in keys.windows(2) {
