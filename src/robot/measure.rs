@@ -8,7 +8,7 @@ use nalgebra::{Point3, Vector3};
 use crate::record::{Row, SkippedReason};
 
 use super::collision::Capsule;
-use super::dh::{Joints, JOINTS};
+use super::dh::Joints;
 use super::feasibility::{Infeasible, REASON_FAMILIES};
 use super::plan::{CutTarget, LinearMove, Plan, Planner, Pose, Waypoint, WaypointKind};
 use super::timing::{difference_ratios, AXES};
@@ -325,12 +325,7 @@ fn skipped_by_reason(targets: &[CutTarget], plan: &Plan) -> Vec<SkippedReason> {
 /// the finite differences a reader of `motion.csv` takes; `steps` are the times between the
 /// samples within their moves.
 fn axis_ratios(planner: &Planner, samples: &[MotionSample], steps: &[f64]) -> (f64, f64) {
-    let axes: Vec<[f64; AXES]> = samples
-        .iter()
-        .map(|s| {
-            std::array::from_fn(|j| if j < JOINTS { s.pose.q[j] } else { s.pose.positioner[j - JOINTS] })
-        })
-        .collect();
+    let axes: Vec<[f64; AXES]> = samples.iter().map(|s| s.pose.axes()).collect();
     let limits = planner.limits();
     difference_ratios(steps, &axes, &limits.speed, &limits.accel)
 }

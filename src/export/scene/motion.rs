@@ -56,11 +56,7 @@ pub(super) fn motion_keys(samples: &[MotionSample]) -> MotionKeys {
             || i == 0
             || samples[i - 1].segment != sample.segment
             || samples[i + 1].segment != sample.segment;
-        let pose = sample.pose;
-        let mut angles = [0.0; JOINTS + 2];
-        angles[..JOINTS].copy_from_slice(&pose.q);
-        angles[JOINTS..].copy_from_slice(&pose.positioner);
-        let next = Key { time: sample.time_s, angles };
+        let next = Key { time: sample.time_s, angles: sample.pose.axes() };
         let Some(last) = keys.last().copied() else {
             keys.push(next);
             ends.push(true);

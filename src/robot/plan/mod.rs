@@ -91,6 +91,13 @@ pub(crate) struct Pose {
     pub(crate) positioner: PositionerAngles,
 }
 
+impl Pose {
+    /// The cell's axes: the arm's joints, then the positioner's angles.
+    pub(crate) fn axes(&self) -> [f64; AXES] {
+        std::array::from_fn(|j| if j < JOINTS { self.q[j] } else { self.positioner[j - JOINTS] })
+    }
+}
+
 /// What the robot does at a waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum WaypointKind {

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::{Candidate, CutTarget, Plan, Planner, Pose, TimedPlan};
-use crate::robot::dh::{Joints, JOINTS};
+use crate::robot::dh::Joints;
 use crate::robot::feasibility::Infeasible;
 use crate::robot::timing::{JointProfile, AXES};
 
@@ -16,10 +16,8 @@ impl Planner<'_> {
     /// The timing of the joint move between two poses: every axis of the arm and the positioner
     /// on one profile, within its speed and acceleration limits.
     pub(crate) fn joint_profile(&self, a: &Pose, b: &Pose) -> JointProfile {
-        let delta: [f64; AXES] = std::array::from_fn(|j| match j {
-            j if j < JOINTS => b.q[j] - a.q[j],
-            j => b.positioner[j - JOINTS] - a.positioner[j - JOINTS],
-        });
+        let (a, b) = (a.axes(), b.axes());
+        let delta: [f64; AXES] = std::array::from_fn(|j| b[j] - a[j]);
         JointProfile::new(&delta, self.limits())
     }
 
