@@ -70,7 +70,12 @@ def test_python_runs_while_a_cut_is_under_way():
 
 
 def test_ctrl_c_interrupts_a_long_evaluate_many(at_root):
-    script = "import cutsim; cutsim.evaluate_many(['objects'] * 1, jobs=1, progress=False)"
+    # Python leaves SIGINT ignored when it starts ignored, as in a job a non-interactive shell
+    # ran in the background (`cmd &`); a terminal's Ctrl-C reaches Python's own handler.
+    script = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "import cutsim; cutsim.evaluate_many(['objects'] * 1, jobs=1, progress=False)"
+    )
     child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
     assert child.poll() is None, "the batch over objects/ takes longer than 3 s"
