@@ -10,14 +10,15 @@
 //! plunges straight again. A target without a feasible pose is skipped with its reason, one
 //! without a clear way in or out as `access`. Nothing is ever reached by driving through the
 //! object or by giving up the direction. Files: [`candidates`] (the poses of a target),
-//! [`programme`] (the choice along a loop), [`execute`] (the motion), [`detour`] (the way around
-//! the object), [`linear`] and [`sweep`] (the moves and their checks).
+//! [`programme`] (the choice along a loop), [`execute`] (the motion), [`retract`] (the way out
+//! along the needle), [`detour`] (the way around the object), [`linear`] and [`sweep`] (the moves and their checks).
 
 mod candidates;
 mod detour;
 mod execute;
 mod linear;
 mod programme;
+mod retract;
 mod sweep;
 
 pub(crate) use linear::{Line, LinearMove};
