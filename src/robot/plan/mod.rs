@@ -239,7 +239,6 @@ impl<'a> Planner<'a> {
             j if j < JOINTS => PathLimit { speed: arm[j].speed, accel: arm[j].accel },
             _ => PathLimit { speed: options.cut_speed, accel: options.cut_accel },
         });
-        debug_assert_eq!(AXES, JOINTS + 2);
         Self {
             cell,
             options,

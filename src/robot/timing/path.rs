@@ -68,40 +68,41 @@ fn spline_derivatives(
     (d1, a * m0 + b * m1)
 }
 
-/// The half-planes of one grid point as lines `u = slope·x + at`: lower bounds on `u`, upper bounds
-/// on `u`, and the cap on `x` of the speed limits.
-struct Bounds {
-    lower: Vec<(f64, f64)>,
-    upper: Vec<(f64, f64)>,
+/// The half-planes of one grid point: per coordinate that moves, a band `|u − slope·x| ≤ width`
+/// (its acceleration limit: `u` between `slope·x − width` and `slope·x + width`), and the cap on
+/// `x` of the speed limits. Fixed-size, as there is one per grid point of every move.
+struct Bounds<const N: usize> {
+    bands: [(f64, f64); N],
+    count: usize,
     max_x: f64,
 }
 
-impl Bounds {
-    fn of<const N: usize>(d1: &[f64; N], d2: &[f64; N], limits: &[PathLimit; N]) -> Self {
-        let (mut lower, mut upper) = (Vec::with_capacity(N + 1), Vec::with_capacity(N + 2));
-        let mut max_x = MAX_SQUARED_SPEED;
+impl<const N: usize> Bounds<N> {
+    fn of(d1: &[f64; N], d2: &[f64; N], limits: &[PathLimit; N]) -> Self {
+        let mut bounds = Self { bands: [(0.0, 0.0); N], count: 0, max_x: MAX_SQUARED_SPEED };
         for j in 0..N {
             let (v, a) = (limits[j].speed, limits[j].accel);
             if d1[j].abs() > 1e-12 {
-                max_x = max_x.min((v / d1[j]).powi(2));
-                let slope = -d2[j] / d1[j];
-                lower.push((slope, -a / d1[j].abs()));
-                upper.push((slope, a / d1[j].abs()));
+                bounds.max_x = bounds.max_x.min((v / d1[j]).powi(2));
+                bounds.bands[bounds.count] = (-d2[j] / d1[j], a / d1[j].abs());
+                bounds.count += 1;
             } else if d2[j] != 0.0 {
-                max_x = max_x.min(a / d2[j].abs());
+                bounds.max_x = bounds.max_x.min(a / d2[j].abs());
             }
         }
-        Self { lower, upper, max_x }
+        bounds
     }
 
     /// The largest `x` at which some `u` satisfies every bound and leads over a step `step` to a
-    /// next `x` in `[0, reach]` (0 is always such an `x`).
+    /// next `x` in `[0, reach]` (0 is always such an `x`): the bounds as lines `u = slope·x + at`,
+    /// the bands' and the step's own (the next `x` at least 0, at most `reach`), and of each pair of
+    /// a lower and an upper line the `x` where they cross.
     fn highest(&self, step: f64, reach: f64) -> f64 {
         let run = -1.0 / (2.0 * step);
-        let (floor, ceiling) = ((run, 0.0), (run, reach / (2.0 * step)));
+        let bands = &self.bands[..self.count];
         let mut best = self.max_x;
-        for &(ls, la) in self.lower.iter().chain([&floor]) {
-            for &(us, ua) in self.upper.iter().chain([&ceiling]) {
+        for (ls, la) in bands.iter().map(|&(s, w)| (s, -w)).chain([(run, 0.0)]) {
+            for (us, ua) in bands.iter().copied().chain([(run, reach / (2.0 * step))]) {
                 // ls·x + la ≤ us·x + ua bounds x from above where ls > us.
                 if ls > us {
                     best = best.min((ua - la) / (ls - us));
@@ -113,7 +114,8 @@ impl Bounds {
 
     /// The largest `u` at `x` with the next `x` at most `reach` over a step `step`.
     fn fastest(&self, x: f64, step: f64, reach: f64) -> f64 {
-        self.upper.iter().map(|&(s, a)| s * x + a).fold((reach - x) / (2.0 * step), f64::min)
+        let bands = self.bands[..self.count].iter();
+        bands.map(|&(s, w)| s * x + w).fold((reach - x) / (2.0 * step), f64::min)
     }
 }
 
@@ -146,7 +148,7 @@ pub(crate) fn time_optimal<const N: usize>(
     }
     sample_at.push(grid.len());
     grid.push((s[n - 1], n - 2));
-    let bounds: Vec<Bounds> = grid
+    let bounds: Vec<Bounds<N>> = grid
         .iter()
         .map(|&(x, k)| {
             let mut d1 = [0.0; N];
