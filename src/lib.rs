@@ -38,4 +38,5 @@ mod text;
 
 pub use cli::Cli;
 pub use commands::{run, usage_error};
+pub use export::program;
 pub use robot::cell::{placement, Placement};

@@ -4,7 +4,7 @@
 //! (about 3 minutes in a release build on 2 cores), so it is ignored by a plain `cargo test` and
 //! run by `.ci/run` (`cargo test --release --test wider_choice -- --ignored`), which passes the
 //! runs of its metric gate in `CUTSIM_CLI_RESULTS` (the default there, `--plane robot` in its
-//! `robot/`) so that those two are not made again. The same property on generated objects runs in
+//! `robot/`, `--positioner tilt-turn` in its `tilt-turn/`) so that those three are not made again. The same property on generated objects runs in
 //! every `cargo test` (`eval::wider_tests`).
 
 mod common;
@@ -47,7 +47,12 @@ fn on_every_shipped_object_a_wider_choice_executes_at_least_the_narrower() {
     let pairs = [
         ("--max-tilt 20", executed(&["--max-tilt", "20"], None), "--max-tilt 0", &exact),
         ("--positioner turntable", turntable.clone(), "none", &exact),
-        ("--positioner tilt-turn", executed(&["--positioner", "tilt-turn"], None), "turntable", &turntable),
+        (
+            "--positioner tilt-turn",
+            executed(&["--positioner", "tilt-turn"], Some("tilt-turn")),
+            "turntable",
+            &turntable,
+        ),
         ("--plane robot", executed(&["--plane", "robot"], Some("robot")), "exact", &exact),
     ];
     let mut failures = Vec::new();

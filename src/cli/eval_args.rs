@@ -14,6 +14,7 @@ use crate::eval::{
     EvalConfig, ObjectSize, PlacementMode, Positioner, RobotSettings, Shard, Units, DEFAULT_MAX_TILT_DEG,
     DEFAULT_SEED, DEFAULT_SIZE,
 };
+use crate::export::program::ProgramChoice;
 use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
@@ -69,6 +70,16 @@ pub(crate) struct EvalArgs {
     /// with its motion, robot frame; open it in a browser's glTF viewer or Blender).
     #[arg(long, value_name = "DIR")]
     pub(crate) export: Option<PathBuf>,
+
+    /// With --export, the programs a robot cell runs, per object beside the other files: a
+    /// comma-separated list of rapid (<object>.mod: ABB RAPID, MoveL and MoveAbsJ with the needle
+    /// as tooldata and the object as the work object), urscript (<object>.script: movel and movej
+    /// with literal base-frame poses), ros (<object>.trajectory.yaml: a ROS JointTrajectory with
+    /// every sample of the motion) and auto (the arm's own: RAPID for ABB arms, URScript for UR
+    /// arms, ROS for any other), or none. Every move ends at rest and carries its planned time.
+    /// Default: auto.
+    #[arg(long, value_name = "LIST", value_parser = parse_named::<ProgramChoice>, requires = "export")]
+    pub(crate) program: Option<ProgramChoice>,
 
     #[command(flatten)]
     pub(crate) verbosity: Verbosity,
@@ -229,6 +240,7 @@ impl RobotArgs {
             max_tilt: self.max_tilt.to_radians(),
             cut_speed: self.cut_speed * 1e-3,
             cut_accel: self.cut_accel * 1e-3,
+            programs: ProgramChoice::default(),
         };
         settings.check_reach().map_err(|e| format!("{e}; move it closer (default --at {default_at})"))?;
         Ok(Some(settings))
@@ -286,7 +298,19 @@ pub(crate) struct PlaneArgs {
 impl EvalArgs {
     /// The evaluation settings these arguments ask for, or a usage error naming the flag.
     pub(crate) fn config(&self) -> Result<EvalConfig, String> {
-        let robot = self.robot.settings()?;
+        let mut robot = self.robot.settings()?;
+        match (&mut robot, self.program) {
+            (Some(settings), program) => {
+                settings.programs = program.unwrap_or_default();
+                settings.programs.check(&settings.arm).map_err(|e| format!("--program: {e}"))?;
+            }
+            (None, Some(program)) if program != ProgramChoice::NONE => {
+                return Err(format!(
+                "--program {program} writes the robot's programs, and --no-robot skips the robot: drop one"
+            ))
+            }
+            (None, _) => {}
+        }
         if self.plane.plane == PlaneMethod::Robot && robot.is_none() {
             return Err(
                 "--plane robot chooses the halving plane by what the robot executes, which --no-robot \

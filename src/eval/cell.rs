@@ -367,6 +367,9 @@ impl<'s> RobotObject<'s> {
             positioner: planned.positioner,
             path,
             tracking,
+            cut_speed: settings.cut_speed,
+            cut_accel: settings.cut_accel,
+            programs: settings.programs,
         })
     }
 }

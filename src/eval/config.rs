@@ -7,6 +7,7 @@ use std::sync::Arc;
 use serde::{Serialize, Serializer};
 
 use crate::cut::DEFAULT_ON_PLANE_EPSILON;
+use crate::export::program::ProgramChoice;
 use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
@@ -81,6 +82,9 @@ pub(crate) struct RobotSettings {
     /// Largest tip acceleration along those moves, m/s².
     #[serde(rename = "cut_accel_m_s2")]
     pub cut_accel: f64,
+    /// The programs `--export` writes (`--program`): about the files, not the evaluation.
+    #[serde(skip)]
+    pub programs: ProgramChoice,
 }
 
 /// The arm as `metrics.json` records it.
@@ -143,6 +147,7 @@ impl Default for RobotSettings {
             max_tilt: DEFAULT_MAX_TILT_DEG.to_radians(),
             cut_speed: DEFAULT_CUT_SPEED,
             cut_accel: DEFAULT_CUT_ACCEL,
+            programs: ProgramChoice::default(),
         }
     }
 }

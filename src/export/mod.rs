@@ -9,9 +9,11 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+pub mod program;
 mod scene;
 pub(crate) mod stem;
 
+use program::{export_programs, ProgramCell, ProgramChoice};
 use scene::{export_scene, ObjectScene, SceneMotion};
 
 use crate::cut::CutResult;
@@ -45,10 +47,15 @@ pub(crate) struct RobotArtifacts {
     pub(crate) path: NeedlePath,
     /// The executed motion.
     pub(crate) tracking: Tracking,
+    /// Tip speed (m/s) and acceleration (m/s²) of the straight moves.
+    pub(crate) cut_speed: f64,
+    pub(crate) cut_accel: f64,
+    /// The programs to write (`--program`).
+    pub(crate) programs: ProgramChoice,
 }
 
 /// Writes every per-object file of `object` into `dir`: the halves and loops, and with the robot
-/// stage the path, joints, motion and the scene (in file coordinates without it).
+/// stage the path, joints, motion, the programs and the scene (in file coordinates without it).
 pub(crate) fn export_object(dir: &Path, object: &str, artifacts: &Artifacts) -> Result<()> {
     export_cut(dir, object, &artifacts.plane, &artifacts.cut)?;
     let Some(robot) = &artifacts.robot else {
@@ -56,6 +63,15 @@ pub(crate) fn export_object(dir: &Path, object: &str, artifacts: &Artifacts) -> 
         return export_scene(dir, &scene);
     };
     export_robot(dir, object, &robot.path, &robot.tracking)?;
+    let cell = ProgramCell {
+        object,
+        arm: &robot.arm,
+        placement: &robot.placement,
+        positioner: robot.positioner,
+        cut_speed: robot.cut_speed,
+        cut_accel: robot.cut_accel,
+    };
+    export_programs(dir, &export_stem(object), &cell, &robot.tracking.samples, &robot.programs)?;
     let motion = SceneMotion {
         robot: &robot.arm,
         path: &robot.path,
@@ -177,7 +193,7 @@ struct MotionRow {
     axis_z: f64,
 }
 
-fn motion_csv(tracking: &Tracking) -> Result<Vec<u8>> {
+pub(crate) fn motion_csv(tracking: &Tracking) -> Result<Vec<u8>> {
     csv_bytes(tracking.samples.iter().map(|s| {
         let q = s.pose.q;
         MotionRow {

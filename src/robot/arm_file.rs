@@ -25,6 +25,13 @@ struct ArmFile {
     name: String,
     /// Kinematic family: `opw` or `ur`.
     kinematics: String,
+    /// Who makes it (`ABB`, `Universal Robots`): which program `--program auto` writes.
+    #[serde(default)]
+    vendor: Option<String>,
+    /// The controller's flange frame (ABB's tool0) is the DH flange frame turned by this about its
+    /// z axis, degrees; what a program's poses are given in.
+    #[serde(default)]
+    flange_turn_deg: f64,
     /// The built-in arm used when no `--robot` is given (exactly one built-in says so).
     #[serde(default)]
     default: bool,
@@ -39,6 +46,10 @@ struct ArmFile {
 #[serde(deny_unknown_fields)]
 struct JointEntry {
     name: String,
+    /// The joint's name in the maker's ROS description (`joint_1`); the name with `_` for what is
+    /// not a letter or digit when absent.
+    #[serde(default)]
+    ros_name: Option<String>,
     offset_deg: f64,
     d: f64,
     a: f64,
@@ -130,6 +141,16 @@ impl Robot {
         if !file.object_centre.iter().all(|v| v.is_finite()) {
             return Err("object_centre has a coordinate that is not finite".into());
         }
+        if !file.flange_turn_deg.is_finite() {
+            return Err(format!("flange_turn_deg = {} is not a finite angle", file.flange_turn_deg));
+        }
+        let joint_names = std::array::from_fn(|i| ros_name(&file.joint[i]));
+        if let Some(bad) = joint_names.iter().find(|n| !is_ros_name(n)) {
+            return Err(format!(
+                "ros_name = \"{}\" is not a ROS name: a letter first, then letters, digits and _",
+                bad.escape_default()
+            ));
+        }
         Ok(Self {
             id: id.to_owned(),
             name: file.name,
@@ -141,8 +162,31 @@ impl Robot {
             home,
             base_radius: file.base_radius,
             object_centre: Point3::from(file.object_centre),
+            vendor: file.vendor,
+            flange_turn: rad(file.flange_turn_deg),
+            joint_names,
         })
     }
+}
+
+/// A joint's ROS name: the file's `ros_name`, else its name with `_` for every character that is
+/// not an ASCII letter or digit (and a leading `j` when it starts with a digit).
+fn ros_name(j: &JointEntry) -> String {
+    if let Some(name) = &j.ros_name {
+        return name.clone();
+    }
+    let name: String = j.name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+    if name.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        name
+    } else {
+        format!("j{name}")
+    }
+}
+
+/// Whether `name` is a ROS name: an ASCII letter, then letters, digits and `_`.
+fn is_ros_name(name: &str) -> bool {
+    name.starts_with(|c: char| c.is_ascii_alphabetic())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 fn joint(i: usize, j: &JointEntry) -> Result<DhJoint, String> {

@@ -82,6 +82,13 @@ pub struct Robot {
     pub base_radius: f64,
     /// Where an object's centroid goes by default (`--at`), robot frame, metres.
     pub object_centre: Point3<f64>,
+    /// Who makes it, as its file says (`ABB`): which program `--program auto` writes.
+    pub vendor: Option<String>,
+    /// The controller's flange frame (ABB's tool0) is the DH flange frame turned by this about its
+    /// z axis, radians: programs give poses in it.
+    pub flange_turn: f64,
+    /// The joints' names in the maker's ROS description (a trajectory's `joint_names`).
+    pub joint_names: [String; dh::JOINTS],
 }
 
 impl Robot {

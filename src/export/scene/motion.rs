@@ -286,6 +286,7 @@ mod tests {
             time_s,
             kind: "transit",
             segment: 0,
+            straight: false,
             pose: Pose { q: [q1, 0.0, 0.0, 0.0, 0.0, 0.0], positioner: [table, 0.0] },
             tip: nalgebra::Point3::origin(),
             axis: Vector3::z(),

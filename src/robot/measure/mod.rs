@@ -103,12 +103,13 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
         split: None,
         time_s,
     };
-    let sample = |time_s: f64, kind: &'static str, segment: usize, pose: Pose| {
+    let sample = |time_s: f64, kind: &'static str, segment: usize, straight: bool, pose: Pose| {
         let frames = robot.chain.forward(&pose.q);
         MotionSample {
             time_s,
             kind,
             segment,
+            straight,
             pose,
             tip: frames.tool_tip(robot.tool_length),
             axis: frames.tool_axis(),
@@ -116,7 +117,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
     };
     for (k, w) in plan.waypoints.iter().enumerate() {
         if k == 0 {
-            samples.push(sample(0.0, "home", 0, w.pose));
+            samples.push(sample(0.0, "home", 0, false, w.pose));
         } else {
             let from = &plan.waypoints[k - 1];
             let kind = move_kind(from, w, w.line.is_some());
@@ -124,7 +125,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
                 Some(motion) => {
                     let times = planner.linear_times(motion);
                     for (m, t) in times.iter().enumerate().skip(1) {
-                        samples.push(sample(time + t, kind, k, motion.pose(m)));
+                        samples.push(sample(time + t, kind, k, true, motion.pose(m)));
                         steps.push(t - times[m - 1]);
                     }
                     let duration = times.last().copied().unwrap_or(0.0);
@@ -139,7 +140,7 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
                     let n = poses.len() - 1;
                     let at = |m: usize| profile.time_at(m as f64 / n as f64);
                     for (m, pose) in poses.into_iter().enumerate().skip(1) {
-                        samples.push(sample(time + at(m), kind, k, pose));
+                        samples.push(sample(time + at(m), kind, k, false, pose));
                         steps.push(at(m) - at(m - 1));
                     }
                     time += profile.duration;

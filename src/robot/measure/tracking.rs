@@ -44,6 +44,9 @@ pub(crate) struct MotionSample {
     pub(crate) kind: &'static str,
     /// The move's number, 1 the first move from home (0 the start).
     pub(crate) segment: usize,
+    /// Whether the move is straight in Cartesian space (a controller's linear move), not a line
+    /// in joint space.
+    pub(crate) straight: bool,
     /// Arm and positioner.
     pub(crate) pose: Pose,
     /// Needle tip and axis, robot frame.
