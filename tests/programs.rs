@@ -227,3 +227,29 @@ fn every_shipped_object_s_programs_replay_its_plan() {
     let paths: Vec<&Path> = folders.iter().map(PathBuf::as_path).collect();
     independent_checks(&paths, 50, 2);
 }
+
+#[test]
+fn a_program_list_that_cannot_be_written_is_a_usage_error_naming_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let export = dir.path().to_str().unwrap();
+    let cube = common::object("cube.obj");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--program", "ros"], "--export"),
+        (&["--program", "ros,krl", "--export", export], "unknown program 'krl'"),
+        (&["--robot", "ur5e", "--program", "rapid", "--export", export], "kinematics opw"),
+        (&["--no-robot", "--program", "ros", "--export", export], "--no-robot"),
+    ];
+    for (flags, message) in cases {
+        let output = common::cutsim()
+            .arg("eval")
+            .arg(&cube)
+            .args(flags)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert!(stderr.contains(message), "{flags:?}: {stderr}");
+    }
+}

@@ -98,6 +98,18 @@ def test_settings_are_the_command_lines_flags(at_root):
     assert turned["positioner"] == "turntable"
 
 
+def test_program_writes_the_cells_programs_beside_the_exported_files(at_root, tmp_path):
+    cutsim.evaluate("objects/cube.obj", export=str(tmp_path), program="auto,ros")
+    module = (tmp_path / "cube.mod").read_text()
+    assert module.startswith("MODULE cut_cube\n") and module.endswith("ENDMODULE\n")
+    assert (tmp_path / "cube.trajectory.yaml").read_text().count("- positions: ") > 100
+    assert not (tmp_path / "cube.script").exists(), "URScript only when asked (or for a UR arm)"
+    with pytest.raises(ValueError, match="--export"):
+        cutsim.evaluate("objects/cube.obj", program="ros")
+    with pytest.raises(ValueError, match="^--program: rapid needs a spherical-wrist arm"):
+        cutsim.evaluate("objects/cube.obj", export=str(tmp_path), program="rapid", robot="ur5e")
+
+
 def test_bad_settings_raise_value_error_with_the_command_lines_message(at_root):
     with pytest.raises(ValueError) as e:
         cutsim.evaluate("objects/cube.obj", max_tilt=95)

@@ -198,3 +198,19 @@ fn the_program_list_names_languages_and_auto_takes_the_arm_s_own() {
     other.vendor = None;
     assert_eq!(ProgramChoice::default().languages(&other), [Language::Ros]);
 }
+
+#[test]
+fn the_irb_120_s_flange_at_zero_is_abb_s_tool0_at_the_calibration_pose() {
+    // ABB: at all-zero joints the IRB 120's tool0 is at (374, 0, 630) mm with the quaternion
+    // [0.70711, 0, 0.70711, 0]: z forward, x down.
+    let arm = Robot::default_arm(0.0);
+    let tool0 = tool_pose(&arm, &[0.0; 6]);
+    let t = tool0.translation.vector * 1e3;
+    assert!((t - nalgebra::Vector3::new(374.0, 0.0, 630.0)).norm() < 1e-9, "{t}");
+    let q = tool0.rotation.into_inner();
+    let expected = [std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2, 0.0];
+    let sign = q.w.signum();
+    for (got, want) in [q.w, q.i, q.j, q.k].iter().zip(expected) {
+        assert!((sign * got - want).abs() < 1e-12, "{q:?}");
+    }
+}
