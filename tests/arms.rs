@@ -229,6 +229,16 @@ fn a_bad_arm_file_is_a_usage_error_naming_the_file_and_the_parameter() {
             "joint 6 (flange turn): accel_deg_s2 = 0 must be a positive number",
         ),
         (
+            "ros_name.toml",
+            arm_text("irb120").replacen("ros_name = \"joint_2\"", "ros_name = \"joint 2\"", 1),
+            "ros_name = \"joint 2\" is not a ROS name",
+        ),
+        (
+            "flange_turn.toml",
+            arm_text("irb120").replacen("flange_turn_deg = 180", "flange_turn_deg = nan", 1),
+            "flange_turn_deg = NaN is not a finite angle",
+        ),
+        (
             "home.toml",
             arm_text("irb120").replace("home_deg = [0, 0, 0, 0, 90, 0]", "home_deg = [0, 0, 0, 0, 150, 0]"),
             "home_deg: q5",
