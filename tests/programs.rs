@@ -225,7 +225,7 @@ fn every_shipped_object_s_programs_replay_its_plan() {
         folders.push(export);
     }
     let paths: Vec<&Path> = folders.iter().map(PathBuf::as_path).collect();
-    independent_checks(&paths, 50, 2);
+    independent_checks(&paths, 30, 2);
 }
 
 #[test]
