@@ -196,12 +196,16 @@ pub(crate) struct Move<'a> {
     pub(crate) end: &'a MotionSample,
     /// Planned duration, seconds.
     pub(crate) duration: f64,
+    /// Whether its kind (`cut`, `transit`, …) differs from the move's before: where a program
+    /// says in a comment what follows.
+    pub(crate) new_kind: bool,
 }
 
 /// The moves of `samples` (the motion's first sample is the start, at home), in order.
 pub(crate) fn moves(samples: &[MotionSample]) -> Vec<Move<'_>> {
     let mut moves: Vec<Move> = Vec::new();
     let mut start_time = samples.first().map_or(0.0, |s| s.time_s);
+    let mut last_kind = samples.first().map_or("", |s| s.kind);
     for (k, sample) in samples.iter().enumerate().skip(1) {
         let last = samples.get(k + 1).is_none_or(|next| next.segment != sample.segment);
         if !last {
@@ -215,8 +219,9 @@ pub(crate) fn moves(samples: &[MotionSample]) -> Vec<Move<'_>> {
         } else {
             MoveKind::Joint
         };
-        moves.push(Move { kind, end: sample, duration: sample.time_s - start_time });
-        start_time = sample.time_s;
+        let new_kind = sample.kind != last_kind;
+        moves.push(Move { kind, end: sample, duration: sample.time_s - start_time, new_kind });
+        (start_time, last_kind) = (sample.time_s, sample.kind);
     }
     moves
 }

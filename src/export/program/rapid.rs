@@ -71,11 +71,9 @@ pub(crate) fn program(cell: &ProgramCell, samples: &[MotionSample]) -> String {
             jointtarget(cell, start)
         ));
     }
-    let mut last_kind = "home";
     for m in moves(samples) {
-        if m.end.kind != last_kind {
+        if m.new_kind {
             line(&format!("    ! {}: move {}", m.end.kind, m.end.segment));
-            last_kind = m.end.kind;
         }
         let time = fixed(m.duration, TIME_DECIMALS);
         match m.kind {

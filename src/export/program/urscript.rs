@@ -58,11 +58,9 @@ pub(crate) fn program(cell: &ProgramCell, samples: &[MotionSample]) -> String {
         line("  # Start at home, at a moderate speed from wherever the arm is.");
         line(&format!("  movej({}, a=0.5, v=0.5, r=0)", joints(start)));
     }
-    let mut last_kind = "home";
     for m in moves(samples) {
-        if m.end.kind != last_kind {
+        if m.new_kind {
             line(&format!("  # {}: move {}", m.end.kind, m.end.segment));
-            last_kind = m.end.kind;
         }
         let t = fixed(m.duration, TIME_DECIMALS);
         match m.kind {
