@@ -191,6 +191,7 @@ pub(crate) enum MoveKind {
 /// One move of the executed motion: from the end of the move before, at rest, to `end`, at rest.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Move<'a> {
+    /// How the controller makes it.
     pub(crate) kind: MoveKind,
     /// Its last sample (the move's `kind` name and number are there).
     pub(crate) end: &'a MotionSample,
@@ -204,24 +205,21 @@ pub(crate) struct Move<'a> {
 /// The moves of `samples` (the motion's first sample is the start, at home), in order.
 pub(crate) fn moves(samples: &[MotionSample]) -> Vec<Move<'_>> {
     let mut moves: Vec<Move> = Vec::new();
-    let mut start_time = samples.first().map_or(0.0, |s| s.time_s);
-    let mut last_kind = samples.first().map_or("", |s| s.kind);
+    let Some(mut start) = samples.first() else { return moves };
     for (k, sample) in samples.iter().enumerate().skip(1) {
-        let last = samples.get(k + 1).is_none_or(|next| next.segment != sample.segment);
-        if !last {
+        if samples.get(k + 1).is_some_and(|next| next.segment == sample.segment) {
             continue;
         }
-        let previous = &samples[k - 1];
         let kind = if sample.straight {
             MoveKind::Linear
-        } else if sample.pose.q == previous.pose.q && sample.pose.positioner != previous.pose.positioner {
+        } else if sample.pose.q == start.pose.q && sample.pose.positioner != start.pose.positioner {
             MoveKind::Positioner
         } else {
             MoveKind::Joint
         };
-        let new_kind = sample.kind != last_kind;
-        moves.push(Move { kind, end: sample, duration: sample.time_s - start_time, new_kind });
-        (start_time, last_kind) = (sample.time_s, sample.kind);
+        let (duration, new_kind) = (sample.time_s - start.time_s, sample.kind != start.kind);
+        moves.push(Move { kind, end: sample, duration, new_kind });
+        start = sample;
     }
     moves
 }
