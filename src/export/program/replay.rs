@@ -120,11 +120,16 @@ impl Replay {
         self.joint_targets += 1;
     }
 
-    fn linear_target(&mut self, arm: &Robot, q: &Joints, row: &MotionRow) {
+    /// The needle's tip and axis at `q` against the plan's at `row`.
+    fn needle(&mut self, arm: &Robot, q: &Joints, row: &MotionRow) {
         let frames = arm.chain.forward(q);
         self.tip_mm = self.tip_mm.max((frames.tool_tip(arm.tool_length) - row.tip()).norm() * 1e3);
         let cos = frames.tool_axis().normalize().dot(&row.axis().normalize()).clamp(-1.0, 1.0);
         self.axis_deg = self.axis_deg.max(cos.acos().to_degrees());
+    }
+
+    fn linear_target(&mut self, arm: &Robot, q: &Joints, row: &MotionRow) {
+        self.needle(arm, q, row);
         for (a, b) in q.iter().zip(row.q()) {
             self.joint_deg = self.joint_deg.max((a - b).abs().to_degrees());
         }
@@ -328,11 +333,7 @@ pub fn replay_trajectory(
     for (point, row) in trajectory.points.iter().zip(motion) {
         let planned = [row.q1, row.q2, row.q3, row.q4, row.q5, row.q6, row.q7, row.q8];
         replay.joint_target(&point.positions, &planned[..names.len()]);
-        let q: Joints = std::array::from_fn(|j| point.positions[j]);
-        let frames = arm.chain.forward(&q);
-        replay.tip_mm = replay.tip_mm.max((frames.tool_tip(arm.tool_length) - row.tip()).norm() * 1e3);
-        let cos = frames.tool_axis().normalize().dot(&row.axis().normalize()).clamp(-1.0, 1.0);
-        replay.axis_deg = replay.axis_deg.max(cos.acos().to_degrees());
+        replay.needle(arm, &std::array::from_fn(|j| point.positions[j]), row);
         replay.time(Some(point.nanos as f64 * 1e-9), row.time_s);
     }
     Ok(replay)
