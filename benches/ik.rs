@@ -84,7 +84,7 @@ fn bench_analytic(c: &mut Criterion) {
         .iter()
         .map(|q| {
             let f = robot.chain.forward(q);
-            (f.tool_tip(robot.tool_length), f.tool_axis(), q[5])
+            (f.tool_tip(&robot.tool), f.tool_axis(&robot.tool), q[5])
         })
         .collect();
     let flanges: Vec<_> = joints.iter().map(|q| robot.chain.flange(q)).collect();

@@ -4,6 +4,7 @@
 
 mod common;
 
+use std::f64::consts::{PI, TAU};
 use std::path::Path;
 
 use approx::assert_relative_eq;
@@ -138,21 +139,140 @@ fn every_closed_form_pose_of_every_built_in_arm_round_trips() {
         for _ in 0..2000 {
             let q = joints_in_range(&robot, &mut rng);
             let frames = robot.chain.forward(&q);
-            let (tip, axis) = (frames.tool_tip(TOOL), frames.tool_axis());
+            let (tip, axis) = (frames.tool_tip(&robot.tool), frames.tool_axis(&robot.tool));
             for p in robot.solve_needle(&tip, &axis, q[5]).iter().flatten() {
                 let back = robot.chain.forward(p);
-                assert!((back.tool_tip(TOOL) - tip).norm() < 1e-9, "{name}: {q:?} → {p:?}");
-                assert!((back.tool_axis() - axis).norm() < 1e-9, "{name}");
+                assert!((back.tool_tip(&robot.tool) - tip).norm() < 1e-9, "{name}: {q:?} → {p:?}");
+                assert!((back.tool_axis(&robot.tool) - axis).norm() < 1e-9, "{name}");
                 found += 1;
             }
             let flange: Isometry3<f64> = robot.chain.flange(&q);
-            for p in robot.solve_pose(&flange).iter().flatten() {
+            // The wrist point of every pose is where the family says it can be.
+            let reach = robot.ik.wrist_reach();
+            let wrist = (flange * Point3::new(0.0, 0.0, -reach.behind) - robot.shoulder()).norm();
+            assert!(
+                reach.min - 1e-12 <= wrist && wrist <= reach.max + 1e-12,
+                "{name}: {wrist} outside {reach:?}"
+            );
+            let all = robot.solve_pose(&flange);
+            for (branch, pose) in all.iter().enumerate() {
+                assert_eq!(
+                    robot.ik.pose_branch(&robot.chain, &flange, branch),
+                    *pose,
+                    "{name}: branch {branch}"
+                );
+            }
+            for p in all.iter().flatten() {
                 let back = robot.chain.flange(p);
                 assert!((back.translation.vector - flange.translation.vector).norm() < 1e-9, "{name}");
                 assert!(back.rotation.angle_to(&flange.rotation) < 1e-9, "{name}");
             }
         }
         assert!(found >= 2000, "{name}: only {found} poses");
+    }
+}
+
+/// The smallest singular value of the tool frame's Jacobian at `q` (metres and radians).
+fn smallest_singular_value(robot: &Robot, q: &[f64; 6]) -> f64 {
+    let frames = robot.chain.forward(q);
+    let tip = frames.tool_tip(&robot.tool);
+    let columns: Vec<nalgebra::Vector6<f64>> = (0..6)
+        .map(|j| {
+            let (p, k) = frames.joint_axis(j);
+            let v = k.cross(&(tip - p));
+            nalgebra::Vector6::new(v.x, v.y, v.z, k.x, k.y, k.z)
+        })
+        .collect();
+    nalgebra::Matrix6::from_columns(&columns).singular_values().min()
+}
+
+#[test]
+fn an_arm_file_mounts_the_needle_and_tool_offset_replaces_its_mount() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let path = dir.path().join("irb120_bracket.toml");
+    let text = arm_text("irb120").replacen(
+        "flange_turn_deg = 180",
+        "flange_turn_deg = 180\ntool_offset = [0.02, 0, 0.01, 0, 15, 0]",
+        1,
+    );
+    std::fs::write(&path, text).expect("written");
+    let robot = Robot::named_or_file(path.to_str().expect("utf-8"), TOOL).expect("the file loads");
+    assert_eq!((robot.tool.offset.xyz, robot.tool.offset.rxyz_deg), ([0.02, 0.0, 0.01], [0.0, 15.0, 0.0]));
+    // tool0 is the DH flange turned half a turn: the base 20 mm along tool0's x is at −x.
+    assert!((robot.tool.base() - Point3::new(-0.02, 0.0, 0.01)).norm() < 1e-15);
+    let replaced = robot.with_tool_offset(cutsim::robot::ToolOffset::default());
+    assert_eq!(replaced.tool.on_flange_axis(), Some(TOOL));
+    // The run records the mount, and a run of the file's arm plans with it.
+    let out = dir.path().join("out");
+    let output = cutsim()
+        .args(["eval", "-q", "--placement", "fixed", "--robot"])
+        .arg(&path)
+        .arg(object("cube.obj"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(
+        metrics["config"]["robot"]["arm"]["tool_offset"],
+        serde_json::json!([[0.02, 0.0, 0.01], [0.0, 15.0, 0.0]])
+    );
+    assert!(f(row(&common::rows(&out), "cube"), "feasible_pct") > 0.0);
+}
+
+#[test]
+fn a_needle_off_the_flange_axis_is_solved_with_q6_kept_on_every_built_in_arm() {
+    // A base 36 mm aside and the needle turned 27° off the flange axis.
+    let offset: cutsim::robot::ToolOffset = "0.03,-0.02,0.01,10,-25,40".parse().expect("an offset");
+    let turn = |a: f64, b: f64| ((a - b + PI).rem_euclid(TAU) - PI).abs();
+    for name in arm_file::builtin_names() {
+        let plain = Robot::builtin(name, TOOL).expect("built in");
+        let robot = plain.clone().with_tool_offset(offset);
+        assert_eq!(robot.tool.on_flange_axis(), None);
+        let mut rng = cutsim::rng::SplitMix64::new(11);
+        let (mut poses, mut recovered, mut other_root, mut singular) = (0, 0, 0, 0);
+        const TARGETS: usize = 1000;
+        for _ in 0..TARGETS {
+            let q = joints_in_range(&robot, &mut rng);
+            let frames = robot.chain.forward(&q);
+            let (tip, axis) = (frames.tool_tip(&robot.tool), frames.tool_axis(&robot.tool));
+            let branches = robot.solve_needle(&tip, &axis, q[5]);
+            for p in branches.iter().flatten() {
+                let back = robot.chain.forward(p);
+                assert!((back.tool_tip(&robot.tool) - tip).norm() < 1e-9, "{name}: {q:?} → {p:?}");
+                assert!((back.tool_axis(&robot.tool) - axis).norm() < 1e-9, "{name}: {q:?} → {p:?}");
+                assert_eq!(p[5], q[5], "{name}: q6 is the rule's, not solved");
+                poses += 1;
+            }
+            let same = |p: &[f64; 6]| p.iter().zip(&q).all(|(&a, &b)| turn(a, b) < 1e-6);
+            if branches.iter().flatten().any(same) {
+                recovered += 1;
+                continue;
+            }
+            // Not given back: the branch it is on (by the full-pose closed form) has another roll
+            // that gives the rule's q6 and that one was found, or the pose is near a singularity,
+            // where branches meet (the Jacobian's smallest singular value below 0.02).
+            let full = plain.solve_pose(&robot.chain.flange(&q));
+            let branch = full.iter().position(|p| p.is_some_and(|p| same(&p))).expect("the pose's branch");
+            if branches[branch].is_some() {
+                other_root += 1;
+            } else if smallest_singular_value(&robot, &q) < 0.02 {
+                singular += 1;
+            } else {
+                panic!("{name}: {q:?} (branch {branch}) lost");
+            }
+        }
+        eprintln!(
+            "{name}: {recovered} of {TARGETS} given back, {other_root} another root, {singular} singular"
+        );
+        assert!(
+            recovered >= TARGETS * 85 / 100,
+            "{name}: {recovered} of {TARGETS} targets gave their pose back"
+        );
+        assert!(singular <= TARGETS * 5 / 100, "{name}: {singular} of {TARGETS} lost at singularities");
+        assert!(poses >= 2 * TARGETS, "{name}: only {poses} poses");
     }
 }
 
@@ -242,6 +362,16 @@ fn a_bad_arm_file_is_a_usage_error_naming_the_file_and_the_parameter() {
             "home.toml",
             arm_text("irb120").replace("home_deg = [0, 0, 0, 0, 90, 0]", "home_deg = [0, 0, 0, 0, 150, 0]"),
             "home_deg: q5",
+        ),
+        (
+            "tool_mm.toml",
+            arm_text("irb120").replacen("flange_turn_deg = 180", "flange_turn_deg = 180\ntool_offset = [0, 0, 40]", 1),
+            "tool_offset = [0.0, 0.0, 40.0]: '0,0,40': the needle's base 40 m from the flange is not within ±1 m",
+        ),
+        (
+            "tool_two.toml",
+            arm_text("irb120").replacen("flange_turn_deg = 180", "flange_turn_deg = 180\ntool_offset = [0, 0]", 1),
+            "has 2 numbers",
         ),
     ];
     for (file, text, expected) in cases {

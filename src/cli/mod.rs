@@ -346,7 +346,7 @@ mod tests {
             panic!("not eval")
         };
         let robot = args.config().unwrap().robot.unwrap();
-        assert_eq!((robot.at, robot.arm.tool_length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
+        assert_eq!((robot.at, robot.arm.tool.length, robot.ik_max_sweeps), ([0.35, 0.05, 0.25], 0.1, 7));
         let Command::Eval(args) = parse(&["eval", "--no-robot"]) else { panic!("not eval") };
         assert_eq!(args.config().unwrap().robot, None);
         // The robot's plane needs the robot.

@@ -95,9 +95,21 @@ fn arm_record<S: Serializer>(arm: &Arc<Robot>, s: S) -> Result<S::Ok, S::Error> 
         name: &'a str,
         kinematics: &'static str,
         tool_length: f64,
+        /// [x, y, z] m and [rx, ry, rz] °: only when the needle is mounted off the flange centre,
+        /// so the records of runs without one are unchanged.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        tool_offset: Option<([f64; 3], [f64; 3])>,
     }
-    Arm { id: &arm.id, name: &arm.name, kinematics: arm.ik.family(), tool_length: arm.tool_length }
-        .serialize(s)
+    let offset = arm.tool.offset;
+    let tool_offset = (!offset.is_zero()).then_some((offset.xyz, offset.rxyz_deg));
+    Arm {
+        id: &arm.id,
+        name: &arm.name,
+        kinematics: arm.ik.family(),
+        tool_length: arm.tool.length,
+        tool_offset,
+    }
+    .serialize(s)
 }
 
 /// How the object is placed in front of the robot.
@@ -168,7 +180,7 @@ impl RobotSettings {
             return Err(format!(
                 "--at {},{},{} with --size {} puts the object up to {far:.3} m from the shoulder, beyond the \
                  {}'s reach of {reach:.3} m with a {} m needle",
-                self.at[0], self.at[1], self.at[2], self.size, self.arm.name, self.arm.tool_length
+                self.at[0], self.at[1], self.at[2], self.size, self.arm.name, self.arm.tool.length
             ));
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! Arms as data: a TOML file gives the DH table with ranges, speeds and accelerations, the kinematic family whose
 //! closed form solves it, the link capsules, the home pose, the base radius and where an object
-//! goes by default. The files of `robots/` are built in (`--robot NAME`); any other file is read by
+//! goes by default, and optionally the needle's mount on the flange (`tool_offset`, which `--tool-offset`
+//! replaces). The files of `robots/` are built in (`--robot NAME`); any other file is read by
 //! path. Angles are degrees in the file (converted as `deg·π/180`), lengths metres; every value is
 //! checked here, so the planner never sees a chain its solver cannot solve.
 
@@ -13,6 +14,7 @@ use serde::Deserialize;
 
 use super::dh::{DhChain, DhJoint, JointRange, Joints, JOINTS};
 use super::ik::Kinematics;
+use super::tool::{Tool, ToolOffset};
 use super::{LinkCapsule, Robot};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
@@ -32,6 +34,10 @@ struct ArmFile {
     /// z axis, degrees; what a program's poses are given in.
     #[serde(default)]
     flange_turn_deg: f64,
+    /// The needle's mount, `[x, y, z]` metres or `[x, y, z, rx, ry, rz]` with degrees, in the
+    /// controller's flange frame (see [`super::tool`]); the needle on the flange axis when absent.
+    #[serde(default)]
+    tool_offset: Option<Vec<f64>>,
     /// The built-in arm used when no `--robot` is given (exactly one built-in says so).
     #[serde(default)]
     default: bool,
@@ -101,7 +107,15 @@ impl Robot {
                 .expect("a built-in arm says default = true");
             Self::from_toml(id, text, 0.0).expect("the built-in arms are valid (tested)")
         });
-        Self { tool_length, ..arm.clone() }
+        let mut arm = arm.clone();
+        arm.tool = Tool::new(tool_length, arm.tool.offset, arm.flange_turn);
+        arm
+    }
+
+    /// The arm with its needle mounted at `offset` instead of where its file mounts it.
+    pub fn with_tool_offset(mut self, offset: ToolOffset) -> Self {
+        self.tool = Tool::new(self.tool.length, offset, self.flange_turn);
+        self
     }
 
     /// `--robot`: a built-in name, or the path of a robot file (anything with a `/` or ending in
@@ -144,6 +158,14 @@ impl Robot {
         if !file.flange_turn_deg.is_finite() {
             return Err(format!("flange_turn_deg = {} is not a finite angle", file.flange_turn_deg));
         }
+        let tool_offset = match &file.tool_offset {
+            None => ToolOffset::default(),
+            Some(values) => {
+                let text = values.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+                text.parse::<ToolOffset>().map_err(|e| format!("tool_offset = {values:?}: {e}"))?
+            }
+        };
+        let flange_turn = rad(file.flange_turn_deg);
         let joint_names = std::array::from_fn(|i| ros_name(&file.joint[i]));
         if let Some(bad) = joint_names.iter().find(|n| !is_ros_name(n)) {
             return Err(format!(
@@ -156,14 +178,14 @@ impl Robot {
             name: file.name,
             chain,
             ik,
-            tool_length,
+            tool: Tool::new(tool_length, tool_offset, flange_turn),
             capsules,
             needle_radius: 0.0,
             home,
             base_radius: file.base_radius,
             object_centre: Point3::from(file.object_centre),
             vendor: file.vendor,
-            flange_turn: rad(file.flange_turn_deg),
+            flange_turn,
             joint_names,
         })
     }

@@ -111,23 +111,29 @@ fn axis_error(axis: &Vector3<f64>, desired: &Vector3<f64>) -> f64 {
 }
 
 /// One orientation sweep: wrist joints 5 and 4 aim the needle along `dir`, then joints 3, 2, 1 move
-/// the wrist centre to `wrist_goal`. Joint 6 turns about the needle itself and changes nothing.
+/// the wrist centre to `wrist_goal`, or for a needle off the flange axis to where it puts the tip
+/// on `target` as the wrist now holds the needle. Joint 6 keeps its angle: on the axis it turns
+/// the needle about itself and changes nothing.
 fn orientation_sweep(
     robot: &Robot,
     q: &mut Joints,
     frames: &Frames,
-    dir: &Vector3<f64>,
-    wrist_goal: &Point3<f64>,
+    (dir, target): (&Vector3<f64>, &Point3<f64>),
+    wrist_goal: Option<&Point3<f64>>,
     damping: f64,
 ) {
-    let mut needle = frames.tool_axis();
+    let mut needle = frames.tool_axis(&robot.tool);
     let mut wrist: Point3<f64> = frames.frames[WRIST_FRAME].translation.vector.into();
+    // Wrist centre to tip, turned with the wrist joints as the needle is.
+    let mut held = frames.tool_tip(&robot.tool) - wrist;
     for j in [4, 3] {
         let (_, k) = frames.joint_axis(j);
         let applied = turn(robot, q, j, damping * ccd_angle(&k, &needle, dir));
         let (s, c) = applied.sin_cos();
         needle = rotate(&k, &needle, s, c);
+        held = rotate(&k, &held, s, c);
     }
+    let wrist_goal = wrist_goal.copied().unwrap_or_else(|| target - held);
     for j in [2, 1, 0] {
         let (p, k) = frames.joint_axis(j);
         let applied = turn(robot, q, j, damping * ccd_angle(&k, &(wrist - p), &(wrist_goal - p)));
@@ -138,7 +144,7 @@ fn orientation_sweep(
 
 /// One position sweep: joints 5 … 1 each bring the tip closest to `target`.
 fn position_sweep(robot: &Robot, q: &mut Joints, frames: &Frames, target: &Point3<f64>, damping: f64) {
-    let mut tip = frames.tool_tip(robot.tool_length);
+    let mut tip = frames.tool_tip(&robot.tool);
     for j in (0..JOINTS - 1).rev() {
         let (p, k) = frames.joint_axis(j);
         let applied = turn(robot, q, j, damping * ccd_angle(&k, &(tip - p), &(target - p)));
@@ -230,18 +236,19 @@ fn solve_from(
     let mut q = robot.chain.clamp(start);
     let dir = direction.and_then(|d| d.try_normalize(1e-12)).filter(|d| d.iter().all(|c| c.is_finite()));
     let collider = collider.filter(|_| opts.push_out);
-    let tool = robot.tool_length;
+    let tool = &robot.tool;
     let mut sweeps = 0;
 
     if let Some(dir) = dir {
-        // Tip = wrist centre + (flange offset + tool)·needle for a spherical wrist.
-        let reach = robot.chain.joints[JOINTS - 1].d + tool;
-        let wrist_goal = target - dir * reach;
+        // Tip = wrist centre + (flange offset + tool)·needle for a spherical wrist and a needle on
+        // the flange axis; off the axis the wrist centre's goal depends on the roll.
+        let reach = robot.chain.joints[JOINTS - 1].d + tool.on_flange_axis().unwrap_or(tool.reach());
+        let wrist_goal = tool.on_flange_axis().map(|_| target - dir * reach);
         let (mut best, mut stalled) = (f64::INFINITY, 0);
         while sweeps < opts.max_sweeps {
             let frames = robot.chain.forward(&q);
             let distance = (frames.tool_tip(tool) - target).norm();
-            let angle = axis_error(&frames.tool_axis(), &dir);
+            let angle = axis_error(&frames.tool_axis(&robot.tool), &dir);
             if distance <= opts.tol && angle <= opts.orientation_tol {
                 break;
             }
@@ -257,7 +264,7 @@ fn solve_from(
                     break;
                 }
             }
-            orientation_sweep(robot, &mut q, &frames, &dir, &wrist_goal, opts.damping);
+            orientation_sweep(robot, &mut q, &frames, (&dir, target), wrist_goal.as_ref(), opts.damping);
             if let Some(c) = collider {
                 push_out(robot, &mut q, c, opts.push_margin);
             }
@@ -288,7 +295,7 @@ fn solve_from(
         q,
         tip,
         distance: (tip - target).norm(),
-        orientation_error_deg: dir.map(|d| axis_error(&frames.tool_axis(), &d).to_degrees()),
+        orientation_error_deg: dir.map(|d| axis_error(&frames.tool_axis(&robot.tool), &d).to_degrees()),
         sweeps,
     }
 }

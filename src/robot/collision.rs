@@ -393,15 +393,17 @@ pub(crate) fn posed_capsules<'a>(
             radius: c.radius,
         },
     });
-    // The whole needle, flange to tip: the object decides where it may be inside (the slit).
-    let needle = (with_needle && robot.tool_length > 0.0).then(|| {
+    // The whole needle, its base to its tip: the object decides where it may be inside (the slit).
+    // A holder between the flange and an offset base is the arm file's to give, as a capsule on
+    // the flange (frame 6).
+    let needle = (with_needle && robot.tool.length > 0.0).then(|| {
         let flange = frames.flange();
         PosedCapsule {
             link: robot.capsules.len(),
             frame: frames.frames.len() - 1,
             capsule: Capsule {
-                a: flange * Point3::origin(),
-                b: flange * Point3::new(0.0, 0.0, robot.tool_length),
+                a: flange * robot.tool.base(),
+                b: flange * robot.tool.tip(),
                 radius: robot.needle_radius,
             },
         }

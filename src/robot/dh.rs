@@ -8,6 +8,8 @@
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::tool::Tool;
+
 /// Number of revolute joints of the arm.
 pub(crate) const JOINTS: usize = 6;
 
@@ -142,20 +144,15 @@ impl Frames {
         (f.translation.vector.into(), f.rotation * Vector3::z())
     }
 
-    /// Tool tip of a needle of `tool_length` along the flange z axis.
-    pub fn tool_tip(&self, tool_length: f64) -> Point3<f64> {
-        tool_tip(self.flange(), tool_length)
+    /// The tip of `tool`, base frame.
+    pub fn tool_tip(&self, tool: &Tool) -> Point3<f64> {
+        self.flange() * tool.tip()
     }
 
-    /// Unit needle axis (flange z), base frame.
-    pub fn tool_axis(&self) -> Vector3<f64> {
-        self.flange().rotation * Vector3::z()
+    /// The unit direction of `tool`'s needle, base frame.
+    pub fn tool_axis(&self, tool: &Tool) -> Vector3<f64> {
+        self.flange().rotation * tool.axis()
     }
-}
-
-/// Tip of a needle of `tool_length` along the z axis of `flange`.
-pub(crate) fn tool_tip(flange: &Isometry3<f64>, tool_length: f64) -> Point3<f64> {
-    flange * Point3::new(0.0, 0.0, tool_length)
 }
 
 /// A serial chain of six revolute DH joints.

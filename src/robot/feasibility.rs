@@ -135,7 +135,7 @@ fn floor_reason(robot: &Robot, frames: &Frames, inflate: f64) -> Option<Infeasib
             return Some(Infeasible::Floor(part_name(robot, c.link)));
         }
     }
-    if frames.tool_tip(robot.tool_length).z < 0.0 {
+    if frames.tool_tip(&robot.tool).z < 0.0 {
         return Some(Infeasible::Floor(NEEDLE));
     }
     None
@@ -182,7 +182,7 @@ fn kinematic_check(
     opts: &FeasibilityOptions,
 ) -> Result<Frames, Infeasible> {
     let frames = robot.chain.forward(q);
-    let miss = (frames.tool_tip(robot.tool_length) - tip).norm();
+    let miss = (frames.tool_tip(&robot.tool) - tip).norm();
     if miss.is_nan() || miss > opts.reach_tol {
         return Err(Infeasible::Reach);
     }
@@ -193,7 +193,7 @@ fn kinematic_check(
         return Err(Infeasible::Singular);
     }
     let Some(desired) = axis.try_normalize(1e-12) else { return Err(Infeasible::Tilt) };
-    let tilt = frames.tool_axis().dot(&desired).clamp(-1.0, 1.0).acos();
+    let tilt = frames.tool_axis(&robot.tool).dot(&desired).clamp(-1.0, 1.0).acos();
     if tilt.is_nan() || tilt > opts.max_tilt.max(MIN_TILT) {
         return Err(Infeasible::Tilt);
     }
@@ -360,7 +360,7 @@ pub fn sweep_radii(robot: &Robot) -> Joints {
     let reach =
         |j: usize, f: usize| links[j].a.abs() + links[j + 1..f].iter().map(|l| l.a.hypot(l.d)).sum::<f64>();
     std::array::from_fn(|j| {
-        let needle = reach(j, JOINTS) + robot.tool_length + robot.needle_radius;
+        let needle = reach(j, JOINTS) + robot.tool.reach() + robot.needle_radius;
         robot
             .capsules
             .iter()
@@ -571,7 +571,7 @@ mod tests {
         let mut q = Robot::default().home;
         q[2] = 1.5;
         let frames = robot.chain.forward(&q);
-        let (t, a) = (frames.tool_tip(robot.tool_length), frames.tool_axis());
+        let (t, a) = (frames.tool_tip(&robot.tool), frames.tool_axis(&robot.tool));
         assert_eq!(pose_reason(&robot, None, &q, &t, &a, &opts), Some(Infeasible::Range(2)));
     }
 
@@ -598,7 +598,7 @@ mod tests {
                 )
             });
             let frames = robot.chain.forward(&q);
-            let tip = frames.tool_tip(robot.tool_length);
+            let tip = frames.tool_tip(&robot.tool);
             for (j, &radius) in radii.iter().enumerate() {
                 let (p, k) = frames.joint_axis(j);
                 let from_axis = |x: &Point3<f64>| (x - p - k * k.dot(&(x - p))).norm();

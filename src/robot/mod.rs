@@ -4,8 +4,8 @@
 //! the motion's timing under speed and acceleration limits, and the metrics of the motion.
 //!
 //! Everything is in the robot base frame (metres, z up, x forward). The tool is a straight needle
-//! along the flange z axis; its tip is the point that follows the path, its axis the direction that
-//! should point into the material.
+//! held by the flange, on its z axis unless an offset mounts it elsewhere ([`tool`]); its tip is the
+//! point that follows the path, its axis the direction that should point into the material.
 
 pub mod arm_file;
 pub(crate) mod ccd;
@@ -19,6 +19,7 @@ mod measure;
 pub(crate) mod plan;
 mod segment_mesh;
 pub(crate) mod timing;
+pub mod tool;
 pub(crate) mod track;
 
 pub use ccd::{solve, IkOptions, IkSolution};
@@ -29,6 +30,7 @@ pub use dh::{DhChain, DhJoint, JointRange, Joints};
 pub use feasibility::{swept_collision, target_poses, FeasibilityOptions, Infeasible, SweepOptions};
 pub use ik::{Branches, ClosedForm, Kinematics, NeedleBranches, NeedleSolver};
 pub(crate) use plan::{PlanOptions, Planner, Pose, TimedPlan, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED};
+pub use tool::{Tool, ToolOffset};
 pub(crate) use track::{track, IkMethod, Tracking};
 
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -68,8 +70,8 @@ pub struct Robot {
     pub chain: DhChain,
     /// The closed form of the chain's kinematic family.
     pub ik: Kinematics,
-    /// Needle length from the flange to the tip along flange z, metres.
-    pub tool_length: f64,
+    /// The needle and its mount on the flange.
+    pub tool: Tool,
     /// Collision capsules of the links, base outwards.
     pub capsules: Vec<LinkCapsule>,
     /// Radius of the needle for collision checks, metres. 0: the needle is its axis, and the slit
@@ -94,7 +96,7 @@ pub struct Robot {
 impl Robot {
     /// Tool tip at `q`.
     pub fn tip(&self, q: &Joints) -> Point3<f64> {
-        self.chain.forward(q).tool_tip(self.tool_length)
+        self.chain.forward(q).tool_tip(&self.tool)
     }
 
     /// The point the reach is measured from, on the shoulder axis.
@@ -104,13 +106,13 @@ impl Robot {
 
     /// Largest distance from [`Robot::shoulder`] to the needle tip, metres.
     pub fn max_tip_reach(&self) -> f64 {
-        self.ik.flange_reach() + self.tool_length
+        self.ik.flange_reach() + self.tool.reach()
     }
 
     /// The lazy closed-form solver of the needle target `tip`, `axis` (robot frame), q6 the
     /// in-range equivalent of `q6_near`.
     pub fn needle_solver(&self, tip: &Point3<f64>, axis: &Vector3<f64>, q6_near: f64) -> NeedleSolver<'_> {
-        self.ik.needle(&self.chain, self.tool_length, tip, axis, q6_near)
+        self.ik.needle(&self.chain, &self.tool, tip, axis, q6_near)
     }
 
     /// Every pose of the needle target `tip`, `axis` (see [`Robot::needle_solver`]).
@@ -126,7 +128,7 @@ impl Robot {
     /// Tool tip and needle axis of the home pose: where a path starts and ends.
     pub fn home_pose(&self) -> ToolPose {
         let frames = self.chain.forward(&self.home);
-        ToolPose { tip: frames.tool_tip(self.tool_length), axis: Some(frames.tool_axis()) }
+        ToolPose { tip: frames.tool_tip(&self.tool), axis: Some(frames.tool_axis(&self.tool)) }
     }
 
     /// Link capsules (and optionally the needle, flange to tip) posed by `frames`.

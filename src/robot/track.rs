@@ -59,7 +59,7 @@ fn ccd_choices(
             let angle = planner.angle_index(&w.pose.positioner);
             // The planned needle axis: the target's direction, or a tilt inside the cone.
             let tip = planner.target_at(&targets[i], angle).0;
-            let axis = robot.chain.forward(&w.pose.q).tool_axis();
+            let axis = robot.chain.forward(&w.pose.q).tool_axis(&robot.tool);
             let solid = planner.solid(angle);
             let s = solve(
                 robot,

@@ -240,7 +240,7 @@ pub fn controller_flange(arm: &Robot) -> Isometry3<f64> {
 /// The needle's frame (tip, z along it) in the controller's flange frame: what `tooldata` and
 /// `set_tcp` say.
 pub fn needle(arm: &Robot) -> Isometry3<f64> {
-    Isometry3::translation(0.0, 0.0, arm.tool_length)
+    arm.tool.in_controller_flange()
 }
 
 /// `x` with `decimals` digits after the point, and no sign on a zero.

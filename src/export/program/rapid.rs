@@ -15,10 +15,10 @@
 //! from axis 2 to axis 3, seen in the arm's plane) and flip is axis 5 negative. `ConfL \On`
 //! makes the controller keep that configuration, so it takes the planned branch.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::names::{comment_text, program_name};
-use super::{fixed, moves, tool_pose, MoveKind, ProgramCell};
+use super::{fixed, moves, needle, tool_pose, MoveKind, ProgramCell};
 use crate::robot::cell::Positioner;
 use crate::robot::track::MotionSample;
 use crate::robot::{Joints, Robot};
@@ -50,11 +50,16 @@ pub(crate) fn program(cell: &ProgramCell, samples: &[MotionSample]) -> String {
     for text in header(cell) {
         line(&format!("  ! {text}"));
     }
-    let length_mm = arm.tool_length * 1e3;
+    // The tool's centre of gravity: the needle's middle.
+    let tool = needle(arm);
+    let middle = (tool * Point3::new(0.0, 0.0, -arm.tool.length / 2.0)).coords * 1e3;
+    let middle = middle.map(|v| fixed(v, MM_DECIMALS));
     line(&format!(
-        "  PERS tooldata tNeedle := [TRUE, [[0, 0, {}], [1, 0, 0, 0]], [{TOOL_MASS_KG}, [0, 0, {}], [1, 0, 0, 0], 0, 0, 0]];",
-        fixed(length_mm, MM_DECIMALS),
-        fixed(length_mm / 2.0, MM_DECIMALS)
+        "  PERS tooldata tNeedle := [TRUE, {}, [{TOOL_MASS_KG}, [{}, {}, {}], [1, 0, 0, 0], 0, 0, 0]];",
+        pose(&tool),
+        middle.x,
+        middle.y,
+        middle.z
     ));
     line(&format!(
         "  PERS wobjdata wObject := [FALSE, TRUE, \"\", {}, [[0, 0, 0], [1, 0, 0, 0]]];",

@@ -123,8 +123,8 @@ impl Replay {
     /// The needle's tip and axis at `q` against the plan's at `row`.
     fn needle(&mut self, arm: &Robot, q: &Joints, row: &MotionRow) {
         let frames = arm.chain.forward(q);
-        self.tip_mm = self.tip_mm.max((frames.tool_tip(arm.tool_length) - row.tip()).norm() * 1e3);
-        let cos = frames.tool_axis().normalize().dot(&row.axis().normalize()).clamp(-1.0, 1.0);
+        self.tip_mm = self.tip_mm.max((frames.tool_tip(&arm.tool) - row.tip()).norm() * 1e3);
+        let cos = frames.tool_axis(&arm.tool).normalize().dot(&row.axis().normalize()).clamp(-1.0, 1.0);
         self.axis_deg = self.axis_deg.max(cos.acos().to_degrees());
     }
 

@@ -8,9 +8,10 @@
 //! a user puts the command of the positioner's own controller in it.
 
 use super::names::{comment_text, program_name};
-use super::{fixed, moves, tool_pose, MoveKind, ProgramCell};
+use super::{fixed, moves, needle, tool_pose, MoveKind, ProgramCell};
 use crate::robot::cell::Positioner;
 use crate::robot::track::MotionSample;
+use nalgebra::Isometry3;
 
 /// Digits after the point of metres, radians and seconds.
 const DECIMALS: usize = 10;
@@ -41,8 +42,7 @@ pub(crate) fn program(cell: &ProgramCell, samples: &[MotionSample]) -> String {
     ] {
         line(&format!("  # {text}"));
     }
-    let length = fixed(arm.tool_length, DECIMALS);
-    line(&format!("  set_tcp(p[0, 0, {length}, 0, 0, 0])"));
+    line(&format!("  set_tcp({})", ur_pose(&needle(arm))));
     if cell.positioner != Positioner::None {
         line("  def move_positioner(q7, q8, t):");
         line("    # The positioner's axes q7, q8 (rad; a turntable has q7 only), reached in t s: put the");
@@ -88,7 +88,11 @@ fn joints(sample: &MotionSample) -> String {
 
 /// `p[x, y, z, rx, ry, rz]` of the needle tip at `sample`, base frame.
 fn tip_pose(cell: &ProgramCell, sample: &MotionSample) -> String {
-    let pose = tool_pose(cell.arm, &sample.pose.q);
+    ur_pose(&tool_pose(cell.arm, &sample.pose.q))
+}
+
+/// `p[x, y, z, rx, ry, rz]` of `pose`: metres and a rotation vector.
+fn ur_pose(pose: &Isometry3<f64>) -> String {
     let t = pose.translation.vector;
     let mut r = pose.rotation.scaled_axis();
     // A half turn has two rotation vectors, ±π·axis: the one whose first nonzero part is positive,

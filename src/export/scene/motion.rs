@@ -193,8 +193,7 @@ pub(super) fn add_robot_and_animation(
         joint_nodes.push(joint);
         parent = link;
     }
-    let (points, indices) =
-        capsule(&Point3::origin(), &Point3::new(0.0, 0.0, robot.tool_length), NEEDLE_DRAWN_RADIUS);
+    let (points, indices) = capsule(&robot.tool.base(), &robot.tool.tip(), NEEDLE_DRAWN_RADIUS);
     let points: Vec<[f32; 3]> = points.iter().map(to_f32).collect();
     let positions = gltf.positions(&points);
     let material = gltf.material("needle", colours::NEEDLE);

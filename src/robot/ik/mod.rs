@@ -2,11 +2,14 @@
 //! needle direction, the needle along the flange z axis) fixes q1–q5 of any 6R arm whose last
 //! axis carries the tool; the roll about the needle is q6 alone, so it is chosen by rule and never
 //! solved for. Each family gives every pose of a target (at most 8, numbered by branch bits) from
-//! its own geometry, and its constructor refuses a chain without the structure it assumes.
+//! its own geometry, and its constructor refuses a chain without the structure it assumes. A
+//! needle mounted off the flange axis keeps the rule for q6 and solves the roll about the needle
+//! on top of the family's full-pose closed form ([`offset`]).
 //!
 //! [`ClosedForm`] is the family's interface; [`Kinematics`] is the family an arm's data file names
 //! (`kinematics = "opw"` or `"ur"`), checked against its chain when the file is read.
 
+pub(crate) mod offset;
 pub(crate) mod opw;
 pub(crate) mod ur;
 
@@ -15,6 +18,7 @@ use std::f64::consts::{PI, TAU};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::dh::{DhChain, JointRange, Joints};
+use super::tool::Tool;
 
 /// Number of poses of one target.
 pub(crate) const BRANCHES: usize = 8;
@@ -53,6 +57,27 @@ pub trait ClosedForm: Sized {
 
     /// Every pose that puts the flange at `flange` (base frame).
     fn pose(&self, chain: &DhChain, flange: &Isometry3<f64>) -> Branches;
+
+    /// Where the wrist point can be, for any branch: see [`WristReach`].
+    fn wrist_reach(&self) -> WristReach;
+
+    /// The pose of `branch` alone that puts the flange at `flange`: [`ClosedForm::pose`]`[branch]`
+    /// for a fraction of its work.
+    fn pose_branch(&self, chain: &DhChain, flange: &Isometry3<f64>, branch: usize) -> Option<Joints>;
+}
+
+/// Where a family's first solved point, the wrist point (`behind` the flange centre on its z
+/// axis: the spherical wrist's centre, UR's p5), can be: between `min` and `max` from
+/// [`ClosedForm::shoulder`] for every branch. A necessary condition, so a target whose wrist
+/// point is outside it has no pose, and an offset needle's solver tells so without solving.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WristReach {
+    /// Distance of the wrist point behind the flange centre, metres.
+    pub behind: f64,
+    /// Least distance from the shoulder, metres.
+    pub min: f64,
+    /// Largest distance from the shoulder, metres.
+    pub max: f64,
 }
 
 /// The poses of one needle target, solved a branch at a time: a search that stops at the first
@@ -85,6 +110,8 @@ pub enum NeedleSolver<'a> {
     Opw(<opw::Opw as ClosedForm>::Needle<'a>),
     /// Universal Robots.
     Ur(<ur::Ur as ClosedForm>::Needle<'a>),
+    /// A needle off the flange axis, either family.
+    Offset(offset::OffsetNeedle<'a>),
 }
 
 impl NeedleBranches for NeedleSolver<'_> {
@@ -92,6 +119,7 @@ impl NeedleBranches for NeedleSolver<'_> {
         match self {
             Self::Opw(s) => s.branch(branch),
             Self::Ur(s) => s.branch(branch),
+            Self::Offset(s) => s.branch(branch),
         }
     }
 }
@@ -133,18 +161,23 @@ impl Kinematics {
         }
     }
 
-    /// See [`ClosedForm::needle`].
+    /// The poses of the needle target `tip`, `axis` (base frame) with `tool`, q6 the in-range
+    /// equivalent of `q6_near` (see [`ClosedForm::needle`]; a tool off the flange axis is solved
+    /// by [`offset`]).
     pub fn needle<'a>(
         &'a self,
         chain: &'a DhChain,
-        tool_length: f64,
+        tool: &Tool,
         tip: &Point3<f64>,
         axis: &Vector3<f64>,
         q6_near: f64,
     ) -> NeedleSolver<'a> {
-        match self {
-            Self::Opw(k) => NeedleSolver::Opw(k.needle(chain, tool_length, tip, axis, q6_near)),
-            Self::Ur(k) => NeedleSolver::Ur(k.needle(chain, tool_length, tip, axis, q6_near)),
+        match (self, tool.on_flange_axis()) {
+            (Self::Opw(k), Some(length)) => NeedleSolver::Opw(k.needle(chain, length, tip, axis, q6_near)),
+            (Self::Ur(k), Some(length)) => NeedleSolver::Ur(k.needle(chain, length, tip, axis, q6_near)),
+            (_, None) => {
+                NeedleSolver::Offset(offset::OffsetNeedle::new(self, chain, tool, tip, axis, q6_near))
+            }
         }
     }
 
@@ -153,6 +186,22 @@ impl Kinematics {
         match self {
             Self::Opw(k) => k.pose(chain, flange),
             Self::Ur(k) => k.pose(chain, flange),
+        }
+    }
+
+    /// See [`ClosedForm::wrist_reach`].
+    pub fn wrist_reach(&self) -> WristReach {
+        match self {
+            Self::Opw(k) => k.wrist_reach(),
+            Self::Ur(k) => k.wrist_reach(),
+        }
+    }
+
+    /// See [`ClosedForm::pose_branch`].
+    pub fn pose_branch(&self, chain: &DhChain, flange: &Isometry3<f64>, branch: usize) -> Option<Joints> {
+        match self {
+            Self::Opw(k) => k.pose_branch(chain, flange, branch),
+            Self::Ur(k) => k.pose_branch(chain, flange, branch),
         }
     }
 }

@@ -8,7 +8,8 @@
 //! `inverse` on the same poses, and it keeps one math type (that crate computes in glam).
 
 use super::{
-    in_range_equivalent, needle_roll, require, wrap, Branches, ClosedForm, NeedleBranches, BRANCHES,
+    in_range_equivalent, needle_roll, require, wrap, Branches, ClosedForm, NeedleBranches, WristReach,
+    BRANCHES,
 };
 use crate::robot::dh::{DhChain, Joints, JOINTS};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -101,6 +102,25 @@ impl ClosedForm for Opw {
 
     fn pose(&self, chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
         solve_pose(chain, self, flange)
+    }
+
+    /// The wrist centre is the planar two-link arm's end, a2 and the forearm from the shoulder
+    /// axis, which a shoulder offset a1 moves off the waist axis.
+    fn wrist_reach(&self) -> WristReach {
+        let (min, max) =
+            ((self.a2 - self.forearm).abs() - self.a1.abs(), self.a2 + self.forearm + self.a1.abs());
+        WristReach { behind: self.d6, min: min.max(0.0), max }
+    }
+
+    fn pose_branch(&self, chain: &DhChain, flange: &Isometry3<f64>, branch: usize) -> Option<Joints> {
+        if branch >= BRANCHES {
+            return None;
+        }
+        let z = flange.rotation * Vector3::z();
+        let wrist = Point3::from(flange.translation.vector - z * self.d6);
+        let arm = arm_solution(chain, self, &wrist, front_angle(&wrist), branch % WRIST_FLIP)?;
+        let wrist_angles = wrist_solutions(&to_frame3(&arm, &z))[branch / WRIST_FLIP];
+        Some(flange_pose(chain, self, &arm, &(flange.rotation * Vector3::x()), wrist_angles))
     }
 }
 
@@ -242,20 +262,26 @@ fn solve_pose(chain: &DhChain, g: &Opw, flange: &Isometry3<f64>) -> Branches {
     let wrist = Point3::from(flange.translation.vector - z * g.d6);
     for (i, arm) in arm_solutions(chain, g, &wrist).iter().enumerate() {
         let Some(arm) = arm else { continue };
-        let x3 = to_frame3(arm, &x);
-        for (flip, (t4, t5)) in wrist_solutions(&to_frame3(arm, &z)).into_iter().enumerate() {
-            // Frame 3 to flange is Rz(θ4)·Ry(−θ5)·Rz(θ6), so Ry(θ5)·Rz(−θ4) applied to the flange
-            // x axis (in frame 3) leaves Rz(θ6)·x: valid also where the wrist is straight.
-            let (s4, c4) = t4.sin_cos();
-            let (s5, c5) = t5.sin_cos();
-            let n00 = c5 * c4 * x3.x + c5 * s4 * x3.y + s5 * x3.z;
-            let n10 = -s4 * x3.x + c4 * x3.y;
-            let theta6 = wrap(n10.atan2(n00) - g.offsets[5]);
-            let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
-            out[i + flip * WRIST_FLIP] = Some(assemble(chain, g, arm, t4, t5, q6));
+        for (flip, wrist) in wrist_solutions(&to_frame3(arm, &z)).into_iter().enumerate() {
+            out[i + flip * WRIST_FLIP] = Some(flange_pose(chain, g, arm, &x, wrist));
         }
     }
     out
+}
+
+/// The pose of arm solution `arm` and wrist angles `(θ4, θ5)` whose flange x axis is `x` (base
+/// frame): q6 from `x`.
+fn flange_pose(chain: &DhChain, g: &Opw, arm: &Arm, x: &Vector3<f64>, (t4, t5): (f64, f64)) -> Joints {
+    let x3 = to_frame3(arm, x);
+    // Frame 3 to flange is Rz(θ4)·Ry(−θ5)·Rz(θ6), so Ry(θ5)·Rz(−θ4) applied to the flange x axis
+    // (in frame 3) leaves Rz(θ6)·x: valid also where the wrist is straight.
+    let (s4, c4) = t4.sin_cos();
+    let (s5, c5) = t5.sin_cos();
+    let n00 = c5 * c4 * x3.x + c5 * s4 * x3.y + s5 * x3.z;
+    let n10 = -s4 * x3.x + c4 * x3.y;
+    let theta6 = wrap(n10.atan2(n00) - g.offsets[5]);
+    let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
+    assemble(chain, g, arm, t4, t5, q6)
 }
 
 #[cfg(test)]
@@ -290,7 +316,8 @@ mod tests {
 
     fn needle(chain: &DhChain, q: &Joints) -> (Point3<f64>, Vector3<f64>) {
         let f = chain.forward(q);
-        (f.tool_tip(TOOL), f.tool_axis())
+        let tool = crate::robot::Tool::new(TOOL, Default::default(), 0.0);
+        (f.tool_tip(&tool), f.tool_axis(&tool))
     }
 
     fn same_angle(a: f64, b: f64) -> bool {

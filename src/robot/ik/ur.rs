@@ -10,7 +10,9 @@
 //! A needle target leaves the roll about the needle free; that roll is q6 alone, so q6 is chosen
 //! by rule, not solved for. A full pose reads q6 from where z4 lies in the flange frame.
 
-use super::{in_range_equivalent, needle_roll, wrap, Branches, ClosedForm, NeedleBranches, BRANCHES};
+use super::{
+    in_range_equivalent, needle_roll, wrap, Branches, ClosedForm, NeedleBranches, WristReach, BRANCHES,
+};
 use crate::robot::dh::{DhChain, Joints, JOINTS};
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -139,6 +141,24 @@ impl ClosedForm for Ur {
 
     fn pose(&self, chain: &DhChain, flange: &Isometry3<f64>) -> Branches {
         solve_pose(chain, self, flange)
+    }
+
+    /// p5 is p4 and d5 at right angles to the arm: at most hypot(|a2| + |a3|, d4) + d5 from the
+    /// shoulder, as in [`ClosedForm::flange_reach`].
+    fn wrist_reach(&self) -> WristReach {
+        WristReach {
+            behind: self.d6,
+            min: 0.0,
+            max: (self.a2.abs() + self.a3.abs()).hypot(self.d4) + self.d5.abs(),
+        }
+    }
+
+    fn pose_branch(&self, chain: &DhChain, flange: &Isometry3<f64>, branch: usize) -> Option<Joints> {
+        if branch >= BRANCHES {
+            return None;
+        }
+        let (arm, q6) = flange_arm(chain, self, flange, branch & (SHOULDER_FLIP | WRIST_FLIP))?;
+        Some(assemble(chain, self, &arm, branch & ELBOW_DOWN != 0, q6))
     }
 }
 
@@ -318,30 +338,35 @@ impl NeedleBranches for UrNeedle<'_> {
 /// everywhere for a non-finite pose.
 fn solve_pose(chain: &DhChain, g: &Ur, flange: &Isometry3<f64>) -> Branches {
     let mut out = [None; BRANCHES];
-    let x6 = flange.rotation * Vector3::x();
-    let y6 = flange.rotation * Vector3::y();
-    let z6 = flange.rotation * Vector3::z();
-    if !x6.iter().chain(y6.iter()).chain(z6.iter()).all(|v| v.is_finite()) {
-        return out;
-    }
-    let p5 = Point3::from(flange.translation.vector - z6 * g.d6);
-    let Some(shoulder) = shoulder_of(g, &p5) else { return out };
     for arm_bits in [0, SHOULDER_FLIP, WRIST_FLIP, SHOULDER_FLIP | WRIST_FLIP] {
-        let t1 = shoulder_angle(shoulder, arm_bits & SHOULDER_FLIP);
-        let Some(arm) = arm_solution(g, &p5, &z6, t1, arm_bits & WRIST_FLIP != 0) else { continue };
-        // z4 in the flange frame is (−sin θ6, −cos θ6, 0) whatever θ5: q6 turns the known z4
-        // (from θ1, θ234) onto it. No division by sin θ5, so it also holds at a straight wrist,
-        // where θ234 was chosen and θ6 absorbs the rest of the roll.
-        let (s1, c1) = arm.t1.sin_cos();
-        let (s234, c234) = arm.t234.sin_cos();
-        let z4 = Vector3::new(s234 * c1, s234 * s1, -c234);
-        let theta6 = wrap((-z4.dot(&x6)).atan2(-z4.dot(&y6)) - g.offsets[5]);
-        let q6 = chain.joints[5].range.best_equivalent(theta6, theta6);
+        let Some((arm, q6)) = flange_arm(chain, g, flange, arm_bits) else { continue };
         for down in [0, ELBOW_DOWN] {
             out[arm_bits | down] = Some(assemble(chain, g, &arm, down != 0, q6));
         }
     }
     out
+}
+
+/// The shoulder and wrist solution `arm_bits` (shoulder and wrist bits) that puts the flange at
+/// `flange`, with its q6; the elbow's sign is left.
+fn flange_arm(chain: &DhChain, g: &Ur, flange: &Isometry3<f64>, arm_bits: usize) -> Option<(Arm, f64)> {
+    let x6 = flange.rotation * Vector3::x();
+    let y6 = flange.rotation * Vector3::y();
+    let z6 = flange.rotation * Vector3::z();
+    if !x6.iter().chain(y6.iter()).chain(z6.iter()).all(|v| v.is_finite()) {
+        return None;
+    }
+    let p5 = Point3::from(flange.translation.vector - z6 * g.d6);
+    let t1 = shoulder_angle(shoulder_of(g, &p5)?, arm_bits & SHOULDER_FLIP);
+    let arm = arm_solution(g, &p5, &z6, t1, arm_bits & WRIST_FLIP != 0)?;
+    // z4 in the flange frame is (−sin θ6, −cos θ6, 0) whatever θ5: q6 turns the known z4 (from θ1,
+    // θ234) onto it. No division by sin θ5, so it also holds at a straight wrist, where θ234 was
+    // chosen and θ6 absorbs the rest of the roll.
+    let (s1, c1) = arm.t1.sin_cos();
+    let (s234, c234) = arm.t234.sin_cos();
+    let z4 = Vector3::new(s234 * c1, s234 * s1, -c234);
+    let theta6 = wrap((-z4.dot(&x6)).atan2(-z4.dot(&y6)) - g.offsets[5]);
+    Some((arm, chain.joints[5].range.best_equivalent(theta6, theta6)))
 }
 
 #[cfg(test)]

@@ -78,7 +78,8 @@ fn opw_arm() -> DhChain {
 
 fn needle(chain: &DhChain, q: &Joints) -> (Point3<f64>, Vector3<f64>) {
     let f = chain.forward(q);
-    (f.tool_tip(TOOL), f.tool_axis())
+    let tool = crate::robot::Tool::new(TOOL, Default::default(), 0.0);
+    (f.tool_tip(&tool), f.tool_axis(&tool))
 }
 
 fn same_angle(a: f64, b: f64) -> bool {
@@ -369,7 +370,7 @@ fn home_is_branch_zero_and_far_from_every_singularity() {
     // x = a3 − d5, y = −d4, z = d1 − a2 − d6.
     let expected = Vector3::new(-0.3922 - 0.0997, -0.1333, 0.1625 + 0.425 - 0.0996);
     assert!((flange - expected).norm() < 1e-12, "{flange}");
-    assert!((f.tool_axis() + Vector3::z()).norm() < 1e-12);
+    assert!((f.flange().rotation * Vector3::z() + Vector3::z()).norm() < 1e-12);
     let (tip, axis) = needle(&UR5E, &HOME);
     let b = solve_needle(&UR5E, TOOL, &tip, &axis, 0.0)[0].unwrap();
     for (x, y) in b.iter().zip(HOME) {

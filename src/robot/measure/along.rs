@@ -38,14 +38,14 @@ impl AlongCut {
         let line = &motion.line;
         let at = |q: &Joints, s: f64| {
             let frames = robot.chain.forward(q);
-            let tip = frames.tool_tip(robot.tool_length);
+            let tip = frames.tool_tip(&robot.tool);
             let needle =
                 Capsule { a: frames.flange() * Point3::origin(), b: tip, radius: robot.needle_radius };
             Deviation {
                 path: (tip - Capsule { a: line.from, b: line.to, radius: 0.0 }.nearest_segment_point(&tip))
                     .norm(),
                 plane: solid.needle_plane_deviation(&needle, tip_in),
-                direction: frames.tool_axis().dot(&line.goal(s)).clamp(-1.0, 1.0).acos(),
+                direction: frames.tool_axis(&robot.tool).dot(&line.goal(s)).clamp(-1.0, 1.0).acos(),
             }
         };
         let length = line.length();

@@ -111,8 +111,8 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
             segment,
             straight,
             pose,
-            tip: frames.tool_tip(robot.tool_length),
-            axis: frames.tool_axis(),
+            tip: frames.tool_tip(&robot.tool),
+            axis: frames.tool_axis(&robot.tool),
         }
     };
     for (k, w) in plan.waypoints.iter().enumerate() {
@@ -158,14 +158,15 @@ pub(super) fn measure(planner: &Planner, targets: &[CutTarget], plan: &Plan) -> 
             next_target = i + 1;
         }
         let frames = robot.chain.forward(&w.pose.q);
-        let tip = frames.tool_tip(robot.tool_length);
+        let tip = frames.tool_tip(&robot.tool);
         let goal = (w.kind == WaypointKind::Cut)
             .then(|| {
                 w.target.map(|i| planner.target_at(&targets[i], planner.angle_index(&w.pose.positioner)))
             })
             .flatten();
         let distance = goal.map(|(p, _)| (tip - p).norm());
-        let orientation = goal.map(|(_, d)| frames.tool_axis().dot(&d).clamp(-1.0, 1.0).acos().to_degrees());
+        let orientation =
+            goal.map(|(_, d)| frames.tool_axis(&robot.tool).dot(&d).clamp(-1.0, 1.0).acos().to_degrees());
         records.push(MotionRecord {
             kind: w.kind.as_str(),
             target: w.target,
