@@ -142,6 +142,9 @@ fn usage_errors_name_the_flag() {
     for (flag, value, says) in [
         ("--at", "2,0,0", "beyond the ABB IRB 120's reach"),
         ("--tool-length", "0", "--tool-length"),
+        ("--tool-offset", "0,0,150", "within ±1 m (give metres)"),
+        ("--tool-offset", "0,0,0,0,90,0", "turned 90.0° from the flange axis"),
+        ("--tool-offset", "0.1,0", "give X,Y,Z in metres"),
         ("--spacing", "nan", "--spacing"),
         ("--plane", "normal:0,0,0", "--plane"),
     ] {

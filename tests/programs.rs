@@ -33,13 +33,28 @@ struct Run {
     name: &'static str,
     arm: &'static str,
     flags: &'static [&'static str],
+    /// `--tool-offset`'s value, or empty.
+    tool_offset: &'static str,
 }
 
 const RUNS: [Run; 3] = [
-    Run { name: "", arm: "irb120", flags: &["--program", "auto,ros"] },
-    Run { name: "ur5e", arm: "ur5e", flags: &["--robot", "ur5e", "--program", "auto,ros"] },
+    Run { name: "", arm: "irb120", flags: &["--program", "auto,ros"], tool_offset: "" },
+    Run { name: "ur5e", arm: "ur5e", flags: &["--robot", "ur5e", "--program", "auto,ros"], tool_offset: "" },
     // The positioner a plan uses is the row's: a narrower choice where it executes more.
-    Run { name: "tilt-turn", arm: "irb120", flags: &["--positioner", "tilt-turn", "--program", "rapid,ros"] },
+    Run {
+        name: "tilt-turn",
+        arm: "irb120",
+        flags: &["--positioner", "tilt-turn", "--program", "rapid,ros"],
+        tool_offset: "",
+    },
+];
+
+/// A needle mounted 36 mm off the flange centre and turned 27° from its axis.
+const OFFSET: &str = "0.03,-0.02,0.01,10,-25,40";
+
+const OFFSET_RUNS: [Run; 2] = [
+    Run { name: "", arm: "irb120", flags: &["--program", "auto,ros"], tool_offset: OFFSET },
+    Run { name: "", arm: "ur5e", flags: &["--robot", "ur5e", "--program", "auto,ros"], tool_offset: OFFSET },
 ];
 
 /// The largest differences over the programs of one folder, and how many were read.
@@ -65,7 +80,10 @@ impl Summary {
 /// Reads and replays every program in `export` against its object's `motion.csv`; the objects
 /// whose program is missing or off are listed in the panic.
 fn replay_folder(export: &Path, run: &Run) -> Summary {
-    let arm = Robot::builtin(run.arm, 0.15).expect("a built-in arm");
+    let mut arm = Robot::builtin(run.arm, 0.15).expect("a built-in arm");
+    if !run.tool_offset.is_empty() {
+        arm = arm.with_tool_offset(run.tool_offset.parse().expect("an offset"));
+    }
     let mut summary = Summary::default();
     let mut failures = Vec::new();
     let mut motions: Vec<PathBuf> = std::fs::read_dir(export)
@@ -127,6 +145,7 @@ fn evaluate(objects: &[PathBuf], run: &Run) -> (tempfile::TempDir, PathBuf) {
         .arg("eval")
         .args(objects)
         .args(run.flags)
+        .args(if run.tool_offset.is_empty() { vec![] } else { vec!["--tool-offset", run.tool_offset] })
         .arg("--export")
         .arg(&export)
         .arg("--out")
@@ -171,6 +190,29 @@ fn the_cube_s_programs_replay_its_plan_on_every_arm_and_positioner() {
     }
     let paths: Vec<&Path> = folders.iter().map(|(_, e)| e.as_path()).collect();
     independent_checks(&paths, 300, 0);
+}
+
+#[test]
+fn an_offset_needle_s_programs_replay_its_plan_and_state_the_offset() {
+    for run in &OFFSET_RUNS {
+        let (_dir, export) = evaluate(&[common::object("cube.obj")], run);
+        let summary = replay_folder(&export, run);
+        eprintln!("{} with --tool-offset {OFFSET}: {summary:?}", run.arm);
+        assert_eq!(summary.programs, 2, "{summary:?}");
+        assert!(summary.linear_targets > 50, "{summary:?}");
+        // The tool as the controller takes it: the needle's base at the offset, its tip 0.15 m
+        // along the turned z.
+        let native = if run.arm == "ur5e" { "cube.script" } else { "cube.mod" };
+        let text = std::fs::read_to_string(export.join(native)).unwrap();
+        let tool = cutsim::robot::Tool::new(0.15, OFFSET.parse().unwrap(), 0.0).in_controller_flange();
+        let t = tool.translation.vector;
+        let shown = if run.arm == "ur5e" {
+            format!("set_tcp(p[{:.10}, {:.10}, {:.10}, ", t.x, t.y, t.z)
+        } else {
+            format!("tooldata tNeedle := [TRUE, [[{:.6}, {:.6}, {:.6}], ", t.x * 1e3, t.y * 1e3, t.z * 1e3)
+        };
+        assert!(text.contains(&shown), "{native} lacks {shown}:\n{}", &text[..text.len().min(1500)]);
+    }
 }
 
 #[test]

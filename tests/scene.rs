@@ -154,6 +154,35 @@ fn the_bunny_scene_passes_the_khronos_validator() {
 }
 
 #[test]
+fn an_offset_needle_is_drawn_where_the_plan_holds_it() {
+    let offset = "0.03,-0.02,0.01,10,-25,40";
+    let dir = tempfile::tempdir().unwrap();
+    export(dir.path(), "cube.obj", &["--tool-offset", offset]);
+    let scene = Scene::read(&dir.path().join("cube.glb"));
+    let needle = scene.node_index("needle");
+    assert_eq!(scene.local(needle), Isometry3::identity(), "the needle is drawn in the flange frame");
+    let mesh = scene.json["nodes"][needle]["mesh"].as_u64().unwrap() as usize;
+    let accessor = scene.json["meshes"][mesh]["primitives"][0]["attributes"]["POSITION"].as_u64().unwrap();
+    let points: Vec<Point3<f64>> =
+        scene.floats(accessor as usize).chunks(3).map(|c| Point3::new(c[0], c[1], c[2])).collect();
+    let tool =
+        cutsim::robot::Robot::builtin("irb120", 0.15).unwrap().with_tool_offset(offset.parse().unwrap()).tool;
+    let (base, axis) = (tool.base(), tool.axis());
+    // A capsule about base → tip: every point within its radius of the segment, and its ends a
+    // radius beyond the base and the tip.
+    let along: Vec<f64> = points.iter().map(|p| (p - base).dot(&axis)).collect();
+    let radius = points
+        .iter()
+        .zip(&along)
+        .map(|(p, &s)| (p - (base + axis * s.clamp(0.0, 0.15))).norm())
+        .fold(0.0, f64::max);
+    assert!(radius > 0.0 && radius < 0.005, "{radius}");
+    let (first, last) =
+        along.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| (a.min(s), b.max(s)));
+    assert!((first + radius).abs() < 1e-6 && (last - 0.15 - radius).abs() < 1e-6, "{first} {last} {radius}");
+}
+
+#[test]
 fn the_animated_arm_puts_the_needle_tip_where_joints_csv_says() {
     let dir = tempfile::tempdir().unwrap();
     export(dir.path(), "bunny.obj", &[]);

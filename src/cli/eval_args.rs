@@ -19,7 +19,7 @@ use crate::mesh::Axis;
 use crate::path::DEFAULT_SPACING;
 use crate::plane::PlaneMethod;
 use crate::robot::{
-    IkMethod, Robot, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL,
+    IkMethod, Robot, ToolOffset, DEFAULT_CUT_ACCEL, DEFAULT_CUT_SPEED, DEFAULT_IK_MAX_SWEEPS, DEFAULT_IK_TOL,
     DEFAULT_TOOL_LENGTH,
 };
 
@@ -149,9 +149,19 @@ pub(crate) struct RobotArgs {
     #[arg(long, value_name = "X,Y,Z")]
     pub(crate) at: Option<Xyz>,
 
-    /// Needle length along the flange z axis, metres.
+    /// Needle length from its base (the flange centre, unless --tool-offset moves it) to its tip,
+    /// metres.
     #[arg(long, default_value_t = DEFAULT_TOOL_LENGTH, value_parser = positive)]
     pub(crate) tool_length: f64,
+
+    /// The needle's mount on the flange: its base at X,Y,Z (metres) and the needle turned by
+    /// RX,RY,RZ degrees (about fixed x, then y, then z), in the controller's flange frame (ABB's
+    /// tool0, UR's tool flange), as a program's tooldata gives it; the needle runs --tool-length
+    /// along its turned z. It moves the tip in the plan, the scene and the programs alike. Default:
+    /// the arm file's tool_offset, else none (the needle on the flange axis). Each coordinate
+    /// within ±1 m, the needle at most 60° from the flange axis.
+    #[arg(long, value_name = "X,Y,Z[,RX,RY,RZ]", allow_hyphen_values = true)]
+    pub(crate) tool_offset: Option<ToolOffset>,
 
     /// Largest step between cut targets along a loop, metres.
     #[arg(long, default_value_t = DEFAULT_SPACING, value_parser = positive)]
@@ -225,6 +235,10 @@ impl RobotArgs {
                 Robot::named_or_file(spec, self.tool_length).map_err(|e| format!("--robot: {e}"))?
             }
             None => Robot::default_arm(self.tool_length),
+        };
+        let arm = match self.tool_offset {
+            Some(offset) => arm.with_tool_offset(offset),
+            None => arm,
         };
         let default_at = Xyz(arm.object_centre.into());
         let settings = RobotSettings {
