@@ -110,6 +110,15 @@ def test_program_writes_the_cells_programs_beside_the_exported_files(at_root, tm
         cutsim.evaluate("objects/cube.obj", export=str(tmp_path), program="rapid", robot="ur5e")
 
 
+def test_tool_offset_mounts_the_needle_as_the_command_line_does(at_root, tmp_path):
+    cutsim.evaluate("objects/cube.obj", export=str(tmp_path), tool_offset=(0.02, -0.01, 0.0), placement="fixed")
+    module = (tmp_path / "cube.mod").read_text()
+    assert "tooldata tNeedle := [TRUE, [[20.000000, -10.000000, 150.000000], " in module
+    turned = "^invalid value '0,0,0,90,0,0' for '--tool-offset .*turned 90.0° from the flange axis"
+    with pytest.raises(ValueError, match=turned):
+        cutsim.evaluate("objects/cube.obj", tool_offset="0,0,0,90,0,0")
+
+
 def test_bad_settings_raise_value_error_with_the_command_lines_message(at_root):
     with pytest.raises(ValueError) as e:
         cutsim.evaluate("objects/cube.obj", max_tilt=95)
