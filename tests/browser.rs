@@ -1,9 +1,11 @@
-//! `report.html` in a real browser: Debian's Chromium, headless, WebGL through SwiftShader, loads
-//! the report of the exported bunny from `file://`. The page must log nothing to the console (only
-//! Chromium's own GPU notes are allowed), its 3D view must show the halves' colours, the views
-//! held at two times of the motion (`?t=3&paused`, `?t=7&paused`) must differ, and so must the
-//! view held at 10 s and the one playing from there (`--virtual-time-budget` runs the page clock).
-//! Driven by playwright-core (`browser/inspect.js`), each view must open on the cut (the halves'
+//! `report.html` in a real browser: Debian's Chromium, headless, WebGL through SwiftShader, driven
+//! by playwright-core, loads the report of the exported bunny from `file://`. The page must log
+//! nothing to the console (only Chromium's own GPU notes are allowed), its 3D view must show the
+//! halves' colours, the views held at two times of the motion (`?t=10&paused`, `?t=15&paused`)
+//! must differ, and so must the view held at 10 s and the one playing from there
+//! (`browser/shots.js`; each shot is taken once the view has drawn, in real time: `--screenshot`'s
+//! virtual time does not always run the viewer's start-up, which left a view blank on a fresh
+//! machine). With `browser/inspect.js`, each view must open on the cut (the halves'
 //! box over a quarter of the view, the cut face showing), hold its slider at a paused time and
 //! count the skipped targets in its legend, and the results table must fit a 1280 px window.
 
@@ -88,38 +90,6 @@ fn like_below([r, g, b]: [u8; 3]) -> bool {
     r > 60.0 && g > 0.45 * r && g < 0.8 * r && b < 0.35 * r
 }
 
-/// Chromium's screenshot of `page` after `budget_ms` of page time, and what it logged.
-fn screenshot(page: &str, budget_ms: u32, out: &Path) -> String {
-    let output = Command::new(chromium())
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--use-gl=swiftshader",
-            "--enable-unsafe-swiftshader",
-            "--hide-scrollbars",
-            "--enable-logging=stderr",
-            "--v=0",
-            "--window-size=1280,2600",
-        ])
-        .arg(format!("--virtual-time-budget={budget_ms}"))
-        .arg(format!("--screenshot={}", out.display()))
-        .arg(page)
-        .output()
-        .expect("chromium runs");
-    assert!(out.exists(), "no screenshot: {}", String::from_utf8_lossy(&output.stderr));
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// Console lines that are not Chromium's own notes about the software GPU.
-fn console_problems(log: &str) -> Vec<String> {
-    log.lines()
-        .filter(|l| l.contains(":CONSOLE"))
-        .filter(|l| !l.contains("GL Driver Message"))
-        .map(str::to_string)
-        .collect()
-}
-
 /// Held by each test while it drives Chromium: two software-rendered browsers at once on a small
 /// machine leave a headless screenshot's page half loaded (a scene of a megabyte or more).
 static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -147,34 +117,17 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     let page = results.join("report.html");
     let out = artefacts();
     // Held at 10 s and at 15 s of the motion (the needle cutting, the arm beside the bunny in
-    // this view; at home the upper arm hides it), then playing from 10 s.
-    let shots = [
-        ("?t=10&paused", "bunny-10s.png"),
-        ("?t=15&paused", "bunny-15s.png"),
-        ("?t=10", "bunny-playing.png"),
-    ];
-    // Headless Chromium's frame clock advances unevenly against the virtual time budget: on a
-    // busy or freshly started machine a view may not have started (it starts when it scrolls into
-    // sight) or may have rendered only a frame or two, and a large page may not have been read
-    // whole. Such a shot is taken again, with a longer budget, before the test gives up.
-    let mut log = String::new();
-    let mut shoot = |query: &str, name: &str, ready: &dyn Fn(&Shot) -> bool| -> Shot {
-        let path = out.join(name);
-        let mut shot = None;
-        for budget in [3000, 6000, 12000, 24000, 24000, 48000] {
-            log += &screenshot(&format!("file://{}{query}", page.display()), budget, &path);
-            let taken = Shot::read(&path);
-            let done = ready(&taken);
-            shot = Some(taken);
-            if done {
-                break;
-            }
-        }
-        shot.expect("a screenshot was taken")
-    };
-    let has_view = |s: &Shot| s.canvas().is_some();
-    let at10 = shoot(shots[0].0, shots[0].1, &has_view);
-    let at15 = shoot(shots[1].0, shots[1].1, &has_view);
+    // this view; at home the upper arm hides it), then playing from 10 s, shot 1.5 s after it drew.
+    let seen = shots(
+        &page,
+        &out,
+        &["?t=10&paused=bunny-10s.png", "?t=15&paused=bunny-15s.png", "?t=10=bunny-playing.png", "1500"],
+    );
+    let (at10, at15, playing) = (
+        Shot::read(&out.join("bunny-10s.png")),
+        Shot::read(&out.join("bunny-15s.png")),
+        Shot::read(&out.join("bunny-playing.png")),
+    );
     let view = at10.canvas().expect("the 3D view is on the screenshot");
     let (x0, y0, x1, y1) = view;
     assert!(x1 - x0 > 600 && y1 - y0 > 400, "the 3D view is only {view:?}");
@@ -189,10 +142,9 @@ fn the_report_shows_the_bunny_scene_and_its_motion_in_chromium() {
     };
     let scrubbed = differing(&at15);
     assert!(scrubbed > 200, "the frames at 10 s and 15 s differ in only {scrubbed} pixels");
-    let playing = shoot(shots[2].0, shots[2].1, &|s: &Shot| differing(s) > 200);
     let played = differing(&playing);
     assert!(played > 200, "playing from 10 s changed only {played} pixels: the motion does not advance");
-    assert_eq!(console_problems(&log), Vec::<String>::new(), "the page logged to the console");
+    assert_eq!(seen["console"], serde_json::json!([]), "the page logged to the console");
 }
 
 /// The cut face is magenta (0.85, 0.10, 0.45): red well over blue, green low.
@@ -228,6 +180,24 @@ fn halves_box_share(shot: &Shot) -> (f64, usize) {
     let width = at(&xs, 0.995) - at(&xs, 0.005) + 1.0;
     let height = at(&ys, 0.995) - at(&ys, 0.005) + 1.0;
     (width * height / (shot.width * shot.height) as f64, cut_face)
+}
+
+/// Runs `tests/browser/shots.js` on `page` with `specs` (`QUERY=FILE [WAIT_MS]`, files in `out`)
+/// and returns what it printed.
+fn shots(page: &Path, out: &Path, specs: &[&str]) -> serde_json::Value {
+    let playwright = common::tools::npm_package(common::tools::PLAYWRIGHT_CORE);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/shots.js");
+    let output = Command::new("node")
+        .arg(script)
+        .arg(&playwright)
+        .arg(chromium())
+        .arg(format!("file://{}", page.display()))
+        .arg(out)
+        .args(specs)
+        .output()
+        .expect("node runs");
+    assert!(output.status.success(), "no screenshots: {}", String::from_utf8_lossy(&output.stderr));
+    serde_json::from_slice(&output.stdout).expect("shots.js prints JSON")
 }
 
 /// Runs `tests/browser/inspect.js` on `page` and returns what it printed.
