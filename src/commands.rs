@@ -52,10 +52,13 @@ fn cut(args: &CutArgs) -> Result<ExitCode> {
     if let (Some(dir), Some(artifacts)) = (&config.export_dir, artifacts) {
         crate::eval::export_evaluated(dir, &mut row, &artifacts);
     }
-    print_warnings(&row);
+    // One object: its warnings in full, each on its line (no metrics.csv to point to).
+    for warning in &row.warnings {
+        eprintln!("warning: {object}: {warning}");
+    }
     if row.status == Status::Error {
         eprintln!("error: {}", row.error);
-        return Ok(ExitCode::from(2));
+        return Ok(ExitCode::from(SOME_FAILED));
     }
     eprintln!(
         "{object}: RE_V {:e} %, {} ({}), cap area {}; halves and loops in {}",
@@ -352,8 +355,12 @@ fn eval(args: &EvalArgs) -> Result<ExitCode> {
         failed.len(),
         folder(&args.out)
     );
-    Ok(if failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
+    Ok(if failed.is_empty() || args.allow_failures { ExitCode::SUCCESS } else { ExitCode::from(SOME_FAILED) })
 }
+
+/// `eval`'s exit code when every object was attempted and some failed (without
+/// `--allow-failures`): apart from bad usage (2), so that scripts tell the two apart.
+const SOME_FAILED: u8 = 3;
 
 /// The warning for ok objects that `report.html` shows without a 3D view (none of `dirs` has their
 /// scene), and how to restore them; `metrics` is the run's metrics.json.
@@ -382,12 +389,6 @@ fn object_lines(row: &Row, verbosity: Verbosity) -> Vec<String> {
         lines.extend(warning_line(row));
     }
     lines
-}
-
-fn print_warnings(row: &Row) {
-    if let Some(line) = warning_line(row) {
-        eprintln!("{line}");
-    }
 }
 
 /// `warning: teapot: filled 4 holes; …` on one line, cut to [`WARNING_LINE_CHARS`].

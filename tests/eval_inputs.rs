@@ -104,7 +104,7 @@ fn bad_files_are_per_object_errors_and_the_batch_goes_on() {
         fixture("inward_cube.obj"),
     ];
     let (output, rows, dir) = eval(&inputs, &["--no-robot", "-v"]);
-    assert_eq!(output.status.code(), Some(2), "an object failed");
+    assert_eq!(output.status.code(), Some(3), "an object failed: exit 3, not bad usage");
     let names: Vec<&str> = rows.iter().filter_map(|r| r["object"].as_str()).collect();
     assert_eq!(
         names,
@@ -233,7 +233,7 @@ fn a_folder_of_datasets_formats_is_searched_recursively_with_names_from_the_path
     // The FIFO is refused without blocking the batch.
     let pipe = row(&rows, "pipe")["error"].as_str().unwrap_or_default().to_string();
     assert!(pipe.contains("pipe.obj: not a regular file (it is a FIFO"), "{pipe}");
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(3), "a failed object");
 }
 
 #[test]

@@ -429,3 +429,40 @@ fn init_given_a_run_without_the_robot_bounds_only_what_it_measured() {
     // Two objects, status, RE_V and two volume-balance bounds each.
     assert_eq!(stderr_of(&passed).trim(), "check passed: all 8 checks hold");
 }
+
+#[test]
+fn eval_with_expected_failures_then_check_runs_in_one_and_chain_and_bad_usage_still_stops_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let gate = dir.path().join("gate.toml");
+    std::fs::write(&gate, "expected_failures = [\"empty\"]\n[default]\nstatus = \"ok\"\n").expect("write");
+    let inputs = [common::object("cube.obj"), common::fixture("empty.obj")];
+    let eval = |extra: &[&str]| {
+        cutsim()
+            .arg("eval")
+            .args(inputs.iter())
+            .args(["--no-robot", "-q", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // An object that failed is exit 3, not bad usage's 2.
+    assert_eq!(eval(&[]).status.code(), Some(3));
+    let script = format!(
+        "{cutsim} eval {cube} {empty} --no-robot -q --out {out} --allow-failures && {cutsim} check {out}/metrics.json \
+         --thresholds {gate}",
+        cutsim = env!("CARGO_BIN_EXE_cutsim"),
+        cube = inputs[0].display(),
+        empty = inputs[1].display(),
+        out = out.display(),
+        gate = gate.display()
+    );
+    let chain = std::process::Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert_eq!(chain.status.code(), Some(0), "{}", String::from_utf8_lossy(&chain.stderr));
+    let said = String::from_utf8_lossy(&chain.stderr);
+    assert!(said.contains("XFAIL empty: status = error"), "{said}");
+    // Bad usage is still 2 with --allow-failures, and stops the chain.
+    let usage = eval(&["--allow-failures", "--spacing", "nan"]);
+    assert_eq!(usage.status.code(), Some(2), "{}", String::from_utf8_lossy(&usage.stderr));
+}

@@ -1,7 +1,8 @@
 //! Symbolic links planted in the output folders by someone who wants cutsim to overwrite another
 //! file: `metrics.csv`, `metrics.jsonl`, `metrics.json`, `report.md`, `.cutsim.lock` in `--out`,
 //! an export file in `--export`, and a generated object in `generate`'s folder, each a link to a
-//! victim file. The run is refused with exit 2 and a message that names the link, and the victim
+//! victim file. The run is refused with exit 2 (a results file), or the object's export is its
+//! error and the run exits 3 (an export file), with a message that names the link, and the victim
 //! keeps its bytes.
 
 mod common;
@@ -13,8 +14,9 @@ use common::{cutsim, object};
 const VICTIM: &str = "precious bytes\n";
 
 /// Runs `eval cube.obj --out OUT --export EXPORT` with `planted` (relative to the temp dir) a link
-/// to a victim file; returns the run's stderr after checking exit 2 and the untouched victim.
-fn refused_with(planted: &str) -> String {
+/// to a victim file; returns the run's stderr after checking the exit code `code` and the
+/// untouched victim.
+fn refused_with(planted: &str, code: i32) -> String {
     let dir = tempfile::tempdir().unwrap();
     for folder in ["out", "export"] {
         std::fs::create_dir(dir.path().join(folder)).unwrap();
@@ -33,7 +35,7 @@ fn refused_with(planted: &str) -> String {
         .output()
         .expect("cutsim runs");
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_eq!(output.status.code(), Some(2), "{planted}: {stderr}");
+    assert_eq!(output.status.code(), Some(code), "{planted}: {stderr}");
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), VICTIM, "{planted} was written through");
     assert!(
         std::fs::symlink_metadata(dir.path().join(planted)).unwrap().file_type().is_symlink(),
@@ -53,7 +55,7 @@ fn links_planted_in_the_results_folder_are_refused_and_their_targets_untouched()
     for planted in
         ["out/metrics.csv", "out/metrics.jsonl", "out/.cutsim.lock", "out/metrics.json", "out/report.md"]
     {
-        let stderr = refused_with(planted);
+        let stderr = refused_with(planted, 2);
         assert!(stderr.contains("symbolic link"), "{planted}: {stderr}");
         assert!(stderr.contains(Path::new(planted).file_name().unwrap().to_str().unwrap()), "{stderr}");
     }
@@ -63,7 +65,8 @@ fn links_planted_in_the_results_folder_are_refused_and_their_targets_untouched()
 #[test]
 fn links_planted_in_the_export_folder_are_refused_and_their_targets_untouched() {
     for planted in ["export/cube.above.obj", "export/cube.below.obj", "export/cube.loops.csv"] {
-        let stderr = refused_with(planted);
+        // The object's error (its export failed), the rest of the run written: exit 3.
+        let stderr = refused_with(planted, 3);
         assert!(stderr.contains("symbolic link") || stderr.contains("failed"), "{planted}: {stderr}");
     }
 }

@@ -117,7 +117,7 @@ fn open_surfaces_are_no_solid_and_say_so() {
         .arg(dir.path().join("out"))
         .output()
         .unwrap();
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(3));
     let rows = rows(&dir.path().join("out"));
     for name in ["sheet", "scan"] {
         let error = row(&rows, name)["error"].as_str().unwrap().to_string();

@@ -80,7 +80,7 @@ fn a_long_thin_bar_is_a_solid() {
 #[test]
 fn a_spacing_that_would_make_millions_of_targets_is_that_objects_error() {
     let (output, rows, _dir) = eval(&[common::object("cube.obj")], &["--spacing", "1e-7"]);
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(3));
     let cube = row(&rows, "cube");
     assert_eq!(cube["status"], "error");
     let error = cube["error"].as_str().unwrap();
@@ -147,7 +147,7 @@ fn scales_whose_volume_f64_cannot_hold_are_a_clear_error() {
         .map(|&k| cube_obj(dir.path(), &format!("cube_e{k}"), [10f64.powi(k); 3], false))
         .collect();
     let (output, rows, _dir) = eval(&paths, &["--no-robot"]);
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(3));
     for (k, decades) in [(-200, "1e-600"), (-120, "1e-360"), (120, "1e360"), (150, "1e450")] {
         let cube = row(&rows, &format!("cube_e{k}"));
         assert_eq!(cube["status"], "error", "{cube}");

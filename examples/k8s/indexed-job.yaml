@@ -25,10 +25,9 @@ spec:
           args:
             - |
               out=/data/results/shard-$JOB_COMPLETION_INDEX
-              cutsim eval /data/meshes --shard "$JOB_COMPLETION_INDEX/$SHARDS" --jobs 1 --resume --quiet --out "$out"
-              status=$?
-              # 2 with a complete run: some objects failed, and their rows say why.
-              if [ "$status" -ne 0 ] && ! grep -q '"complete": true' "$out/metrics.json"; then exit "$status"; fi
+              # --allow-failures: objects that failed are rows that say why; anything else fails the pod.
+              cutsim eval /data/meshes --shard "$JOB_COMPLETION_INDEX/$SHARDS" --jobs 1 --resume --quiet \
+                --allow-failures --out "$out"
           resources:
             requests: { cpu: "1", memory: 1Gi }
           volumeMounts:

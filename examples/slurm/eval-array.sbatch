@@ -16,12 +16,8 @@ EXTRA=${EXTRA:-}              # more eval flags, the same for every task (e.g. -
 
 shard="$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT"
 out="$RESULTS/shard-$SLURM_ARRAY_TASK_ID"
-status=0
+# --allow-failures: objects that failed are rows that say why, and the shard is done (the merge
+# and the gate judge them). Anything else (bad usage, a write error, a killed run) fails the task.
 # shellcheck disable=SC2086 # INPUTS and EXTRA are lists of words
 "$CUTSIM" eval $INPUTS $EXTRA --shard "$shard" --jobs "${SLURM_CPUS_PER_TASK:-1}" --resume --quiet \
-    --out "$out" || status=$?
-# Exit 2 with a complete run means some objects failed (their rows say why): the shard is done,
-# and the merge should run. Anything else (a write error, a killed run) fails the task.
-if [ "$status" -ne 0 ] && ! grep -q '"complete": true' "$out/metrics.json" 2>/dev/null; then
-    exit "$status"
-fi
+    --allow-failures --out "$out"

@@ -58,6 +58,13 @@ pub(crate) struct EvalArgs {
     #[arg(long)]
     pub(crate) resume: bool,
 
+    /// Exit 0 when every object was attempted, even if some failed (their rows say status =
+    /// error and why; `cutsim check` judges them, with expected_failures for the known ones), so
+    /// that `cutsim eval … --allow-failures && cutsim check …` runs the gate. Without it such a run
+    /// exits 3; bad usage and a run that cannot write its results exit 2 either way.
+    #[arg(long)]
+    pub(crate) allow_failures: bool,
+
     /// Evaluate only part I of N (0 <= I < N) of the inputs, chosen by a stable hash of each
     /// input's path; `cutsim merge` joins the parts' folders.
     #[arg(long, value_name = "I/N", value_parser = parse_named::<Shard>)]

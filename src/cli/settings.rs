@@ -19,7 +19,7 @@ pub enum Setting {
 /// The flags of `eval` that are about the run rather than an object's evaluation: where it writes,
 /// which part of the inputs it takes, what it prints, how many threads (the caller's own
 /// parameter where it has one).
-const RUN_FLAGS: [&str; 6] = ["out", "resume", "shard", "quiet", "verbose", "jobs"];
+const RUN_FLAGS: [&str; 7] = ["out", "resume", "shard", "quiet", "verbose", "jobs", "allow-failures"];
 
 /// The evaluation `settings` ask for: each name is a long flag of `eval` with `_` for `-`, checked
 /// and parsed as the command line would parse it. The error is the command line's message
