@@ -80,6 +80,18 @@ fn every_command_creates_its_out_folder_and_summarises_on_stderr() {
     assert!(cut_dir.join("cube.above.obj").is_file());
     assert!(cut.stdout.is_empty());
     assert!(stderr_of(&cut).contains("1 loop (0 holes)"), "{}", stderr_of(&cut));
+    // One object's warnings in full, one a line: `cut` writes no metrics.csv to point to.
+    let teapot = cutsim().args(["cut", "objects/teapot.obj", "--out"]).arg(&cut_dir).output().expect("runs");
+    let said = stderr_of(&teapot);
+    assert!(teapot.status.success(), "{said}");
+    assert!(!said.contains("metrics.csv") && !said.contains('…'), "{said}");
+    let warnings: Vec<&str> = said.lines().filter(|l| l.starts_with("warning: teapot: ")).collect();
+    assert!(warnings.len() >= 2, "{said}");
+    assert!(warnings.iter().any(|l| l.contains("cross each other: resolved into the solid")), "{said}");
+    // An object that cannot be cut is exit 3, as eval's failed objects are.
+    let empty =
+        cutsim().arg("cut").arg(common::fixture("empty.obj")).arg("--out").arg(&cut_dir).output().unwrap();
+    assert_eq!(empty.status.code(), Some(3), "{}", stderr_of(&empty));
 
     let thresholds = dir.path().join("gate.toml");
     std::fs::write(&thresholds, "[default]\nstatus = \"ok\"\n").expect("write");
