@@ -185,39 +185,33 @@ fn halves_box_share(shot: &Shot) -> (f64, usize) {
 /// Runs `tests/browser/shots.js` on `page` with `specs` (`QUERY=FILE [WAIT_MS]`, files in `out`)
 /// and returns what it printed.
 fn shots(page: &Path, out: &Path, specs: &[&str]) -> serde_json::Value {
-    let playwright = common::tools::npm_package(common::tools::PLAYWRIGHT_CORE);
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/shots.js");
-    let output = Command::new("node")
-        .arg(script)
-        .arg(&playwright)
-        .arg(chromium())
-        .arg(format!("file://{}", page.display()))
-        .arg(out)
-        .args(specs)
-        .output()
-        .expect("node runs");
-    assert!(output.status.success(), "no screenshots: {}", String::from_utf8_lossy(&output.stderr));
-    serde_json::from_slice(&output.stdout).expect("shots.js prints JSON")
+    playwright("shots.js", page, out, specs)
 }
 
 /// Runs `tests/browser/inspect.js` on `page` and returns what it printed.
 fn inspect(page: &Path, out: &Path) -> serde_json::Value {
+    playwright("inspect.js", page, out, &[])
+}
+
+/// `node tests/browser/SCRIPT PLAYWRIGHT_DIR CHROMIUM PAGE_URL OUT ARGS...`: the JSON it prints.
+fn playwright(script: &str, page: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
     let playwright = common::tools::npm_package(common::tools::PLAYWRIGHT_CORE);
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/inspect.js");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser").join(script);
     let output = Command::new("node")
-        .arg(script)
+        .arg(path)
         .arg(&playwright)
         .arg(chromium())
         .arg(format!("file://{}", page.display()))
         .arg(out)
+        .args(args)
         .output()
         .expect("node runs");
     assert!(
         output.status.success(),
-        "the page could not be inspected: {}",
+        "{script}: the page could not be driven: {}",
         String::from_utf8_lossy(&output.stderr)
     );
-    serde_json::from_slice(&output.stdout).expect("inspect.js prints JSON")
+    serde_json::from_slice(&output.stdout).unwrap_or_else(|e| panic!("{script} prints JSON: {e}"))
 }
 
 /// `cutsim eval -q --export DIR/export --out DIR/results ARGS`, which may fail on some objects.
