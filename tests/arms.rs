@@ -365,13 +365,21 @@ fn a_bad_arm_file_is_a_usage_error_naming_the_file_and_the_parameter() {
         ),
         (
             "tool_mm.toml",
-            arm_text("irb120").replacen("flange_turn_deg = 180", "flange_turn_deg = 180\ntool_offset = [0, 0, 40]", 1),
-            "tool_offset = [0.0, 0.0, 40.0]: '0,0,40': the needle's base 40 m from the flange is not within ±1 m",
+            arm_text("irb120").replacen(
+                "flange_turn_deg = 180",
+                "flange_turn_deg = 180\ntool_offset = [0, 0, 40]",
+                1,
+            ),
+            "tool_offset = [0.0, 0.0, 40.0]: the needle's base 40 m from the flange is not within ±1 m",
         ),
         (
             "tool_two.toml",
-            arm_text("irb120").replacen("flange_turn_deg = 180", "flange_turn_deg = 180\ntool_offset = [0, 0]", 1),
-            "has 2 numbers",
+            arm_text("irb120").replacen(
+                "flange_turn_deg = 180",
+                "flange_turn_deg = 180\ntool_offset = [0, 0]",
+                1,
+            ),
+            "tool_offset = [0.0, 0.0]: 2 numbers; give X,Y,Z in metres",
         ),
     ];
     for (file, text, expected) in cases {

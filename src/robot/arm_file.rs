@@ -161,8 +161,7 @@ impl Robot {
         let tool_offset = match &file.tool_offset {
             None => ToolOffset::default(),
             Some(values) => {
-                let text = values.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-                text.parse::<ToolOffset>().map_err(|e| format!("tool_offset = {values:?}: {e}"))?
+                ToolOffset::from_values(values).map_err(|e| format!("tool_offset = {values:?}: {e}"))?
             }
         };
         let flange_turn = rad(file.flange_turn_deg);

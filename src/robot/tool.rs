@@ -44,6 +44,21 @@ impl ToolOffset {
         Isometry3::from_parts(Translation3::from(self.xyz), UnitQuaternion::from_euler_angles(rx, ry, rz))
     }
 
+    /// The offset of `X,Y,Z` (metres) or `X,Y,Z,RX,RY,RZ` (and degrees), checked.
+    pub fn from_values(values: &[f64]) -> Result<Self, String> {
+        let offset = match *values {
+            [x, y, z] => Self { xyz: [x, y, z], rxyz_deg: [0.0; 3] },
+            [x, y, z, rx, ry, rz] => Self { xyz: [x, y, z], rxyz_deg: [rx, ry, rz] },
+            _ => {
+                return Err(format!(
+                    "{} numbers; give X,Y,Z in metres, or X,Y,Z,RX,RY,RZ with the turn in degrees",
+                    values.len()
+                ))
+            }
+        };
+        offset.checked()
+    }
+
     /// The offset, or what is out of its range (finite; within ±[`MAX_OFFSET`] m; the needle
     /// within [`MAX_TILT_DEG`] of the flange axis).
     pub fn checked(self) -> Result<Self, String> {
@@ -77,17 +92,7 @@ impl FromStr for ToolOffset {
             .map(|v| v.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|e| format!("'{s}' is not X,Y,Z[,RX,RY,RZ]: {e}"))?;
-        let offset = match values[..] {
-            [x, y, z] => Self { xyz: [x, y, z], rxyz_deg: [0.0; 3] },
-            [x, y, z, rx, ry, rz] => Self { xyz: [x, y, z], rxyz_deg: [rx, ry, rz] },
-            _ => {
-                return Err(format!(
-                    "'{s}' has {} numbers; give X,Y,Z in metres, or X,Y,Z,RX,RY,RZ with the turn in degrees",
-                    values.len()
-                ))
-            }
-        };
-        offset.checked().map_err(|e| format!("'{s}': {e}"))
+        Self::from_values(&values).map_err(|e| format!("'{s}': {e}"))
     }
 }
 
@@ -116,11 +121,6 @@ impl Tool {
     /// A needle of `length` mounted at `offset` on an arm whose controller's flange frame is the DH
     /// flange frame turned by `flange_turn` about z.
     pub fn new(length: f64, offset: ToolOffset, flange_turn: f64) -> Self {
-        if offset.is_zero() {
-            // The needle on the flange axis, exactly: the plan's figures do not depend on the turn.
-            let tcp = Isometry3::translation(0.0, 0.0, length);
-            return Self { length, offset, tcp, base: Point3::origin() };
-        }
         let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), flange_turn);
         let mount = Isometry3::from_parts(Translation3::identity(), turn) * offset.isometry();
         let tcp = mount * Isometry3::translation(0.0, 0.0, length);
@@ -205,8 +205,8 @@ mod tests {
         assert_eq!((o.xyz, o.rxyz_deg), ([0.01, -0.02, 0.03], [0.0; 3]));
         assert_eq!(o.to_string().parse::<ToolOffset>(), Ok(o));
         for (bad, says) in [
-            ("1,2", "has 2 numbers"),
-            ("0,0,0,0,0", "has 5 numbers"),
+            ("1,2", "'1,2': 2 numbers"),
+            ("0,0,0,0,0", "5 numbers; give X,Y,Z"),
             ("0,0,x", "not X,Y,Z"),
             ("0,0,150", "within ±1 m (give metres)"),
             ("0,0,NaN", "within ±1 m"),
